@@ -1,0 +1,218 @@
+//! `vibrobot`: simulate vibration-driven vibro-impact robots from the command line.
+//!
+//! The binary only parses, calls the core library, and formats. Exit codes: 0 success, 1 a run
+//! that could not finish (Zeno behaviour, step-size underflow), 2 bad input.
+
+mod output;
+mod plot;
+mod scenario;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Context;
+use clap::{Parser, Subcommand, ValueEnum};
+use vibrobot_core::integrate::{EventDriven, MoreauJean};
+use vibrobot_core::model::two_mass::TwoMass;
+use vibrobot_core::params::PARAMS;
+use vibrobot_core::record::Recorder;
+use vibrobot_core::{simulate_with_stats, Method, ParamError, RunOptions, SimError};
+
+#[derive(Parser)]
+#[command(
+    name = "vibrobot",
+    version,
+    about = "Simulate vibration-driven vibro-impact mobile robots"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate one run of the two-mass robot and report its measurements.
+    Simulate(SimulateArgs),
+    /// List the parameters: key, meaning, default, unit.
+    Params,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MethodArg {
+    /// Event-driven integration, every mode switch located (reference).
+    Event,
+    /// Moreau–Jean time-stepping with a fixed step (cross-check).
+    Timestep,
+}
+
+#[derive(clap::Args)]
+struct SimulateArgs {
+    /// Scenario file (TOML, keys as listed by `vibrobot params`).
+    scenario: Option<PathBuf>,
+    /// Override a parameter: KEY=VALUE (repeatable; wins over the scenario file).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Simulated time, s (same as --set t_end=S).
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    t_end: Option<f64>,
+    /// Integration method.
+    #[arg(long, value_enum, default_value = "event")]
+    method: MethodArg,
+    /// Step size of --method timestep, s [default: 1e-5].
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    dt: Option<f64>,
+    /// Relative tolerance of --method event [default: 1e-10].
+    #[arg(long, value_name = "R", allow_hyphen_values = true)]
+    rtol: Option<f64>,
+    /// Most integration steps before the run is abandoned (exit code 1) [default: 1e8].
+    #[arg(long, value_name = "N")]
+    max_steps: Option<u64>,
+    /// Whole excitation periods at the end of the run for the steady speed [default: last half].
+    #[arg(long, value_name = "N")]
+    steady_periods: Option<u32>,
+    /// Print one JSON object instead of the human summary.
+    #[arg(long)]
+    json: bool,
+    /// Also write trajectory.csv and plots (PNG and SVG) into DIR.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+/// A failure, classified for the exit code.
+enum Failure {
+    /// Bad input: exit 2.
+    Input(anyhow::Error),
+    /// The run or the output failed: exit 1.
+    Run(anyhow::Error),
+}
+
+impl From<SimError> for Failure {
+    fn from(e: SimError) -> Self {
+        match e {
+            SimError::Param(p) => Failure::Input(p.into()),
+            other => Failure::Run(other.into()),
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Simulate(args) => simulate(args),
+        Command::Params => {
+            print_params();
+            Ok(())
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Input(e)) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Run(e)) => {
+            eprintln!("error: {e:#}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn print_params() {
+    println!("{:<8} {:<58} {:>9}  unit", "key", "meaning", "default");
+    for s in PARAMS {
+        println!(
+            "{:<8} {:<58} {:>9}  {}",
+            s.key, s.meaning, s.default, s.unit
+        );
+    }
+}
+
+fn bad_option(name: &'static str, value: f64, expected: &str) -> Failure {
+    Failure::Input(
+        ParamError::BadOption {
+            name,
+            value,
+            expected: expected.to_string(),
+        }
+        .into(),
+    )
+}
+
+fn simulate(args: SimulateArgs) -> Result<(), Failure> {
+    let mut sets = args.set.clone();
+    if let Some(t) = args.t_end {
+        sets.push(format!("t_end={t}"));
+    }
+    let params = scenario::assemble(args.scenario.as_deref(), &sets)
+        .map_err(|e| Failure::Input(e.into()))?;
+    let method = match args.method {
+        MethodArg::Event => {
+            if let Some(dt) = args.dt {
+                return Err(bad_option(
+                    "dt",
+                    dt,
+                    "no --dt with --method event (it sets the step of --method timestep)",
+                ));
+            }
+            let defaults = EventDriven::default();
+            Method::EventDriven(EventDriven {
+                rtol: args.rtol.unwrap_or(defaults.rtol),
+                max_steps: args.max_steps.unwrap_or(defaults.max_steps),
+                ..defaults
+            })
+        }
+        MethodArg::Timestep => {
+            if let Some(r) = args.rtol {
+                return Err(bad_option(
+                    "rtol",
+                    r,
+                    "no --rtol with --method timestep (use --dt)",
+                ));
+            }
+            if let Some(n) = args.max_steps {
+                return Err(bad_option(
+                    "max-steps",
+                    n as f64,
+                    "no --max-steps with --method timestep (the step count is t_end/dt)",
+                ));
+            }
+            Method::TimeStep(MoreauJean {
+                dt: args.dt.unwrap_or(1e-5),
+            })
+        }
+    };
+    let options = RunOptions {
+        method,
+        steady_periods: args.steady_periods,
+    };
+    let method_name = match args.method {
+        MethodArg::Event => "event",
+        MethodArg::Timestep => "timestep",
+    };
+    let (summary, stats) = if let Some(dir) = &args.out {
+        // Dense enough to draw: 200 samples per excitation period, at least 2000 in all.
+        let spacing = (params.period() / 200.0).min(params.t_end / 2000.0);
+        let mut recorder = Recorder::new(spacing);
+        let result = simulate_with_stats(&params, &options, &mut recorder)?;
+        let files = output::write_trajectory(dir, &TwoMass::new(&params), &recorder.rows)
+            .context("writing the trajectory")
+            .map_err(Failure::Run)?;
+        for f in files {
+            eprintln!("wrote {f}");
+        }
+        result
+    } else {
+        simulate_with_stats(&params, &options, &mut ())?
+    };
+    if args.json {
+        let extra = [
+            ("method", serde_json::Value::from(method_name)),
+            ("steps", serde_json::Value::from(stats.steps)),
+            ("rejected_steps", serde_json::Value::from(stats.rejected)),
+        ];
+        println!("{}", output::json(&summary, &extra));
+    } else {
+        print!("{}", output::human(&summary));
+    }
+    Ok(())
+}

@@ -1,0 +1,191 @@
+//! Formatting results: JSON, the human summary, the trajectory table and its plots.
+
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::Path;
+
+use anyhow::{Context, Result};
+use vibrobot_core::model::two_mass::{Mode, TwoMass, DIM, U, V2, W, X2};
+use vibrobot_core::record::Sample;
+use vibrobot_core::{Summary, Value};
+
+use crate::plot::{LinePlot, Series, Style};
+
+/// One JSON object: every measurement, then `extra` fields.
+pub fn json(summary: &Summary, extra: &[(&str, serde_json::Value)]) -> String {
+    let mut obj = serde_json::Map::new();
+    for (name, v) in summary.fields() {
+        let value = match v {
+            Value::Real(x) => serde_json::Number::from_f64(x)
+                .map_or(serde_json::Value::Null, serde_json::Value::Number),
+            Value::Count(n) => serde_json::Value::from(n),
+        };
+        obj.insert(name.to_string(), value);
+    }
+    for (k, v) in extra {
+        obj.insert(k.to_string(), v.clone());
+    }
+    serde_json::Value::Object(obj).to_string()
+}
+
+/// A short summary for people.
+pub fn human(summary: &Summary) -> String {
+    let s = summary;
+    let mut out = String::new();
+    let _ = writeln!(out, "simulated {:.6} s", s.t_end);
+    let _ = writeln!(
+        out,
+        "platform  x2(t_end) = {:+.7} m, v2 = {:+.6} m/s",
+        s.x2_end, s.v2_end
+    );
+    let _ = writeln!(
+        out,
+        "body      x1(t_end) = {:+.7} m, v1 = {:+.6} m/s",
+        s.x1_end, s.v1_end
+    );
+    let _ = writeln!(out, "mean speed          = {:+.6} m/s", s.mean_speed);
+    let window = if s.steady_periods > 0 {
+        format!("last {} periods", s.steady_periods)
+    } else {
+        "whole run".to_string()
+    };
+    let _ = writeln!(
+        out,
+        "steady speed        = {:+.6} m/s ({window})",
+        s.steady_speed
+    );
+    let _ = writeln!(
+        out,
+        "x1 - x2 range       = [{:+.5}, {:+.5}] m",
+        s.min_rel_disp, s.max_rel_disp
+    );
+    let _ = writeln!(
+        out,
+        "impacts             = {} (restricting-spring engagements)",
+        s.impacts
+    );
+    let _ = writeln!(out, "segments            = {}", s.segments);
+    let _ = writeln!(
+        out,
+        "platform stuck      = {:.2} % of the time",
+        100.0 * s.stick_fraction
+    );
+    let _ = writeln!(
+        out,
+        "energy: drive work {:.4} J, friction loss {:.4} J, damping loss {:.4} J, residual {:.2e} of the work",
+        s.drive_work, s.friction_loss, s.damping_loss, s.energy_residual
+    );
+    out
+}
+
+/// Columns of `trajectory.csv`.
+pub const TRAJECTORY_HEADER: &str =
+    "t,x1,v1,x2,v2,u,mode,event,drive_force,spring_force,body_friction,ground_friction";
+
+/// Write the trajectory table and its plots into `dir`.
+pub fn write_trajectory(
+    dir: &Path,
+    model: &TwoMass,
+    rows: &[Sample<DIM, Mode>],
+) -> Result<Vec<String>> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create output directory `{}`", dir.display()))?;
+    let csv_path = dir.join("trajectory.csv");
+    let file = std::fs::File::create(&csv_path)
+        .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
+    let mut w = std::io::BufWriter::new(file);
+    writeln!(w, "{TRAJECTORY_HEADER}")?;
+    let n = rows.len();
+    let (mut t, mut x1, mut x2, mut v2) = (
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+        Vec::with_capacity(n),
+    );
+    for r in rows {
+        let f = model.forces(r.t, &r.x, r.mode);
+        let (body, platform) = (r.x[X2] + r.x[U], r.x[X2]);
+        writeln!(
+            w,
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            r.t,
+            body,
+            r.x[V2] + r.x[W],
+            platform,
+            r.x[V2],
+            r.x[U],
+            r.mode.code(),
+            u8::from(r.event),
+            f.drive,
+            f.spring,
+            f.body_friction,
+            f.ground_friction
+        )?;
+        t.push(r.t);
+        x1.push(body);
+        x2.push(platform);
+        v2.push(r.x[V2]);
+    }
+    w.flush()?;
+    let mut written = vec![csv_path.display().to_string()];
+    let figures = [
+        (
+            "displacements",
+            LinePlot {
+                title: "Displacements of the body and the platform (paper's Fig. 4)",
+                x_label: "time t, s",
+                y_label: "displacement, m",
+                series: vec![
+                    Series {
+                        label: "body x1",
+                        x: &t,
+                        y: &x1,
+                    },
+                    Series {
+                        label: "platform x2",
+                        x: &t,
+                        y: &x2,
+                    },
+                ],
+                style: Style::Lines,
+            },
+        ),
+        (
+            "platform_position",
+            LinePlot {
+                title: "Platform displacement",
+                x_label: "time t, s",
+                y_label: "platform displacement x2, m",
+                series: vec![Series {
+                    label: "platform x2",
+                    x: &t,
+                    y: &x2,
+                }],
+                style: Style::Lines,
+            },
+        ),
+        (
+            "platform_speed",
+            LinePlot {
+                title: "Platform speed (paper's Fig. 5)",
+                x_label: "time t, s",
+                y_label: "platform speed dx2/dt, m/s",
+                series: vec![Series {
+                    label: "platform speed",
+                    x: &t,
+                    y: &v2,
+                }],
+                style: Style::Lines,
+            },
+        ),
+    ];
+    for (name, fig) in &figures {
+        for ext in ["png", "svg"] {
+            let path = dir.join(format!("{name}.{ext}"));
+            fig.write(&path)
+                .with_context(|| format!("cannot draw `{}`", path.display()))?;
+            written.push(path.display().to_string());
+        }
+    }
+    Ok(written)
+}

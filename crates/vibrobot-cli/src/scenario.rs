@@ -1,0 +1,152 @@
+//! Scenario assembly: defaults < TOML file < `--set` overrides, validated once.
+
+use std::path::Path;
+
+use vibrobot_core::params::{self, Params};
+use vibrobot_core::ParamError;
+
+/// Why a scenario could not be assembled. All of these are the user's input to fix.
+#[derive(Debug, thiserror::Error)]
+pub enum ScenarioError {
+    /// The scenario file could not be read.
+    #[error("cannot read scenario file `{path}`: {source}")]
+    Read {
+        /// File path as given.
+        path: String,
+        /// Underlying error.
+        source: std::io::Error,
+    },
+    /// The scenario file is not valid TOML.
+    #[error("scenario file `{path}` is not valid TOML: {message}")]
+    Parse {
+        /// File path as given.
+        path: String,
+        /// Parser message (with line and column).
+        message: String,
+    },
+    /// A key's value is not a number.
+    #[error("parameter `{key}` = {value} in {origin} is not a number")]
+    NotNumber {
+        /// Parameter key.
+        key: String,
+        /// The value as written.
+        value: String,
+        /// Where it came from (file or `--set`).
+        origin: String,
+    },
+    /// A `--set` argument is not `KEY=VALUE`.
+    #[error("`--set {0}` must have the form KEY=VALUE (for example `--set omega=50`)")]
+    BadSet(String),
+    /// A parameter is unknown or out of its domain.
+    #[error("{origin}: {source}")]
+    Param {
+        /// Where it came from.
+        origin: String,
+        /// The parameter error (names the key, the value and what is allowed).
+        source: ParamError,
+    },
+}
+
+/// Build the parameters from an optional TOML file and `KEY=VALUE` overrides.
+pub fn assemble(file: Option<&Path>, sets: &[String]) -> Result<Params, ScenarioError> {
+    let mut p = Params::default();
+    if let Some(path) = file {
+        let origin = format!("scenario file `{}`", path.display());
+        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+            path: path.display().to_string(),
+            source,
+        })?;
+        let table: toml::Table =
+            text.parse()
+                .map_err(|e: toml::de::Error| ScenarioError::Parse {
+                    path: path.display().to_string(),
+                    message: e.to_string(),
+                })?;
+        for (key, value) in &table {
+            let v = match value {
+                toml::Value::Float(f) => *f,
+                toml::Value::Integer(i) => *i as f64,
+                other => {
+                    // An unknown key is the more useful message.
+                    if params::spec(key).is_none() {
+                        return Err(param_err(
+                            &origin,
+                            ParamError::UnknownKey { key: key.clone() },
+                        ));
+                    }
+                    return Err(ScenarioError::NotNumber {
+                        key: key.clone(),
+                        value: other.to_string(),
+                        origin,
+                    });
+                }
+            };
+            p.set(key, v).map_err(|e| param_err(&origin, e))?;
+        }
+    }
+    for s in sets {
+        let (key, value) = parse_set(s)?;
+        let origin = format!("--set {s}");
+        let v: f64 = value.trim().parse().map_err(|_| {
+            if params::spec(key).is_none() {
+                param_err(
+                    &origin,
+                    ParamError::UnknownKey {
+                        key: key.to_string(),
+                    },
+                )
+            } else {
+                ScenarioError::NotNumber {
+                    key: key.to_string(),
+                    value: value.to_string(),
+                    origin: origin.clone(),
+                }
+            }
+        })?;
+        p.set(key.trim(), v).map_err(|e| param_err(&origin, e))?;
+    }
+    Ok(p)
+}
+
+fn param_err(origin: &str, source: ParamError) -> ScenarioError {
+    ScenarioError::Param {
+        origin: origin.to_string(),
+        source,
+    }
+}
+
+/// Split `KEY=VALUE`.
+pub fn parse_set(s: &str) -> Result<(&str, &str), ScenarioError> {
+    match s.split_once('=') {
+        Some((k, v)) if !k.trim().is_empty() => Ok((k.trim(), v)),
+        _ => Err(ScenarioError::BadSet(s.to_string())),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_overrides_file_overrides_defaults() {
+        let dir = std::env::temp_dir().join(format!("vibrobot-scn-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("s.toml");
+        std::fs::write(&f, "omega = 50\nF = 300.0\n").unwrap();
+        let p = assemble(Some(&f), &["F=150".into()]).unwrap();
+        assert_eq!((p.omega, p.force, p.m), (50.0, 150.0, 0.25));
+    }
+
+    #[test]
+    fn errors_name_the_key() {
+        for (set, key) in [
+            ("omega=abc", "omega"),
+            ("mass=1", "mass"),
+            ("m=-1", "m"),
+            ("F=nan", "F"),
+        ] {
+            let e = assemble(None, &[set.into()]).unwrap_err().to_string();
+            assert!(e.contains(&format!("`{key}`")), "{e}");
+        }
+    }
+}

@@ -1,0 +1,217 @@
+//! The `vibrobot` binary as a user runs it: output formats, files, and exit codes.
+
+use assert_cmd::Command;
+use predicates::prelude::*;
+
+fn vibrobot() -> Command {
+    Command::cargo_bin("vibrobot").unwrap()
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = vibrobot().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn simulate_json_has_every_documented_field() {
+    let v = json(&["simulate", "--json"]);
+    for key in [
+        "t_end",
+        "x1_end",
+        "v1_end",
+        "x2_end",
+        "v2_end",
+        "mean_speed",
+        "steady_speed",
+        "impacts",
+        "segments",
+        "min_rel_disp",
+        "max_rel_disp",
+        "stick_fraction",
+        "energy_residual",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key} in {v}");
+    }
+    // The model notes' reference for the default scenario.
+    assert!((v["x2_end"].as_f64().unwrap() + 0.0320523).abs() < 1e-6);
+    assert_eq!(v["impacts"].as_u64(), Some(27));
+}
+
+#[test]
+fn set_overrides_the_scenario_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("s.toml");
+    std::fs::write(&f, "omega = 50\nt_end = 1.0\n").unwrap();
+    let from_file = json(&["simulate", f.to_str().unwrap(), "--json"]);
+    let direct = json(&["simulate", "--set", "omega=50", "--t-end", "1", "--json"]);
+    assert_eq!(from_file["x2_end"], direct["x2_end"]);
+    let overridden = json(&[
+        "simulate",
+        f.to_str().unwrap(),
+        "--set",
+        "omega=30",
+        "--json",
+    ]);
+    let base_1s = json(&["simulate", "--t-end", "1", "--json"]);
+    assert_eq!(overridden["x2_end"], base_1s["x2_end"]);
+}
+
+#[test]
+fn human_summary_is_printed_without_json() {
+    vibrobot()
+        .args(["simulate", "--t-end", "1"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("mean speed").and(predicate::str::contains("impacts")));
+}
+
+#[test]
+fn timestep_method_agrees_roughly_and_reports_itself() {
+    let v = json(&["simulate", "--method", "timestep", "--dt", "1e-5", "--json"]);
+    assert_eq!(v["method"], "timestep");
+    // First-order method: the core tests bound its relative error by 1000·dt, i.e. 1 % of
+    // the reference −0.0320523 m at dt = 1e-5 s (measured: 0.18 %).
+    assert!((v["x2_end"].as_f64().unwrap() + 0.0320523).abs() < 0.01 * 0.0320523);
+}
+
+#[test]
+fn out_writes_the_trajectory_and_plots() {
+    let dir = tempfile::tempdir().unwrap();
+    vibrobot()
+        .args(["simulate", "--out", dir.path().to_str().unwrap()])
+        .assert()
+        .success();
+    for f in [
+        "trajectory.csv",
+        "displacements.png",
+        "displacements.svg",
+        "platform_speed.png",
+        "platform_speed.svg",
+        "platform_position.png",
+        "platform_position.svg",
+    ] {
+        let p = dir.path().join(f);
+        assert!(
+            p.metadata().map(|m| m.len() > 1000).unwrap_or(false),
+            "{f} missing or empty"
+        );
+    }
+    let csv = std::fs::read_to_string(dir.path().join("trajectory.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert!(lines.next().unwrap().starts_with("t,x1,v1,x2,v2,u,mode"));
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // Dense (200 per period over 5 s ≈ 4800) plus one row per event (166), in time order.
+    assert!(rows.len() > 4800, "{}", rows.len());
+    let events = rows.iter().filter(|r| r[7] == "1").count();
+    assert_eq!(events, 166);
+    let t: Vec<f64> = rows.iter().map(|r| r[0].parse().unwrap()).collect();
+    assert!(t.windows(2).all(|w| w[0] <= w[1]));
+    assert_eq!(*t.last().unwrap(), 5.0);
+}
+
+#[test]
+fn params_lists_every_key_with_unit() {
+    vibrobot().arg("params").assert().success().stdout(
+        predicate::str::contains("omega")
+            .and(predicate::str::contains("rad/s"))
+            .and(predicate::str::contains("t_end")),
+    );
+}
+
+/// Each bad input: exit code 2 and a message naming what to fix.
+#[test]
+fn bad_input_exits_2_and_names_the_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad_toml = dir.path().join("bad.toml");
+    std::fs::write(&bad_toml, "omega = = 3\n").unwrap();
+    let string_value = dir.path().join("str.toml");
+    std::fs::write(&string_value, "omega = \"fast\"\n").unwrap();
+    let missing = dir.path().join("missing.toml");
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (vec!["--set".into(), "mass=1".into()], "mass"),
+        (vec!["--set".into(), "omega=fast".into()], "omega"),
+        (vec!["--set".into(), "omega=nan".into()], "omega"),
+        (vec!["--set".into(), "F=inf".into()], "F"),
+        (vec!["--set".into(), "m=0".into()], "`m`"),
+        (vec!["--set".into(), "M=-5".into()], "`M`"),
+        (vec!["--set".into(), "c=-1".into()], "`c`"),
+        (vec!["--set".into(), "c1=-1".into()], "`c1`"),
+        (vec!["--set".into(), "mu=-0.1".into()], "`mu`"),
+        (vec!["--set".into(), "mu1=-0.1".into()], "`mu1`"),
+        (vec!["--set".into(), "f1=-0.1".into()], "`f1`"),
+        (vec!["--set".into(), "f2=-0.1".into()], "`f2`"),
+        (vec!["--set".into(), "ratio=0".into()], "`ratio`"),
+        (vec!["--set".into(), "ratio=1.2".into()], "`ratio`"),
+        (vec!["--set".into(), "delta=0".into()], "`delta`"),
+        (vec!["--set".into(), "omega=0".into()], "`omega`"),
+        (vec!["--set".into(), "t_end=0".into()], "`t_end`"),
+        (vec!["--t-end".into(), "-1".into()], "`t_end`"),
+        (vec!["--rtol".into(), "-1e-8".into()], "`rtol`"),
+        (
+            vec![
+                "--method".into(),
+                "timestep".into(),
+                "--dt".into(),
+                "-1".into(),
+            ],
+            "`dt`",
+        ),
+        (vec!["--dt".into(), "1e-5".into()], "`dt`"),
+        (
+            vec!["--steady-periods".into(), "1000".into()],
+            "steady-periods",
+        ),
+        (vec!["--set".into(), "omega".into()], "KEY=VALUE"),
+        (
+            vec![
+                "--method".into(),
+                "timestep".into(),
+                "--dt".into(),
+                "0".into(),
+            ],
+            "`dt`",
+        ),
+        (
+            vec![
+                "--method".into(),
+                "timestep".into(),
+                "--dt".into(),
+                "10".into(),
+            ],
+            "`dt`",
+        ),
+        (vec!["--rtol".into(), "0".into()], "`rtol`"),
+        (vec![bad_toml.display().to_string()], "not valid TOML"),
+        (vec![string_value.display().to_string()], "omega"),
+        (vec![missing.display().to_string()], "cannot read"),
+    ];
+    for (args, needle) in cases {
+        let out = vibrobot().arg("simulate").args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+    }
+}
+
+#[test]
+fn a_run_that_cannot_finish_exits_1_and_says_where() {
+    // A step budget of 50 is exhausted long before 5 s: the error names t and the mode.
+    let out = vibrobot()
+        .args(["simulate", "--max-steps", "50"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("step limit of 50")
+            && stderr.contains("t = ")
+            && stderr.contains("mode ground"),
+        "{stderr}"
+    );
+}

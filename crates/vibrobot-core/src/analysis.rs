@@ -1,0 +1,280 @@
+//! Measurements of a run: speeds, step and stroke, sticking, impacts, energy balance.
+//!
+//! [`Measure`] is an observer: it reads every piece and event as the integrator produces them
+//! and keeps only a few numbers, so it costs no allocation and its memory does not grow with the
+//! simulated time.
+
+use crate::model::MobileRobot;
+use crate::observe::{Event, Flow, Observer, Piece};
+
+/// What a run measured (SI units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Summary {
+    /// Simulated time reached, s.
+    pub t_end: f64,
+    /// Final body position, m.
+    pub x1_end: f64,
+    /// Final body velocity, m/s.
+    pub v1_end: f64,
+    /// Final platform position, m.
+    pub x2_end: f64,
+    /// Final platform velocity, m/s.
+    pub v2_end: f64,
+    /// Mean platform speed `(x2(t_end) − x2(t0)) / (t_end − t0)`, m/s.
+    pub mean_speed: f64,
+    /// Mean platform speed over the last `steady_periods` whole excitation periods, m/s.
+    pub steady_speed: f64,
+    /// Number of excitation periods in the steady-speed window (0: the whole run was used).
+    pub steady_periods: u32,
+    /// Number of restricting-spring engagements (open → engaged).
+    pub impacts: u64,
+    /// Number of integration segments (mode intervals).
+    pub segments: u64,
+    /// Smallest relative displacement `x1 − x2`, m.
+    pub min_rel_disp: f64,
+    /// Largest relative displacement `x1 − x2`, m.
+    pub max_rel_disp: f64,
+    /// Fraction of the run during which the platform sticks to the ground.
+    pub stick_fraction: f64,
+    /// Work done by the drive, J.
+    pub drive_work: f64,
+    /// Energy lost to friction, J.
+    pub friction_loss: f64,
+    /// Energy lost to viscous damping, J.
+    pub damping_loss: f64,
+    /// Energy balance `(W − D_friction − D_damping − ΔE) / |W|`, –.
+    pub energy_residual: f64,
+}
+
+impl Summary {
+    /// Every measurement as `(name, value)`, in a fixed order: the columns of sweep tables
+    /// and the fields of JSON output.
+    pub fn fields(&self) -> [(&'static str, Value); 17] {
+        use Value::{Count, Real};
+        [
+            ("t_end", Real(self.t_end)),
+            ("x1_end", Real(self.x1_end)),
+            ("v1_end", Real(self.v1_end)),
+            ("x2_end", Real(self.x2_end)),
+            ("v2_end", Real(self.v2_end)),
+            ("mean_speed", Real(self.mean_speed)),
+            ("steady_speed", Real(self.steady_speed)),
+            ("steady_periods", Count(self.steady_periods as u64)),
+            ("impacts", Count(self.impacts)),
+            ("segments", Count(self.segments)),
+            ("min_rel_disp", Real(self.min_rel_disp)),
+            ("max_rel_disp", Real(self.max_rel_disp)),
+            ("stick_fraction", Real(self.stick_fraction)),
+            ("drive_work", Real(self.drive_work)),
+            ("friction_loss", Real(self.friction_loss)),
+            ("damping_loss", Real(self.damping_loss)),
+            ("energy_residual", Real(self.energy_residual)),
+        ]
+    }
+}
+
+/// One measured value: a real number or a count.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Value {
+    /// A real number (SI units).
+    Real(f64),
+    /// A count.
+    Count(u64),
+}
+
+impl Value {
+    /// The value as `f64`.
+    pub fn as_f64(self) -> f64 {
+        match self {
+            Value::Real(v) => v,
+            Value::Count(n) => n as f64,
+        }
+    }
+}
+
+impl std::fmt::Display for Value {
+    /// Shortest text that reads back to the same number.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Real(v) => write!(f, "{v}"),
+            Value::Count(n) => write!(f, "{n}"),
+        }
+    }
+}
+
+/// Steady-speed window: the last `periods` excitation periods before `t_end`.
+pub fn steady_window(
+    t0: f64,
+    t_end: f64,
+    period: f64,
+    periods: Option<u32>,
+) -> Result<(f64, u32), u32> {
+    let available = ((t_end - t0) / period + 1e-9).floor().max(0.0) as u32;
+    let n = match periods {
+        Some(n) if n > available || n == 0 => return Err(available),
+        Some(n) => n,
+        None => available / 2,
+    };
+    if n == 0 {
+        return Ok((t0, 0));
+    }
+    Ok((t_end - n as f64 * period, n))
+}
+
+/// Observer that measures a run of a [`MobileRobot`].
+pub struct Measure<'m, const N: usize, M> {
+    model: &'m M,
+    t0: f64,
+    x2_start: f64,
+    energy_start: f64,
+    window_start: f64,
+    window_periods: u32,
+    x2_window: Option<f64>,
+    impacts: u64,
+    segments: u64,
+    min_u: f64,
+    max_u: f64,
+    stuck_time: f64,
+    summary: Option<Summary>,
+}
+
+impl<'m, const N: usize, M: MobileRobot<N>> Measure<'m, N, M> {
+    /// Measure a run whose steady-speed window starts at `window_start` and spans
+    /// `window_periods` periods (from [`steady_window`]).
+    pub fn new(model: &'m M, window_start: f64, window_periods: u32) -> Self {
+        Measure {
+            model,
+            t0: 0.0,
+            x2_start: 0.0,
+            energy_start: 0.0,
+            window_start,
+            window_periods,
+            x2_window: None,
+            impacts: 0,
+            segments: 0,
+            min_u: f64::INFINITY,
+            max_u: f64::NEG_INFINITY,
+            stuck_time: 0.0,
+            summary: None,
+        }
+    }
+
+    /// The measurements, once the run has finished.
+    pub fn summary(&self) -> Option<Summary> {
+        self.summary
+    }
+
+    fn see_u(&mut self, x: &[f64; N]) {
+        let u = self.model.relative_displacement(x);
+        self.min_u = self.min_u.min(u);
+        self.max_u = self.max_u.max(u);
+    }
+}
+
+impl<const N: usize, M: MobileRobot<N>> Observer<N, M::Mode> for Measure<'_, N, M> {
+    fn start(&mut self, t: f64, x: &[f64; N], _mode: M::Mode) -> Flow {
+        self.t0 = t;
+        self.x2_start = self.model.platform_position(x);
+        let e = self.model.energy(t, x);
+        self.energy_start = e.kinetic + e.elastic;
+        self.segments = 1;
+        if self.window_start <= t {
+            self.x2_window = Some(self.x2_start);
+        }
+        self.see_u(x);
+        Flow::Continue
+    }
+
+    fn piece<P: Piece<N>>(&mut self, mode: M::Mode, piece: &P) -> Flow {
+        let (t0, t1) = (piece.t0(), piece.t1());
+        if self.model.platform_stuck(mode) {
+            self.stuck_time += t1 - t0;
+        }
+        if self.x2_window.is_none() && self.window_start <= t1 {
+            let mut xw = [0.0; N];
+            piece.eval(self.window_start, &mut xw);
+            self.x2_window = Some(self.model.platform_position(&xw));
+        }
+        self.see_u(piece.x1());
+        // An extremum of u inside the piece is where the relative velocity changes sign.
+        let (w0, w1) = (
+            self.model.relative_velocity(piece.x0()),
+            self.model.relative_velocity(piece.x1()),
+        );
+        if w0 * w1 < 0.0 {
+            let mut xs = [0.0; N];
+            let (mut a, mut b) = (t0, t1);
+            for _ in 0..60 {
+                let m = 0.5 * (a + b);
+                piece.eval(m, &mut xs);
+                if (self.model.relative_velocity(&xs) > 0.0) == (w0 > 0.0) {
+                    a = m;
+                } else {
+                    b = m;
+                }
+            }
+            piece.eval(0.5 * (a + b), &mut xs);
+            self.see_u(&xs);
+        }
+        Flow::Continue
+    }
+
+    fn event(&mut self, e: &Event<N, M::Mode>) -> Flow {
+        self.segments += 1;
+        if !self.model.stop_engaged(e.from) && self.model.stop_engaged(e.to) {
+            self.impacts += 1;
+        }
+        Flow::Continue
+    }
+
+    fn finish(&mut self, t: f64, x: &[f64; N], _mode: M::Mode) {
+        let m = self.model;
+        let x2 = m.platform_position(x);
+        let v2 = m.platform_velocity(x);
+        let e = m.energy(t, x);
+        let duration = t - self.t0;
+        let mean_speed = if duration > 0.0 {
+            (x2 - self.x2_start) / duration
+        } else {
+            0.0
+        };
+        let steady_speed = match self.x2_window {
+            Some(xw) if self.window_periods > 0 && t > self.window_start => {
+                (x2 - xw) / (t - self.window_start)
+            }
+            _ => mean_speed,
+        };
+        let balance = e.drive_work
+            - e.friction_loss
+            - e.damping_loss
+            - (e.kinetic + e.elastic - self.energy_start);
+        let reference = e
+            .drive_work
+            .abs()
+            .max(self.energy_start.abs())
+            .max(f64::MIN_POSITIVE);
+        self.summary = Some(Summary {
+            t_end: t,
+            x1_end: x2 + m.relative_displacement(x),
+            v1_end: v2 + m.relative_velocity(x),
+            x2_end: x2,
+            v2_end: v2,
+            mean_speed,
+            steady_speed,
+            steady_periods: self.window_periods,
+            impacts: self.impacts,
+            segments: self.segments,
+            min_rel_disp: self.min_u,
+            max_rel_disp: self.max_u,
+            stick_fraction: if duration > 0.0 {
+                self.stuck_time / duration
+            } else {
+                0.0
+            },
+            drive_work: e.drive_work,
+            friction_loss: e.friction_loss,
+            damping_loss: e.damping_loss,
+            energy_residual: balance / reference,
+        });
+    }
+}

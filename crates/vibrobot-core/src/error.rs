@@ -1,0 +1,83 @@
+//! Typed errors of the core library. Every variant carries what a user needs to fix the input:
+//! the key or option, the offending value, and what is allowed; or where (t, mode) a run failed.
+
+use thiserror::Error;
+
+/// A parameter or option that cannot be used.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ParamError {
+    /// The key is not one of the model's parameters.
+    #[error("unknown parameter `{key}`; known parameters: {}", crate::params::keys().collect::<Vec<_>>().join(", "))]
+    UnknownKey {
+        /// The key as given.
+        key: String,
+    },
+    /// The value is outside what the parameter allows.
+    #[error("parameter `{key}` = {value} is not allowed: expected {expected}")]
+    OutOfDomain {
+        /// The parameter's key.
+        key: &'static str,
+        /// The offending value.
+        value: f64,
+        /// What is allowed.
+        expected: &'static str,
+    },
+    /// A run option (not a model parameter) is invalid.
+    #[error("option `{name}` = {value} is not allowed: expected {expected}")]
+    BadOption {
+        /// The option's name (as spelled on the command line).
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+        /// What is allowed.
+        expected: String,
+    },
+}
+
+/// A run that could not be completed.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SimError {
+    /// Invalid input.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// Events accumulate at a point in time (Zeno behaviour or chattering).
+    #[error("Zeno behaviour: {count} events within {span:.3e} s at t = {t:.12} s in mode {mode}")]
+    Zeno {
+        /// Time at which the accumulation was detected, s.
+        t: f64,
+        /// Mode the system was in.
+        mode: String,
+        /// Number of events in the accumulation.
+        count: usize,
+        /// Time spanned by those events, s.
+        span: f64,
+    },
+    /// The step size became too small to make progress.
+    #[error("step size underflow: h = {h:.3e} s at t = {t:.12} s in mode {mode}")]
+    StepUnderflow {
+        /// Time, s.
+        t: f64,
+        /// Step size that was rejected, s.
+        h: f64,
+        /// Mode the system was in.
+        mode: String,
+    },
+    /// The run needed more steps than allowed.
+    #[error("step limit of {limit} reached at t = {t:.12} s in mode {mode}")]
+    StepLimit {
+        /// Time reached, s.
+        t: f64,
+        /// The limit.
+        limit: u64,
+        /// Mode the system was in.
+        mode: String,
+    },
+    /// The state stopped being finite.
+    #[error("state became non-finite at t = {t:.12} s in mode {mode}")]
+    NonFinite {
+        /// Time, s.
+        t: f64,
+        /// Mode the system was in.
+        mode: String,
+    },
+}

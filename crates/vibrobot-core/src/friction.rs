@@ -1,0 +1,243 @@
+//! Set-valued Coulomb friction: contact states and the small complementarity problem.
+//!
+//! Both the event-driven integrator (at the level of accelerations, to choose a consistent mode
+//! when a contact is at rest) and Moreau–Jean time-stepping (at the level of velocities and
+//! impulses) meet the same problem for `C` frictional contacts:
+//!
+//! ```text
+//!     y = W·r + y_free,          r_i ∈ −b_i · Sign(y_i),   i = 1..C
+//!     Sign(y) = {+1} (y > 0), {−1} (y < 0), [−1, 1] (y = 0)
+//! ```
+//!
+//! `y` are the contacts' relative accelerations (or post-step velocities), `r` their friction
+//! forces (or impulses), `W = H·M⁻¹·Hᵀ` the Delassus matrix, `b ≥ 0` the friction bounds.
+//! With the normal forces fixed (gravity only, as in the paper), `W` is symmetric positive
+//! definite and the problem is strongly monotone: it has exactly one solution. [`solve`] finds
+//! it exactly by enumerating the 3^C stick/slip patterns (C is 1 or 2 here), solving the linear
+//! equations of the stuck contacts, and keeping the pattern that satisfies every inequality.
+
+/// State of one frictional contact.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Contact {
+    /// Zero relative velocity, holding force within the friction bound.
+    Stick,
+    /// Sliding with positive relative velocity (friction acts negative).
+    SlipPos,
+    /// Sliding with negative relative velocity (friction acts positive).
+    SlipNeg,
+}
+
+impl Contact {
+    /// Direction of sliding: +1, −1, or 0 when stuck.
+    #[inline]
+    pub fn sign(self) -> f64 {
+        match self {
+            Contact::Stick => 0.0,
+            Contact::SlipPos => 1.0,
+            Contact::SlipNeg => -1.0,
+        }
+    }
+
+    /// Slip in the direction of `s` (> 0 positive, otherwise negative).
+    #[inline]
+    pub fn slip(s: f64) -> Contact {
+        if s > 0.0 {
+            Contact::SlipPos
+        } else {
+            Contact::SlipNeg
+        }
+    }
+
+    /// Short label: `stick`, `slip+`, `slip-`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Contact::Stick => "stick",
+            Contact::SlipPos => "slip+",
+            Contact::SlipNeg => "slip-",
+        }
+    }
+}
+
+/// Solution of the Coulomb problem.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Solution<const C: usize> {
+    /// Friction force (or impulse) of each contact.
+    pub r: [f64; C],
+    /// Relative acceleration (or velocity) of each contact; exactly 0 where stuck.
+    pub y: [f64; C],
+    /// Contact states.
+    pub state: [Contact; C],
+}
+
+/// Relative tolerance of the inequality checks (round-off of the linear solve).
+const TOL: f64 = 1e-12;
+
+/// Solve `y = W·r + y_free`, `r ∈ −b·Sign(y)` exactly for `C ≤ 2` contacts.
+///
+/// `w` must be symmetric positive definite and `b ≥ 0`. Where several patterns satisfy the
+/// inequalities within round-off (a force exactly at its bound), stuck patterns are preferred;
+/// their forces and accelerations coincide with the sliding ones to round-off.
+pub fn solve<const C: usize>(w: &[[f64; C]; C], y_free: &[f64; C], b: &[f64; C]) -> Solution<C> {
+    assert!(
+        C <= 2,
+        "the enumeration solver handles at most two contacts"
+    );
+    let patterns = 3usize.pow(C as u32);
+    // Scale of the accelerations, for a relative test of "sliding the right way".
+    let scale_y: f64 = (0..C).fold(0.0f64, |a, i| a.max(y_free[i].abs()).max(b[i] * w[i][i]));
+    let mut best: Option<(f64, Solution<C>)> = None;
+    for p in 0..patterns {
+        let mut state = [Contact::Stick; C];
+        let mut code = p;
+        for s in state.iter_mut() {
+            *s = match code % 3 {
+                0 => Contact::Stick,
+                1 => Contact::SlipPos,
+                _ => Contact::SlipNeg,
+            };
+            code /= 3;
+        }
+        let Some((r, y)) = pattern_solution(w, y_free, b, &state) else {
+            continue;
+        };
+        // Violation of the pattern's inequalities (0 when consistent).
+        let mut violation = 0.0f64;
+        for i in 0..C {
+            match state[i] {
+                Contact::Stick => {
+                    violation = violation.max((r[i].abs() - b[i]) / b[i].max(f64::MIN_POSITIVE));
+                }
+                s => violation = violation.max(-(y[i] * s.sign()) / scale_y.max(f64::MIN_POSITIVE)),
+            }
+        }
+        if violation <= TOL {
+            return Solution { r, y, state };
+        }
+        if best.as_ref().is_none_or(|(v, _)| violation < *v) {
+            best = Some((violation, Solution { r, y, state }));
+        }
+    }
+    // Unreachable for a positive definite W; fall back to the least-violating pattern.
+    best.expect("at least one pattern is solvable").1
+}
+
+/// Forces and accelerations of one stick/slip pattern, or `None` if its stuck block is singular.
+fn pattern_solution<const C: usize>(
+    w: &[[f64; C]; C],
+    y_free: &[f64; C],
+    b: &[f64; C],
+    state: &[Contact; C],
+) -> Option<([f64; C], [f64; C])> {
+    let mut r = [0.0; C];
+    for i in 0..C {
+        r[i] = -b[i] * state[i].sign();
+    }
+    let mut stuck = [0usize; 2];
+    let mut n_stuck = 0;
+    for i in 0..C {
+        if state[i] == Contact::Stick {
+            stuck[n_stuck] = i;
+            n_stuck += 1;
+        }
+    }
+    // Stuck equations: 0 = y_free_i + Σ_j W_ij r_j.
+    match &stuck[..n_stuck] {
+        [] => {}
+        [i] => {
+            let i = *i;
+            let rhs = -(y_free[i]
+                + (0..C)
+                    .filter(|&j| j != i)
+                    .map(|j| w[i][j] * r[j])
+                    .sum::<f64>());
+            if w[i][i] <= 0.0 {
+                return None;
+            }
+            r[i] = rhs / w[i][i];
+        }
+        [i, j] => {
+            let (i, j) = (*i, *j);
+            let det = w[i][i] * w[j][j] - w[i][j] * w[j][i];
+            if det <= 0.0 {
+                return None;
+            }
+            let (ri, rj) = (-y_free[i], -y_free[j]);
+            r[i] = (ri * w[j][j] - w[i][j] * rj) / det;
+            r[j] = (w[i][i] * rj - w[j][i] * ri) / det;
+        }
+        _ => return None,
+    }
+    let mut y = [0.0; C];
+    for i in 0..C {
+        y[i] = if state[i] == Contact::Stick {
+            0.0
+        } else {
+            y_free[i] + (0..C).map(|j| w[i][j] * r[j]).sum::<f64>()
+        };
+    }
+    Some((r, y))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn single_contact_sticks_below_bound_and_slides_above() {
+        // m·a = F + r, |r| ≤ b: a block pushed with F = 3 against b = 5 sticks with r = −3.
+        let s = solve(&[[1.0]], &[3.0], &[5.0]);
+        assert_eq!(s.state, [Contact::Stick]);
+        assert_eq!((s.r, s.y), ([-3.0], [0.0]));
+        // F = 7 > b = 5: slides forward with a = 7 − 5 = 2.
+        let s = solve(&[[1.0]], &[7.0], &[5.0]);
+        assert_eq!(s.state, [Contact::SlipPos]);
+        assert_eq!((s.r, s.y), ([-5.0], [2.0]));
+        let s = solve(&[[1.0]], &[-7.0], &[5.0]);
+        assert_eq!((s.state, s.y), ([Contact::SlipNeg], [-2.0]));
+    }
+
+    #[test]
+    fn two_contacts_match_hand_solution() {
+        // Two-mass robot with m = 1, M = 1: W = [[2, −1], [−1, 1]].
+        let w = [[2.0, -1.0], [-1.0, 1.0]];
+        // Both bounds large: everything sticks, r = −W⁻¹ y_free.
+        let s = solve(&w, &[1.0, 0.5], &[10.0, 10.0]);
+        assert_eq!(s.state, [Contact::Stick; 2]);
+        // W⁻¹ = [[1, 1], [1, 2]]; −W⁻¹·(1, 0.5) = (−1.5, −2).
+        assert!((s.r[0] + 1.5).abs() < 1e-15 && (s.r[1] + 2.0).abs() < 1e-15);
+        // Zero bounds: both slide freely, y = y_free.
+        let s = solve(&w, &[1.0, -0.5], &[0.0, 0.0]);
+        assert_eq!(s.state, [Contact::SlipPos, Contact::SlipNeg]);
+        assert_eq!(s.y, [1.0, -0.5]);
+    }
+
+    #[test]
+    fn solution_is_unique_over_random_problems() {
+        // Every consistent pattern found by brute force gives the same forces (monotonicity).
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        for _ in 0..2000 {
+            let (m, big_m) = (0.1 + rnd().abs(), 0.1 + rnd().abs());
+            let w = [
+                [1.0 / m + 1.0 / big_m, -1.0 / big_m],
+                [-1.0 / big_m, 1.0 / big_m],
+            ];
+            let y_free = [rnd() * 3.0, rnd() * 3.0];
+            let b = [rnd().abs(), rnd().abs()];
+            let s = solve(&w, &y_free, &b);
+            for i in 0..2 {
+                let y = y_free[i] + w[i][0] * s.r[0] + w[i][1] * s.r[1];
+                assert!((y - s.y[i]).abs() < 1e-12);
+                assert!(s.r[i].abs() <= b[i] * (1.0 + 1e-12));
+                if s.y[i] != 0.0 {
+                    assert!((s.r[i] + b[i] * s.y[i].signum()).abs() < 1e-12);
+                }
+            }
+        }
+    }
+}

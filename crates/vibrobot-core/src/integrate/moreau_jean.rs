@@ -1,0 +1,199 @@
+//! Moreau–Jean time-stepping with set-valued friction: the independent cross-check.
+//!
+//! No events are located. Each step of size `h` from `(t, q, v)` is Moreau's midpoint scheme:
+//!
+//! ```text
+//!   q_m   = q + h/2 · v,   t_m = t + h/2
+//!   y     = v + h · W · Q(t_m, q_m, v) + W · P        (W = M⁻¹, contact velocities = v)
+//!   P_i   ∈ −h · b_i · Sign(y_i)                      (Coulomb, solved exactly)
+//!   v⁺    = y,   q⁺ = q_m + h/2 · v⁺
+//! ```
+//!
+//! The friction impulses `P` come from the same exact complementarity solver as the
+//! event-driven modes ([`crate::friction::solve`]), so a contact that sticks over a step has
+//! exactly zero velocity. The model's generalised coordinates are chosen so that every contact
+//! velocity is a generalised velocity (for the two-mass robot: `q = (u, x2)`, `v = (w, v2)`).
+//! The scheme is of first order where the contact state changes and of second order between;
+//! its agreement with the event-driven integrator as `h → 0` is a test.
+
+use crate::error::SimError;
+use crate::friction::{self, Contact};
+use crate::integrate::RunStats;
+use crate::model::HybridModel;
+use crate::observe::{Event, Flow, Observer, Piece};
+
+/// What Moreau–Jean time-stepping needs of a model with `D` degrees of freedom, each carrying
+/// one frictional contact.
+pub trait MoreauJeanModel<const N: usize, const D: usize>: HybridModel<N> {
+    /// Generalised positions and velocities (the contact velocities) of a state.
+    fn split(&self, x: &[f64; N]) -> ([f64; D], [f64; D]);
+    /// Write positions and velocities back into a state (other components untouched).
+    fn join(&self, q: &[f64; D], v: &[f64; D], x: &mut [f64; N]);
+    /// Inverse of the (constant) generalised mass matrix.
+    fn inverse_mass(&self) -> [[f64; D]; D];
+    /// Generalised non-friction forces.
+    fn generalized_force(&self, t: f64, q: &[f64; D], v: &[f64; D]) -> [f64; D];
+    /// Coulomb bounds of the contacts, N.
+    fn friction_bounds(&self) -> [f64; D];
+    /// Advance the model's quadratures (work, losses) over a step of size `h` whose midpoint
+    /// is `(t_m, q_m, v_m)`, given the friction power (≤ 0) over the step.
+    fn accumulate(
+        &self,
+        t_m: f64,
+        q_m: &[f64; D],
+        v_m: &[f64; D],
+        h: f64,
+        friction_power: f64,
+        x: &mut [f64; N],
+    );
+    /// The discrete mode of a state with the given contact states.
+    fn mode_from(&self, q: &[f64; D], contacts: [Contact; D]) -> Self::Mode;
+}
+
+/// Settings of Moreau–Jean time-stepping.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MoreauJean {
+    /// Step size, s.
+    pub dt: f64,
+}
+
+/// Linear interpolation between two time steps.
+struct LinearPiece<'a, const N: usize> {
+    t0: f64,
+    t1: f64,
+    x0: &'a [f64; N],
+    x1: &'a [f64; N],
+}
+
+impl<const N: usize> Piece<N> for LinearPiece<'_, N> {
+    fn t0(&self) -> f64 {
+        self.t0
+    }
+    fn t1(&self) -> f64 {
+        self.t1
+    }
+    fn x0(&self) -> &[f64; N] {
+        self.x0
+    }
+    fn x1(&self) -> &[f64; N] {
+        self.x1
+    }
+    fn eval(&self, t: f64, out: &mut [f64; N]) {
+        let s = if self.t1 > self.t0 {
+            (t - self.t0) / (self.t1 - self.t0)
+        } else {
+            1.0
+        };
+        for i in 0..N {
+            out[i] = self.x0[i] + s * (self.x1[i] - self.x0[i]);
+        }
+    }
+}
+
+impl MoreauJean {
+    /// Integrate from `(t0, x0)` to `t_end` with steps of `dt` (the last one shortened),
+    /// reporting each step as a piece and each change of contact state as an event.
+    pub fn run<const N: usize, const D: usize, M, O>(
+        &self,
+        model: &M,
+        t0: f64,
+        x0: [f64; N],
+        t_end: f64,
+        observer: &mut O,
+    ) -> Result<(RunStats, [f64; N], M::Mode), SimError>
+    where
+        M: MoreauJeanModel<N, D>,
+        O: Observer<N, M::Mode>,
+    {
+        let w = model.inverse_mass();
+        let bounds = model.friction_bounds();
+        let mut x = x0;
+        let mut mode = model.initial_mode(t0, &mut x);
+        let mut stats = RunStats {
+            segments: 1,
+            ..RunStats::default()
+        };
+        let mut t = t0;
+        if observer.start(t, &x, mode) == Flow::Stop {
+            stats.stopped = true;
+            observer.finish(t, &x, mode);
+            return Ok((stats, x, mode));
+        }
+        let n_steps = ((t_end - t0) / self.dt).ceil().max(1.0) as u64;
+        let mut hb = [0.0; D];
+        for k in 0..n_steps {
+            // Step times by index, the last one landing exactly on t_end.
+            let t_next = if k + 1 == n_steps {
+                t_end
+            } else {
+                t0 + (k + 1) as f64 * self.dt
+            };
+            let h = t_next - t;
+            let (q, v) = model.split(&x);
+            let t_m = t + 0.5 * h;
+            let mut q_m = [0.0; D];
+            for i in 0..D {
+                q_m[i] = q[i] + 0.5 * h * v[i];
+                hb[i] = h * bounds[i];
+            }
+            let force = model.generalized_force(t_m, &q_m, &v);
+            let mut y_free = v;
+            for i in 0..D {
+                for j in 0..D {
+                    y_free[i] += h * w[i][j] * force[j];
+                }
+            }
+            let sol = friction::solve(&w, &y_free, &hb);
+            let v_new = sol.y;
+            let mut q_new = [0.0; D];
+            let mut v_m = [0.0; D];
+            let mut friction_power = 0.0;
+            for i in 0..D {
+                q_new[i] = q_m[i] + 0.5 * h * v_new[i];
+                v_m[i] = 0.5 * (v[i] + v_new[i]);
+                friction_power += sol.r[i] * v_new[i] / h;
+            }
+            let mut x_new = x;
+            model.join(&q_new, &v_new, &mut x_new);
+            model.accumulate(t_m, &q_m, &v_m, h, friction_power, &mut x_new);
+            if !x_new.iter().all(|c| c.is_finite()) {
+                return Err(SimError::NonFinite {
+                    t: t_next,
+                    mode: mode.to_string(),
+                });
+            }
+            let new_mode = model.mode_from(&q_new, sol.state);
+            stats.steps += 1;
+            let mut flow = observer.piece(
+                mode,
+                &LinearPiece {
+                    t0: t,
+                    t1: t_next,
+                    x0: &x,
+                    x1: &x_new,
+                },
+            );
+            t = t_next;
+            x = x_new;
+            if new_mode != mode {
+                stats.events += 1;
+                stats.segments += 1;
+                flow = flow.and(observer.event(&Event {
+                    t,
+                    x,
+                    from: mode,
+                    to: new_mode,
+                    guard: usize::MAX,
+                }));
+                mode = new_mode;
+            }
+            if flow == Flow::Stop {
+                stats.stopped = true;
+                break;
+            }
+        }
+        stats.t_end = t;
+        observer.finish(t, &x, mode);
+        Ok((stats, x, mode))
+    }
+}

@@ -1,0 +1,109 @@
+//! Robot models as hybrid dynamical systems.
+//!
+//! A model is a piecewise-smooth ODE `ẋ = f(t, x, mode)` on a fixed-size state `[f64; N]`,
+//! together with, for each discrete mode, a small set of *guards* `g_k(t, x) ≥ 0` that hold
+//! while the mode is valid, and a transition rule applied when a guard reaches zero. The
+//! event-driven integrator ([`crate::integrate`]) knows nothing else about the physics, so a new
+//! robot design is one new file implementing [`HybridModel`] (and [`MobileRobot`] for the
+//! measurements).
+
+pub mod two_mass;
+
+use std::fmt::Display;
+
+/// Most guards a mode may have.
+pub const MAX_GUARDS: usize = 8;
+
+/// Guard values of one mode at one instant.
+#[derive(Clone, Copy, Debug)]
+pub struct Guards {
+    /// Number of guards in use.
+    pub len: usize,
+    /// Guard values; the mode is valid while all are ≥ 0.
+    pub g: [f64; MAX_GUARDS],
+    /// Time derivatives of the guard values along the flow (used to catch grazing).
+    pub dg: [f64; MAX_GUARDS],
+}
+
+impl Default for Guards {
+    fn default() -> Self {
+        Guards {
+            len: 0,
+            g: [0.0; MAX_GUARDS],
+            dg: [0.0; MAX_GUARDS],
+        }
+    }
+}
+
+impl Guards {
+    /// Append one guard value and its time derivative.
+    #[inline]
+    pub fn push(&mut self, g: f64, dg: f64) {
+        self.g[self.len] = g;
+        self.dg[self.len] = dg;
+        self.len += 1;
+    }
+}
+
+/// A piecewise-smooth dynamical system with guarded mode switches.
+pub trait HybridModel<const N: usize> {
+    /// Discrete mode (e.g. the contacts' stick/slip states and whether a stop is engaged).
+    type Mode: Copy + PartialEq + std::fmt::Debug + Display;
+
+    /// The vector field `ẋ = f(t, x)` of `mode`.
+    fn rhs(&self, t: f64, x: &[f64; N], mode: Self::Mode, dx: &mut [f64; N]);
+
+    /// The guards of `mode` at `(t, x)`; `dx` is `ẋ` there (for the guards' rates).
+    fn guards(&self, t: f64, x: &[f64; N], dx: &[f64; N], mode: Self::Mode, out: &mut Guards);
+
+    /// The mode consistent with a state (used at the start of a run). May project the state
+    /// onto the mode's manifold (e.g. set a velocity that is zero to round-off to exactly zero).
+    fn initial_mode(&self, t: f64, x: &mut [f64; N]) -> Self::Mode;
+
+    /// Guard `guard` of `mode` has reached zero at `(t, x)`: return the new mode, projecting the
+    /// state where the new mode requires it.
+    fn transition(&self, t: f64, x: &mut [f64; N], mode: Self::Mode, guard: usize) -> Self::Mode;
+
+    /// Largest step the integrator may take in `mode`, s. Guards are sampled a few times per
+    /// step, so this bounds how short a guard excursion can be and still be seen (see
+    /// [`crate::event`]).
+    fn max_step(&self, mode: Self::Mode) -> f64;
+
+    /// Absolute error scale of each state component (added to the relative tolerance).
+    fn abs_scale(&self) -> [f64; N];
+}
+
+/// Budget of the mechanical energy over a run, J.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Energy {
+    /// Kinetic energy.
+    pub kinetic: f64,
+    /// Elastic energy of the springs.
+    pub elastic: f64,
+    /// Work done by the drive since the start.
+    pub drive_work: f64,
+    /// Energy dissipated by friction since the start.
+    pub friction_loss: f64,
+    /// Energy dissipated by viscous damping since the start.
+    pub damping_loss: f64,
+}
+
+/// What the measurements need to know of a mobile robot model.
+pub trait MobileRobot<const N: usize>: HybridModel<N> {
+    /// Platform (robot body) position, m.
+    fn platform_position(&self, x: &[f64; N]) -> f64;
+    /// Platform velocity, m/s.
+    fn platform_velocity(&self, x: &[f64; N]) -> f64;
+    /// Displacement of the exciting body relative to the platform, m.
+    fn relative_displacement(&self, x: &[f64; N]) -> f64;
+    /// Velocity of the exciting body relative to the platform, m/s.
+    fn relative_velocity(&self, x: &[f64; N]) -> f64;
+    /// Whether the platform is stuck to the ground in `mode`.
+    fn platform_stuck(&self, mode: Self::Mode) -> bool;
+    /// Whether the restricting spring (the impact stop) is engaged in `mode`.
+    fn stop_engaged(&self, mode: Self::Mode) -> bool;
+    /// Energy budget at a state.
+    fn energy(&self, t: f64, x: &[f64; N]) -> Energy;
+    /// Excitation period, s.
+    fn period(&self) -> f64;
+}

@@ -1,0 +1,600 @@
+//! The paper's two-mass vibro-impact robot: equation (8) of Korendiy (2018), read as the model
+//! notes say.
+//!
+//! # Equations
+//!
+//! With `u = x1 − x2`, `w = ẋ1 − ẋ2`, `gap = ratio·Δ` and the restricting spring engaged for
+//! `u ≥ gap`:
+//!
+//! ```text
+//!   Fs = c·u + μ·w + [engaged]·(c1·(u − gap) + μ1·w)          spring + damper force
+//!   Fe = F·sin(ω·t + ξ)                                       drive
+//!   m·ẍ1 =  Fe − Fs + T12                                     inner body
+//!   M·ẍ2 = −Fe + Fs − T12 + T2                                platform
+//!   T12 ∈ −b12·Sign(w),   b12 = f2·m·g                        body–platform friction
+//!   T2  ∈ −b2·Sign(ẋ2),   b2  = f1·(M + m)·g                  platform–ground friction
+//! ```
+//!
+//! # State and modes
+//!
+//! The state is `[u, w, x2, v2, W, Dfric, Ddamp]`: the relative coordinates make both stuck
+//! manifolds coordinate planes (`w = 0`, `v2 = 0`), so a stuck contact has *exactly* zero
+//! relative velocity and its derivative is written as an exact zero — a stuck platform does not
+//! creep. The last three components are quadratures of the drive's work `∫Fe·w dt`, the friction
+//! loss `∫(b12·|w| + b2·|v2|) dt` (friction is constant while sliding) and the viscous loss
+//! `∫(μ + [engaged]μ1)·w² dt`, for the energy balance.
+//!
+//! A mode is (ground contact, body contact, restricting spring). Solving the equations of motion
+//! with the stuck contacts' holding forces as unknowns gives, in closed form:
+//!
+//! | ground | body  | holding forces                                         | accelerations |
+//! |--------|-------|--------------------------------------------------------|---------------|
+//! | slip   | slip  | —                                                      | ẍ1 = (Fe−Fs+T12)/m, ẍ2 = (−Fe+Fs−T12+T2)/M |
+//! | stick  | slip  | T2 = Fe − Fs + T12                                     | ẍ1 = (Fe−Fs+T12)/m, ẍ2 = 0 |
+//! | slip   | stick | T12 = Fs − Fe + T2·m/(m+M)                             | ẍ1 = ẍ2 = T2/(m+M) |
+//! | stick  | stick | T12 = Fs − Fe, T2 = 0 (only internal forces act)       | 0 |
+//!
+//! # Guards (fixed indices, `+∞` when inactive)
+//!
+//! | index | active when      | guard ≥ 0                        |
+//! |-------|------------------|----------------------------------|
+//! | 0     | platform slides  | s2·v2 (velocity reaches zero)    |
+//! | 1, 2  | platform stuck   | b2 ∓ T2 (holding force at bound) |
+//! | 3     | body slides      | s12·w                            |
+//! | 4, 5  | body stuck       | b12 ∓ T12                        |
+//! | 6     | always           | gap − u (open) or u − gap (engaged) |
+//!
+//! At a guard the contacts at rest are re-decided together by the exact Coulomb solver
+//! ([`crate::friction::solve`]): stick while the holding force is within the bound, else slide
+//! in the direction of the net force.
+
+use std::fmt;
+
+use crate::friction::{self, Contact};
+use crate::model::{Energy, Guards, HybridModel, MobileRobot};
+use crate::params::Params;
+
+/// State component: relative displacement `u = x1 − x2`, m.
+pub const U: usize = 0;
+/// State component: relative velocity `w = ẋ1 − ẋ2`, m/s.
+pub const W: usize = 1;
+/// State component: platform position `x2`, m.
+pub const X2: usize = 2;
+/// State component: platform velocity `ẋ2`, m/s.
+pub const V2: usize = 3;
+/// State component: work done by the drive, J.
+pub const WORK: usize = 4;
+/// State component: energy lost to friction, J.
+pub const FRICTION_LOSS: usize = 5;
+/// State component: energy lost to viscous damping, J.
+pub const DAMPING_LOSS: usize = 6;
+/// State size.
+pub const DIM: usize = 7;
+
+/// Guard index: the sliding platform's velocity reaches zero.
+pub const G_GROUND_SLIP: usize = 0;
+/// Guard indices: the stuck platform's holding force reaches −b2 / +b2.
+pub const G_GROUND_STICK: [usize; 2] = [1, 2];
+/// Guard index: the sliding body's relative velocity reaches zero.
+pub const G_BODY_SLIP: usize = 3;
+/// Guard indices: the stuck body's holding force reaches −b12 / +b12.
+pub const G_BODY_STICK: [usize; 2] = [4, 5];
+/// Guard index: the restricting spring engages or releases.
+pub const G_SPRING: usize = 6;
+
+/// Discrete mode of the two-mass robot.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Mode {
+    /// Platform–ground contact.
+    pub ground: Contact,
+    /// Body–platform contact.
+    pub body: Contact,
+    /// Whether the restricting spring is engaged (`u ≥ gap`).
+    pub engaged: bool,
+}
+
+impl fmt::Display for Mode {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "ground {}, body {}, stop {}",
+            self.ground.label(),
+            self.body.label(),
+            if self.engaged { "engaged" } else { "open" }
+        )
+    }
+}
+
+impl Mode {
+    /// Compact label for tables: `ground/body/stop`, e.g. `stick/slip+/open`.
+    pub fn code(&self) -> String {
+        format!(
+            "{}/{}/{}",
+            self.ground.label(),
+            self.body.label(),
+            if self.engaged { "engaged" } else { "open" }
+        )
+    }
+}
+
+/// Forces acting at one instant, N.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Forces {
+    /// Drive force `Fe` on the body (its reaction acts on the platform).
+    pub drive: f64,
+    /// Spring and damper force `Fs` (pulls the body back, pushes the platform).
+    pub spring: f64,
+    /// Friction `T12` on the body from the platform.
+    pub body_friction: f64,
+    /// Friction `T2` on the platform from the ground.
+    pub ground_friction: f64,
+}
+
+/// The two-mass robot with its parameters and derived constants.
+#[derive(Clone, Debug)]
+pub struct TwoMass {
+    p: Params,
+    gap: f64,
+    /// Friction bound body–platform, N.
+    b12: f64,
+    /// Friction bound platform–ground, N.
+    b2: f64,
+    inv_m: f64,
+    inv_big_m: f64,
+    /// Largest step with the restricting spring open / engaged, s.
+    h_max: [f64; 2],
+}
+
+impl TwoMass {
+    /// Build the model from validated parameters.
+    pub fn new(p: &Params) -> Self {
+        let gap = p.gap();
+        let inv_m = 1.0 / p.m;
+        let inv_big_m = 1.0 / p.big_m;
+        // Fastest oscillation each spring state can show: the relative motion with both bodies
+        // free (reduced mass; a stuck platform oscillates slower), and the drive itself. Eight
+        // steps per shortest period, each sampled four times for guards, resolve any guard
+        // excursion (see `event`).
+        let h_max = |k: f64| {
+            let omega_n = (k * (inv_m + inv_big_m)).sqrt();
+            let natural = if omega_n > 0.0 {
+                std::f64::consts::TAU / omega_n
+            } else {
+                f64::INFINITY
+            };
+            p.period().min(natural) / 8.0
+        };
+        TwoMass {
+            p: *p,
+            gap,
+            b12: p.f2 * p.m * p.g,
+            b2: p.f1 * (p.big_m + p.m) * p.g,
+            inv_m,
+            inv_big_m,
+            h_max: [h_max(p.c), h_max(p.c + p.c1)],
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &Params {
+        &self.p
+    }
+
+    /// Initial state from the parameters (`u = x1_0 − x2_0`, `w = v1_0 − v2_0`).
+    pub fn initial_state(&self) -> [f64; DIM] {
+        let p = &self.p;
+        [
+            p.x1_0 - p.x2_0,
+            p.v1_0 - p.v2_0,
+            p.x2_0,
+            p.v2_0,
+            0.0,
+            0.0,
+            0.0,
+        ]
+    }
+
+    /// Drive force `F·sin(ωt + ξ)` and its rate, N and N/s.
+    #[inline]
+    fn drive(&self, t: f64) -> (f64, f64) {
+        let (s, c) = (self.p.omega * t + self.p.xi).sin_cos();
+        (self.p.force * s, self.p.force * self.p.omega * c)
+    }
+
+    /// Spring stiffness and damping in force: `(k, d)` with `Fs = k-part + d·w`.
+    #[inline]
+    fn spring_force(&self, u: f64, w: f64, engaged: bool) -> f64 {
+        let p = &self.p;
+        let mut fs = p.c * u + p.mu * w;
+        if engaged {
+            fs += p.c1 * (u - self.gap) + p.mu1 * w;
+        }
+        fs
+    }
+
+    #[inline]
+    fn stiffness_damping(&self, engaged: bool) -> (f64, f64) {
+        let p = &self.p;
+        if engaged {
+            (p.c + p.c1, p.mu + p.mu1)
+        } else {
+            (p.c, p.mu)
+        }
+    }
+
+    /// Drive, spring and both friction forces in `mode` (holding forces where stuck).
+    #[inline]
+    pub fn forces(&self, t: f64, x: &[f64; DIM], mode: Mode) -> Forces {
+        let (fe, _) = self.drive(t);
+        let fs = self.spring_force(x[U], x[W], mode.engaged);
+        let (t12, t2) = self.friction(fe, fs, mode);
+        Forces {
+            drive: fe,
+            spring: fs,
+            body_friction: t12,
+            ground_friction: t2,
+        }
+    }
+
+    #[inline]
+    fn friction(&self, fe: f64, fs: f64, mode: Mode) -> (f64, f64) {
+        let t12_slip = -self.b12 * mode.body.sign();
+        let t2_slip = -self.b2 * mode.ground.sign();
+        match (mode.ground, mode.body) {
+            (Contact::Stick, Contact::Stick) => (fs - fe, 0.0),
+            (Contact::Stick, _) => (t12_slip, fe - fs + t12_slip),
+            (_, Contact::Stick) => (
+                fs - fe + t2_slip * self.p.m / (self.p.m + self.p.big_m),
+                t2_slip,
+            ),
+            _ => (t12_slip, t2_slip),
+        }
+    }
+
+    /// Decide the contacts that are at rest (exactly zero relative velocity) together, given
+    /// the spring state; sliding contacts keep the sign of their velocity. `must_break[k]`
+    /// forces contact k (0 body, 1 ground) out of sticking because its holding force has just
+    /// reached the bound; the other contact is then re-decided against the new sliding force.
+    fn settle(&self, t: f64, x: &[f64; DIM], engaged: bool, must_break: [bool; 2]) -> Mode {
+        let (fe, _) = self.drive(t);
+        let fs = self.spring_force(x[U], x[W], engaged);
+        let (im, ibm) = (self.inv_m, self.inv_big_m);
+        // y = (ẇ, ẍ2) = W·(T12, T2) + y_free.
+        let w = [[im + ibm, -ibm], [-ibm, ibm]];
+        let y_free = [(fe - fs) * (im + ibm), -(fe - fs) * ibm];
+        let bounds = [self.b12, self.b2];
+        let vel = [x[W], x[V2]];
+        let mut free = [vel[0] == 0.0, vel[1] == 0.0];
+        let mut state = [Contact::slip(vel[0]), Contact::slip(vel[1])];
+        // At most one re-decision per contact.
+        for _ in 0..=2 {
+            let (decided, r) = solve_free(&w, &y_free, &bounds, free, state);
+            state = decided;
+            let mut changed = false;
+            for k in 0..2 {
+                if free[k]
+                    && must_break[k]
+                    && state[k] == Contact::Stick
+                    && r[k].abs() >= bounds[k] * (1.0 - 1e-9)
+                {
+                    // Friction opposes the sliding: the contact slides towards −sign(r).
+                    state[k] = Contact::slip(-r[k]);
+                    free[k] = false;
+                    changed = true;
+                }
+            }
+            if !changed {
+                break;
+            }
+        }
+        let _ = t;
+        Mode {
+            body: state[0],
+            ground: state[1],
+            engaged,
+        }
+    }
+}
+
+/// Solve the Coulomb problem for the contacts marked `free`, the others sliding as `state` says.
+fn solve_free(
+    w: &[[f64; 2]; 2],
+    y_free: &[f64; 2],
+    bounds: &[f64; 2],
+    free: [bool; 2],
+    mut state: [Contact; 2],
+) -> ([Contact; 2], [f64; 2]) {
+    let fixed_r = |k: usize| -bounds[k] * state[k].sign();
+    let mut r = [fixed_r(0), fixed_r(1)];
+    match free {
+        [false, false] => {}
+        [true, true] => {
+            let s = friction::solve(w, y_free, bounds);
+            return (s.state, s.r);
+        }
+        [true, false] | [false, true] => {
+            let (k, o) = if free[0] { (0, 1) } else { (1, 0) };
+            let s = friction::solve(&[[w[k][k]]], &[y_free[k] + w[k][o] * r[o]], &[bounds[k]]);
+            state[k] = s.state[0];
+            r[k] = s.r[0];
+        }
+    }
+    (state, r)
+}
+
+impl HybridModel<DIM> for TwoMass {
+    type Mode = Mode;
+
+    #[inline]
+    fn rhs(&self, t: f64, x: &[f64; DIM], mode: Mode, dx: &mut [f64; DIM]) {
+        let (fe, _) = self.drive(t);
+        let (u, w, v2) = (x[U], x[W], x[V2]);
+        let fs = self.spring_force(u, w, mode.engaged);
+        let (t12, t2) = self.friction(fe, fs, mode);
+        let (dw, dv2) = match (mode.ground, mode.body) {
+            (Contact::Stick, Contact::Stick) => (0.0, 0.0),
+            (Contact::Stick, _) => ((fe - fs + t12) * self.inv_m, 0.0),
+            (_, Contact::Stick) => (0.0, t2 / (self.p.m + self.p.big_m)),
+            _ => {
+                let a1 = (fe - fs + t12) * self.inv_m;
+                let a2 = (-fe + fs - t12 + t2) * self.inv_big_m;
+                (a1 - a2, a2)
+            }
+        };
+        let (_, damping) = self.stiffness_damping(mode.engaged);
+        dx[U] = w;
+        dx[W] = dw;
+        dx[X2] = v2;
+        dx[V2] = dv2;
+        dx[WORK] = fe * w;
+        dx[FRICTION_LOSS] = self.b12 * mode.body.sign() * w + self.b2 * mode.ground.sign() * v2;
+        dx[DAMPING_LOSS] = damping * w * w;
+    }
+
+    #[inline]
+    fn guards(&self, t: f64, x: &[f64; DIM], dx: &[f64; DIM], mode: Mode, out: &mut Guards) {
+        const OFF: f64 = f64::INFINITY;
+        let (fe, dfe) = self.drive(t);
+        let fs = self.spring_force(x[U], x[W], mode.engaged);
+        let (stiff, damp) = self.stiffness_damping(mode.engaged);
+        let dfs = stiff * x[W] + damp * dx[W];
+        let (t12, t2) = self.friction(fe, fs, mode);
+        out.len = 0;
+        // Ground contact (guards 0, 1, 2).
+        match mode.ground {
+            Contact::Stick => {
+                // T2 = Fe − Fs + T12 while the body slides (T12 constant); 0 while it sticks.
+                let dt2 = if mode.body == Contact::Stick {
+                    0.0
+                } else {
+                    dfe - dfs
+                };
+                out.push(OFF, 0.0);
+                out.push(self.b2 - t2, -dt2);
+                out.push(self.b2 + t2, dt2);
+            }
+            s => {
+                out.push(s.sign() * x[V2], s.sign() * dx[V2]);
+                out.push(OFF, 0.0);
+                out.push(OFF, 0.0);
+            }
+        }
+        // Body contact (guards 3, 4, 5).
+        match mode.body {
+            Contact::Stick => {
+                // T12 = Fs − Fe + const, and Fs is frozen while w = 0.
+                let dt12 = -dfe;
+                out.push(OFF, 0.0);
+                out.push(self.b12 - t12, -dt12);
+                out.push(self.b12 + t12, dt12);
+            }
+            s => {
+                out.push(s.sign() * x[W], s.sign() * dx[W]);
+                out.push(OFF, 0.0);
+                out.push(OFF, 0.0);
+            }
+        }
+        // Restricting spring (guard 6).
+        if mode.engaged {
+            out.push(x[U] - self.gap, dx[U]);
+        } else {
+            out.push(self.gap - x[U], -dx[U]);
+        }
+    }
+
+    fn initial_mode(&self, t: f64, x: &mut [f64; DIM]) -> Mode {
+        self.settle(t, x, x[U] >= self.gap, [false, false])
+    }
+
+    fn transition(&self, t: f64, x: &mut [f64; DIM], mode: Mode, guard: usize) -> Mode {
+        let mut engaged = mode.engaged;
+        let mut must_break = [false, false];
+        match guard {
+            G_GROUND_SLIP => x[V2] = 0.0,
+            1 | 2 => must_break[1] = true,
+            G_BODY_SLIP => x[W] = 0.0,
+            4 | 5 => must_break[0] = true,
+            G_SPRING => engaged = !engaged,
+            _ => unreachable!("two-mass model has 7 guards"),
+        }
+        // Sliding contacts keep their direction; a contact that was stuck stays at rest and is
+        // re-decided (the spring's damping force may jump at engagement).
+        if mode.body == Contact::Stick {
+            x[W] = 0.0;
+        }
+        if mode.ground == Contact::Stick {
+            x[V2] = 0.0;
+        }
+        self.settle(t, x, engaged, must_break)
+    }
+
+    fn max_step(&self, mode: Mode) -> f64 {
+        self.h_max[usize::from(mode.engaged)]
+    }
+
+    fn abs_scale(&self) -> [f64; DIM] {
+        let p = &self.p;
+        let len = p.delta;
+        let vel = p.delta * p.omega;
+        let energy = (p.force + p.c * p.delta).max(f64::MIN_POSITIVE) * p.delta;
+        [len, vel, len, vel, energy, energy, energy]
+    }
+}
+
+impl MobileRobot<DIM> for TwoMass {
+    fn platform_position(&self, x: &[f64; DIM]) -> f64 {
+        x[X2]
+    }
+    fn platform_velocity(&self, x: &[f64; DIM]) -> f64 {
+        x[V2]
+    }
+    fn relative_displacement(&self, x: &[f64; DIM]) -> f64 {
+        x[U]
+    }
+    fn relative_velocity(&self, x: &[f64; DIM]) -> f64 {
+        x[W]
+    }
+    fn platform_stuck(&self, mode: Mode) -> bool {
+        mode.ground == Contact::Stick
+    }
+    fn stop_engaged(&self, mode: Mode) -> bool {
+        mode.engaged
+    }
+    fn energy(&self, _t: f64, x: &[f64; DIM]) -> Energy {
+        let p = &self.p;
+        let v1 = x[V2] + x[W];
+        let over = (x[U] - self.gap).max(0.0);
+        Energy {
+            kinetic: 0.5 * p.m * v1 * v1 + 0.5 * p.big_m * x[V2] * x[V2],
+            elastic: 0.5 * p.c * x[U] * x[U] + 0.5 * p.c1 * over * over,
+            drive_work: x[WORK],
+            friction_loss: x[FRICTION_LOSS],
+            damping_loss: x[DAMPING_LOSS],
+        }
+    }
+    fn period(&self) -> f64 {
+        self.p.period()
+    }
+}
+
+impl crate::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMass {
+    fn split(&self, x: &[f64; DIM]) -> ([f64; 2], [f64; 2]) {
+        ([x[U], x[X2]], [x[W], x[V2]])
+    }
+    fn join(&self, q: &[f64; 2], v: &[f64; 2], x: &mut [f64; DIM]) {
+        x[U] = q[0];
+        x[X2] = q[1];
+        x[W] = v[0];
+        x[V2] = v[1];
+    }
+    fn inverse_mass(&self) -> [[f64; 2]; 2] {
+        // Kinetic energy ½m(v2 + w)² + ½M·v2² in (w, v2): M = [[m, m], [m, m + M]].
+        let (im, ibm) = (self.inv_m, self.inv_big_m);
+        [[im + ibm, -ibm], [-ibm, ibm]]
+    }
+    fn generalized_force(&self, t: f64, q: &[f64; 2], v: &[f64; 2]) -> [f64; 2] {
+        // Virtual work F1·δx1 + F2·δx2 with x1 = x2 + u: Q_u = F1 = Fe − Fs; Q_x2 = F1 + F2 = 0
+        // (drive and springs are internal forces).
+        let (fe, _) = self.drive(t);
+        [fe - self.spring_force(q[0], v[0], q[0] >= self.gap), 0.0]
+    }
+    fn friction_bounds(&self) -> [f64; 2] {
+        [self.b12, self.b2]
+    }
+    fn accumulate(
+        &self,
+        t_m: f64,
+        q_m: &[f64; 2],
+        v_m: &[f64; 2],
+        h: f64,
+        friction_power: f64,
+        x: &mut [f64; DIM],
+    ) {
+        let (fe, _) = self.drive(t_m);
+        let (_, damping) = self.stiffness_damping(q_m[0] >= self.gap);
+        x[WORK] += h * fe * v_m[0];
+        x[FRICTION_LOSS] -= h * friction_power;
+        x[DAMPING_LOSS] += h * damping * v_m[0] * v_m[0];
+    }
+    fn mode_from(&self, q: &[f64; 2], contacts: [Contact; 2]) -> Mode {
+        Mode {
+            body: contacts[0],
+            ground: contacts[1],
+            engaged: q[0] >= self.gap,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn state(u: f64, w: f64, v2: f64) -> [f64; DIM] {
+        [u, w, 0.0, v2, 0.0, 0.0, 0.0]
+    }
+
+    #[test]
+    fn closed_form_holding_forces_agree_with_the_coulomb_solver() {
+        // The table in the module doc against the generic solver, at states where each pattern
+        // is the consistent one.
+        let p = Params::default();
+        let model = TwoMass::new(&p);
+        for (t, x) in [
+            (0.001, state(0.0, 0.0, 0.0)),
+            (0.02, state(0.01, 0.0, 0.0)),
+            (0.3, state(-0.2, 0.0, 0.0)),
+        ] {
+            let mut x = x;
+            let mode = model.initial_mode(t, &mut x);
+            let f = model.forces(t, &x, mode);
+            let mut dx = [0.0; DIM];
+            model.rhs(t, &x, mode, &mut dx);
+            // Reconstruct accelerations from the forces and check Newton's law for both bodies.
+            let a2 = dx[V2];
+            let a1 = a2 + dx[W];
+            assert!(
+                (p.m * a1 - (f.drive - f.spring + f.body_friction)).abs() < 1e-12,
+                "{mode}"
+            );
+            assert!(
+                (p.big_m * a2 - (-f.drive + f.spring - f.body_friction + f.ground_friction)).abs()
+                    < 1e-12,
+                "{mode}"
+            );
+            assert!(f.body_friction.abs() <= model.b12 * (1.0 + 1e-12), "{mode}");
+            assert!(
+                f.ground_friction.abs() <= model.b2 * (1.0 + 1e-12),
+                "{mode}"
+            );
+        }
+    }
+
+    #[test]
+    fn at_rest_with_small_drive_everything_sticks() {
+        // Fe(1e-5 s) = 100·sin(3e-4) = 0.03 N < b12 = 0.417 N: both contacts hold.
+        let model = TwoMass::new(&Params::default());
+        let mut x = state(0.0, 0.0, 0.0);
+        let mode = model.initial_mode(1e-5, &mut x);
+        assert_eq!(
+            (mode.ground, mode.body, mode.engaged),
+            (Contact::Stick, Contact::Stick, false)
+        );
+        let mut dx = [1.0; DIM];
+        model.rhs(1e-5, &x, mode, &mut dx);
+        assert_eq!(dx, [0.0; DIM]);
+    }
+
+    #[test]
+    fn breakaway_follows_the_net_force() {
+        // At t = π/(2ω) the drive is +100 N: the body breaks away forwards, and the platform
+        // (holding force Fe − b12 ≈ 99.6 N > b2 ≈ 9.59 N) backwards.
+        let p = Params::default();
+        let model = TwoMass::new(&p);
+        let mut x = state(0.0, 0.0, 0.0);
+        let mode = model.initial_mode(std::f64::consts::FRAC_PI_2 / p.omega, &mut x);
+        assert_eq!(
+            (mode.body, mode.ground),
+            (Contact::SlipPos, Contact::SlipNeg)
+        );
+    }
+}

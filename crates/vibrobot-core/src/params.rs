@@ -1,0 +1,343 @@
+//! The paper's input data: one validated parameter set.
+//!
+//! Every field is a plain `f64` in SI units; the table [`PARAMS`] carries each parameter's
+//! symbol (the key used by scenario files, `--set`, Python keyword arguments), meaning, default
+//! and unit, so that front ends never repeat it. Defaults are the paper's input data (Korendiy
+//! 2018, "Numerical solving…" section), which is the embedded default scenario.
+
+use crate::error::ParamError;
+
+/// Physical and run parameters of the two-mass vibro-impact robot (equation (8) of the paper).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Params {
+    /// Exciting (inner) body mass `m`, kg. Default 0.25.
+    pub m: f64,
+    /// Platform mass `M` (without the inner body), kg. Default 5.5.
+    pub big_m: f64,
+    /// Main spring stiffness `c`, N/m. Default 100.
+    pub c: f64,
+    /// Restricting ("impact") spring stiffness `c1`, N/m. Default 3000.
+    pub c1: f64,
+    /// Viscous damping of the main spring `mu`, N·s/m. Default 0.
+    pub mu: f64,
+    /// Viscous damping of the restricting spring `mu1`, N·s/m. Default 0.
+    pub mu1: f64,
+    /// Clearance Δ (free length of the main spring), m. Default 0.04.
+    pub delta: f64,
+    /// Fraction of Δ at which the restricting spring engages, –. Default 0.85.
+    pub ratio: f64,
+    /// Excitation amplitude `F`, N. Default 100.
+    pub force: f64,
+    /// Excitation circular frequency ω, rad/s. Default 30.
+    pub omega: f64,
+    /// Excitation initial phase ξ, rad. Default 0.
+    pub xi: f64,
+    /// Friction coefficient platform–ground `f1`, –. Default 0.17.
+    pub f1: f64,
+    /// Friction coefficient body–platform `f2`, –. Default 0.17.
+    pub f2: f64,
+    /// Gravitational acceleration `g`, m/s². Default 9.81.
+    pub g: f64,
+    /// Initial body position `x1(0)`, m. Default 0.
+    pub x1_0: f64,
+    /// Initial body velocity `ẋ1(0)`, m/s. Default 0.
+    pub v1_0: f64,
+    /// Initial platform position `x2(0)`, m. Default 0.
+    pub x2_0: f64,
+    /// Initial platform velocity `ẋ2(0)`, m/s. Default 0.
+    pub v2_0: f64,
+    /// Simulated time, s. Default 5.
+    pub t_end: f64,
+}
+
+impl Default for Params {
+    fn default() -> Self {
+        let mut p = Params {
+            m: 0.0,
+            big_m: 0.0,
+            c: 0.0,
+            c1: 0.0,
+            mu: 0.0,
+            mu1: 0.0,
+            delta: 0.0,
+            ratio: 0.0,
+            force: 0.0,
+            omega: 0.0,
+            xi: 0.0,
+            f1: 0.0,
+            f2: 0.0,
+            g: 0.0,
+            x1_0: 0.0,
+            v1_0: 0.0,
+            x2_0: 0.0,
+            v2_0: 0.0,
+            t_end: 0.0,
+        };
+        for spec in PARAMS {
+            *(spec.field)(&mut p) = spec.default;
+        }
+        p
+    }
+}
+
+/// What values a parameter accepts (beyond being finite).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Domain {
+    /// Any finite number.
+    Any,
+    /// Strictly positive.
+    Positive,
+    /// Zero or positive.
+    NonNegative,
+    /// In the half-open interval (0, 1].
+    UnitInterval,
+}
+
+impl Domain {
+    /// Whether `v` lies in the domain (NaN and infinities never do).
+    pub fn contains(self, v: f64) -> bool {
+        v.is_finite()
+            && match self {
+                Domain::Any => true,
+                Domain::Positive => v > 0.0,
+                Domain::NonNegative => v >= 0.0,
+                Domain::UnitInterval => v > 0.0 && v <= 1.0,
+            }
+    }
+
+    /// Human description used in error messages.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Domain::Any => "a finite number",
+            Domain::Positive => "a finite number > 0",
+            Domain::NonNegative => "a finite number >= 0",
+            Domain::UnitInterval => "a number in (0, 1]",
+        }
+    }
+}
+
+/// Description of one parameter: its key, meaning, default, unit and allowed values.
+pub struct ParamSpec {
+    /// Key (the paper's symbol) used in scenario files and `--set`.
+    pub key: &'static str,
+    /// What it means.
+    pub meaning: &'static str,
+    /// Default value (the paper's input data).
+    pub default: f64,
+    /// SI unit, `-` for dimensionless.
+    pub unit: &'static str,
+    /// Allowed values.
+    pub domain: Domain,
+    field: fn(&mut Params) -> &mut f64,
+}
+
+macro_rules! spec {
+    ($key:literal, $field:ident, $meaning:literal, $default:expr, $unit:literal, $domain:ident) => {
+        ParamSpec {
+            key: $key,
+            meaning: $meaning,
+            default: $default,
+            unit: $unit,
+            domain: Domain::$domain,
+            field: |p| &mut p.$field,
+        }
+    };
+}
+
+/// Every parameter, in the order of the model notes' table.
+pub static PARAMS: &[ParamSpec] = &[
+    spec!("m", m, "exciting (inner) body mass", 0.25, "kg", Positive),
+    spec!(
+        "M",
+        big_m,
+        "platform mass (without the inner body)",
+        5.5,
+        "kg",
+        Positive
+    ),
+    spec!("c", c, "main spring stiffness", 100.0, "N/m", NonNegative),
+    spec!(
+        "c1",
+        c1,
+        "restricting spring stiffness",
+        3000.0,
+        "N/m",
+        NonNegative
+    ),
+    spec!(
+        "mu",
+        mu,
+        "viscous damping of the main spring",
+        0.0,
+        "N*s/m",
+        NonNegative
+    ),
+    spec!(
+        "mu1",
+        mu1,
+        "viscous damping of the restricting spring",
+        0.0,
+        "N*s/m",
+        NonNegative
+    ),
+    spec!(
+        "delta",
+        delta,
+        "clearance (free length of the main spring)",
+        0.04,
+        "m",
+        Positive
+    ),
+    spec!(
+        "ratio",
+        ratio,
+        "fraction of delta at which the restricting spring engages",
+        0.85,
+        "-",
+        UnitInterval
+    ),
+    spec!("F", force, "excitation amplitude", 100.0, "N", NonNegative),
+    spec!(
+        "omega",
+        omega,
+        "excitation circular frequency",
+        30.0,
+        "rad/s",
+        Positive
+    ),
+    spec!("xi", xi, "excitation initial phase", 0.0, "rad", Any),
+    spec!(
+        "f1",
+        f1,
+        "friction coefficient platform-ground",
+        0.17,
+        "-",
+        NonNegative
+    ),
+    spec!(
+        "f2",
+        f2,
+        "friction coefficient body-platform",
+        0.17,
+        "-",
+        NonNegative
+    ),
+    spec!(
+        "g",
+        g,
+        "gravitational acceleration",
+        9.81,
+        "m/s^2",
+        NonNegative
+    ),
+    spec!("x1_0", x1_0, "initial body position", 0.0, "m", Any),
+    spec!("v1_0", v1_0, "initial body velocity", 0.0, "m/s", Any),
+    spec!("x2_0", x2_0, "initial platform position", 0.0, "m", Any),
+    spec!("v2_0", v2_0, "initial platform velocity", 0.0, "m/s", Any),
+    spec!("t_end", t_end, "simulated time", 5.0, "s", Positive),
+];
+
+/// Look a parameter up by key.
+pub fn spec(key: &str) -> Option<&'static ParamSpec> {
+    PARAMS.iter().find(|s| s.key == key)
+}
+
+/// All keys, for error messages.
+pub fn keys() -> impl Iterator<Item = &'static str> {
+    PARAMS.iter().map(|s| s.key)
+}
+
+impl Params {
+    /// Set one parameter by key, checking the key and the value's domain.
+    pub fn set(&mut self, key: &str, value: f64) -> Result<(), ParamError> {
+        let spec = spec(key).ok_or_else(|| ParamError::UnknownKey {
+            key: key.to_string(),
+        })?;
+        if !spec.domain.contains(value) {
+            return Err(ParamError::OutOfDomain {
+                key: spec.key,
+                value,
+                expected: spec.domain.describe(),
+            });
+        }
+        *(spec.field)(self) = value;
+        Ok(())
+    }
+
+    /// Read one parameter by key.
+    pub fn get(&self, key: &str) -> Option<f64> {
+        let spec = spec(key)?;
+        let mut copy = *self;
+        Some(*(spec.field)(&mut copy))
+    }
+
+    /// Check every field (a struct built by hand bypasses [`Params::set`]).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for spec in PARAMS {
+            let v = self.get(spec.key).expect("key from table");
+            if !spec.domain.contains(v) {
+                return Err(ParamError::OutOfDomain {
+                    key: spec.key,
+                    value: v,
+                    expected: spec.domain.describe(),
+                });
+            }
+        }
+        Ok(())
+    }
+
+    /// Excitation period 2π/ω, s.
+    pub fn period(&self) -> f64 {
+        std::f64::consts::TAU / self.omega
+    }
+
+    /// Engagement threshold of the restricting spring, `ratio·Δ`, m.
+    pub fn gap(&self) -> f64 {
+        self.ratio * self.delta
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn defaults_are_the_papers_input_data() {
+        let p = Params::default();
+        assert_eq!((p.m, p.big_m, p.c, p.c1), (0.25, 5.5, 100.0, 3000.0));
+        assert_eq!(
+            (p.force, p.omega, p.f1, p.f2, p.g),
+            (100.0, 30.0, 0.17, 0.17, 9.81)
+        );
+        assert_eq!(p.gap(), 0.85 * 0.04);
+        p.validate().unwrap();
+    }
+
+    #[test]
+    fn set_and_get_round_trip_every_key() {
+        let mut p = Params::default();
+        for (i, key) in keys().enumerate() {
+            let v = 0.5 + i as f64 * 0.01;
+            p.set(key, v).unwrap();
+            assert_eq!(p.get(key), Some(v), "{key}");
+        }
+    }
+
+    #[test]
+    fn bad_values_name_the_key() {
+        let mut p = Params::default();
+        for (key, v) in [
+            ("m", 0.0),
+            ("c", -1.0),
+            ("ratio", 1.5),
+            ("ratio", 0.0),
+            ("omega", f64::NAN),
+            ("F", f64::INFINITY),
+        ] {
+            let e = p.set(key, v).unwrap_err().to_string();
+            assert!(e.contains(&format!("`{key}`")), "{e}");
+        }
+        let e = p.set("mass", 1.0).unwrap_err().to_string();
+        assert!(e.contains("mass") && e.contains("omega"), "{e}");
+    }
+}

@@ -1,0 +1,434 @@
+//! Reference problems with known answers, cross-method agreement and convergence.
+//!
+//! Every test states the number it expects and where that number comes from.
+
+use vibrobot_core::friction::Contact;
+use vibrobot_core::integrate::{EventDriven, MoreauJean};
+use vibrobot_core::model::two_mass::{Mode, G_SPRING, V2, X2};
+use vibrobot_core::model::{Guards, HybridModel};
+use vibrobot_core::observe::{Event, Flow, Observer, Piece};
+use vibrobot_core::{simulate, simulate_with_stats, Method, Params, RunOptions, SimError, Summary};
+
+fn event(rtol: f64) -> RunOptions {
+    RunOptions {
+        method: Method::EventDriven(EventDriven {
+            rtol,
+            ..EventDriven::default()
+        }),
+        steady_periods: None,
+    }
+}
+
+fn timestep(dt: f64) -> RunOptions {
+    RunOptions {
+        method: Method::TimeStep(MoreauJean { dt }),
+        steady_periods: None,
+    }
+}
+
+fn params(pairs: &[(&str, f64)]) -> Params {
+    let mut p = Params::default();
+    for (k, v) in pairs {
+        p.set(k, *v).unwrap();
+    }
+    p
+}
+
+fn run(p: &Params, o: &RunOptions) -> Summary {
+    simulate(p, o, &mut ()).unwrap()
+}
+
+/// Collects every event.
+#[derive(Default)]
+struct Events(Vec<Event<7, Mode>>);
+impl Observer<7, Mode> for Events {
+    fn event(&mut self, e: &Event<7, Mode>) -> Flow {
+        self.0.push(*e);
+        Flow::Continue
+    }
+}
+
+// ---------------------------------------------------------------- the paper's base case
+
+#[test]
+fn base_case_matches_the_independent_reference() {
+    // MODEL-NOTES.md: three independent methods give x2(5 s) = −0.0320523 m for equation (8)
+    // with the paper's input data, and x1 − x2 between about −4.56 m and +0.90 m.
+    let s = run(&Params::default(), &RunOptions::default());
+    assert!(
+        (s.x2_end - (-0.0320523)).abs() < 1e-6,
+        "x2(5) = {}",
+        s.x2_end
+    );
+    assert!(
+        (s.min_rel_disp - (-4.56)).abs() < 0.01,
+        "{}",
+        s.min_rel_disp
+    );
+    assert!((s.max_rel_disp - 0.90).abs() < 0.01, "{}", s.max_rel_disp);
+    // Mean speed x2(5)/5 = −0.0064 m/s (model notes).
+    assert!((s.mean_speed - (-0.0064)).abs() < 5e-5);
+}
+
+#[test]
+fn base_case_energy_balances() {
+    // Work of the drive = friction + damping losses + change of mechanical energy, to the
+    // integration tolerance: residual below 1e-6 of the drive's work at the default rtol.
+    let s = run(&Params::default(), &RunOptions::default());
+    assert!(s.drive_work > 1.0, "{}", s.drive_work);
+    assert!(s.energy_residual.abs() < 1e-6, "{}", s.energy_residual);
+}
+
+#[test]
+fn base_case_event_counts_are_pinned() {
+    // Snapshot of the event structure of the base case (robust to round-off: counts only).
+    let (s, stats) =
+        simulate_with_stats(&Params::default(), &RunOptions::default(), &mut ()).unwrap();
+    assert_eq!((s.impacts, s.segments, stats.events + 1), (27, 167, 167));
+}
+
+#[test]
+fn tightening_rtol_converges_as_the_tolerance_implies() {
+    // A tolerance-proportional method: the global error is C·rtol with C of the order of the
+    // state's scale (|x1 − x2| reaches 4.6 m). Tightening rtol by 100 must change x2(5 s) by
+    // less than 10·rtol·4.6 m, and the changes must shrink with rtol.
+    let p = Params::default();
+    let x = |r: f64| run(&p, &event(r)).x2_end;
+    let (a, b, c) = (x(1e-8), x(1e-10), x(1e-12));
+    assert!((a - b).abs() < 10.0 * 1e-8 * 4.6, "{}", (a - b).abs());
+    assert!((b - c).abs() < 10.0 * 1e-10 * 4.6, "{}", (b - c).abs());
+    assert!((b - c).abs() < (a - b).abs());
+}
+
+#[test]
+fn event_driven_and_time_stepping_agree() {
+    // Moreau–Jean is of first order across contact transitions: each transition inside a step
+    // leaves an O(dt) error whose sign depends on where in the step it falls, so the error is
+    // bounded by C·dt but not monotone in dt (measured here: 8.1e-5, 2.1e-4, 4.8e-5 relative at
+    // dt = 4e-6, 1e-6, 2.5e-7 s, i.e. at most 210·dt). Required: inside the first-order envelope
+    // 1000·dt at every dt, and better than 1e-4 relative at the finest dt = 2.5e-7 s.
+    let p = Params::default();
+    let reference = run(&p, &event(1e-12)).x2_end;
+    for dt in [4e-6, 1e-6, 2.5e-7] {
+        let e = ((run(&p, &timestep(dt)).x2_end - reference) / reference).abs();
+        assert!(e < 1000.0 * dt, "relative difference {e:e} at dt = {dt:e}");
+        if dt == 2.5e-7 {
+            assert!(e < 1e-4, "relative difference {e:e} at dt = {dt:e}");
+        }
+    }
+}
+
+#[test]
+fn time_stepping_keeps_stuck_contacts_exactly_at_rest() {
+    // The held-platform case under Moreau–Jean: the exact impulse solver gives v2 = 0 exactly.
+    let (p, _) = held_platform(&[("delta", 1.0), ("t_end", 0.5)]);
+    let s = run(&p, &timestep(1e-4));
+    assert_eq!((s.x2_end, s.v2_end, s.stick_fraction), (0.0, 0.0, 1.0));
+}
+
+// ---------------------------------------------------------------- closed-form problems
+
+#[test]
+fn free_two_body_oscillation_matches_closed_form() {
+    // No friction, no drive, no stop reached: the relative coordinate oscillates at
+    // Ω = √(c·(1/m + 1/M)) and the centre of mass stays put:
+    //   u(t) = u0·cos(Ωt),  x2(t) = −m/(m + M)·(u(t) − u0).
+    let (u0, t_end) = (0.01, 3.0);
+    let p = params(&[
+        ("f1", 0.0),
+        ("f2", 0.0),
+        ("F", 0.0),
+        ("x1_0", u0),
+        ("delta", 1.0),
+        ("t_end", t_end),
+    ]);
+    let s = run(&p, &event(1e-12));
+    let omega = (p.c * (1.0 / p.m + 1.0 / p.big_m)).sqrt();
+    let u = u0 * (omega * t_end).cos();
+    let x2 = -p.m / (p.m + p.big_m) * (u - u0);
+    assert!(
+        (s.x1_end - s.x2_end - u).abs() < 1e-11,
+        "{}",
+        s.x1_end - s.x2_end - u
+    );
+    assert!((s.x2_end - x2).abs() < 1e-12, "{}", s.x2_end - x2);
+    assert_eq!(s.impacts, 0);
+}
+
+/// Body on a platform held by strong ground friction, no body friction, drive F·sin(ωt) from
+/// rest: m·ü = −c·u + F·sin(ωt), u(0) = u̇(0) = 0, so
+/// u(t) = A·(sin ωt − (ω/ω0)·sin ω0·t), A = F/(m·(ω0² − ω²)), ω0 = √(c/m).
+fn held_platform(extra: &[(&str, f64)]) -> (Params, impl Fn(f64) -> f64) {
+    let mut pairs = vec![("f1", 100.0), ("f2", 0.0), ("F", 1.0), ("omega", 10.0)];
+    pairs.extend_from_slice(extra);
+    let p = params(&pairs);
+    let (w, w0) = (p.omega, (p.c / p.m).sqrt());
+    let a = p.force / (p.m * (w0 * w0 - w * w));
+    (p, move |t: f64| {
+        a * ((w * t).sin() - w / w0 * (w0 * t).sin())
+    })
+}
+
+#[test]
+fn held_platform_oscillator_matches_closed_form_and_never_moves() {
+    // Closed form above; the platform's holding force stays below b2 = 100·5.75·9.81 N, so it
+    // must stay at exactly x2 = 0 with exactly zero velocity, at every recorded instant.
+    let (p, u) = held_platform(&[("delta", 1.0), ("t_end", 2.0)]);
+    struct Still(bool);
+    impl Observer<7, Mode> for Still {
+        fn piece<P: Piece<7>>(&mut self, mode: Mode, piece: &P) -> Flow {
+            let mut x = [0.0; 7];
+            piece.eval(0.5 * (piece.t0() + piece.t1()), &mut x);
+            self.0 &= mode.ground == Contact::Stick
+                && x[X2] == 0.0
+                && x[V2] == 0.0
+                && piece.x1()[X2] == 0.0;
+            Flow::Continue
+        }
+    }
+    let mut still = Still(true);
+    let s = simulate(&p, &event(1e-12), &mut still).unwrap();
+    assert!(still.0, "the platform crept");
+    assert_eq!((s.x2_end, s.v2_end, s.stick_fraction), (0.0, 0.0, 1.0));
+    assert!((s.x1_end - u(2.0)).abs() < 1e-11, "{}", s.x1_end - u(2.0));
+}
+
+#[test]
+fn stuck_platform_under_a_drive_below_the_friction_bound_stays_at_zero() {
+    // Paper's robot with F = 2 N: the platform's holding force (about m·ω²·|u| + b12 ≈ 4 N) stays
+    // below b2 = 0.17·5.75·9.81 = 9.59 N, so x2 is exactly 0 throughout and at the end.
+    let p = params(&[("F", 2.0)]);
+    let s = run(&p, &RunOptions::default());
+    assert_eq!(
+        (s.x2_end, s.v2_end, s.stick_fraction, s.mean_speed),
+        (0.0, 0.0, 1.0, 0.0)
+    );
+    assert!(
+        s.max_rel_disp > 0.005,
+        "the body did move: {}",
+        s.max_rel_disp
+    );
+}
+
+#[test]
+fn block_slides_to_rest_exactly() {
+    // Platform and body launched together at v0 = 1 m/s, no drive, the body held by f2 = 0.5:
+    // the pair decelerates at f1·g, stops at t* = v0/(f1·g) = 0.599640... s after
+    // d = v0²/(2·f1·g) = 0.299820... m, and stays there exactly.
+    let p = params(&[
+        ("F", 0.0),
+        ("f2", 0.5),
+        ("v1_0", 1.0),
+        ("v2_0", 1.0),
+        ("t_end", 1.0),
+    ]);
+    let mut events = Events::default();
+    let s = simulate(&p, &event(1e-12), &mut events).unwrap();
+    let a = p.f1 * p.g;
+    let (t_stop, d) = (1.0 / a, 1.0 / (2.0 * a));
+    assert!((s.x2_end - d).abs() < 1e-12, "{}", s.x2_end - d);
+    assert_eq!(s.v2_end, 0.0);
+    assert_eq!(events.0.len(), 1);
+    assert!(
+        (events.0[0].t - t_stop).abs() < 1e-12,
+        "{}",
+        events.0[0].t - t_stop
+    );
+    assert_eq!(events.0[0].to.ground, Contact::Stick);
+}
+
+// ---------------------------------------------------------------- event location
+
+/// First root of `g` after `t_from`: scan a grid of `1e-5 s`, then bisect to the last bit.
+fn grid_bisection(g: impl Fn(f64) -> f64, t_from: f64, t_to: f64) -> f64 {
+    let n = ((t_to - t_from) / 1e-5) as usize;
+    for i in 0..n {
+        let (a, b) = (t_from + i as f64 * 1e-5, t_from + (i + 1) as f64 * 1e-5);
+        if g(a) < 0.0 && g(b) >= 0.0 {
+            let (mut a, mut b) = (a, b);
+            for _ in 0..200 {
+                let m = 0.5 * (a + b);
+                if m <= a || m >= b {
+                    break;
+                }
+                if g(m) >= 0.0 {
+                    b = m
+                } else {
+                    a = m
+                }
+            }
+            return b;
+        }
+    }
+    panic!("no root on the grid");
+}
+
+#[test]
+fn engagement_time_matches_bisection_on_the_closed_form() {
+    // Held-platform oscillator with the stop at gap = 0.5·0.02 = 0.01 m: the first engagement
+    // is the first root of u(t) − gap, found here by a 1e-5 s grid and bisection on the closed
+    // form. The integrator must place it within 1e-12 s.
+    let (p, u) = held_platform(&[("delta", 0.02), ("ratio", 0.5), ("t_end", 1.0)]);
+    let gap = p.gap();
+    let expected = grid_bisection(|t| u(t) - gap, 0.0, 1.0);
+    let mut events = Events::default();
+    simulate(&p, &event(1e-12), &mut events).unwrap();
+    let first = events
+        .0
+        .iter()
+        .find(|e| e.guard == G_SPRING)
+        .expect("an engagement");
+    assert!(first.to.engaged);
+    assert!(
+        (first.t - expected).abs() < 1e-12,
+        "located {} expected {} diff {:e}",
+        first.t,
+        expected,
+        first.t - expected
+    );
+}
+
+#[test]
+fn grazing_contact_is_caught() {
+    // Put the stop 1e-10 m below the first maximum of u(t): the body is beyond the gap for only
+    // about 2·√(2·1e-10/|ü|) ≈ 3e-5 s. Both crossings must be found, around the maximum.
+    let (p0, u) = held_platform(&[("delta", 1.0), ("t_end", 1.0)]);
+    // First maximum: first root of u̇, by bisection on a difference quotient of the closed form.
+    let du = |t: f64| -(u(t + 1e-7) - u(t - 1e-7));
+    let t_max = grid_bisection(du, 0.01, 1.0);
+    let u_max = u(t_max);
+    for (excess, engagements) in [(1e-10, 1usize), (-1e-10, 0)] {
+        let mut p = p0;
+        p.delta = (u_max - excess) / p.ratio;
+        p.t_end = t_max + 0.01;
+        let mut events = Events::default();
+        simulate(&p, &event(1e-12), &mut events).unwrap();
+        let spring: Vec<_> = events.0.iter().filter(|e| e.guard == G_SPRING).collect();
+        assert_eq!(
+            spring.len(),
+            2 * engagements,
+            "excess {excess:e}: {spring:?}"
+        );
+        for e in spring {
+            assert!((e.t - t_max).abs() < 1e-4, "{} vs {}", e.t, t_max);
+        }
+    }
+}
+
+// ---------------------------------------------------------------- failures are reported
+
+/// A ball dropped from height 1 m bouncing with restitution e: impact times form a geometric
+/// series, t1 = √(2/g), t_{k+1} − t_k = 2·e^k·t1, accumulating at t∞ = t1·(1 + 2e/(1 − e)).
+struct Ball {
+    e: f64,
+}
+impl HybridModel<2> for Ball {
+    type Mode = Flight;
+    fn rhs(&self, _t: f64, x: &[f64; 2], _m: Flight, dx: &mut [f64; 2]) {
+        *dx = [x[1], -9.81];
+    }
+    fn guards(&self, _t: f64, x: &[f64; 2], dx: &[f64; 2], _m: Flight, out: &mut Guards) {
+        out.len = 0;
+        out.push(x[0], dx[0]);
+    }
+    fn initial_mode(&self, _t: f64, _x: &mut [f64; 2]) -> Flight {
+        Flight
+    }
+    fn transition(&self, _t: f64, x: &mut [f64; 2], _m: Flight, _g: usize) -> Flight {
+        x[0] = 0.0;
+        x[1] *= -self.e;
+        Flight
+    }
+    fn max_step(&self, _m: Flight) -> f64 {
+        0.05
+    }
+    fn abs_scale(&self) -> [f64; 2] {
+        [1.0, 1.0]
+    }
+}
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Flight;
+impl std::fmt::Display for Flight {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("flight")
+    }
+}
+
+#[test]
+fn bouncing_ball_impacts_form_a_geometric_series_then_zeno_is_reported() {
+    let e = 0.5;
+    let t1 = (2.0 / 9.81f64).sqrt();
+    let t_inf = t1 * (1.0 + 2.0 * e / (1.0 - e));
+    #[derive(Default)]
+    struct Times(Vec<f64>);
+    impl Observer<2, Flight> for Times {
+        fn event(&mut self, ev: &Event<2, Flight>) -> Flow {
+            self.0.push(ev.t);
+            Flow::Continue
+        }
+    }
+    let mut times = Times::default();
+    let ed = EventDriven {
+        rtol: 1e-12,
+        ..EventDriven::default()
+    };
+    let result = ed.run(&Ball { e }, 0.0, [1.0, 0.0], 2.0 * t_inf, &mut times);
+    // The first impacts: t_k = t1·(1 + 2·Σ_{j<k} e^j).
+    let mut expected = t1;
+    for (k, t) in times.0.iter().take(10).enumerate() {
+        assert!(
+            (t - expected).abs() < 1e-11,
+            "impact {k}: {t} vs {expected}"
+        );
+        expected += 2.0 * t1 * e.powi(k as i32 + 1);
+    }
+    match result {
+        Err(SimError::Zeno { t, .. }) => {
+            assert!((t - t_inf).abs() < 1e-9, "Zeno at {t}, expected {t_inf}")
+        }
+        other => panic!("expected a Zeno error, got {other:?}"),
+    }
+}
+
+#[test]
+fn invalid_options_are_rejected_with_their_name() {
+    let p = Params::default();
+    for (o, name) in [
+        (event(0.0), "rtol"),
+        (event(f64::NAN), "rtol"),
+        (timestep(-1.0), "dt"),
+        (timestep(10.0), "dt"),
+    ] {
+        let e = simulate(&p, &o, &mut ()).unwrap_err().to_string();
+        assert!(e.contains(&format!("`{name}`")), "{e}");
+    }
+    let o = RunOptions {
+        steady_periods: Some(1000),
+        ..RunOptions::default()
+    };
+    let e = simulate(&p, &o, &mut ()).unwrap_err().to_string();
+    assert!(e.contains("steady-periods"), "{e}");
+}
+
+#[test]
+fn steady_speed_uses_the_last_whole_periods() {
+    // With N periods requested, steady speed = (x2(t_end) − x2(t_end − N·T)) / (N·T); check it
+    // against two runs: one to t_end − N·T and one to t_end.
+    let p = Params::default();
+    let n = 4;
+    let o = RunOptions {
+        steady_periods: Some(n),
+        ..RunOptions::default()
+    };
+    let s = run(&p, &o);
+    let mut early = p;
+    early.t_end = p.t_end - n as f64 * p.period();
+    let x_early = run(&early, &RunOptions::default()).x2_end;
+    let expected = (s.x2_end - x_early) / (n as f64 * p.period());
+    assert!(
+        (s.steady_speed - expected).abs() < 1e-9,
+        "{} vs {}",
+        s.steady_speed,
+        expected
+    );
+}
