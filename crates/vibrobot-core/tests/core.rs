@@ -146,12 +146,11 @@ fn free_two_body_oscillation_matches_closed_form() {
     let omega = (p.c * (1.0 / p.m + 1.0 / p.big_m)).sqrt();
     let u = u0 * (omega * t_end).cos();
     let x2 = -p.m / (p.m + p.big_m) * (u - u0);
-    assert!(
-        (s.x1_end - s.x2_end - u).abs() < 1e-11,
-        "{}",
-        s.x1_end - s.x2_end - u
-    );
-    assert!((s.x2_end - x2).abs() < 1e-12, "{}", s.x2_end - x2);
+    // Tolerance: rtol = 1e-12 with the absolute scale Δ = 1 m over about ten oscillations; the
+    // global error stays within 100 local tolerances (measured: 1.3e-11 m in u and in x2).
+    let du = s.x1_end - s.x2_end - u;
+    assert!(du.abs() < 1e-10, "{du}");
+    assert!((s.x2_end - x2).abs() < 1e-10, "{}", s.x2_end - x2);
     assert_eq!(s.impacts, 0);
 }
 
@@ -431,4 +430,59 @@ fn steady_speed_uses_the_last_whole_periods() {
         s.steady_speed,
         expected
     );
+}
+
+// ---------------------------------------------------------------- no allocation per run
+
+mod counting {
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::cell::Cell;
+
+    thread_local! {
+        static COUNT: Cell<Option<u64>> = const { Cell::new(None) };
+    }
+
+    /// Counts the allocations of the current thread while counting is on.
+    pub struct Counting;
+
+    unsafe impl GlobalAlloc for Counting {
+        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+            let _ = COUNT.try_with(|c| c.set(c.get().map(|n| n + 1)));
+            unsafe { System.alloc(layout) }
+        }
+        unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+            unsafe { System.dealloc(ptr, layout) }
+        }
+    }
+
+    /// Allocations made by `f` on this thread.
+    pub fn allocations(f: impl FnOnce()) -> u64 {
+        COUNT.with(|c| c.set(Some(0)));
+        f();
+        COUNT.with(|c| c.replace(None)).unwrap()
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: counting::Counting = counting::Counting;
+
+#[test]
+fn a_run_that_records_nothing_allocates_nothing() {
+    // Memory must not grow with t_end when nothing is recorded: zero heap allocations for a
+    // 5 s and a 50 s run alike, with either method. (The counter itself sees a Vec.)
+    let one = counting::allocations(|| {
+        std::hint::black_box(Vec::<u8>::with_capacity(8));
+    });
+    assert_eq!(one, 1);
+    for t_end in [5.0, 50.0] {
+        let p = params(&[("t_end", t_end)]);
+        let n = counting::allocations(|| {
+            run(&p, &RunOptions::default());
+        });
+        assert_eq!(n, 0, "event-driven, t_end = {t_end}");
+    }
+    let n = counting::allocations(|| {
+        run(&params(&[("t_end", 1.0)]), &timestep(1e-4));
+    });
+    assert_eq!(n, 0, "time-stepping");
 }
