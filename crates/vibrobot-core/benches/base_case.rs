@@ -1,34 +1,48 @@
-//! Base case of the paper (5 s simulated, recording off, one thread), with a long run to show
-//! that the cost is linear in the simulated time, and the Moreau–Jean cross-check as a
-//! baseline measured in the same run.
+//! Base case of the paper (5 s simulated, recording off, one thread): closed-form segments
+//! against numeric (adaptive DOP853) segments and Moreau–Jean, measured in the same run, plus a
+//! long steady run (1000 excitation periods) to show the cost per period.
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
-use vibrobot_core::integrate::MoreauJean;
+use vibrobot_core::integrate::{EventDriven, MoreauJean};
 use vibrobot_core::{simulate, Method, Params, RunOptions};
+
+fn options(method: Method) -> RunOptions {
+    RunOptions {
+        method,
+        steady_periods: None,
+    }
+}
 
 fn base_case(c: &mut Criterion) {
     let p = Params::default();
-    let event = RunOptions::default();
-    c.bench_function("base case 5 s, event-driven rtol 1e-10", |b| {
-        b.iter(|| simulate(black_box(&p), &event, &mut ()).unwrap())
+    let closed = options(Method::EventDriven(EventDriven::default()));
+    let numeric = options(Method::EventDriven(EventDriven {
+        closed_form: false,
+        ..EventDriven::default()
+    }));
+    let timestep = options(Method::TimeStep(MoreauJean { dt: 1e-5 }));
+    c.bench_function("base 5 s/closed form", |b| {
+        b.iter(|| simulate(black_box(&p), &closed, &mut ()).unwrap())
+    });
+    c.bench_function("base 5 s/numeric rtol 1e-10", |b| {
+        b.iter(|| simulate(black_box(&p), &numeric, &mut ()).unwrap())
+    });
+    c.bench_function("base 5 s/Moreau-Jean dt 1e-5", |b| {
+        b.iter(|| simulate(black_box(&p), &timestep, &mut ()).unwrap())
     });
     let mut long = p;
-    long.t_end = 50.0;
-    c.bench_function("base case 50 s, event-driven rtol 1e-10", |b| {
-        b.iter(|| simulate(black_box(&long), &event, &mut ()).unwrap())
+    long.t_end = 1000.0 * p.period();
+    c.bench_function("base 1000 periods/closed form", |b| {
+        b.iter(|| simulate(black_box(&long), &closed, &mut ()).unwrap())
     });
-    let timestep = RunOptions {
-        method: Method::TimeStep(MoreauJean { dt: 1e-5 }),
-        ..RunOptions::default()
-    };
-    c.bench_function("base case 5 s, Moreau-Jean dt 1e-5", |b| {
-        b.iter(|| simulate(black_box(&p), &timestep, &mut ()).unwrap())
+    c.bench_function("base 1000 periods/numeric rtol 1e-10", |b| {
+        b.iter(|| simulate(black_box(&long), &numeric, &mut ()).unwrap())
     });
 }
 
 criterion_group! {
     name = benches;
-    config = Criterion::default().sample_size(30);
+    config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(3));
     targets = base_case
 }
 criterion_main!(benches);

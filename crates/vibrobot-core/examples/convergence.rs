@@ -1,5 +1,6 @@
-//! Convergence study of the base case: event-driven at tightening tolerances against
-//! Moreau–Jean at shrinking steps. `cargo run --release -p vibrobot-core --example convergence`
+//! Convergence study of the base case: closed-form segments, numeric segments at tightening
+//! tolerances, and Moreau–Jean at shrinking steps.
+//! `cargo run --release -p vibrobot-core --example convergence`
 
 use std::time::Instant;
 
@@ -9,21 +10,21 @@ use vibrobot_core::{simulate_with_stats, Method, Params, RunOptions};
 fn main() {
     let p = Params::default();
     println!(
-        "{:<22} {:>16} {:>9} {:>8} {:>8} {:>11} {:>10}",
+        "{:<26} {:>16} {:>9} {:>8} {:>8} {:>11} {:>10}",
         "method", "x2(5 s), m", "segments", "impacts", "steps", "energy res", "time"
     );
-    let mut methods: Vec<(String, Method)> = [1e-8, 1e-10, 1e-12]
-        .iter()
-        .map(|&rtol| {
-            (
-                format!("event rtol {rtol:e}"),
-                Method::EventDriven(EventDriven {
-                    rtol,
-                    ..EventDriven::default()
-                }),
-            )
-        })
-        .collect();
+    let mut methods: Vec<(String, Method)> = vec![(
+        "closed form".into(),
+        Method::EventDriven(EventDriven::default()),
+    )];
+    methods.extend([1e-8, 1e-10, 1e-12].iter().map(|&rtol| {
+        let ed = EventDriven {
+            rtol,
+            closed_form: false,
+            ..EventDriven::default()
+        };
+        (format!("numeric rtol {rtol:e}"), Method::EventDriven(ed))
+    }));
     methods.extend([1e-4, 1e-5, 1e-6].iter().map(|&dt| {
         (
             format!("timestep dt {dt:e}"),
@@ -38,7 +39,7 @@ fn main() {
         let start = Instant::now();
         let (s, stats) = simulate_with_stats(&p, &options, &mut ()).expect("base case runs");
         println!(
-            "{name:<22} {:>16.10} {:>9} {:>8} {:>8} {:>11.2e} {:>10.2?}",
+            "{name:<26} {:>16.12} {:>9} {:>8} {:>8} {:>11.2e} {:>10.2?}",
             s.x2_end,
             s.segments,
             s.impacts,

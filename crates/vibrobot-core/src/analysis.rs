@@ -196,25 +196,24 @@ impl<const N: usize, M: MobileRobot<N>> Observer<N, M::Mode> for Measure<'_, N, 
             self.x2_window = Some(self.model.platform_position(&xw));
         }
         self.see_u(piece.x1());
-        // An extremum of u inside the piece is where the relative velocity changes sign.
+        // An extremum of u inside the piece is where the relative velocity changes sign. A piece
+        // cut at a guard on w ends just past w = 0: that extremum is the end point, already seen.
         let (w0, w1) = (
             self.model.relative_velocity(piece.x0()),
             self.model.relative_velocity(piece.x1()),
         );
         if w0 * w1 < 0.0 {
             let mut xs = [0.0; N];
-            let (mut a, mut b) = (t0, t1);
-            for _ in 0..60 {
-                let m = 0.5 * (a + b);
-                piece.eval(m, &mut xs);
-                if (self.model.relative_velocity(&xs) > 0.0) == (w0 > 0.0) {
-                    a = m;
-                } else {
-                    b = m;
-                }
+            let w = |t: f64, xs: &mut [f64; N]| {
+                piece.eval(t, xs);
+                self.model.relative_velocity(xs) * w0.signum()
+            };
+            let near_end = t1 - 1e-9 * (t1 - t0);
+            if w(near_end, &mut xs) < 0.0 {
+                let t_ext = crate::event::locate(t0, w0.abs(), near_end, |t| w(t, &mut xs));
+                piece.eval(t_ext, &mut xs);
+                self.see_u(&xs);
             }
-            piece.eval(0.5 * (a + b), &mut xs);
-            self.see_u(&xs);
         }
         Flow::Continue
     }

@@ -27,6 +27,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod analysis;
+pub mod analytic;
 pub mod error;
 pub mod event;
 pub mod friction;

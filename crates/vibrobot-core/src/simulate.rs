@@ -102,7 +102,7 @@ pub fn simulate_with_stats<O: Observer<DIM, Mode>>(
     let x0 = model.initial_state();
     let mut both = (&mut measure, observer);
     let (stats, _, _) = match options.method {
-        Method::EventDriven(ed) => ed.run(&model, 0.0, x0, params.t_end, &mut both)?,
+        Method::EventDriven(ed) => ed.run_closed_form(&model, 0.0, x0, params.t_end, &mut both)?,
         Method::TimeStep(mj) => mj.run(&model, 0.0, x0, params.t_end, &mut both)?,
     };
     Ok((measure.summary().expect("finish was called"), stats))

@@ -9,14 +9,26 @@ use vibrobot_core::model::{Guards, HybridModel};
 use vibrobot_core::observe::{Event, Flow, Observer, Piece};
 use vibrobot_core::{simulate, simulate_with_stats, Method, Params, RunOptions, SimError, Summary};
 
+/// Event-driven with numeric (DOP853) segments only.
 fn event(rtol: f64) -> RunOptions {
     RunOptions {
         method: Method::EventDriven(EventDriven {
             rtol,
+            closed_form: false,
             ..EventDriven::default()
         }),
         steady_periods: None,
     }
+}
+
+/// Event-driven with closed-form segments (the default).
+fn closed() -> RunOptions {
+    RunOptions::default()
+}
+
+/// Both event-driven paths, named, for tests that must hold for each.
+fn both_paths() -> [(&'static str, RunOptions); 2] {
+    [("closed form", closed()), ("numeric", event(1e-12))]
 }
 
 fn timestep(dt: f64) -> RunOptions {
@@ -52,39 +64,52 @@ impl Observer<7, Mode> for Events {
 
 #[test]
 fn base_case_matches_the_independent_reference() {
-    // MODEL-NOTES.md: three independent methods give x2(5 s) = −0.0320523 m for equation (8)
-    // with the paper's input data, and x1 − x2 between about −4.56 m and +0.90 m.
-    let s = run(&Params::default(), &RunOptions::default());
-    assert!(
-        (s.x2_end - (-0.0320523)).abs() < 1e-6,
-        "x2(5) = {}",
-        s.x2_end
-    );
-    assert!(
-        (s.min_rel_disp - (-4.56)).abs() < 0.01,
-        "{}",
-        s.min_rel_disp
-    );
-    assert!((s.max_rel_disp - 0.90).abs() < 0.01, "{}", s.max_rel_disp);
-    // Mean speed x2(5)/5 = −0.0064 m/s (model notes).
-    assert!((s.mean_speed - (-0.0064)).abs() < 5e-5);
+    for (path, o) in both_paths() {
+        // MODEL-NOTES.md: three independent methods give x2(5 s) = −0.0320523 m for equation (8)
+        // with the paper's input data, and x1 − x2 between about −4.56 m and +0.90 m.
+        let s = run(&Params::default(), &o);
+        assert!(
+            (s.x2_end - (-0.0320523)).abs() < 1e-6,
+            "{path}: x2(5) = {}",
+            s.x2_end
+        );
+        assert!(
+            (s.min_rel_disp - (-4.56)).abs() < 0.01,
+            "{}",
+            s.min_rel_disp
+        );
+        assert!((s.max_rel_disp - 0.90).abs() < 0.01, "{}", s.max_rel_disp);
+        // Mean speed x2(5)/5 = −0.0064 m/s (model notes).
+        assert!((s.mean_speed - (-0.0064)).abs() < 5e-5);
+    }
 }
 
 #[test]
 fn base_case_energy_balances() {
-    // Work of the drive = friction + damping losses + change of mechanical energy, to the
-    // integration tolerance: residual below 1e-6 of the drive's work at the default rtol.
-    let s = run(&Params::default(), &RunOptions::default());
-    assert!(s.drive_work > 1.0, "{}", s.drive_work);
-    assert!(s.energy_residual.abs() < 1e-6, "{}", s.energy_residual);
+    for (path, o) in both_paths() {
+        // Work of the drive = friction + damping losses + change of mechanical energy, to the
+        // integration tolerance: residual below 1e-6 of the drive's work at the default rtol.
+        let s = run(&Params::default(), &o);
+        assert!(s.drive_work > 1.0, "{}", s.drive_work);
+        assert!(
+            s.energy_residual.abs() < 1e-6,
+            "{path}: {}",
+            s.energy_residual
+        );
+    }
 }
 
 #[test]
 fn base_case_event_counts_are_pinned() {
-    // Snapshot of the event structure of the base case (robust to round-off: counts only).
-    let (s, stats) =
-        simulate_with_stats(&Params::default(), &RunOptions::default(), &mut ()).unwrap();
-    assert_eq!((s.impacts, s.segments, stats.events + 1), (27, 167, 167));
+    for (path, o) in both_paths() {
+        // Snapshot of the event structure of the base case (robust to round-off: counts only).
+        let (s, stats) = simulate_with_stats(&Params::default(), &o, &mut ()).unwrap();
+        assert_eq!(
+            (s.impacts, s.segments, stats.events + 1),
+            (27, 167, 167),
+            "{path}"
+        );
+    }
 }
 
 #[test]
@@ -130,28 +155,30 @@ fn time_stepping_keeps_stuck_contacts_exactly_at_rest() {
 
 #[test]
 fn free_two_body_oscillation_matches_closed_form() {
-    // No friction, no drive, no stop reached: the relative coordinate oscillates at
-    // Ω = √(c·(1/m + 1/M)) and the centre of mass stays put:
-    //   u(t) = u0·cos(Ωt),  x2(t) = −m/(m + M)·(u(t) − u0).
-    let (u0, t_end) = (0.01, 3.0);
-    let p = params(&[
-        ("f1", 0.0),
-        ("f2", 0.0),
-        ("F", 0.0),
-        ("x1_0", u0),
-        ("delta", 1.0),
-        ("t_end", t_end),
-    ]);
-    let s = run(&p, &event(1e-12));
-    let omega = (p.c * (1.0 / p.m + 1.0 / p.big_m)).sqrt();
-    let u = u0 * (omega * t_end).cos();
-    let x2 = -p.m / (p.m + p.big_m) * (u - u0);
-    // Tolerance: rtol = 1e-12 with the absolute scale Δ = 1 m over about ten oscillations; the
-    // global error stays within 100 local tolerances (measured: 1.3e-11 m in u and in x2).
-    let du = s.x1_end - s.x2_end - u;
-    assert!(du.abs() < 1e-10, "{du}");
-    assert!((s.x2_end - x2).abs() < 1e-10, "{}", s.x2_end - x2);
-    assert_eq!(s.impacts, 0);
+    for (path, o) in both_paths() {
+        // No friction, no drive, no stop reached: the relative coordinate oscillates at
+        // Ω = √(c·(1/m + 1/M)) and the centre of mass stays put:
+        //   u(t) = u0·cos(Ωt),  x2(t) = −m/(m + M)·(u(t) − u0).
+        let (u0, t_end) = (0.01, 3.0);
+        let p = params(&[
+            ("f1", 0.0),
+            ("f2", 0.0),
+            ("F", 0.0),
+            ("x1_0", u0),
+            ("delta", 1.0),
+            ("t_end", t_end),
+        ]);
+        let s = run(&p, &o);
+        let omega = (p.c * (1.0 / p.m + 1.0 / p.big_m)).sqrt();
+        let u = u0 * (omega * t_end).cos();
+        let x2 = -p.m / (p.m + p.big_m) * (u - u0);
+        // Tolerance: rtol = 1e-12 with the absolute scale Δ = 1 m over about ten oscillations; the
+        // global error stays within 100 local tolerances (measured: 1.3e-11 m in u and in x2).
+        let du = s.x1_end - s.x2_end - u;
+        assert!(du.abs() < 1e-10, "{path}: {du}");
+        assert!((s.x2_end - x2).abs() < 1e-10, "{}", s.x2_end - x2);
+        assert_eq!(s.impacts, 0);
+    }
 }
 
 /// Body on a platform held by strong ground friction, no body friction, drive F·sin(ωt) from
@@ -170,70 +197,77 @@ fn held_platform(extra: &[(&str, f64)]) -> (Params, impl Fn(f64) -> f64) {
 
 #[test]
 fn held_platform_oscillator_matches_closed_form_and_never_moves() {
-    // Closed form above; the platform's holding force stays below b2 = 100·5.75·9.81 N, so it
-    // must stay at exactly x2 = 0 with exactly zero velocity, at every recorded instant.
-    let (p, u) = held_platform(&[("delta", 1.0), ("t_end", 2.0)]);
-    struct Still(bool);
-    impl Observer<7, Mode> for Still {
-        fn piece<P: Piece<7>>(&mut self, mode: Mode, piece: &P) -> Flow {
-            let mut x = [0.0; 7];
-            piece.eval(0.5 * (piece.t0() + piece.t1()), &mut x);
-            self.0 &= mode.ground == Contact::Stick
-                && x[X2] == 0.0
-                && x[V2] == 0.0
-                && piece.x1()[X2] == 0.0;
-            Flow::Continue
+    for (path, o) in both_paths() {
+        // Closed form above; the platform's holding force stays below b2 = 100·5.75·9.81 N, so it
+        // must stay at exactly x2 = 0 with exactly zero velocity, at every recorded instant.
+        let (p, u) = held_platform(&[("delta", 1.0), ("t_end", 2.0)]);
+        struct Still(bool);
+        impl Observer<7, Mode> for Still {
+            fn piece<P: Piece<7>>(&mut self, mode: Mode, piece: &P) -> Flow {
+                let mut x = [0.0; 7];
+                piece.eval(0.5 * (piece.t0() + piece.t1()), &mut x);
+                self.0 &= mode.ground == Contact::Stick
+                    && x[X2] == 0.0
+                    && x[V2] == 0.0
+                    && piece.x1()[X2] == 0.0;
+                Flow::Continue
+            }
         }
+        let mut still = Still(true);
+        let s = simulate(&p, &o, &mut still).unwrap();
+        assert!(still.0, "{path}: the platform crept");
+        assert_eq!((s.x2_end, s.v2_end, s.stick_fraction), (0.0, 0.0, 1.0));
+        assert!((s.x1_end - u(2.0)).abs() < 1e-11, "{}", s.x1_end - u(2.0));
     }
-    let mut still = Still(true);
-    let s = simulate(&p, &event(1e-12), &mut still).unwrap();
-    assert!(still.0, "the platform crept");
-    assert_eq!((s.x2_end, s.v2_end, s.stick_fraction), (0.0, 0.0, 1.0));
-    assert!((s.x1_end - u(2.0)).abs() < 1e-11, "{}", s.x1_end - u(2.0));
 }
 
 #[test]
 fn stuck_platform_under_a_drive_below_the_friction_bound_stays_at_zero() {
-    // Paper's robot with F = 2 N: the platform's holding force (about m·ω²·|u| + b12 ≈ 4 N) stays
-    // below b2 = 0.17·5.75·9.81 = 9.59 N, so x2 is exactly 0 throughout and at the end.
-    let p = params(&[("F", 2.0)]);
-    let s = run(&p, &RunOptions::default());
-    assert_eq!(
-        (s.x2_end, s.v2_end, s.stick_fraction, s.mean_speed),
-        (0.0, 0.0, 1.0, 0.0)
-    );
-    assert!(
-        s.max_rel_disp > 0.005,
-        "the body did move: {}",
-        s.max_rel_disp
-    );
+    for (path, o) in both_paths() {
+        // Paper's robot with F = 2 N: the platform's holding force (about m·ω²·|u| + b12 ≈ 4 N) stays
+        // below b2 = 0.17·5.75·9.81 = 9.59 N, so x2 is exactly 0 throughout and at the end.
+        let p = params(&[("F", 2.0)]);
+        let s = run(&p, &o);
+        assert_eq!(
+            (s.x2_end, s.v2_end, s.stick_fraction, s.mean_speed),
+            (0.0, 0.0, 1.0, 0.0),
+            "{path}"
+        );
+        assert!(
+            s.max_rel_disp > 0.005,
+            "the body did move: {}",
+            s.max_rel_disp
+        );
+    }
 }
 
 #[test]
 fn block_slides_to_rest_exactly() {
-    // Platform and body launched together at v0 = 1 m/s, no drive, the body held by f2 = 0.5:
-    // the pair decelerates at f1·g, stops at t* = v0/(f1·g) = 0.599640... s after
-    // d = v0²/(2·f1·g) = 0.299820... m, and stays there exactly.
-    let p = params(&[
-        ("F", 0.0),
-        ("f2", 0.5),
-        ("v1_0", 1.0),
-        ("v2_0", 1.0),
-        ("t_end", 1.0),
-    ]);
-    let mut events = Events::default();
-    let s = simulate(&p, &event(1e-12), &mut events).unwrap();
-    let a = p.f1 * p.g;
-    let (t_stop, d) = (1.0 / a, 1.0 / (2.0 * a));
-    assert!((s.x2_end - d).abs() < 1e-12, "{}", s.x2_end - d);
-    assert_eq!(s.v2_end, 0.0);
-    assert_eq!(events.0.len(), 1);
-    assert!(
-        (events.0[0].t - t_stop).abs() < 1e-12,
-        "{}",
-        events.0[0].t - t_stop
-    );
-    assert_eq!(events.0[0].to.ground, Contact::Stick);
+    for (path, o) in both_paths() {
+        // Platform and body launched together at v0 = 1 m/s, no drive, the body held by f2 = 0.5:
+        // the pair decelerates at f1·g, stops at t* = v0/(f1·g) = 0.599640... s after
+        // d = v0²/(2·f1·g) = 0.299820... m, and stays there exactly.
+        let p = params(&[
+            ("F", 0.0),
+            ("f2", 0.5),
+            ("v1_0", 1.0),
+            ("v2_0", 1.0),
+            ("t_end", 1.0),
+        ]);
+        let mut events = Events::default();
+        let s = simulate(&p, &o, &mut events).unwrap();
+        let a = p.f1 * p.g;
+        let (t_stop, d) = (1.0 / a, 1.0 / (2.0 * a));
+        assert!((s.x2_end - d).abs() < 1e-12, "{path}: {}", s.x2_end - d);
+        assert_eq!(s.v2_end, 0.0);
+        assert_eq!(events.0.len(), 1, "{path}");
+        assert!(
+            (events.0[0].t - t_stop).abs() < 1e-12,
+            "{}",
+            events.0[0].t - t_stop
+        );
+        assert_eq!(events.0[0].to.ground, Contact::Stick);
+    }
 }
 
 // ---------------------------------------------------------------- event location
@@ -264,54 +298,165 @@ fn grid_bisection(g: impl Fn(f64) -> f64, t_from: f64, t_to: f64) -> f64 {
 
 #[test]
 fn engagement_time_matches_bisection_on_the_closed_form() {
-    // Held-platform oscillator with the stop at gap = 0.5·0.02 = 0.01 m: the first engagement
-    // is the first root of u(t) − gap, found here by a 1e-5 s grid and bisection on the closed
-    // form. The integrator must place it within 1e-12 s.
-    let (p, u) = held_platform(&[("delta", 0.02), ("ratio", 0.5), ("t_end", 1.0)]);
-    let gap = p.gap();
-    let expected = grid_bisection(|t| u(t) - gap, 0.0, 1.0);
-    let mut events = Events::default();
-    simulate(&p, &event(1e-12), &mut events).unwrap();
-    let first = events
-        .0
-        .iter()
-        .find(|e| e.guard == G_SPRING)
-        .expect("an engagement");
-    assert!(first.to.engaged);
-    assert!(
-        (first.t - expected).abs() < 1e-12,
-        "located {} expected {} diff {:e}",
-        first.t,
-        expected,
-        first.t - expected
-    );
+    for (path, o) in both_paths() {
+        // Held-platform oscillator with the stop at gap = 0.5·0.02 = 0.01 m: the first engagement
+        // is the first root of u(t) − gap, found here by a 1e-5 s grid and bisection on the closed
+        // form. The integrator must place it within 1e-12 s.
+        let (p, u) = held_platform(&[("delta", 0.02), ("ratio", 0.5), ("t_end", 1.0)]);
+        let gap = p.gap();
+        let expected = grid_bisection(|t| u(t) - gap, 0.0, 1.0);
+        let mut events = Events::default();
+        simulate(&p, &o, &mut events).unwrap();
+        let first = events
+            .0
+            .iter()
+            .find(|e| e.guard == G_SPRING)
+            .expect("an engagement");
+        assert!(first.to.engaged);
+        assert!(
+            (first.t - expected).abs() < 1e-12,
+            "{path}: located {} expected {} diff {:e}",
+            first.t,
+            expected,
+            first.t - expected
+        );
+    }
+}
+
+/// Bisection for a sign change of `g` in `[a, b]` (`g(a)` and `g(b)` of opposite signs).
+fn bisect(g: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    let ga_neg = g(a) < 0.0;
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if m <= a || m >= b {
+            break;
+        }
+        if (g(m) < 0.0) == ga_neg {
+            a = m
+        } else {
+            b = m
+        }
+    }
+    b
 }
 
 #[test]
-fn grazing_contact_is_caught() {
-    // Put the stop 1e-10 m below the first maximum of u(t): the body is beyond the gap for only
-    // about 2·√(2·1e-10/|ü|) ≈ 3e-5 s. Both crossings must be found, around the maximum.
+fn grazing_contacts_are_caught_by_both_paths() {
+    // Put the stop `excess` below the first maximum of u(t): the body is beyond the gap for only
+    // about 2·√(2·excess/|ü|) (6e-5 s at 1e-9 m, 2e-6 s at 1e-12 m). Both crossings must be
+    // found at the roots of u(t) − gap that bisection on the closed form gives, and a stop
+    // `excess` above the maximum must give no event.
     let (p0, u) = held_platform(&[("delta", 1.0), ("t_end", 1.0)]);
     // First maximum: first root of u̇, by bisection on a difference quotient of the closed form.
     let du = |t: f64| -(u(t + 1e-7) - u(t - 1e-7));
     let t_max = grid_bisection(du, 0.01, 1.0);
     let u_max = u(t_max);
-    for (excess, engagements) in [(1e-10, 1usize), (-1e-10, 0)] {
-        let mut p = p0;
-        p.delta = (u_max - excess) / p.ratio;
-        p.t_end = t_max + 0.01;
-        let mut events = Events::default();
-        simulate(&p, &event(1e-12), &mut events).unwrap();
-        let spring: Vec<_> = events.0.iter().filter(|e| e.guard == G_SPRING).collect();
-        assert_eq!(
-            spring.len(),
-            2 * engagements,
-            "excess {excess:e}: {spring:?}"
-        );
-        for e in spring {
-            assert!((e.t - t_max).abs() < 1e-4, "{} vs {}", e.t, t_max);
+    for (path, o) in both_paths() {
+        let (excesses, tol): (&[f64], f64) = if path == "closed form" {
+            (&[1e-9, 1e-10, 1e-12, -1e-12, -1e-10, -1e-9], 1e-9)
+        } else {
+            (&[1e-9, 1e-10, -1e-10, -1e-9], 1e-6)
+        };
+        for &excess in excesses {
+            let mut p = p0;
+            p.delta = (u_max - excess) / p.ratio;
+            p.t_end = t_max + 0.01;
+            let gap = p.gap();
+            let mut events = Events::default();
+            simulate(&p, &o, &mut events).unwrap();
+            let spring: Vec<f64> = events
+                .0
+                .iter()
+                .filter(|e| e.guard == G_SPRING)
+                .map(|e| e.t)
+                .collect();
+            if excess < 0.0 {
+                assert!(spring.is_empty(), "{path}, excess {excess:e}: {spring:?}");
+                continue;
+            }
+            let half = 10.0 * (2.0 * excess / 2.0f64).sqrt().max(1e-7);
+            let expected = [
+                bisect(|t| u(t) - gap, t_max - half, t_max),
+                bisect(|t| u(t) - gap, t_max, t_max + half),
+            ];
+            assert_eq!(spring.len(), 2, "{path}, excess {excess:e}: {spring:?}");
+            for (got, want) in spring.iter().zip(expected) {
+                assert!(
+                    (got - want).abs() < tol,
+                    "{path}, excess {excess:e}: {got} vs {want}"
+                );
+            }
         }
     }
+}
+
+#[test]
+fn closed_form_and_numeric_agree_on_the_base_case() {
+    // Two independent solutions of the same segments: the closed form, and DOP853 at rtol 1e-12
+    // (itself within 3e-12 m of rtol 1e-10's answer). Required: 1e-9 m on x2(5 s).
+    let p = Params::default();
+    let (a, b) = (run(&p, &closed()), run(&p, &event(1e-12)));
+    assert!(
+        (a.x2_end - b.x2_end).abs() < 1e-9,
+        "{} vs {}",
+        a.x2_end,
+        b.x2_end
+    );
+    assert_eq!((a.impacts, a.segments), (b.impacts, b.segments));
+    // The closed form's energy balance is exact up to round-off.
+    assert!(a.energy_residual.abs() < 1e-12, "{}", a.energy_residual);
+}
+
+#[test]
+fn closed_form_and_numeric_agree_on_random_parameters() {
+    // Property test with a fixed seed: 24 parameter points across the design space, 1 s each,
+    // damping included; the two paths must agree to 1e-9 m on x2 and find the same events.
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, TestRunner};
+    let mut runner = TestRunner::new_with_rng(
+        Config {
+            cases: 24,
+            ..Config::default()
+        },
+        proptest::test_runner::TestRng::deterministic_rng(
+            proptest::test_runner::RngAlgorithm::ChaCha,
+        ),
+    );
+    let point = (
+        20.0..300.0f64,
+        10.0..60.0f64,
+        0.0..2.0f64,
+        0.0..2.0f64,
+        0.05..0.5f64,
+        0.05..0.5f64,
+        50.0..500.0f64,
+        500.0..5000.0f64,
+    );
+    runner
+        .run(&point, |(force, omega, mu, mu1, f1, f2, c, c1)| {
+            let p = params(&[
+                ("F", force),
+                ("omega", omega),
+                ("mu", mu),
+                ("mu1", mu1),
+                ("f1", f1),
+                ("f2", f2),
+                ("c", c),
+                ("c1", c1),
+                ("t_end", 1.0),
+            ]);
+            let (a, b) = (run(&p, &closed()), run(&p, &event(1e-12)));
+            prop_assert!(
+                (a.x2_end - b.x2_end).abs() < 1e-9,
+                "{:?}: {} vs {}",
+                p,
+                a.x2_end,
+                b.x2_end
+            );
+            prop_assert_eq!(a.segments, b.segments);
+            Ok(())
+        })
+        .unwrap();
 }
 
 // ---------------------------------------------------------------- failures are reported

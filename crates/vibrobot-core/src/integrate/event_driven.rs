@@ -1,29 +1,35 @@
 //! The event-driven hybrid integrator.
 //!
-//! Within a mode the flow is smooth and integrated by [`Dop853`] (8th order, adaptive, 7th-order
-//! dense output). After every accepted step the mode's guards are checked on the dense output
-//! ([`crate::event::first_crossing`]); at the first crossing the step is cut there, the model's
-//! transition picks the new mode (projecting the state: a contact that comes to rest gets an
-//! exactly zero relative velocity), and integration restarts from the event. Each step therefore
-//! lies in one mode, and every mode switch is a located event.
+//! A run is a chain of *segments*, one per mode interval. Each segment is advanced either in
+//! closed form (where the model provides it: [`ClosedForm`], root isolation by
+//! [`super::closed_form::first_crossing`]) or numerically: [`Dop853`] (8th order, adaptive,
+//! 7th-order dense output) with the guards checked on the dense output after every step
+//! ([`crate::event::first_crossing`]). At the first crossing the segment is cut there, the
+//! model's transition picks the new mode (projecting the state: a contact that comes to rest gets
+//! an exactly zero relative velocity), and the next segment starts from the event. Every mode
+//! switch is a located event.
 //!
 //! A run fails with a typed error that says where (t, mode) if the events accumulate (Zeno: many
 //! events in a vanishing time span), if the step size underflows, or if a step budget runs out.
 
 use crate::error::SimError;
-use crate::event::{first_crossing, SUBSTEPS};
+use crate::event::{first_crossing, Crossing, SUBSTEPS};
+use crate::integrate::closed_form;
 use crate::integrate::dop853::{initial_step, next_step_size, Dop853, Tolerance};
 use crate::integrate::RunStats;
-use crate::model::{Guards, HybridModel};
+use crate::model::{ClosedForm, ClosedSegment, Guards, HybridModel};
 use crate::observe::{Event, Flow, Observer, Piece};
 
 /// Settings of the event-driven integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EventDriven {
-    /// Relative tolerance of the local error; the absolute tolerance of each component is
-    /// `rtol · abs_scale` of the model. Default 1e-10.
+    /// Relative tolerance of the local error of numeric segments; the absolute tolerance of
+    /// each component is `rtol · abs_scale` of the model. Default 1e-10.
     pub rtol: f64,
-    /// Most steps (accepted and rejected) per run. Default 10⁸.
+    /// Use closed-form segments where the model has them (default `true`); `false` integrates
+    /// every segment numerically (the cross-check).
+    pub closed_form: bool,
+    /// Most steps (accepted and rejected, plus closed-form segments) per run. Default 10⁸.
     pub max_steps: u64,
     /// This many consecutive events within [`EventDriven::zeno_span`] count as Zeno. Default 64.
     pub zeno_events: usize,
@@ -35,11 +41,38 @@ impl Default for EventDriven {
     fn default() -> Self {
         EventDriven {
             rtol: 1e-10,
+            closed_form: true,
             max_steps: 100_000_000,
             zeno_events: 64,
             zeno_span: 1e-10,
         }
     }
+}
+
+/// How a segment ended.
+enum SegmentEnd {
+    /// A guard crossed; the state is at the crossing, still in the old mode.
+    Crossing(Crossing),
+    /// `t_end` reached.
+    Reached,
+    /// The observer asked to stop.
+    Stopped,
+}
+
+/// Advances one segment from `(t, x)` in `mode`, reporting pieces to the observer and leaving
+/// `(t, x)` at the segment's end.
+trait Segments<const N: usize, M: HybridModel<N>> {
+    #[allow(clippy::too_many_arguments)]
+    fn advance<O: Observer<N, M::Mode>>(
+        &mut self,
+        model: &M,
+        t: &mut f64,
+        x: &mut [f64; N],
+        mode: M::Mode,
+        t_end: f64,
+        observer: &mut O,
+        stats: &mut RunStats,
+    ) -> Result<SegmentEnd, SimError>;
 }
 
 /// A DOP853 step seen through its dense output, cut at `t1`.
@@ -69,14 +102,262 @@ impl<const N: usize> Piece<N> for DensePiece<'_, N> {
     }
 }
 
-/// Ring of the last few event times, for the Zeno test.
-struct Recent {
-    times: [f64; 64],
-    count: usize,
+/// A closed-form segment, cut at `t1`.
+struct ClosedPiece<'a, const N: usize, S> {
+    segment: &'a S,
+    t0: f64,
+    t1: f64,
+    x0: &'a [f64; N],
+    x1: &'a [f64; N],
+}
+
+impl<const N: usize, S: ClosedSegment<N>> Piece<N> for ClosedPiece<'_, N, S> {
+    fn t0(&self) -> f64 {
+        self.t0
+    }
+    fn t1(&self) -> f64 {
+        self.t1
+    }
+    fn x0(&self) -> &[f64; N] {
+        self.x0
+    }
+    fn x1(&self) -> &[f64; N] {
+        self.x1
+    }
+    fn eval(&self, t: f64, out: &mut [f64; N]) {
+        self.segment.state(t, out);
+    }
+}
+
+/// Numeric segments: DOP853 with guards checked on the dense output.
+struct Numeric<const N: usize> {
+    stepper: Dop853<N>,
+    tol: Tolerance<N>,
+    max_steps: u64,
+    /// Proposed next step size (`None`: choose afresh).
+    h: Option<f64>,
+}
+
+impl<const N: usize> Numeric<N> {
+    fn new<M: HybridModel<N>>(model: &M, settings: &EventDriven) -> Self {
+        let scale = model.abs_scale();
+        let mut atol = [0.0; N];
+        for i in 0..N {
+            atol[i] = settings.rtol * scale[i];
+        }
+        Numeric {
+            stepper: Dop853::new(),
+            tol: Tolerance {
+                rtol: settings.rtol,
+                atol,
+            },
+            max_steps: settings.max_steps,
+            h: None,
+        }
+    }
+}
+
+impl<const N: usize, M: HybridModel<N>> Segments<N, M> for Numeric<N> {
+    fn advance<O: Observer<N, M::Mode>>(
+        &mut self,
+        model: &M,
+        t: &mut f64,
+        x: &mut [f64; N],
+        mode: M::Mode,
+        t_end: f64,
+        observer: &mut O,
+        stats: &mut RunStats,
+    ) -> Result<SegmentEnd, SimError> {
+        let mut f = |t: f64, x: &[f64; N], dx: &mut [f64; N]| model.rhs(t, x, mode, dx);
+        let mut dx = [0.0; N];
+        f(*t, x, &mut dx);
+        let h_max = model.max_step(mode);
+        let mut h = match self.h {
+            Some(h) => h,
+            None => initial_step(&mut f, *t, x, &dx, &self.tol, h_max),
+        };
+        let mut x_new = [0.0; N];
+        let mut dx_new = [0.0; N];
+        let mut times = [0.0; SUBSTEPS + 1];
+        let mut samples = [Guards::default(); SUBSTEPS + 1];
+        let guards_at = |s: f64, xs: &[f64; N], dxs: &[f64; N]| {
+            let mut g = Guards::default();
+            model.guards(s, xs, dxs, mode, &mut g);
+            g
+        };
+        samples[0] = guards_at(*t, x, &dx);
+        while *t < t_end {
+            if stats.steps + stats.rejected >= self.max_steps {
+                return Err(SimError::StepLimit {
+                    t: *t,
+                    limit: self.max_steps,
+                    mode: mode.to_string(),
+                });
+            }
+            h = h.min(h_max);
+            let last = *t + h >= t_end * (1.0 - 4.0 * f64::EPSILON);
+            if last {
+                h = t_end - *t;
+            }
+            if h < 16.0 * f64::EPSILON * t.abs().max(1e-3) && !last {
+                return Err(SimError::StepUnderflow {
+                    t: *t,
+                    h,
+                    mode: mode.to_string(),
+                });
+            }
+            let err = self
+                .stepper
+                .step(&mut f, *t, x, &dx, h, &self.tol, &mut x_new, &mut dx_new);
+            // NaN counts as a rejection.
+            if err.is_nan() || err > 1.0 {
+                stats.rejected += 1;
+                h = if err.is_finite() {
+                    next_step_size(h, err)
+                } else {
+                    0.1 * h
+                };
+                continue;
+            }
+            stats.steps += 1;
+            let t_new = if last { t_end } else { *t + h };
+            let h_next = next_step_size(h, err);
+            self.stepper.prepare_dense(&mut f);
+            if !x_new.iter().all(|v| v.is_finite()) {
+                return Err(SimError::NonFinite {
+                    t: t_new,
+                    mode: mode.to_string(),
+                });
+            }
+            // Guards on the dense output.
+            let stepper = &self.stepper;
+            let eval = |s: f64| {
+                let mut xs = [0.0; N];
+                let mut dxs = [0.0; N];
+                stepper.dense(s, &mut xs);
+                stepper.dense_derivative(s, &mut dxs);
+                guards_at(s, &xs, &dxs)
+            };
+            for j in 0..=SUBSTEPS {
+                times[j] = if j == SUBSTEPS {
+                    t_new
+                } else {
+                    *t + (t_new - *t) * j as f64 / SUBSTEPS as f64
+                };
+            }
+            samples[SUBSTEPS] = guards_at(t_new, &x_new, &dx_new);
+            for j in 1..SUBSTEPS {
+                samples[j] = eval(times[j]);
+            }
+            let crossing = first_crossing(&times, &samples, eval);
+            let (t_cut, x_cut) = match crossing {
+                Some(c) => {
+                    let mut xe = [0.0; N];
+                    stepper.dense(c.t, &mut xe);
+                    (c.t, xe)
+                }
+                None => (t_new, x_new),
+            };
+            let flow = observer.piece(
+                mode,
+                &DensePiece {
+                    stepper,
+                    t0: *t,
+                    t1: t_cut,
+                    x0: x,
+                    x1: &x_cut,
+                },
+            );
+            *t = t_cut;
+            *x = x_cut;
+            dx = dx_new;
+            self.h = Some(if crossing.is_some() {
+                h_next.min(h)
+            } else {
+                h_next
+            });
+            h = h_next;
+            if let Some(c) = crossing {
+                return Ok(if flow == Flow::Stop {
+                    SegmentEnd::Stopped
+                } else {
+                    SegmentEnd::Crossing(c)
+                });
+            }
+            if flow == Flow::Stop {
+                return Ok(SegmentEnd::Stopped);
+            }
+            samples[0] = samples[SUBSTEPS];
+        }
+        Ok(SegmentEnd::Reached)
+    }
+}
+
+/// Closed-form segments where the model has them, numeric ones elsewhere.
+struct Closed<const N: usize> {
+    numeric: Numeric<N>,
+}
+
+impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N> {
+    fn advance<O: Observer<N, M::Mode>>(
+        &mut self,
+        model: &M,
+        t: &mut f64,
+        x: &mut [f64; N],
+        mode: M::Mode,
+        t_end: f64,
+        observer: &mut O,
+        stats: &mut RunStats,
+    ) -> Result<SegmentEnd, SimError> {
+        let Some(segment) = model.closed_segment(*t, x, mode) else {
+            return self
+                .numeric
+                .advance(model, t, x, mode, t_end, observer, stats);
+        };
+        if stats.steps >= self.numeric.max_steps {
+            return Err(SimError::StepLimit {
+                t: *t,
+                limit: self.numeric.max_steps,
+                mode: mode.to_string(),
+            });
+        }
+        // Degenerate starts are decided over a millionth of the mode's step bound (an eighth
+        // of its shortest period): far below any physical time scale, far above round-off.
+        let probe = 1e-6 * model.max_step(mode);
+        let crossing =
+            closed_form::first_crossing(&segment, *t, t_end, probe, &mut stats.closed_form_evals);
+        stats.steps += 1;
+        let t_cut = crossing.map_or(t_end, |c| c.t);
+        let mut x_cut = [0.0; N];
+        segment.state(t_cut, &mut x_cut);
+        if !x_cut.iter().all(|v| v.is_finite()) {
+            return Err(SimError::NonFinite {
+                t: t_cut,
+                mode: mode.to_string(),
+            });
+        }
+        let flow = observer.piece(
+            mode,
+            &ClosedPiece {
+                segment: &segment,
+                t0: *t,
+                t1: t_cut,
+                x0: x,
+                x1: &x_cut,
+            },
+        );
+        *t = t_cut;
+        *x = x_cut;
+        Ok(match (flow, crossing) {
+            (Flow::Stop, _) => SegmentEnd::Stopped,
+            (_, Some(c)) => SegmentEnd::Crossing(c),
+            (_, None) => SegmentEnd::Reached,
+        })
+    }
 }
 
 impl EventDriven {
-    /// Integrate `model` from `(t0, x0)` to `t_end`, reporting to `observer`.
+    /// Integrate `model` from `(t0, x0)` to `t_end` numerically, reporting to `observer`.
     ///
     /// Returns the statistics, the final state and the final mode. A stop requested by the
     /// observer ends the run early without error (`RunStats::stopped`).
@@ -92,198 +373,98 @@ impl EventDriven {
         M: HybridModel<N>,
         O: Observer<N, M::Mode>,
     {
-        let scale = model.abs_scale();
-        let mut atol = [0.0; N];
-        for i in 0..N {
-            atol[i] = self.rtol * scale[i];
-        }
-        let tol = Tolerance {
-            rtol: self.rtol,
-            atol,
-        };
-        let f = |t: f64, x: &[f64; N], mode: M::Mode, dx: &mut [f64; N]| model.rhs(t, x, mode, dx);
+        self.drive(
+            &mut Numeric::new(model, self),
+            model,
+            t0,
+            x0,
+            t_end,
+            observer,
+        )
+    }
 
-        let mut stats = RunStats::default();
+    /// As [`EventDriven::run`], with closed-form segments wherever the model has them (unless
+    /// [`EventDriven::closed_form`] is off).
+    pub fn run_closed_form<const N: usize, M, O>(
+        &self,
+        model: &M,
+        t0: f64,
+        x0: [f64; N],
+        t_end: f64,
+        observer: &mut O,
+    ) -> Result<(RunStats, [f64; N], M::Mode), SimError>
+    where
+        M: ClosedForm<N>,
+        O: Observer<N, M::Mode>,
+    {
+        if !self.closed_form {
+            return self.run(model, t0, x0, t_end, observer);
+        }
+        let mut closed = Closed {
+            numeric: Numeric::new(model, self),
+        };
+        self.drive(&mut closed, model, t0, x0, t_end, observer)
+    }
+
+    /// The chain of segments and mode switches.
+    fn drive<const N: usize, M, O, S>(
+        &self,
+        segments: &mut S,
+        model: &M,
+        t0: f64,
+        x0: [f64; N],
+        t_end: f64,
+        observer: &mut O,
+    ) -> Result<(RunStats, [f64; N], M::Mode), SimError>
+    where
+        M: HybridModel<N>,
+        O: Observer<N, M::Mode>,
+        S: Segments<N, M>,
+    {
+        let mut stats = RunStats {
+            segments: 1,
+            ..RunStats::default()
+        };
         let mut t = t0;
         let mut x = x0;
         let mut mode = model.initial_mode(t, &mut x);
-        let mut dx = [0.0; N];
-        f(t, &x, mode, &mut dx);
-        stats.segments = 1;
-        let mut stepper = Dop853::<N>::new();
-        let mut h = {
-            let mut fm = |t: f64, x: &[f64; N], d: &mut [f64; N]| f(t, x, mode, d);
-            initial_step(&mut fm, t, &x, &dx, &tol, model.max_step(mode))
-        };
-        let mut recent = Recent {
-            times: [f64::NEG_INFINITY; 64],
-            count: 0,
-        };
         let zeno_n = self.zeno_events.clamp(2, 64);
-
-        if observer.start(t, &x, mode) == Flow::Stop {
-            stats.stopped = true;
-            observer.finish(t, &x, mode);
-            return Ok((stats, x, mode));
-        }
-
-        let mut x_new = [0.0; N];
-        let mut dx_new = [0.0; N];
-        let mut times = [0.0; SUBSTEPS + 1];
-        let mut samples = [Guards::default(); SUBSTEPS + 1];
-        // Whether samples[0] holds the guards at (t, x) already (the previous step's end).
-        let mut start_guards_valid = false;
-        while t < t_end {
-            if stats.steps + stats.rejected >= self.max_steps {
-                return Err(SimError::StepLimit {
-                    t,
-                    limit: self.max_steps,
-                    mode: mode.to_string(),
-                });
-            }
-            h = h.min(model.max_step(mode));
-            let last = t + h >= t_end * (1.0 - 4.0 * f64::EPSILON);
-            if last {
-                h = t_end - t;
-            }
-            let min_h = 16.0 * f64::EPSILON * t.abs().max(1e-3);
-            if h < min_h && !last {
-                return Err(SimError::StepUnderflow {
-                    t,
-                    h,
-                    mode: mode.to_string(),
-                });
-            }
-            let err = {
-                let mut fm = |t: f64, x: &[f64; N], d: &mut [f64; N]| f(t, x, mode, d);
-                stepper.step(&mut fm, t, &x, &dx, h, &tol, &mut x_new, &mut dx_new)
-            };
-            // NaN counts as a rejection.
-            if err.is_nan() || err > 1.0 {
-                stats.rejected += 1;
-                h = if err.is_finite() {
-                    next_step_size(h, err)
-                } else {
-                    0.1 * h
-                };
-                continue;
-            }
-            stats.steps += 1;
-            let t_new = if last { t_end } else { t + h };
-            let h_next = next_step_size(h, err);
-            {
-                let mut fm = |t: f64, x: &[f64; N], d: &mut [f64; N]| f(t, x, mode, d);
-                stepper.prepare_dense(&mut fm);
-            }
-            if !x_new.iter().all(|v| v.is_finite()) {
-                return Err(SimError::NonFinite {
-                    t: t_new,
-                    mode: mode.to_string(),
-                });
-            }
-
-            // Guards on the dense output.
-            let guards_at = |s: f64, xs: &[f64; N], dxs: &[f64; N]| {
-                let mut g = Guards::default();
-                model.guards(s, xs, dxs, mode, &mut g);
-                g
-            };
-            let eval = |s: f64| {
-                let mut xs = [0.0; N];
-                let mut dxs = [0.0; N];
-                stepper.dense(s, &mut xs);
-                stepper.dense_derivative(s, &mut dxs);
-                guards_at(s, &xs, &dxs)
-            };
-            for j in 0..=SUBSTEPS {
-                times[j] = if j == SUBSTEPS {
-                    t_new
-                } else {
-                    t + (t_new - t) * j as f64 / SUBSTEPS as f64
-                };
-            }
-            if !start_guards_valid {
-                samples[0] = guards_at(t, &x, &dx);
-            }
-            samples[SUBSTEPS] = guards_at(t_new, &x_new, &dx_new);
-            for j in 1..SUBSTEPS {
-                samples[j] = eval(times[j]);
-            }
-            let crossing = first_crossing(&times, &samples, eval);
-
-            let Some(c) = crossing else {
-                let flow = observer.piece(
-                    mode,
-                    &DensePiece {
-                        stepper: &stepper,
-                        t0: t,
-                        t1: t_new,
-                        x0: &x,
-                        x1: &x_new,
-                    },
-                );
-                t = t_new;
-                x = x_new;
-                dx = dx_new;
-                h = h_next;
-                samples[0] = samples[SUBSTEPS];
-                start_guards_valid = true;
-                if flow == Flow::Stop {
-                    stats.stopped = true;
-                    break;
-                }
-                continue;
-            };
-
-            // Cut the step at the event and switch mode.
-            let mut x_event = [0.0; N];
-            stepper.dense(c.t, &mut x_event);
-            let flow = observer.piece(
-                mode,
-                &DensePiece {
-                    stepper: &stepper,
-                    t0: t,
-                    t1: c.t,
-                    x0: &x,
-                    x1: &x_event,
-                },
-            );
-            let from = mode;
-            mode = model.transition(c.t, &mut x_event, mode, c.guard);
-            t = c.t;
-            x = x_event;
-            f(t, &x, mode, &mut dx);
-            start_guards_valid = false;
-            stats.events += 1;
-            stats.segments += 1;
-            h = h_next.min(h);
-
-            recent.times[recent.count % 64] = t;
-            recent.count += 1;
-            if recent.count >= zeno_n {
-                let oldest = recent.times[(recent.count - zeno_n) % 64];
-                let span = t - oldest;
-                if span <= self.zeno_span * t.abs().max(1.0) {
-                    return Err(SimError::Zeno {
+        let mut recent = [f64::NEG_INFINITY; 64];
+        let mut stopped = observer.start(t, &x, mode) == Flow::Stop;
+        while !stopped && t < t_end {
+            match segments.advance(model, &mut t, &mut x, mode, t_end, observer, &mut stats)? {
+                SegmentEnd::Reached => break,
+                SegmentEnd::Stopped => stopped = true,
+                SegmentEnd::Crossing(c) => {
+                    let from = mode;
+                    mode = model.transition(t, &mut x, mode, c.guard);
+                    stats.events += 1;
+                    stats.segments += 1;
+                    let k = stats.events as usize;
+                    recent[k % 64] = t;
+                    if k >= zeno_n {
+                        let span = t - recent[(k - zeno_n + 1) % 64];
+                        if span <= self.zeno_span * t.abs().max(1.0) {
+                            return Err(SimError::Zeno {
+                                t,
+                                mode: mode.to_string(),
+                                count: zeno_n,
+                                span,
+                            });
+                        }
+                    }
+                    let event = Event {
                         t,
-                        mode: mode.to_string(),
-                        count: zeno_n,
-                        span,
-                    });
+                        x,
+                        from,
+                        to: mode,
+                        guard: c.guard,
+                    };
+                    stopped = observer.event(&event) == Flow::Stop;
                 }
             }
-            let flow = flow.and(observer.event(&Event {
-                t,
-                x,
-                from,
-                to: mode,
-                guard: c.guard,
-            }));
-            if flow == Flow::Stop {
-                stats.stopped = true;
-                break;
-            }
         }
+        stats.stopped = stopped;
         stats.t_end = t;
         observer.finish(t, &x, mode);
         Ok((stats, x, mode))

@@ -1,6 +1,7 @@
 //! Integrators of hybrid models: event-driven (the reference) and Moreau–Jean time-stepping
 //! (the independent cross-check).
 
+pub mod closed_form;
 pub mod dop853;
 pub mod event_driven;
 pub mod moreau_jean;
@@ -15,6 +16,8 @@ pub struct RunStats {
     pub steps: u64,
     /// Rejected steps.
     pub rejected: u64,
+    /// Guard evaluations of closed-form segments.
+    pub closed_form_evals: u64,
     /// Mode switches.
     pub events: u64,
     /// Mode intervals (events + 1).

@@ -107,3 +107,48 @@ pub trait MobileRobot<const N: usize>: HybridModel<N> {
     /// Excitation period, s.
     fn period(&self) -> f64;
 }
+
+/// Guard values with what guaranteed root isolation needs: rates, and a bound on the second
+/// derivative over the rest of the segment.
+#[derive(Clone, Copy, Debug)]
+pub struct GuardBounds {
+    /// Values, rates (as in [`Guards`]).
+    pub guards: Guards,
+    /// `max |g''(t')|` over all `t' ≥ t` in the segment.
+    pub curvature: [f64; MAX_GUARDS],
+}
+
+impl Default for GuardBounds {
+    fn default() -> Self {
+        GuardBounds {
+            guards: Guards::default(),
+            curvature: [0.0; MAX_GUARDS],
+        }
+    }
+}
+
+impl GuardBounds {
+    /// Append one guard: value, rate, and bound on the second derivative.
+    #[inline]
+    pub fn push(&mut self, g: f64, dg: f64, curvature: f64) {
+        self.curvature[self.guards.len] = curvature;
+        self.guards.push(g, dg);
+    }
+}
+
+/// One mode interval solved in closed form.
+pub trait ClosedSegment<const N: usize> {
+    /// State at `t ≥ t0`.
+    fn state(&self, t: f64, out: &mut [f64; N]);
+    /// Guards at `t ≥ t0` with their rates and curvature bounds.
+    fn guards(&self, t: f64, out: &mut GuardBounds);
+}
+
+/// A model whose modes (all or some) have closed-form solutions.
+pub trait ClosedForm<const N: usize>: HybridModel<N> {
+    /// The closed-form solution of one mode interval.
+    type Segment: ClosedSegment<N>;
+    /// The segment starting at `(t0, x0)` in `mode`, or `None` where the mode has no closed
+    /// form (the integrator then integrates that segment numerically).
+    fn closed_segment(&self, t0: f64, x0: &[f64; N], mode: Self::Mode) -> Option<Self::Segment>;
+}

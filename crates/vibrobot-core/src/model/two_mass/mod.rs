@@ -48,6 +48,8 @@
 //! ([`crate::friction::solve`]): stick while the holding force is within the bound, else slide
 //! in the direction of the net force.
 
+pub mod closed_form;
+
 use std::fmt;
 
 use crate::friction::{self, Contact};

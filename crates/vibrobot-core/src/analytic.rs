@@ -1,0 +1,419 @@
+//! Closed-form solution of a forced, damped linear oscillator — the relative motion in every
+//! mode of the linear robot models.
+//!
+//! ```text
+//!   u'' + 2ζ·u' + Ω²·u = A·sin(ω·t + φ) + B,     u(t0) = u0,  u'(t0) = w0
+//! ```
+//!
+//! The solution is written as a sum of complex exponentials,
+//!
+//! ```text
+//!   u(t) = Σ_k Re(Y_k·e^{λ_k·τ}) + Re(Z·e^{iθ}) + B/Ω²,    τ = t − t0,  θ = ω·t + φ,
+//! ```
+//!
+//! with one complex mode `λ = −ζ + i·√(Ω² − ζ²)` when underdamped (ζ < Ω) or two real modes
+//! `λ = −ζ ± √(ζ² − Ω²)` when overdamped, and the steady response
+//! `Z = Q − i·P`, `P = A·(Ω² − ω²)/D`, `Q = −A·2ζω/D`, `D = (Ω² − ω²)² + (2ζω)²`.
+//! Every derivative is the same sum with `Y_k·λ_k^j` and `Z·(iω)^j`, and since `Re λ ≤ 0`,
+//! `|u^{(j)}(t')| ≤ Σ_k |Y_k|·|λ_k|^j·e^{Re λ_k·τ} + |Z|·ω^j` for every `t' ≥ t`: the bounds the
+//! guaranteed root isolation of [`crate::integrate::closed_form`] needs.
+//!
+//! Products of two such sums integrate in closed form (`∫₀^τ e^{qs} ds = (e^{qτ} − 1)/q`), which
+//! gives the drive's work `∫ A'·sin θ · u' dt` and the viscous loss `∫ u'^2 dt` exactly.
+//!
+//! Degenerate cases — no stiffness (Ω = 0), damping within 1e-6 of critical, undamped
+//! resonance — are refused (`None`): the caller integrates those segments numerically.
+
+use std::ops::{Add, Mul, Sub};
+
+/// A complex number (just what the closed forms need).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct C64 {
+    /// Real part.
+    pub re: f64,
+    /// Imaginary part.
+    pub im: f64,
+}
+
+impl C64 {
+    /// `re + i·im`.
+    pub const fn new(re: f64, im: f64) -> Self {
+        C64 { re, im }
+    }
+    /// A real number.
+    pub const fn real(re: f64) -> Self {
+        C64 { re, im: 0.0 }
+    }
+    /// Complex conjugate.
+    pub fn conj(self) -> Self {
+        C64::new(self.re, -self.im)
+    }
+    /// Modulus (the magnitudes here are far from overflow, so no `hypot`).
+    pub fn abs(self) -> f64 {
+        (self.re * self.re + self.im * self.im).sqrt()
+    }
+    /// `self · s` for real `s`.
+    pub fn scale(self, s: f64) -> Self {
+        C64::new(self.re * s, self.im * s)
+    }
+    /// `self / other`.
+    pub fn divide(self, other: C64) -> Self {
+        let d = other.re * other.re + other.im * other.im;
+        C64::new(
+            (self.re * other.re + self.im * other.im) / d,
+            (self.im * other.re - self.re * other.im) / d,
+        )
+    }
+    /// `e^{self}`.
+    pub fn exp(self) -> Self {
+        let m = self.re.exp();
+        let (s, c) = self.im.sin_cos();
+        C64::new(m * c, m * s)
+    }
+}
+
+impl Add for C64 {
+    type Output = C64;
+    fn add(self, o: C64) -> C64 {
+        C64::new(self.re + o.re, self.im + o.im)
+    }
+}
+
+impl Sub for C64 {
+    type Output = C64;
+    fn sub(self, o: C64) -> C64 {
+        C64::new(self.re - o.re, self.im - o.im)
+    }
+}
+
+impl Mul for C64 {
+    type Output = C64;
+    fn mul(self, o: C64) -> C64 {
+        C64::new(
+            self.re * o.re - self.im * o.im,
+            self.re * o.im + self.im * o.re,
+        )
+    }
+}
+
+/// `∫₀^τ e^{q·s} ds`, accurate also for `|q·τ| → 0`.
+pub fn exp_integral(q: C64, tau: f64) -> C64 {
+    let z = q.scale(tau);
+    if z.abs() < 1e-3 {
+        // τ·(1 + z/2 + z²/6 + z³/24 + z⁴/120): truncation below 1e-16 relative.
+        let mut term = C64::real(1.0);
+        let mut sum = C64::real(1.0);
+        for k in 2..=6 {
+            term = term * z.scale(1.0 / k as f64);
+            sum = sum + term;
+        }
+        sum.scale(tau)
+    } else {
+        (z.exp() - C64::real(1.0)).divide(q)
+    }
+}
+
+/// Highest derivative order tracked (u, u', u'', u''', u'''').
+pub const ORDERS: usize = 5;
+
+/// The oscillator's state at one instant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OscState {
+    /// `u^{(j)}(t)` for j = 0..=4.
+    pub d: [f64; ORDERS],
+    /// Bound on `|u^{(j)}(t')|` for all `t' ≥ t`, j = 0..=4 (without the constant part for j = 0).
+    pub bound: [f64; ORDERS],
+    /// `sin θ` of the drive at `t`.
+    pub sin: f64,
+    /// `cos θ` of the drive at `t`.
+    pub cos: f64,
+}
+
+/// Closed-form forced, damped linear oscillator on `t ≥ t0` (see the module doc).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Oscillator {
+    t0: f64,
+    omega: f64,
+    phi: f64,
+    n_modes: usize,
+    lambda: [C64; 2],
+    /// `Y_k·λ_k^j`.
+    y_pow: [[C64; ORDERS]; 2],
+    /// `|Y_k|·|λ_k|^j`.
+    y_env: [[f64; ORDERS]; 2],
+    /// `Z·(iω)^j`.
+    z_pow: [C64; ORDERS],
+    /// `|Z|·ω^j`.
+    z_env: [f64; ORDERS],
+    uc: f64,
+}
+
+impl Oscillator {
+    /// The solution of `u'' + 2ζu' + Ω²u = A·sin(ωt + φ) + B` from `u(t0) = u0`,
+    /// `u'(t0) = w0`; `None` for the degenerate cases listed in the module doc.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        zeta: f64,
+        big_omega: f64,
+        a: f64,
+        omega: f64,
+        phi: f64,
+        b: f64,
+        t0: f64,
+        u0: f64,
+        w0: f64,
+    ) -> Option<Self> {
+        let w2 = big_omega * big_omega;
+        // Also refuses NaN.
+        if big_omega.is_nan() || big_omega <= 0.0 || zeta.is_nan() || zeta < 0.0 {
+            return None;
+        }
+        let disc = zeta * zeta - w2;
+        if disc.abs() < 1e-6 * w2 {
+            return None; // near-critical damping: the two modes merge
+        }
+        let detune = w2 - omega * omega;
+        let d = detune * detune + (2.0 * zeta * omega).powi(2);
+        if d < 1e-12 * w2 * w2 {
+            return None; // undamped resonance: the steady response is unbounded
+        }
+        let p = a * detune / d;
+        let q = -a * 2.0 * zeta * omega / d;
+        let z = C64::new(q, -p);
+        let uc = b / w2;
+        let (s0, c0) = (omega * t0 + phi).sin_cos();
+        let up0 = q * c0 + p * s0;
+        let dup0 = omega * (p * c0 - q * s0);
+        let (y0, dy0) = (u0 - up0 - uc, w0 - dup0);
+        let (n_modes, lambda, y) = if disc < 0.0 {
+            let wd = (-disc).sqrt();
+            (
+                1,
+                [C64::new(-zeta, wd), C64::default()],
+                [C64::new(y0, -(dy0 + zeta * y0) / wd), C64::default()],
+            )
+        } else {
+            let s = disc.sqrt();
+            // r1 = −ζ + s computed without cancellation.
+            let r1 = -w2 / (zeta + s);
+            let r2 = -zeta - s;
+            let c1 = (dy0 - r2 * y0) / (r1 - r2);
+            (
+                2,
+                [C64::real(r1), C64::real(r2)],
+                [C64::real(c1), C64::real(y0 - c1)],
+            )
+        };
+        let mut osc = Oscillator {
+            t0,
+            omega,
+            phi,
+            n_modes,
+            lambda,
+            y_pow: [[C64::default(); ORDERS]; 2],
+            y_env: [[0.0; ORDERS]; 2],
+            z_pow: [C64::default(); ORDERS],
+            z_env: [0.0; ORDERS],
+            uc,
+        };
+        for k in 0..n_modes {
+            let mut yp = y[k];
+            for j in 0..ORDERS {
+                osc.y_pow[k][j] = yp;
+                osc.y_env[k][j] = yp.abs();
+                yp = yp * lambda[k];
+            }
+        }
+        let iw = C64::new(0.0, omega);
+        let mut zp = z;
+        for j in 0..ORDERS {
+            osc.z_pow[j] = zp;
+            osc.z_env[j] = zp.abs();
+            zp = zp * iw;
+        }
+        Some(osc)
+    }
+
+    /// A relative coordinate frozen at `u0` (a stuck contact), keeping the drive's phase.
+    pub fn frozen(u0: f64, omega: f64, phi: f64, t0: f64) -> Self {
+        Oscillator {
+            t0,
+            omega,
+            phi,
+            n_modes: 0,
+            lambda: [C64::default(); 2],
+            y_pow: [[C64::default(); ORDERS]; 2],
+            y_env: [[0.0; ORDERS]; 2],
+            z_pow: [C64::default(); ORDERS],
+            z_env: [0.0; ORDERS],
+            uc: u0,
+        }
+    }
+
+    /// Start time.
+    pub fn t0(&self) -> f64 {
+        self.t0
+    }
+
+    /// Derivatives, their bounds and the drive's phase at `t ≥ t0`.
+    #[inline]
+    pub fn eval(&self, t: f64) -> OscState {
+        let tau = t - self.t0;
+        let (sin, cos) = (self.omega * t + self.phi).sin_cos();
+        let e_theta = C64::new(cos, sin);
+        let mut d = [0.0; ORDERS];
+        let mut bound = [0.0; ORDERS];
+        for j in 0..ORDERS {
+            d[j] = (self.z_pow[j] * e_theta).re;
+            bound[j] = self.z_env[j];
+        }
+        for k in 0..self.n_modes {
+            let lam = self.lambda[k];
+            let decay = (lam.re * tau).exp();
+            let e = if lam.im == 0.0 {
+                C64::real(decay)
+            } else {
+                let (s, c) = (lam.im * tau).sin_cos();
+                C64::new(decay * c, decay * s)
+            };
+            for j in 0..ORDERS {
+                d[j] += (self.y_pow[k][j] * e).re;
+                bound[j] += self.y_env[k][j] * decay;
+            }
+        }
+        d[0] += self.uc;
+        OscState { d, bound, sin, cos }
+    }
+
+    /// The terms of `u'(t)` as `(amplitude, exponent)` pairs in `τ`: `u' = Σ Re(a·e^{s·τ})`.
+    fn velocity_terms(&self) -> ([(C64, C64); 3], usize) {
+        let mut terms = [(C64::default(), C64::default()); 3];
+        let (s0, c0) = (self.omega * self.t0 + self.phi).sin_cos();
+        terms[0] = (self.z_pow[1] * C64::new(c0, s0), C64::new(0.0, self.omega));
+        for k in 0..self.n_modes {
+            terms[k + 1] = (self.y_pow[k][1], self.lambda[k]);
+        }
+        (terms, 1 + self.n_modes)
+    }
+
+    /// `∫_{t0}^{t} amplitude·sin(ωs + φ) · u'(s) ds` (the work of a drive in phase with the forcing).
+    pub fn drive_work(&self, t: f64, amplitude: f64) -> f64 {
+        let tau = t - self.t0;
+        let (s0, c0) = (self.omega * self.t0 + self.phi).sin_cos();
+        // amplitude·sin θ = Re(−i·amplitude·e^{iθ0}·e^{iωτ}).
+        let f = C64::new(0.0, -amplitude) * C64::new(c0, s0);
+        let iw = C64::new(0.0, self.omega);
+        let (terms, n) = self.velocity_terms();
+        let mut sum = 0.0;
+        for &(a, s) in &terms[..n] {
+            sum += product_integral(f, iw, a, s, tau);
+        }
+        sum
+    }
+
+    /// `∫_{t0}^{t} u'(s)² ds`.
+    pub fn velocity_square_integral(&self, t: f64) -> f64 {
+        let tau = t - self.t0;
+        let (terms, n) = self.velocity_terms();
+        let mut sum = 0.0;
+        for &(a, p) in &terms[..n] {
+            for &(b, q) in &terms[..n] {
+                sum += product_integral(a, p, b, q, tau);
+            }
+        }
+        sum
+    }
+}
+
+/// `∫₀^τ Re(α·e^{p·s})·Re(β·e^{q·s}) ds = ½·Re(αβ·E(p + q)) + ½·Re(αβ̄·E(p + q̄))`.
+fn product_integral(alpha: C64, p: C64, beta: C64, q: C64, tau: f64) -> f64 {
+    0.5 * ((alpha * beta) * exp_integral(p + q, tau)).re
+        + 0.5 * ((alpha * beta.conj()) * exp_integral(p + q.conj(), tau)).re
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Residual of the ODE and the initial conditions at a few times.
+    fn check(zeta: f64, big: f64, a: f64, omega: f64, phi: f64, b: f64) {
+        let (t0, u0, w0) = (0.3, 0.02, -0.5);
+        let osc = Oscillator::new(zeta, big, a, omega, phi, b, t0, u0, w0).unwrap();
+        let s = osc.eval(t0);
+        assert!(
+            (s.d[0] - u0).abs() < 1e-14 && (s.d[1] - w0).abs() < 1e-13,
+            "{:?}",
+            s.d
+        );
+        for k in 0..20 {
+            let t = t0 + 0.037 * k as f64;
+            let s = osc.eval(t);
+            let forcing = a * (omega * t + phi).sin() + b;
+            let res = s.d[2] + 2.0 * zeta * s.d[1] + big * big * s.d[0] - forcing;
+            let scale = forcing.abs() + big * big * s.d[0].abs() + s.d[2].abs();
+            assert!(
+                res.abs() < 1e-12 * scale.max(1.0),
+                "t = {t}: residual {res}"
+            );
+            // u''' from the differentiated ODE.
+            let res3 = s.d[3] + 2.0 * zeta * s.d[2] + big * big * s.d[1]
+                - a * omega * (omega * t + phi).cos();
+            assert!(
+                res3.abs() < 1e-11 * (scale * big).max(1.0),
+                "t = {t}: residual {res3}"
+            );
+            for j in 1..ORDERS {
+                assert!(s.d[j].abs() <= s.bound[j] * (1.0 + 1e-12), "bound {j}");
+            }
+        }
+    }
+
+    #[test]
+    fn closed_form_satisfies_the_ode() {
+        check(0.0, 20.0, 400.0, 30.0, 0.2, 1.6); // undamped, the paper's open mode
+        check(0.5, 111.0, 4000.0, 30.0, 0.0, -3.0); // lightly damped, engaged
+        check(30.0, 20.0, 400.0, 30.0, 1.0, 2.0); // overdamped
+        check(3000.0, 20.0, 400.0, 30.0, 1.0, 2.0); // strongly overdamped (r1 → 0)
+    }
+
+    #[test]
+    fn degenerate_cases_are_refused() {
+        assert!(Oscillator::new(0.0, 0.0, 1.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0).is_none());
+        assert!(Oscillator::new(20.0, 20.0, 1.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0).is_none());
+        assert!(Oscillator::new(0.0, 20.0, 1.0, 20.0, 0.0, 0.0, 0.0, 0.0, 0.0).is_none());
+    }
+
+    #[test]
+    fn energy_integrals_match_quadrature() {
+        // Composite Simpson on a fine grid of the closed form itself.
+        for (zeta, big) in [(0.0, 20.0), (0.7, 40.0), (50.0, 20.0)] {
+            let osc = Oscillator::new(zeta, big, 300.0, 30.0, 0.4, 5.0, 0.1, 0.01, 0.3).unwrap();
+            let (t1, n) = (0.9, 20_000);
+            let h = (t1 - 0.1) / n as f64;
+            let (mut work, mut sq) = (0.0, 0.0);
+            for i in 0..=n {
+                let t = 0.1 + i as f64 * h;
+                let s = osc.eval(t);
+                let wgt = if i == 0 || i == n {
+                    1.0
+                } else if i % 2 == 1 {
+                    4.0
+                } else {
+                    2.0
+                };
+                work += wgt * 7.0 * s.sin * s.d[1];
+                sq += wgt * s.d[1] * s.d[1];
+            }
+            work *= h / 3.0;
+            sq *= h / 3.0;
+            assert!(
+                (osc.drive_work(t1, 7.0) - work).abs() < 1e-9 * work.abs().max(1.0),
+                "{zeta}"
+            );
+            assert!(
+                (osc.velocity_square_integral(t1) - sq).abs() < 1e-9 * sq.max(1.0),
+                "{zeta}"
+            );
+        }
+    }
+}

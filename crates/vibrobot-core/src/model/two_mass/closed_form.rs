@@ -1,0 +1,286 @@
+//! Closed-form segments of the two-mass robot.
+//!
+//! In every mode the equations are linear with constant coefficients:
+//!
+//! * body sliding: `u'' + (d/m_e)·u' + (k/m_e)·u = (F/m_e)·sin θ + (c1·gap·[engaged] + T12)/m_e
+//!   − [platform sliding]·T2/M`, with `m_e = m` while the platform sticks and the reduced mass
+//!   `m_e = mM/(m + M)` while it slides, `k = c (+ c1)`, `d = μ (+ μ1)` — an
+//!   [`Oscillator`](crate::analytic::Oscillator);
+//! * body stuck: `u` frozen, `w = 0`;
+//! * platform sliding: momentum `(m + M)·v2' + m·w' = T2` integrates to
+//!   `v2 = v2₀ + a·τ − κ·(w − w0)`, `x2 = x2₀ + v2₀·τ + a·τ²/2 − κ·(u − u0 − w0·τ)` with
+//!   `a = T2/(m + M)`, `κ = m/(m + M)`;
+//! * platform stuck: `x2`, `v2 = 0` frozen.
+//!
+//! The guards follow: the platform's holding force while it sticks and the body slides is
+//! `T2 = m·u''`; the body's holding force while it sticks is `Fs(u0) − F·sin θ + κ·T2`. Each
+//! guard's curvature bound comes from the oscillator's derivative envelopes.
+
+use super::{Mode, TwoMass, DAMPING_LOSS, DIM, FRICTION_LOSS, U, V2, W, WORK, X2};
+use crate::analytic::Oscillator;
+use crate::friction::Contact;
+use crate::model::{ClosedForm, ClosedSegment, GuardBounds};
+
+/// One mode interval of the two-mass robot in closed form.
+#[derive(Clone, Copy, Debug)]
+pub struct Segment {
+    t0: f64,
+    x0: [f64; DIM],
+    mode: Mode,
+    osc: Oscillator,
+    /// Platform acceleration from ground friction while sliding, `T2/(m + M)`.
+    accel: f64,
+    /// `m/(m + M)` while the platform slides (0 while it sticks).
+    kappa: f64,
+    /// Body holding force without the drive, `Fs(u0) + κ·T2` (body stuck).
+    hold0: f64,
+    force: f64,
+    omega: f64,
+    m: f64,
+    b12: f64,
+    b2: f64,
+    gap: f64,
+    damping: f64,
+}
+
+impl ClosedForm<DIM> for TwoMass {
+    type Segment = Segment;
+
+    fn closed_segment(&self, t0: f64, x0: &[f64; DIM], mode: Mode) -> Option<Segment> {
+        let p = &self.p;
+        let (stiff, damping) = self.stiffness_damping(mode.engaged);
+        let ground_slides = mode.ground != Contact::Stick;
+        let t2 = -self.b2 * mode.ground.sign();
+        let t12 = -self.b12 * mode.body.sign();
+        let total = p.m + p.big_m;
+        let osc = match mode.body {
+            Contact::Stick => Oscillator::frozen(x0[U], p.omega, p.xi, t0),
+            _ => {
+                let m_e = if ground_slides {
+                    p.m * p.big_m / total
+                } else {
+                    p.m
+                };
+                let preload = if mode.engaged { p.c1 * self.gap } else { 0.0 };
+                let b = (preload + t12) / m_e
+                    - if ground_slides {
+                        t2 * self.inv_big_m
+                    } else {
+                        0.0
+                    };
+                Oscillator::new(
+                    damping / (2.0 * m_e),
+                    (stiff / m_e).sqrt(),
+                    p.force / m_e,
+                    p.omega,
+                    p.xi,
+                    b,
+                    t0,
+                    x0[U],
+                    x0[W],
+                )?
+            }
+        };
+        let kappa = if ground_slides { p.m / total } else { 0.0 };
+        let accel = if ground_slides { t2 / total } else { 0.0 };
+        Some(Segment {
+            t0,
+            x0: *x0,
+            mode,
+            osc,
+            accel,
+            kappa,
+            hold0: self.spring_force(x0[U], 0.0, mode.engaged) + kappa * t2,
+            force: p.force,
+            omega: p.omega,
+            m: p.m,
+            b12: self.b12,
+            b2: self.b2,
+            gap: self.gap,
+            damping,
+        })
+    }
+}
+
+impl Segment {
+    /// Platform velocity and position at `τ` given `u`, `w` there.
+    #[inline]
+    fn platform(&self, tau: f64, u: f64, w: f64) -> (f64, f64) {
+        let x0 = &self.x0;
+        if self.mode.ground == Contact::Stick {
+            return (x0[V2], x0[X2]);
+        }
+        let v2 = x0[V2] + self.accel * tau - self.kappa * (w - x0[W]);
+        let x2 = x0[X2] + x0[V2] * tau + 0.5 * self.accel * tau * tau
+            - self.kappa * (u - x0[U] - x0[W] * tau);
+        (v2, x2)
+    }
+}
+
+impl ClosedSegment<DIM> for Segment {
+    fn state(&self, t: f64, out: &mut [f64; DIM]) {
+        let s = self.osc.eval(t);
+        let tau = t - self.t0;
+        let (u, w) = (s.d[0], s.d[1]);
+        let (v2, x2) = self.platform(tau, u, w);
+        let x0 = &self.x0;
+        out[U] = u;
+        out[W] = w;
+        out[X2] = x2;
+        out[V2] = v2;
+        out[WORK] = x0[WORK] + self.osc.drive_work(t, self.force);
+        // Friction is constant while sliding: loss = bound × distance slid.
+        out[FRICTION_LOSS] = x0[FRICTION_LOSS]
+            + self.b12 * self.mode.body.sign() * (u - x0[U])
+            + self.b2 * self.mode.ground.sign() * (x2 - x0[X2]);
+        out[DAMPING_LOSS] = x0[DAMPING_LOSS]
+            + if self.damping > 0.0 && self.mode.body != Contact::Stick {
+                self.damping * self.osc.velocity_square_integral(t)
+            } else {
+                0.0
+            };
+    }
+
+    #[inline]
+    fn guards(&self, t: f64, out: &mut GuardBounds) {
+        const OFF: f64 = f64::INFINITY;
+        let s = self.osc.eval(t);
+        let tau = t - self.t0;
+        let (d, env) = (&s.d, &s.bound);
+        out.guards.len = 0;
+        // Ground contact (0, 1, 2).
+        match self.mode.ground {
+            Contact::Stick => {
+                out.push(OFF, 0.0, 0.0);
+                if self.mode.body == Contact::Stick {
+                    // Only internal forces act: no holding force needed.
+                    out.push(self.b2, 0.0, 0.0);
+                    out.push(self.b2, 0.0, 0.0);
+                } else {
+                    // T2 = m·u''.
+                    let (t2, dt2, c2) = (self.m * d[2], self.m * d[3], self.m * env[4]);
+                    out.push(self.b2 - t2, -dt2, c2);
+                    out.push(self.b2 + t2, dt2, c2);
+                }
+            }
+            g => {
+                let sg = g.sign();
+                let (v2, _) = self.platform(tau, d[0], d[1]);
+                out.push(
+                    sg * v2,
+                    sg * (self.accel - self.kappa * d[2]),
+                    self.kappa * env[3],
+                );
+                out.push(OFF, 0.0, 0.0);
+                out.push(OFF, 0.0, 0.0);
+            }
+        }
+        // Body contact (3, 4, 5).
+        match self.mode.body {
+            Contact::Stick => {
+                let t12 = self.hold0 - self.force * s.sin;
+                let dt12 = -self.force * self.omega * s.cos;
+                let c12 = self.force * self.omega * self.omega;
+                out.push(OFF, 0.0, 0.0);
+                out.push(self.b12 - t12, -dt12, c12);
+                out.push(self.b12 + t12, dt12, c12);
+            }
+            b => {
+                let sb = b.sign();
+                out.push(sb * d[1], sb * d[2], env[3]);
+                out.push(OFF, 0.0, 0.0);
+                out.push(OFF, 0.0, 0.0);
+            }
+        }
+        // Restricting spring (6).
+        if self.mode.engaged {
+            out.push(d[0] - self.gap, d[1], env[2]);
+        } else {
+            out.push(self.gap - d[0], -d[1], env[2]);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Guards, HybridModel};
+    use crate::params::Params;
+
+    /// The closed form must solve the same ODE and produce the same guards as the numeric model.
+    #[test]
+    fn closed_form_agrees_with_the_vector_field_and_guards() {
+        let p = Params {
+            mu: 0.3,
+            mu1: 0.1,
+            ..Params::default()
+        };
+        let model = TwoMass::new(&p);
+        let grounds = [Contact::Stick, Contact::SlipPos, Contact::SlipNeg];
+        let bodies = grounds;
+        for ground in grounds {
+            for body in bodies {
+                for engaged in [false, true] {
+                    let mode = Mode {
+                        ground,
+                        body,
+                        engaged,
+                    };
+                    let mut x0 = [0.02, 0.4, 0.1, -0.3, 1.0, 2.0, 3.0];
+                    if body == Contact::Stick {
+                        x0[W] = 0.0;
+                    }
+                    if ground == Contact::Stick {
+                        x0[V2] = 0.0;
+                    }
+                    let t0 = 0.25;
+                    let seg = model.closed_segment(t0, &x0, mode).expect("linear mode");
+                    let mut xs = [0.0; DIM];
+                    seg.state(t0, &mut xs);
+                    for i in 0..DIM {
+                        assert!((xs[i] - x0[i]).abs() < 1e-13, "{mode}: component {i} at t0");
+                    }
+                    // Derivative of the closed form (central difference) against rhs().
+                    let h = 1e-6;
+                    for t in [t0 + 0.001, t0 + 0.01, t0 + 0.03] {
+                        let (mut xp, mut xm, mut xc) = ([0.0; DIM], [0.0; DIM], [0.0; DIM]);
+                        seg.state(t + h, &mut xp);
+                        seg.state(t - h, &mut xm);
+                        seg.state(t, &mut xc);
+                        let mut dx = [0.0; DIM];
+                        model.rhs(t, &xc, mode, &mut dx);
+                        for i in 0..DIM {
+                            let fd = (xp[i] - xm[i]) / (2.0 * h);
+                            assert!(
+                                (fd - dx[i]).abs() < 1e-6 * (1.0 + dx[i].abs()),
+                                "{mode}: d/dt component {i}: {fd} vs {}",
+                                dx[i]
+                            );
+                        }
+                        let mut gb = GuardBounds::default();
+                        seg.guards(t, &mut gb);
+                        let mut g = Guards::default();
+                        model.guards(t, &xc, &dx, mode, &mut g);
+                        assert_eq!(gb.guards.len, g.len);
+                        for k in 0..g.len {
+                            let (a, b) = (gb.guards.g[k], g.g[k]);
+                            if a.is_infinite() || b.is_infinite() {
+                                assert_eq!(a, b, "{mode}: guard {k}");
+                            } else {
+                                assert!(
+                                    (a - b).abs() < 1e-9 * (1.0 + b.abs()),
+                                    "{mode}: guard {k}: {a} vs {b}"
+                                );
+                                let (da, db) = (gb.guards.dg[k], g.dg[k]);
+                                assert!(
+                                    (da - db).abs() < 1e-8 * (1.0 + db.abs()),
+                                    "{mode}: rate {k}: {da} vs {db}"
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
