@@ -39,8 +39,11 @@ enum Command {
 
 #[derive(Clone, Copy, ValueEnum)]
 enum MethodArg {
-    /// Event-driven integration, every mode switch located (reference).
+    /// Event-driven, every mode switch located; closed-form segments where the modes are
+    /// linear, adaptive DOP853 elsewhere (reference).
     Event,
+    /// Event-driven with adaptive DOP853 segments only (cross-check of the closed form).
+    Adaptive,
     /// Moreau–Jean time-stepping with a fixed step (cross-check).
     Timestep,
 }
@@ -61,7 +64,8 @@ struct SimulateArgs {
     /// Step size of --method timestep, s [default: 1e-5].
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     dt: Option<f64>,
-    /// Relative tolerance of --method event [default: 1e-10].
+    /// Relative tolerance of adaptive segments (--method adaptive, and event where a mode has
+    /// no closed form) [default: 1e-10].
     #[arg(long, value_name = "R", allow_hyphen_values = true)]
     rtol: Option<f64>,
     /// Most integration steps before the run is abandoned (exit code 1) [default: 1e8].
@@ -146,7 +150,7 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
     let params = scenario::assemble(args.scenario.as_deref(), &sets)
         .map_err(|e| Failure::Input(e.into()))?;
     let method = match args.method {
-        MethodArg::Event => {
+        MethodArg::Event | MethodArg::Adaptive => {
             if let Some(dt) = args.dt {
                 return Err(bad_option(
                     "dt",
@@ -157,6 +161,7 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
             let defaults = EventDriven::default();
             Method::EventDriven(EventDriven {
                 rtol: args.rtol.unwrap_or(defaults.rtol),
+                closed_form: matches!(args.method, MethodArg::Event),
                 max_steps: args.max_steps.unwrap_or(defaults.max_steps),
                 ..defaults
             })
@@ -187,6 +192,7 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
     };
     let method_name = match args.method {
         MethodArg::Event => "event",
+        MethodArg::Adaptive => "adaptive",
         MethodArg::Timestep => "timestep",
     };
     let (summary, stats) = if let Some(dir) = &args.out {

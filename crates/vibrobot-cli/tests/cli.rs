@@ -62,6 +62,19 @@ fn set_overrides_the_scenario_file() {
 }
 
 #[test]
+fn adaptive_method_agrees_with_the_closed_form() {
+    // Two independent solutions of the same segments agree to 1e-9 m on x2(5 s) (core tests).
+    let closed = json(&["simulate", "--json"]);
+    let adaptive = json(&[
+        "simulate", "--method", "adaptive", "--rtol", "1e-12", "--json",
+    ]);
+    assert_eq!(adaptive["method"], "adaptive");
+    let d = closed["x2_end"].as_f64().unwrap() - adaptive["x2_end"].as_f64().unwrap();
+    assert!(d.abs() < 1e-9, "{d}");
+    assert_eq!(closed["segments"], adaptive["segments"]);
+}
+
+#[test]
 fn human_summary_is_printed_without_json() {
     vibrobot()
         .args(["simulate", "--t-end", "1"])

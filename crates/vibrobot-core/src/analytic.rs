@@ -98,6 +98,12 @@ impl Mul for C64 {
 
 /// `∫₀^τ e^{q·s} ds`, accurate also for `|q·τ| → 0`.
 pub fn exp_integral(q: C64, tau: f64) -> C64 {
+    exp_integral_with(q, q.scale(tau).exp(), tau)
+}
+
+/// `∫₀^τ e^{q·s} ds` given `e^{q·τ}` already computed.
+#[inline]
+fn exp_integral_with(q: C64, e_q_tau: C64, tau: f64) -> C64 {
     let z = q.scale(tau);
     if z.abs() < 1e-3 {
         // τ·(1 + z/2 + z²/6 + z³/24 + z⁴/120): truncation below 1e-16 relative.
@@ -109,7 +115,7 @@ pub fn exp_integral(q: C64, tau: f64) -> C64 {
         }
         sum.scale(tau)
     } else {
-        (z.exp() - C64::real(1.0)).divide(q)
+        (e_q_tau - C64::real(1.0)).divide(q)
     }
 }
 
@@ -269,7 +275,12 @@ impl Oscillator {
         }
         for k in 0..self.n_modes {
             let lam = self.lambda[k];
-            let decay = (lam.re * tau).exp();
+            // Undamped modes (the paper's μ = μ1 = 0) need no exponential.
+            let decay = if lam.re == 0.0 {
+                1.0
+            } else {
+                (lam.re * tau).exp()
+            };
             let e = if lam.im == 0.0 {
                 C64::real(decay)
             } else {
@@ -285,50 +296,61 @@ impl Oscillator {
         OscState { d, bound, sin, cos }
     }
 
-    /// The terms of `u'(t)` as `(amplitude, exponent)` pairs in `τ`: `u' = Σ Re(a·e^{s·τ})`.
-    fn velocity_terms(&self) -> ([(C64, C64); 3], usize) {
-        let mut terms = [(C64::default(), C64::default()); 3];
+    /// The terms of `u'(t)` as `(amplitude, exponent, e^{exponent·τ})` in `τ = t − t0`:
+    /// `u' = Σ Re(a·e^{s·τ})`. Also returns `e^{iθ0}`.
+    fn velocity_terms(&self, tau: f64) -> ([(C64, C64, C64); 3], usize, C64) {
+        let mut terms = [(C64::default(), C64::default(), C64::default()); 3];
         let (s0, c0) = (self.omega * self.t0 + self.phi).sin_cos();
-        terms[0] = (self.z_pow[1] * C64::new(c0, s0), C64::new(0.0, self.omega));
+        let e_theta0 = C64::new(c0, s0);
+        let (sw, cw) = (self.omega * tau).sin_cos();
+        terms[0] = (
+            self.z_pow[1] * e_theta0,
+            C64::new(0.0, self.omega),
+            C64::new(cw, sw),
+        );
         for k in 0..self.n_modes {
-            terms[k + 1] = (self.y_pow[k][1], self.lambda[k]);
+            let lam = self.lambda[k];
+            terms[k + 1] = (self.y_pow[k][1], lam, lam.scale(tau).exp());
         }
-        (terms, 1 + self.n_modes)
+        (terms, 1 + self.n_modes, e_theta0)
     }
 
     /// `∫_{t0}^{t} amplitude·sin(ωs + φ) · u'(s) ds` (the work of a drive in phase with the forcing).
     pub fn drive_work(&self, t: f64, amplitude: f64) -> f64 {
         let tau = t - self.t0;
-        let (s0, c0) = (self.omega * self.t0 + self.phi).sin_cos();
-        // amplitude·sin θ = Re(−i·amplitude·e^{iθ0}·e^{iωτ}).
-        let f = C64::new(0.0, -amplitude) * C64::new(c0, s0);
-        let iw = C64::new(0.0, self.omega);
-        let (terms, n) = self.velocity_terms();
-        let mut sum = 0.0;
-        for &(a, s) in &terms[..n] {
-            sum += product_integral(f, iw, a, s, tau);
-        }
-        sum
+        let (terms, n, e_theta0) = self.velocity_terms(tau);
+        // amplitude·sin θ = Re(−i·amplitude·e^{iθ0}·e^{iωτ}): the same rotation as term 0.
+        let drive = (C64::new(0.0, -amplitude) * e_theta0, terms[0].1, terms[0].2);
+        terms[..n]
+            .iter()
+            .map(|&term| product_integral(drive, term, tau))
+            .sum()
     }
 
     /// `∫_{t0}^{t} u'(s)² ds`.
     pub fn velocity_square_integral(&self, t: f64) -> f64 {
         let tau = t - self.t0;
-        let (terms, n) = self.velocity_terms();
+        let (terms, n, _) = self.velocity_terms(tau);
         let mut sum = 0.0;
-        for &(a, p) in &terms[..n] {
-            for &(b, q) in &terms[..n] {
-                sum += product_integral(a, p, b, q, tau);
+        for &a in &terms[..n] {
+            for &b in &terms[..n] {
+                sum += product_integral(a, b, tau);
             }
         }
         sum
     }
 }
 
-/// `∫₀^τ Re(α·e^{p·s})·Re(β·e^{q·s}) ds = ½·Re(αβ·E(p + q)) + ½·Re(αβ̄·E(p + q̄))`.
-fn product_integral(alpha: C64, p: C64, beta: C64, q: C64, tau: f64) -> f64 {
-    0.5 * ((alpha * beta) * exp_integral(p + q, tau)).re
-        + 0.5 * ((alpha * beta.conj()) * exp_integral(p + q.conj(), tau)).re
+/// `∫₀^τ Re(α·e^{p·s})·Re(β·e^{q·s}) ds = ½·Re(αβ·E(p + q)) + ½·Re(αβ̄·E(p + q̄))`, each
+/// term given as `(amplitude, exponent, e^{exponent·τ})` (`e^{q̄τ}` is the conjugate of `e^{qτ}`).
+fn product_integral(
+    (alpha, p, ep): (C64, C64, C64),
+    (beta, q, eq): (C64, C64, C64),
+    tau: f64,
+) -> f64 {
+    let same = (alpha * beta) * exp_integral_with(p + q, ep * eq, tau);
+    let cross = (alpha * beta.conj()) * exp_integral_with(p + q.conj(), ep * eq.conj(), tau);
+    0.5 * (same.re + cross.re)
 }
 
 #[cfg(test)]
