@@ -141,6 +141,8 @@ pub struct Oscillator {
     t0: f64,
     omega: f64,
     phi: f64,
+    /// `e^{iθ(t0)}`.
+    e_theta0: C64,
     n_modes: usize,
     lambda: [C64; 2],
     /// `Y_k·λ_k^j`.
@@ -214,6 +216,7 @@ impl Oscillator {
             t0,
             omega,
             phi,
+            e_theta0: C64::new(c0, s0),
             n_modes,
             lambda,
             y_pow: [[C64::default(); ORDERS]; 2],
@@ -242,10 +245,12 @@ impl Oscillator {
 
     /// A relative coordinate frozen at `u0` (a stuck contact), keeping the drive's phase.
     pub fn frozen(u0: f64, omega: f64, phi: f64, t0: f64) -> Self {
+        let (s0, c0) = (omega * t0 + phi).sin_cos();
         Oscillator {
             t0,
             omega,
             phi,
+            e_theta0: C64::new(c0, s0),
             n_modes: 0,
             lambda: [C64::default(); 2],
             y_pow: [[C64::default(); ORDERS]; 2],
@@ -261,12 +266,46 @@ impl Oscillator {
         self.t0
     }
 
+    /// `e^{iθ(t)}` and `e^{λ_k·τ}`: the only transcendental functions any evaluation needs.
+    #[inline]
+    fn rotations(&self, t: f64) -> (C64, [C64; 2]) {
+        let tau = t - self.t0;
+        let e_theta = if tau == 0.0 {
+            self.e_theta0
+        } else {
+            let (sin, cos) = (self.omega * t + self.phi).sin_cos();
+            C64::new(cos, sin)
+        };
+        let mut e = [C64::real(1.0); 2];
+        if tau != 0.0 {
+            for k in 0..self.n_modes {
+                let lam = self.lambda[k];
+                // Undamped modes (the paper's μ = μ1 = 0) need no exponential.
+                let decay = if lam.re == 0.0 {
+                    1.0
+                } else {
+                    (lam.re * tau).exp()
+                };
+                e[k] = if lam.im == 0.0 {
+                    C64::real(decay)
+                } else {
+                    let (s, c) = (lam.im * tau).sin_cos();
+                    C64::new(decay * c, decay * s)
+                };
+            }
+        }
+        (e_theta, e)
+    }
+
     /// Derivatives, their bounds and the drive's phase at `t ≥ t0`.
     #[inline]
     pub fn eval(&self, t: f64) -> OscState {
-        let tau = t - self.t0;
-        let (sin, cos) = (self.omega * t + self.phi).sin_cos();
-        let e_theta = C64::new(cos, sin);
+        let (e_theta, e) = self.rotations(t);
+        self.state_from(e_theta, &e)
+    }
+
+    #[inline]
+    fn state_from(&self, e_theta: C64, e: &[C64; 2]) -> OscState {
         let mut d = [0.0; ORDERS];
         let mut bound = [0.0; ORDERS];
         for j in 0..ORDERS {
@@ -274,70 +313,80 @@ impl Oscillator {
             bound[j] = self.z_env[j];
         }
         for k in 0..self.n_modes {
-            let lam = self.lambda[k];
-            // Undamped modes (the paper's μ = μ1 = 0) need no exponential.
-            let decay = if lam.re == 0.0 {
-                1.0
-            } else {
-                (lam.re * tau).exp()
-            };
-            let e = if lam.im == 0.0 {
-                C64::real(decay)
-            } else {
-                let (s, c) = (lam.im * tau).sin_cos();
-                C64::new(decay * c, decay * s)
-            };
+            // |e^{λτ}| = e^{Re λ·τ}: the envelope's decay.
+            let decay = (e[k].re * e[k].re + e[k].im * e[k].im).sqrt();
             for j in 0..ORDERS {
-                d[j] += (self.y_pow[k][j] * e).re;
+                d[j] += (self.y_pow[k][j] * e[k]).re;
                 bound[j] += self.y_env[k][j] * decay;
             }
         }
         d[0] += self.uc;
-        OscState { d, bound, sin, cos }
+        OscState {
+            d,
+            bound,
+            sin: e_theta.im,
+            cos: e_theta.re,
+        }
+    }
+
+    /// The state at `t` with the drive's work `∫ amplitude·sin θ · u' dt` and, if asked,
+    /// `∫ u'² dt` since `t0`, sharing one set of rotations.
+    pub fn eval_with_integrals(
+        &self,
+        t: f64,
+        amplitude: f64,
+        square: bool,
+    ) -> (OscState, f64, f64) {
+        let (e_theta, e) = self.rotations(t);
+        let tau = t - self.t0;
+        let terms = self.velocity_terms(e_theta, &e);
+        let n = 1 + self.n_modes;
+        // amplitude·sin θ = Re(−i·amplitude·e^{iθ0}·e^{iωτ}): the same rotation as term 0.
+        let drive = (
+            C64::new(0.0, -amplitude) * self.e_theta0,
+            terms[0].1,
+            terms[0].2,
+        );
+        let work = terms[..n]
+            .iter()
+            .map(|&term| product_integral(drive, term, tau))
+            .sum();
+        let mut sq = 0.0;
+        if square {
+            for &a in &terms[..n] {
+                for &b in &terms[..n] {
+                    sq += product_integral(a, b, tau);
+                }
+            }
+        }
+        (self.state_from(e_theta, &e), work, sq)
     }
 
     /// The terms of `u'(t)` as `(amplitude, exponent, e^{exponent·τ})` in `τ = t − t0`:
-    /// `u' = Σ Re(a·e^{s·τ})`. Also returns `e^{iθ0}`.
-    fn velocity_terms(&self, tau: f64) -> ([(C64, C64, C64); 3], usize, C64) {
+    /// `u' = Σ Re(a·e^{s·τ})`.
+    fn velocity_terms(&self, e_theta: C64, e: &[C64; 2]) -> [(C64, C64, C64); 3] {
         let mut terms = [(C64::default(), C64::default(), C64::default()); 3];
-        let (s0, c0) = (self.omega * self.t0 + self.phi).sin_cos();
-        let e_theta0 = C64::new(c0, s0);
-        let (sw, cw) = (self.omega * tau).sin_cos();
+        // e^{iωτ} = e^{iθ}·e^{−iθ0} (both of modulus one).
+        let e_omega_tau = e_theta * self.e_theta0.conj();
         terms[0] = (
-            self.z_pow[1] * e_theta0,
+            self.z_pow[1] * self.e_theta0,
             C64::new(0.0, self.omega),
-            C64::new(cw, sw),
+            e_omega_tau,
         );
         for k in 0..self.n_modes {
-            let lam = self.lambda[k];
-            terms[k + 1] = (self.y_pow[k][1], lam, lam.scale(tau).exp());
+            terms[k + 1] = (self.y_pow[k][1], self.lambda[k], e[k]);
         }
-        (terms, 1 + self.n_modes, e_theta0)
+        terms
     }
 
     /// `∫_{t0}^{t} amplitude·sin(ωs + φ) · u'(s) ds` (the work of a drive in phase with the forcing).
     pub fn drive_work(&self, t: f64, amplitude: f64) -> f64 {
-        let tau = t - self.t0;
-        let (terms, n, e_theta0) = self.velocity_terms(tau);
-        // amplitude·sin θ = Re(−i·amplitude·e^{iθ0}·e^{iωτ}): the same rotation as term 0.
-        let drive = (C64::new(0.0, -amplitude) * e_theta0, terms[0].1, terms[0].2);
-        terms[..n]
-            .iter()
-            .map(|&term| product_integral(drive, term, tau))
-            .sum()
+        self.eval_with_integrals(t, amplitude, false).1
     }
 
     /// `∫_{t0}^{t} u'(s)² ds`.
     pub fn velocity_square_integral(&self, t: f64) -> f64 {
-        let tau = t - self.t0;
-        let (terms, n, _) = self.velocity_terms(tau);
-        let mut sum = 0.0;
-        for &a in &terms[..n] {
-            for &b in &terms[..n] {
-                sum += product_integral(a, b, tau);
-            }
-        }
-        sum
+        self.eval_with_integrals(t, 0.0, true).2
     }
 }
 

@@ -70,7 +70,17 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
     let mut pending = [false; crate::model::MAX_GUARDS];
     let mut any_pending = false;
     let start = gb.guards;
+    // Guards that are off (+∞) stay off for the whole segment.
+    let mut active = [0usize; crate::model::MAX_GUARDS];
+    let mut n_active = 0;
     for k in 0..gb.guards.len {
+        if gb.guards.g[k] != f64::INFINITY {
+            active[n_active] = k;
+            n_active += 1;
+        }
+    }
+    let active = &active[..n_active];
+    for &k in active {
         let (g, dg) = (gb.guards.g[k], gb.guards.dg[k]);
         // Degenerate, or so close to zero that its clearance is below the probe.
         if g <= 0.0 && dg <= 0.0 || safe_step(g.max(0.0), dg, gb.curvature[k]) < probe {
@@ -82,7 +92,7 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
     let mut next = GuardBounds::default();
     loop {
         if any_pending && t >= t_probe {
-            if let Some(k) = (0..gb.guards.len).find(|&k| pending[k] && gb.guards.g[k] < 0.0) {
+            if let Some(&k) = active.iter().find(|&&k| pending[k] && gb.guards.g[k] < 0.0) {
                 if start.g[k] > 0.0 {
                     // A genuine crossing soon after the start: locate it.
                     let root = polish(seg, k, t0, start.g[k], t, &mut gb, evals);
@@ -105,7 +115,7 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
         // Newton candidate: the guard whose linear extrapolation reaches zero first.
         let mut newton = f64::INFINITY;
         let mut cand = usize::MAX;
-        for k in 0..g.len {
+        for &k in active {
             if pending[k] {
                 continue;
             }
@@ -114,7 +124,7 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
                 limit = safe[k];
                 limiting = k;
             }
-            if g.dg[k] < 0.0 && g.g[k].is_finite() {
+            if g.dg[k] < 0.0 {
                 let d = g.g[k] / -g.dg[k];
                 if d < newton {
                     newton = d;
@@ -139,7 +149,7 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
         if cand != usize::MAX {
             let dn = (newton * (1.0 + NEWTON_OVERSHOOT)).min(t_end - t);
             let monotone = -g.dg[cand] > gb.curvature[cand] * dn;
-            let others_clear = (0..g.len).all(|j| j == cand || safe[j] >= dn);
+            let others_clear = active.iter().all(|&j| j == cand || safe[j] >= dn);
             if dn > limit && monotone && others_clear {
                 seg.guards(t + dn, &mut next);
                 *evals += 1;
@@ -163,7 +173,10 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
         seg.guards(t + step, &mut next);
         *evals += 1;
         // Round-off can put a guard a hair below zero at the end of a safe step.
-        if let Some(k) = (0..next.guards.len).find(|&k| !pending[k] && next.guards.g[k] < 0.0) {
+        if let Some(&k) = active
+            .iter()
+            .find(|&&k| !pending[k] && next.guards.g[k] < 0.0)
+        {
             let g_start = gb.guards.g[k];
             let root = polish(seg, k, t, g_start, t + step, &mut next, evals);
             return Some(Crossing { t: root, guard: k });

@@ -119,7 +119,8 @@ impl Segment {
 
 impl ClosedSegment<DIM> for Segment {
     fn state(&self, t: f64, out: &mut [f64; DIM]) {
-        let s = self.osc.eval(t);
+        let viscous = self.damping > 0.0 && self.mode.body != Contact::Stick;
+        let (s, work, square) = self.osc.eval_with_integrals(t, self.force, viscous);
         let tau = t - self.t0;
         let (u, w) = (s.d[0], s.d[1]);
         let (v2, x2) = self.platform(tau, u, w);
@@ -128,17 +129,12 @@ impl ClosedSegment<DIM> for Segment {
         out[W] = w;
         out[X2] = x2;
         out[V2] = v2;
-        out[WORK] = x0[WORK] + self.osc.drive_work(t, self.force);
+        out[WORK] = x0[WORK] + work;
         // Friction is constant while sliding: loss = bound × distance slid.
         out[FRICTION_LOSS] = x0[FRICTION_LOSS]
             + self.b12 * self.mode.body.sign() * (u - x0[U])
             + self.b2 * self.mode.ground.sign() * (x2 - x0[X2]);
-        out[DAMPING_LOSS] = x0[DAMPING_LOSS]
-            + if self.damping > 0.0 && self.mode.body != Contact::Stick {
-                self.damping * self.osc.velocity_square_integral(t)
-            } else {
-                0.0
-            };
+        out[DAMPING_LOSS] = x0[DAMPING_LOSS] + self.damping * square;
     }
 
     #[inline]
