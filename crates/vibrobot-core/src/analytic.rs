@@ -67,7 +67,7 @@ impl C64 {
     /// `e^{self}`.
     pub fn exp(self) -> Self {
         let m = self.re.exp();
-        let (s, c) = self.im.sin_cos();
+        let (s, c) = crate::trig::sin_cos(self.im);
         C64::new(m * c, m * s)
     }
 }
@@ -189,7 +189,7 @@ impl Oscillator {
         let q = -a * 2.0 * zeta * omega / d;
         let z = C64::new(q, -p);
         let uc = b / w2;
-        let (s0, c0) = (omega * t0 + phi).sin_cos();
+        let (s0, c0) = crate::trig::sin_cos(omega * t0 + phi);
         let up0 = q * c0 + p * s0;
         let dup0 = omega * (p * c0 - q * s0);
         let (y0, dy0) = (u0 - up0 - uc, w0 - dup0);
@@ -245,7 +245,7 @@ impl Oscillator {
 
     /// A relative coordinate frozen at `u0` (a stuck contact), keeping the drive's phase.
     pub fn frozen(u0: f64, omega: f64, phi: f64, t0: f64) -> Self {
-        let (s0, c0) = (omega * t0 + phi).sin_cos();
+        let (s0, c0) = crate::trig::sin_cos(omega * t0 + phi);
         Oscillator {
             t0,
             omega,
@@ -273,7 +273,7 @@ impl Oscillator {
         let e_theta = if tau == 0.0 {
             self.e_theta0
         } else {
-            let (sin, cos) = (self.omega * t + self.phi).sin_cos();
+            let (sin, cos) = crate::trig::sin_cos(self.omega * t + self.phi);
             C64::new(cos, sin)
         };
         let mut e = [C64::real(1.0); 2];
@@ -289,7 +289,7 @@ impl Oscillator {
                 e[k] = if lam.im == 0.0 {
                     C64::real(decay)
                 } else {
-                    let (s, c) = (lam.im * tau).sin_cos();
+                    let (s, c) = crate::trig::sin_cos(lam.im * tau);
                     C64::new(decay * c, decay * s)
                 };
             }

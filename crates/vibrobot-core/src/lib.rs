@@ -37,6 +37,7 @@ pub mod observe;
 pub mod params;
 pub mod record;
 pub mod simulate;
+pub mod trig;
 
 pub use analysis::{Summary, Value};
 pub use error::{ParamError, SimError};

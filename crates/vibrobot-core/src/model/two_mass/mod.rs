@@ -199,7 +199,7 @@ impl TwoMass {
     /// Drive force `F·sin(ωt + ξ)` and its rate, N and N/s.
     #[inline]
     fn drive(&self, t: f64) -> (f64, f64) {
-        let (s, c) = (self.p.omega * t + self.p.xi).sin_cos();
+        let (s, c) = crate::trig::sin_cos(self.p.omega * t + self.p.xi);
         (self.p.force * s, self.p.force * self.p.omega * c)
     }
 

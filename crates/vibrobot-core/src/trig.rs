@@ -1,0 +1,131 @@
+//! `sin` and `cos` together, inline, for the closed-form segments' hot loop.
+//!
+//! The platform's `sin_cos` is a library call that handles every argument; the closed forms
+//! evaluate it twice per guard evaluation on moderate arguments (drive phase `ω·t`, mode phase
+//! `Ω·τ`). This is fdlibm's algorithm (also in musl and FreeBSD's msun): Cody–Waite reduction by
+//! π/2 in three parts (exact for `|x| < 2^19·π/2`), then the `__kernel_sin` / `__kernel_cos`
+//! minimax polynomials on `[−π/4, π/4]`. Larger or non-finite arguments go to the platform's
+//! `sin_cos`. A test checks it against `f64::sin_cos` to within one ulp-scale on millions of
+//! arguments.
+
+const INV_PIO2: f64 = 6.366_197_723_675_813_824_33e-01;
+const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00;
+const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
+const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21;
+const PIO2_3T: f64 = 8.478_427_660_368_899_569_97e-32;
+
+const S1: f64 = -1.666_666_666_666_663_243_48e-01;
+const S2: f64 = 8.333_333_333_322_489_461_24e-03;
+const S3: f64 = -1.984_126_982_985_794_931_34e-04;
+const S4: f64 = 2.755_731_370_707_006_767_89e-06;
+const S5: f64 = -2.505_076_025_340_686_341_95e-08;
+const S6: f64 = 1.589_690_995_211_550_102_21e-10;
+
+const C1: f64 = 4.166_666_666_666_660_190_37e-02;
+const C2: f64 = -1.388_888_888_887_410_957_49e-03;
+const C3: f64 = 2.480_158_728_947_672_941_78e-05;
+const C4: f64 = -2.755_731_435_139_066_330_35e-07;
+const C5: f64 = 2.087_572_321_298_174_827_90e-09;
+const C6: f64 = -1.135_964_755_778_819_482_65e-11;
+
+/// Largest argument reduced here (fdlibm's "medium" range).
+const MEDIUM: f64 = 823_549.6; // 2^19·π/2
+
+/// sin on [−π/4, π/4] of `x + y` (`y` the tail of the reduced argument).
+#[inline(always)]
+fn kernel_sin(x: f64, y: f64) -> f64 {
+    let z = x * x;
+    let w = z * z;
+    let r = S2 + z * (S3 + z * S4) + z * w * (S5 + z * S6);
+    let v = z * x;
+    x - ((z * (0.5 * y - v * r) - y) - v * S1)
+}
+
+/// cos on [−π/4, π/4] of `x + y`.
+#[inline(always)]
+fn kernel_cos(x: f64, y: f64) -> f64 {
+    let z = x * x;
+    let w = z * z;
+    let r = z * (C1 + z * (C2 + z * C3)) + w * w * (C4 + z * (C5 + z * C6));
+    let hz = 0.5 * z;
+    let one_minus = 1.0 - hz;
+    one_minus + (((1.0 - one_minus) - hz) + (z * r - x * y))
+}
+
+/// `(sin x, cos x)`.
+#[inline(always)]
+pub fn sin_cos(x: f64) -> (f64, f64) {
+    if !(x.abs() < MEDIUM) {
+        return x.sin_cos();
+    }
+    if x.abs() < 0.785_398_163_397_448_3 {
+        return (kernel_sin(x, 0.0), kernel_cos(x, 0.0));
+    }
+    // Round to nearest by the 1.5·2^52 trick (`f64::round` is a library call on baseline x86-64).
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    let f = (x * INV_PIO2 + SHIFTER) - SHIFTER;
+    let n = f as i64;
+    // x − f·π/2 with π/2 split in 33-bit pieces, so that each product f·piece is exact
+    // (fdlibm's __ieee754_rem_pio2, medium case, all rounds, keeping both rounding errors).
+    // x − f·(P1 + P2 + P3 + P3t) = r3 + e3 + e2 − f·P3t, with e2, e3 the exact rounding errors
+    // of the two subtractions (Fast2Sum).
+    let r1 = x - f * PIO2_1;
+    let w2 = f * PIO2_2;
+    let r2 = r1 - w2;
+    let e2 = (r1 - r2) - w2;
+    let w3 = f * PIO2_3;
+    let r3 = r2 - w3;
+    let e3 = (r2 - r3) - w3;
+    let tail = f * PIO2_3T - e3 - e2;
+    let hi = r3 - tail;
+    let lo = (r3 - hi) - tail;
+    let (s, c) = (kernel_sin(hi, lo), kernel_cos(hi, lo));
+    match n & 3 {
+        0 => (s, c),
+        1 => (c, -s),
+        2 => (-s, -c),
+        _ => (-c, s),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn agrees_with_the_platform_sin_cos() {
+        // Arguments spread over the ranges the closed forms use (|x| up to 1e5) and beyond.
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut worst = 0.0f64;
+        for i in 0..2_000_000u64 {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let unit = (seed >> 11) as f64 / (1u64 << 53) as f64;
+            let scale = [1.0, 10.0, 1e3, 1e5, 1e7][(i % 5) as usize];
+            let x = (unit * 2.0 - 1.0) * scale;
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            worst = worst.max((s - s0).abs()).max((c - c0).abs());
+        }
+        // Both are within an ulp of the true values: they differ by at most ~2.2e-16.
+        assert!(worst <= 2.3e-16, "largest difference {worst:e}");
+        for x in [
+            0.0,
+            -0.0,
+            1e-300,
+            f64::MIN_POSITIVE,
+            0.785398163397448,
+            1.5707963267948966,
+            3.141592653589793,
+        ] {
+            let (s, c) = sin_cos(x);
+            let (s0, c0) = x.sin_cos();
+            assert!(
+                (s - s0).abs() <= 2.3e-16 && (c - c0).abs() <= 2.3e-16,
+                "{x}"
+            );
+        }
+        assert!(sin_cos(f64::NAN).0.is_nan());
+    }
+}
