@@ -8,7 +8,10 @@
 //! `sin_cos`. A test checks it against `f64::sin_cos` to within one ulp-scale on millions of
 //! arguments.
 
-const INV_PIO2: f64 = 6.366_197_723_675_813_824_33e-01;
+// The constants are written with fdlibm's published digits.
+#![allow(clippy::excessive_precision)]
+
+const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
 const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00;
 const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
 const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21;
@@ -55,10 +58,11 @@ fn kernel_cos(x: f64, y: f64) -> f64 {
 /// `(sin x, cos x)`.
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
-    if !(x.abs() < MEDIUM) {
+    // Also takes NaN and infinities.
+    if x.is_nan() || x.abs() >= MEDIUM {
         return x.sin_cos();
     }
-    if x.abs() < 0.785_398_163_397_448_3 {
+    if x.abs() < std::f64::consts::FRAC_PI_4 {
         return (kernel_sin(x, 0.0), kernel_cos(x, 0.0));
     }
     // Round to nearest by the 1.5·2^52 trick (`f64::round` is a library call on baseline x86-64).
