@@ -119,9 +119,9 @@ mod tests {
             -0.0,
             1e-300,
             f64::MIN_POSITIVE,
-            0.785398163397448,
-            1.5707963267948966,
-            3.141592653589793,
+            std::f64::consts::FRAC_PI_4,
+            std::f64::consts::FRAC_PI_2,
+            std::f64::consts::PI,
         ] {
             let (s, c) = sin_cos(x);
             let (s0, c0) = x.sin_cos();
