@@ -13,7 +13,8 @@
 //!   time-stepping as an independent check;
 //! * [`observe`] — observers that receive the run as it is produced;
 //! * [`analysis`] — the measurements (speeds, impacts, stroke, energy balance);
-//! * [`simulate()`] — one call from parameters to a [`Summary`].
+//! * [`simulate()`] — one call from parameters to a [`Summary`];
+//! * [`sweep`] — grids over any parameters, evaluated point by point.
 //!
 //! ```
 //! use vibrobot_core::{simulate, Params, RunOptions};
@@ -36,6 +37,7 @@ pub mod observe;
 pub mod params;
 pub mod record;
 pub mod simulate;
+pub mod sweep;
 
 pub use analysis::{Summary, Value};
 pub use error::{ParamError, SimError};

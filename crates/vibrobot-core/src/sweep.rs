@@ -1,0 +1,710 @@
+//! Parameter studies: grids over any parameter, one run per grid point.
+//!
+//! A [`Grid`] is the full factorial of one or more [`Axis`] (a parameter key with `count`
+//! values from `start` to `stop`, both included). Points are numbered in row-major order: the
+//! first axis varies slowest, the last fastest, as in nested loops. Every value is computed
+//! from its index (`start + i·(stop − start)/(count − 1)`), never by accumulating a step, so a
+//! point's parameters — and therefore its result — depend only on its index: not on the order
+//! in which points are evaluated, the number of threads, or how the grid is split into
+//! [`Shard`]s.
+//!
+//! This module knows nothing of threads, files or command lines; front ends evaluate points
+//! with [`Grid::evaluate`] in whatever order and on whatever workers they like and store the
+//! results by index.
+//!
+//! ```
+//! use vibrobot_core::sweep::{Axis, Grid, MAX_POINTS};
+//! use vibrobot_core::{Params, RunOptions};
+//!
+//! let grid = Grid::new(
+//!     vec![Axis::parse("omega=10:60:6").unwrap(), Axis::parse("F=100:300:3").unwrap()],
+//!     MAX_POINTS,
+//! )
+//! .unwrap();
+//! assert_eq!(grid.len(), 18);
+//! // Point 4 is (omega[1], F[1]) = (20, 200).
+//! assert_eq!(grid.values(4), vec![20.0, 200.0]);
+//! let base = Params { t_end: 1.0, ..Params::default() };
+//! let summary = grid.evaluate(&base, &RunOptions::default(), 4).unwrap();
+//! assert_eq!(summary.t_end, 1.0);
+//! ```
+
+use thiserror::Error;
+
+use crate::analysis::{Summary, Value};
+use crate::error::{ParamError, SimError};
+use crate::params::{self, Params};
+use crate::simulate::{simulate, RunOptions};
+
+/// Largest grid run without an explicit override (`--force` on the command line).
+pub const MAX_POINTS: u64 = 10_000_000;
+
+/// The `status` of a point whose run finished.
+pub const STATUS_OK: &str = "ok";
+
+/// A grid or shard that cannot be used. Every message names the flag to fix.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SweepError {
+    /// Not of the form `KEY=START:STOP:COUNT`.
+    #[error("`--grid {spec}` must have the form KEY=START:STOP:COUNT (for example `--grid omega=10:60:51`)")]
+    BadSpec {
+        /// The argument as given.
+        spec: String,
+    },
+    /// The key is not a parameter.
+    #[error("`--grid {spec}`: unknown parameter `{key}`; known parameters: {}", params::keys().collect::<Vec<_>>().join(", "))]
+    UnknownKey {
+        /// The argument as given.
+        spec: String,
+        /// The key as given.
+        key: String,
+    },
+    /// START or STOP is not a number.
+    #[error("`--grid {spec}`: {part} `{text}` is not a number")]
+    NotNumber {
+        /// The argument as given.
+        spec: String,
+        /// `START` or `STOP`.
+        part: &'static str,
+        /// The text that did not parse.
+        text: String,
+    },
+    /// START or STOP is NaN or infinite.
+    #[error("`--grid {spec}`: {part} = {value} is not allowed: grid ends must be finite numbers")]
+    NonFinite {
+        /// The argument as given.
+        spec: String,
+        /// `START` or `STOP`.
+        part: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// COUNT is not a whole number of at least 1.
+    #[error("`--grid {spec}`: COUNT `{text}` must be a whole number >= 1")]
+    BadCount {
+        /// The argument as given.
+        spec: String,
+        /// COUNT as given.
+        text: String,
+    },
+    /// START equals STOP but COUNT asks for several (identical) points.
+    #[error("`--grid {spec}`: START equals STOP, so the {count} points would all be the same; use COUNT 1 (or `--set`)")]
+    EmptyRange {
+        /// The argument as given.
+        spec: String,
+        /// COUNT.
+        count: u64,
+    },
+    /// A grid end lies outside the parameter's domain.
+    #[error("`--grid {spec}`: {source}")]
+    OutOfDomain {
+        /// The argument as given.
+        spec: String,
+        /// Names the key, the value and what is allowed.
+        source: ParamError,
+    },
+    /// The same key on two axes.
+    #[error("`--grid {key}=...` is given twice; each parameter can have one axis")]
+    DuplicateKey {
+        /// The key.
+        key: &'static str,
+    },
+    /// No axis at all.
+    #[error("a sweep needs at least one `--grid KEY=START:STOP:COUNT`")]
+    NoAxes,
+    /// More points than the limit.
+    #[error("the grid ({shape}) has {points} points, more than {limit}; pass `--force` to run it anyway")]
+    TooManyPoints {
+        /// The axis counts, `100 x 100`.
+        shape: String,
+        /// The number of points (`more than 2^64` on overflow).
+        points: String,
+        /// The limit.
+        limit: u64,
+    },
+    /// Not of the form `I/N`.
+    #[error("`--shard {spec}` must have the form I/N with whole numbers, 0 <= I < N (for example `--shard 0/4`)")]
+    BadShard {
+        /// The argument as given.
+        spec: String,
+    },
+    /// The shard index is not below the shard count.
+    #[error("`--shard {index}/{count}`: the shard index must be below N = {count} (shards are numbered from 0 to N-1)")]
+    ShardIndex {
+        /// I.
+        index: u64,
+        /// N.
+        count: u64,
+    },
+}
+
+/// One axis of a grid: `count` values of parameter `key` from `start` to `stop`, both included
+/// (`start > stop` gives a descending axis).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Axis {
+    /// Parameter key (one of [`params::PARAMS`]).
+    pub key: &'static str,
+    /// First value.
+    pub start: f64,
+    /// Last value.
+    pub stop: f64,
+    /// Number of values, at least 1 (with 1, the axis holds `start` only).
+    pub count: u64,
+}
+
+impl Axis {
+    /// An axis, checked: known key, finite ends inside the parameter's domain, `count >= 1`,
+    /// distinct ends when `count > 1`.
+    pub fn new(key: &str, start: f64, stop: f64, count: u64) -> Result<Axis, SweepError> {
+        let spec = format!("{key}={start}:{stop}:{count}");
+        Self::checked(&spec, key, start, stop, count)
+    }
+
+    /// Parse `KEY=START:STOP:COUNT` (the `--grid` argument).
+    pub fn parse(spec: &str) -> Result<Axis, SweepError> {
+        let bad = || SweepError::BadSpec {
+            spec: spec.to_string(),
+        };
+        let (key, range) = spec.split_once('=').ok_or_else(bad)?;
+        let parts: Vec<&str> = range.split(':').map(str::trim).collect();
+        let [start, stop, count] = parts[..] else {
+            return Err(bad());
+        };
+        let key = key.trim();
+        if key.is_empty() {
+            return Err(bad());
+        }
+        if params::spec(key).is_none() {
+            return Err(SweepError::UnknownKey {
+                spec: spec.to_string(),
+                key: key.to_string(),
+            });
+        }
+        let number = |part: &'static str, text: &str| {
+            text.parse::<f64>().map_err(|_| SweepError::NotNumber {
+                spec: spec.to_string(),
+                part,
+                text: text.to_string(),
+            })
+        };
+        let (start, stop) = (number("START", start)?, number("STOP", stop)?);
+        let count = count
+            .parse::<u64>()
+            .ok()
+            .filter(|&n| n >= 1)
+            .ok_or_else(|| SweepError::BadCount {
+                spec: spec.to_string(),
+                text: count.to_string(),
+            })?;
+        Self::checked(spec, key, start, stop, count)
+    }
+
+    fn checked(
+        spec: &str,
+        key: &str,
+        start: f64,
+        stop: f64,
+        count: u64,
+    ) -> Result<Axis, SweepError> {
+        let param = params::spec(key).ok_or_else(|| SweepError::UnknownKey {
+            spec: spec.to_string(),
+            key: key.to_string(),
+        })?;
+        for (part, value) in [("START", start), ("STOP", stop)] {
+            if !value.is_finite() {
+                return Err(SweepError::NonFinite {
+                    spec: spec.to_string(),
+                    part,
+                    value,
+                });
+            }
+        }
+        if count == 0 {
+            return Err(SweepError::BadCount {
+                spec: spec.to_string(),
+                text: "0".to_string(),
+            });
+        }
+        if count > 1 && start == stop {
+            return Err(SweepError::EmptyRange {
+                spec: spec.to_string(),
+                count,
+            });
+        }
+        // Every domain is an interval, so checking the ends checks every value between them.
+        let ends: &[f64] = if count == 1 { &[start] } else { &[start, stop] };
+        let mut probe = Params::default();
+        for &v in ends {
+            probe
+                .set(param.key, v)
+                .map_err(|source| SweepError::OutOfDomain {
+                    spec: spec.to_string(),
+                    source,
+                })?;
+        }
+        Ok(Axis {
+            key: param.key,
+            start,
+            stop,
+            count,
+        })
+    }
+
+    /// The `i`-th value, `start + i·(stop − start)/(count − 1)`; the last is `stop` exactly.
+    ///
+    /// # Panics
+    ///
+    /// If `i >= count`.
+    pub fn value(&self, i: u64) -> f64 {
+        assert!(i < self.count, "axis `{}` has no value {i}", self.key);
+        if i == 0 {
+            self.start
+        } else if i == self.count - 1 {
+            self.stop
+        } else {
+            self.start + i as f64 * ((self.stop - self.start) / (self.count - 1) as f64)
+        }
+    }
+
+    /// All values, in order.
+    pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
+        (0..self.count).map(|i| self.value(i))
+    }
+}
+
+impl std::fmt::Display for Axis {
+    /// The `--grid` form, `KEY=START:STOP:COUNT`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}={}:{}:{}",
+            self.key, self.start, self.stop, self.count
+        )
+    }
+}
+
+/// The full factorial of several axes, points numbered row-major (last axis fastest).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grid {
+    axes: Vec<Axis>,
+    len: u64,
+}
+
+impl Grid {
+    /// A grid of `axes` (at least one, distinct keys) with at most `max_points` points
+    /// (usually [`MAX_POINTS`]; `u64::MAX` lifts the limit).
+    pub fn new(axes: Vec<Axis>, max_points: u64) -> Result<Grid, SweepError> {
+        if axes.is_empty() {
+            return Err(SweepError::NoAxes);
+        }
+        for (i, a) in axes.iter().enumerate() {
+            if axes[..i].iter().any(|b| b.key == a.key) {
+                return Err(SweepError::DuplicateKey { key: a.key });
+            }
+        }
+        let len = axes
+            .iter()
+            .try_fold(1u64, |n, a| n.checked_mul(a.count))
+            .filter(|&n| n <= max_points);
+        let Some(len) = len else {
+            let exact = axes.iter().try_fold(1u64, |n, a| n.checked_mul(a.count));
+            return Err(SweepError::TooManyPoints {
+                shape: axes
+                    .iter()
+                    .map(|a| a.count.to_string())
+                    .collect::<Vec<_>>()
+                    .join(" x "),
+                points: exact.map_or("more than 2^64".to_string(), |n| n.to_string()),
+                limit: max_points,
+            });
+        };
+        Ok(Grid { axes, len })
+    }
+
+    /// The axes, slowest first.
+    pub fn axes(&self) -> &[Axis] {
+        &self.axes
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> u64 {
+        self.len
+    }
+
+    /// Whether the grid has no points (never: every axis has at least one value).
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Per-axis value indices of point `index`.
+    ///
+    /// # Panics
+    ///
+    /// If `index >= len()`.
+    pub fn coordinates(&self, index: u64) -> Vec<u64> {
+        assert!(index < self.len, "the grid has no point {index}");
+        let mut rest = index;
+        let mut c = vec![0; self.axes.len()];
+        for (k, a) in self.axes.iter().enumerate().rev() {
+            c[k] = rest % a.count;
+            rest /= a.count;
+        }
+        c
+    }
+
+    /// Point index of per-axis value indices (the inverse of [`Grid::coordinates`]); `None`
+    /// when a coordinate is out of range or the count of coordinates is wrong.
+    pub fn index_of(&self, coordinates: &[u64]) -> Option<u64> {
+        if coordinates.len() != self.axes.len() {
+            return None;
+        }
+        let mut index = 0u64;
+        for (a, &c) in self.axes.iter().zip(coordinates) {
+            if c >= a.count {
+                return None;
+            }
+            index = index * a.count + c;
+        }
+        Some(index)
+    }
+
+    /// Parameter values of point `index`, one per axis.
+    pub fn values(&self, index: u64) -> Vec<f64> {
+        self.coordinates(index)
+            .iter()
+            .zip(&self.axes)
+            .map(|(&i, a)| a.value(i))
+            .collect()
+    }
+
+    /// `base` with the axes' keys set to point `index`'s values.
+    pub fn params(&self, base: &Params, index: u64) -> Result<Params, ParamError> {
+        let mut p = *base;
+        for (a, v) in self.axes.iter().zip(self.values(index)) {
+            p.set(a.key, v)?;
+        }
+        Ok(p)
+    }
+
+    /// Simulate point `index`: exactly [`simulate`] with [`Grid::params`].
+    pub fn evaluate(
+        &self,
+        base: &Params,
+        options: &RunOptions,
+        index: u64,
+    ) -> Result<Summary, SimError> {
+        let p = self.params(base, index)?;
+        simulate(&p, options, &mut ())
+    }
+
+    /// Column names of a sweep table: one per axis (the key; `grid_KEY` where the key is also
+    /// a measurement's name, as `t_end` is), then every measurement of [`Summary::fields`],
+    /// then `status`.
+    pub fn column_names(&self) -> Vec<String> {
+        let fields = measurement_fields();
+        let mut names: Vec<String> = self
+            .axes
+            .iter()
+            .map(|a| {
+                if fields.iter().any(|(n, _)| *n == a.key) {
+                    format!("grid_{}", a.key)
+                } else {
+                    a.key.to_string()
+                }
+            })
+            .collect();
+        names.extend(fields.iter().map(|(n, _)| n.to_string()));
+        names.push("status".to_string());
+        names
+    }
+}
+
+/// The measurements of a run, in [`Summary::fields`] order, with their kind (a real number or
+/// a count) shown by the variant of an example value.
+pub fn measurement_fields() -> Vec<(&'static str, Value)> {
+    Summary::default().fields().to_vec()
+}
+
+/// The text of a point's `status` column: [`STATUS_OK`] or the error.
+pub fn status(outcome: &Result<Summary, SimError>) -> String {
+    match outcome {
+        Ok(_) => STATUS_OK.to_string(),
+        Err(e) => e.to_string(),
+    }
+}
+
+/// How a grid is split between shards.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Layout {
+    /// Shard `I` of `N` takes points `I, I + N, I + 2N, …` (balances cost that varies
+    /// smoothly over the grid).
+    #[default]
+    Interleaved,
+    /// Shard `I` of `N` takes one contiguous run, `⌊len·I/N⌋ .. ⌊len·(I+1)/N⌋`.
+    Contiguous,
+}
+
+impl Layout {
+    /// Name as used on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Layout::Interleaved => "interleaved",
+            Layout::Contiguous => "contiguous",
+        }
+    }
+}
+
+/// The `index`-th of `count` slices of a grid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// Which slice, `0 <= index < count`.
+    pub index: u64,
+    /// Number of slices, at least 1.
+    pub count: u64,
+    /// How the grid is sliced.
+    pub layout: Layout,
+}
+
+impl Shard {
+    /// The whole grid as one shard.
+    pub const WHOLE: Shard = Shard {
+        index: 0,
+        count: 1,
+        layout: Layout::Interleaved,
+    };
+
+    /// A checked shard.
+    pub fn new(index: u64, count: u64, layout: Layout) -> Result<Shard, SweepError> {
+        if count == 0 {
+            return Err(SweepError::BadShard {
+                spec: format!("{index}/{count}"),
+            });
+        }
+        if index >= count {
+            return Err(SweepError::ShardIndex { index, count });
+        }
+        Ok(Shard {
+            index,
+            count,
+            layout,
+        })
+    }
+
+    /// Parse `I/N` (the `--shard` argument).
+    pub fn parse(spec: &str, layout: Layout) -> Result<Shard, SweepError> {
+        let bad = || SweepError::BadShard {
+            spec: spec.to_string(),
+        };
+        let (i, n) = spec.split_once('/').ok_or_else(bad)?;
+        let i = i.trim().parse::<u64>().map_err(|_| bad())?;
+        let n = n.trim().parse::<u64>().map_err(|_| bad())?;
+        Shard::new(i, n, layout)
+    }
+
+    /// The shard's point indices in a grid of `total` points, ascending.
+    pub fn indices(&self, total: u64) -> impl Iterator<Item = u64> + Clone {
+        let (start, end, step) = match self.layout {
+            Layout::Interleaved => (self.index, total, self.count),
+            Layout::Contiguous => (
+                self.bound(total, self.index),
+                self.bound(total, self.index + 1),
+                1,
+            ),
+        };
+        (start..end).step_by(step as usize)
+    }
+
+    /// Number of points of the shard in a grid of `total` points.
+    pub fn len(&self, total: u64) -> u64 {
+        match self.layout {
+            Layout::Interleaved => total.saturating_sub(self.index).div_ceil(self.count),
+            Layout::Contiguous => self.bound(total, self.index + 1) - self.bound(total, self.index),
+        }
+    }
+
+    /// Whether the shard holds no point of a grid of `total` points.
+    pub fn is_empty(&self, total: u64) -> bool {
+        self.len(total) == 0
+    }
+
+    fn bound(&self, total: u64, i: u64) -> u64 {
+        (u128::from(total) * u128::from(i) / u128::from(self.count)) as u64
+    }
+}
+
+impl std::fmt::Display for Shard {
+    /// The `--shard` form, `I/N`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn grid(specs: &[&str]) -> Grid {
+        Grid::new(
+            specs.iter().map(|s| Axis::parse(s).unwrap()).collect(),
+            MAX_POINTS,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn values_by_index_include_both_ends() {
+        let a = Axis::parse("omega=10:60:6").unwrap();
+        assert_eq!(
+            a.values().collect::<Vec<_>>(),
+            [10.0, 20.0, 30.0, 40.0, 50.0, 60.0]
+        );
+        // 0.1 + 9·(0.1/9)·… accumulates error; by index the last value is STOP exactly.
+        let a = Axis::parse("f1=0.1:0.2:10").unwrap();
+        assert_eq!(a.value(9), 0.2);
+        assert_eq!(a.value(3), 0.1 + 3.0 * (0.1 / 9.0));
+        // A descending axis.
+        let a = Axis::parse("F=300:50:6").unwrap();
+        assert_eq!(
+            a.values().collect::<Vec<_>>(),
+            [300.0, 250.0, 200.0, 150.0, 100.0, 50.0]
+        );
+        // COUNT 1: START only (STOP may be anything finite).
+        let a = Axis::parse("F=120:999:1").unwrap();
+        assert_eq!(a.values().collect::<Vec<_>>(), [120.0]);
+    }
+
+    #[test]
+    fn full_factorial_is_row_major() {
+        let g = grid(&["omega=10:30:3", "F=1:2:2", "f1=0.1:0.3:3"]);
+        assert_eq!(g.len(), 18);
+        // Last axis fastest: index = (i_omega·2 + i_F)·3 + i_f1.
+        assert_eq!(g.coordinates(0), [0, 0, 0]);
+        assert_eq!(g.coordinates(1), [0, 0, 1]);
+        assert_eq!(g.coordinates(3), [0, 1, 0]);
+        assert_eq!(g.coordinates(6), [1, 0, 0]);
+        assert_eq!(g.coordinates(17), [2, 1, 2]);
+        for i in 0..g.len() {
+            assert_eq!(g.index_of(&g.coordinates(i)), Some(i));
+        }
+        assert_eq!(g.index_of(&[3, 0, 0]), None);
+        assert_eq!(g.index_of(&[0, 0]), None);
+        assert_eq!(g.values(7), vec![20.0, 1.0, 0.2]);
+    }
+
+    #[test]
+    fn column_names_put_grid_keys_first_and_status_last() {
+        let g = grid(&["omega=10:60:2", "t_end=1:2:2"]);
+        let names = g.column_names();
+        assert_eq!(names[..3], ["omega", "grid_t_end", "t_end"]);
+        assert_eq!(names.last().unwrap(), "status");
+        // 2 grid columns + 17 measurements of Summary::fields + status.
+        assert_eq!(names.len(), 2 + 17 + 1);
+    }
+
+    #[test]
+    fn a_point_is_exactly_a_simulation() {
+        let g = grid(&["omega=10:60:6", "F=50:300:6"]);
+        let base = Params {
+            t_end: 1.0,
+            ..Params::default()
+        };
+        let opts = RunOptions::default();
+        // Index 25 = (omega[4], F[1]) = (50, 100).
+        let from_grid = g.evaluate(&base, &opts, 25).unwrap();
+        let mut p = base;
+        p.omega = 50.0;
+        p.force = 100.0;
+        assert_eq!(from_grid, simulate(&p, &opts, &mut ()).unwrap());
+    }
+
+    #[test]
+    fn bad_grids_name_the_flag_and_the_problem() {
+        for (spec, needle) in [
+            ("omega", "KEY=START:STOP:COUNT"),
+            ("omega=1:2", "KEY=START:STOP:COUNT"),
+            ("omega=1:2:3:4", "KEY=START:STOP:COUNT"),
+            ("=1:2:3", "KEY=START:STOP:COUNT"),
+            ("mass=1:2:3", "unknown parameter `mass`"),
+            ("omega=a:2:3", "START `a` is not a number"),
+            ("omega=1:b:3", "STOP `b` is not a number"),
+            ("omega=1:2:0", "COUNT `0` must be a whole number >= 1"),
+            ("omega=1:2:-3", "COUNT `-3`"),
+            ("omega=1:2:2.5", "COUNT `2.5`"),
+            ("omega=nan:2:3", "START = NaN"),
+            ("omega=1:inf:3", "STOP = inf"),
+            ("omega=0:60:7", "`omega` = 0 is not allowed"),
+            ("ratio=0.5:1.5:3", "`ratio` = 1.5 is not allowed"),
+            ("omega=5:5:3", "START equals STOP"),
+        ] {
+            let e = Axis::parse(spec).unwrap_err().to_string();
+            assert!(e.contains("--grid"), "{spec}: {e}");
+            assert!(e.contains(needle), "{spec}: {e}");
+        }
+        // A descending grid is allowed, a single point needs only a valid START.
+        Axis::parse("omega=60:10:6").unwrap();
+        Axis::parse("omega=5:5:1").unwrap();
+    }
+
+    #[test]
+    fn grid_size_and_duplicates_are_checked() {
+        let a = Axis::parse("omega=10:60:5000").unwrap();
+        let b = Axis::parse("F=50:300:2001").unwrap();
+        // 5000 · 2001 = 10 005 000 > 10 000 000.
+        let e = Grid::new(vec![a, b], MAX_POINTS).unwrap_err();
+        assert!(e.to_string().contains("10005000 points") && e.to_string().contains("--force"));
+        assert_eq!(Grid::new(vec![a, b], u64::MAX).unwrap().len(), 10_005_000);
+        let huge = Axis::parse("F=1:2:18446744073709551615").unwrap();
+        let also_huge = Axis {
+            key: "omega",
+            ..huge
+        };
+        let e = Grid::new(vec![huge, also_huge], u64::MAX).unwrap_err();
+        assert!(e.to_string().contains("more than 2^64"), "{e}");
+        let e = Grid::new(vec![a, a], MAX_POINTS).unwrap_err();
+        assert!(e.to_string().contains("`--grid omega=...` is given twice"));
+        assert_eq!(Grid::new(vec![], MAX_POINTS), Err(SweepError::NoAxes));
+    }
+
+    #[test]
+    fn shards_partition_the_grid() {
+        for total in [0u64, 1, 7, 100, 101] {
+            for n in 1..=7u64 {
+                for layout in [Layout::Interleaved, Layout::Contiguous] {
+                    let mut seen = vec![0u32; total as usize];
+                    for i in 0..n {
+                        let s = Shard::new(i, n, layout).unwrap();
+                        let idx: Vec<u64> = s.indices(total).collect();
+                        assert_eq!(idx.len() as u64, s.len(total), "{s} {layout:?} of {total}");
+                        assert!(idx.windows(2).all(|w| w[0] < w[1]));
+                        for j in idx {
+                            seen[j as usize] += 1;
+                        }
+                    }
+                    assert!(seen.iter().all(|&c| c == 1), "{n} {layout:?} of {total}");
+                }
+            }
+        }
+        let s = Shard::parse("1/3", Layout::Interleaved).unwrap();
+        assert_eq!(s.indices(10).collect::<Vec<_>>(), [1, 4, 7]);
+        let s = Shard::parse("1/3", Layout::Contiguous).unwrap();
+        // ⌊10·1/3⌋ = 3 .. ⌊10·2/3⌋ = 6.
+        assert_eq!(s.indices(10).collect::<Vec<_>>(), [3, 4, 5]);
+    }
+
+    #[test]
+    fn bad_shards_name_the_flag() {
+        for (spec, needle) in [
+            ("3/3", "must be below N = 3"),
+            ("5/2", "must be below N = 2"),
+            ("0/0", "I/N"),
+            ("1", "I/N"),
+            ("a/3", "I/N"),
+            ("-1/3", "I/N"),
+        ] {
+            let e = Shard::parse(spec, Layout::Interleaved)
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("--shard") && e.contains(needle), "{spec}: {e}");
+        }
+    }
+}
