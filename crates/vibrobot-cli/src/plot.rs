@@ -10,10 +10,6 @@
 //! rendered at twice their size and scaled down, which smooths lines and
 //! edges.
 
-// The binary may not draw every figure kind yet (heat maps arrive with the
-// parameter sweeps); keep the whole API free of dead-code warnings.
-#![allow(dead_code)]
-
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -114,6 +110,10 @@ pub struct LinePlot<'a> {
     pub y_label: &'a str,
     /// The curves, drawn in order, each in its own colour.
     pub series: Vec<Series<'a>>,
+    /// Reference points drawn as markers only, without lines, after the curves (for example
+    /// published values over computed curves); colours and marker shapes continue the
+    /// curves' sequence.
+    pub points: Vec<Series<'a>>,
     /// How the curves are drawn.
     pub style: Style,
 }
@@ -237,13 +237,19 @@ impl LinePlot<'_> {
         write_figure(self, path, format)
     }
 
+    /// Curves then reference points; the flag marks reference points.
+    fn all_series(&self) -> impl Iterator<Item = (&Series<'_>, bool)> {
+        let curves = self.series.iter().map(|s| (s, false));
+        curves.chain(self.points.iter().map(|s| (s, true)))
+    }
+
     fn validate(&self) -> Result<(), PlotError> {
-        if self.series.is_empty() {
+        if self.series.is_empty() && self.points.is_empty() {
             return Err(PlotError::NoSeries {
                 title: self.title.to_owned(),
             });
         }
-        for (i, s) in self.series.iter().enumerate() {
+        for (i, (s, _)) in self.all_series().enumerate() {
             // Unlabelled series are named by their place in the list.
             let name = || {
                 if s.label.is_empty() {
@@ -282,7 +288,7 @@ impl LinePlot<'_> {
     fn data_ranges(&self) -> ((f64, f64), (f64, f64)) {
         let mut xr = (f64::INFINITY, f64::NEG_INFINITY);
         let mut yr = (f64::INFINITY, f64::NEG_INFINITY);
-        for s in &self.series {
+        for (s, _) in self.all_series() {
             for (&x, &y) in s.x.iter().zip(s.y) {
                 xr = (xr.0.min(x), xr.1.max(x));
                 yr = (yr.0.min(y), yr.1.max(y));
@@ -1019,8 +1025,8 @@ impl Figure for LinePlot<'_> {
 
         // Legend, right of the plotting area.
         let entries: Vec<(usize, String)> = self
-            .series
-            .iter()
+            .all_series()
+            .map(|(s, _)| s)
             .enumerate()
             .filter(|(_, s)| !s.label.is_empty())
             .map(|(i, s)| (i, fit_text(root, s.label, &legend_font, sc.px(300))))
@@ -1097,6 +1103,16 @@ impl Figure for LinePlot<'_> {
                 }
             }
         }
+        // Reference points: every point, larger markers, no line.
+        let r_point = sc.pxi(7);
+        for (k, s) in self.points.iter().enumerate() {
+            let i = self.series.len() + k;
+            for (&x, &y) in s.x.iter().zip(s.y) {
+                let p = chart.backend_coord(&(x, y));
+                let (color, marker) = (PALETTE[i % PALETTE.len()], MARKERS[i % MARKERS.len()]);
+                draw_marker(root, p, marker, color, r_point, sc)?;
+            }
+        }
         draw_frame(root, (px.clone(), py.clone()), sc)?;
 
         if !entries.is_empty() {
@@ -1114,17 +1130,21 @@ impl Figure for LinePlot<'_> {
                 let color = PALETTE[i % PALETTE.len()];
                 let cy = y0 + (pad + row_h * row as u32 + row_h / 2) as i32;
                 let sx = x0 + pad as i32;
-                root.draw(&PathElement::new(
-                    vec![(sx, cy), (sx + sample_w as i32, cy)],
-                    color.stroke_width(line_w),
-                ))?;
-                if self.style == Style::LinesAndMarkers || self.series[*i].x.len() == 1 {
+                let is_point = *i >= self.series.len();
+                if !is_point {
+                    root.draw(&PathElement::new(
+                        vec![(sx, cy), (sx + sample_w as i32, cy)],
+                        color.stroke_width(line_w),
+                    ))?;
+                }
+                if is_point || self.style == Style::LinesAndMarkers || self.series[*i].x.len() == 1
+                {
                     draw_marker(
                         root,
                         (sx + sample_w as i32 / 2, cy),
                         MARKERS[i % MARKERS.len()],
                         color,
-                        r,
+                        if is_point { r_point } else { r },
                         sc,
                     )?;
                 }
@@ -1404,6 +1424,7 @@ mod tests {
                         y: &y2,
                     },
                 ],
+                points: vec![],
                 style,
             };
             let stem = format!("{style:?}");
@@ -1479,6 +1500,7 @@ mod tests {
                     y: &one,
                 },
             ],
+            points: vec![],
             style: Style::Lines,
         };
         plot.write(&dir.join("constant.png")).unwrap();
@@ -1563,6 +1585,7 @@ mod tests {
                     y: &y2,
                 },
             ],
+            points: vec![],
             style: Style::LinesAndMarkers,
         };
         let start = std::time::Instant::now();
@@ -1580,6 +1603,7 @@ mod tests {
             x_label: "x",
             y_label: "y",
             series,
+            points: vec![],
             style: Style::Lines,
         };
 
