@@ -1,11 +1,14 @@
 //! `vibrobot`: simulate vibration-driven vibro-impact robots from the command line.
 //!
 //! The binary only parses, calls the core library, and formats. Exit codes: 0 success, 1 a run
-//! that could not finish (Zeno behaviour, step-size underflow), 2 bad input.
+//! that could not finish (Zeno behaviour, step-size underflow), 2 bad input, 130 a sweep
+//! interrupted by a signal (its finished points kept for `--resume`).
 
 mod output;
 mod plot;
 mod scenario;
+mod sweep_cmd;
+mod table;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -35,6 +38,10 @@ enum Command {
     Simulate(SimulateArgs),
     /// List the parameters: key, meaning, default, unit.
     Params,
+    /// Simulate every point of a grid over any parameters, in parallel, into CSV or Parquet.
+    Sweep(sweep_cmd::SweepArgs),
+    /// Join the part files of a sharded sweep into the file a single run writes.
+    Merge(sweep_cmd::MergeArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -84,6 +91,8 @@ enum Failure {
     Input(anyhow::Error),
     /// The run or the output failed: exit 1.
     Run(anyhow::Error),
+    /// Stopped by a signal, work kept: exit 130.
+    Interrupted(anyhow::Error),
 }
 
 impl From<SimError> for Failure {
@@ -103,6 +112,8 @@ fn main() -> ExitCode {
             print_params();
             Ok(())
         }
+        Command::Sweep(args) => sweep_cmd::sweep(args),
+        Command::Merge(args) => sweep_cmd::merge(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -113,6 +124,10 @@ fn main() -> ExitCode {
         Err(Failure::Run(e)) => {
             eprintln!("error: {e:#}");
             ExitCode::from(1)
+        }
+        Err(Failure::Interrupted(e)) => {
+            eprintln!("{e:#}");
+            ExitCode::from(130)
         }
     }
 }
