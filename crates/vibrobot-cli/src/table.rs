@@ -780,7 +780,15 @@ mod tests {
     #[test]
     fn metadata_round_trips() {
         for shard in [None, Some(Shard::new(1, 3, Layout::Contiguous).unwrap())] {
-            let i = info(shard);
+            let mut i = info(shard);
+            // Numbers that a fast but inexact float parser reads back one ulp off.
+            i.base.c = 189.79242441810558;
+            i.base.f1 = 0.1 + 0.2;
+            i.grid = Grid::new(
+                vec![Axis::new("F", 1.0 / 3.0, 2.0 / 3.0, 7).unwrap()],
+                MAX_POINTS,
+            )
+            .unwrap();
             assert_eq!(RunInfo::from_json(&i.to_json()).unwrap(), i);
         }
     }

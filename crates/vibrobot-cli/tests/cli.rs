@@ -215,3 +215,447 @@ fn a_run_that_cannot_finish_exits_1_and_says_where() {
         "{stderr}"
     );
 }
+
+// ---------------------------------------------------------------- parameter sweeps
+
+/// Run `vibrobot` with `args` in `dir`, expecting success.
+fn ok_in(dir: &std::path::Path, args: &[&str]) {
+    let out = vibrobot().current_dir(dir).args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+/// Rows of a CSV result, header first (split on commas: these rows have no quoted cells).
+fn csv_rows(path: &std::path::Path) -> Vec<Vec<String>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|l| l.split(',').map(str::to_string).collect())
+        .collect()
+}
+
+/// A small 2-D grid, short runs: 3 × 4 points of 0.5 s.
+const SMALL: [&str; 7] = [
+    "sweep",
+    "--grid",
+    "omega=20:50:3",
+    "--grid",
+    "F=50:300:4",
+    "--t-end",
+    "0.5",
+];
+
+#[test]
+fn a_sweep_point_equals_simulate_json_field_for_field() {
+    let dir = tempfile::tempdir().unwrap();
+    ok_in(dir.path(), &[&SMALL[..], &["--out", "s.csv"]].concat());
+    let rows = csv_rows(&dir.path().join("s.csv"));
+    let header = &rows[0];
+    assert_eq!(header[..2], ["omega", "F"]);
+    assert_eq!(header.last().unwrap(), "status");
+    // 3 × 4 points, grid order: omega slowest. Row 1 + 7 is (omega[1], F[3]) = (35, 300).
+    assert_eq!(rows.len(), 1 + 12);
+    let row = &rows[1 + 7];
+    assert_eq!((row[0].as_str(), row[1].as_str()), ("35", "300"));
+    assert_eq!(row.last().unwrap(), "ok");
+    let v = json(&[
+        "simulate", "--set", "omega=35", "--set", "F=300", "--t-end", "0.5", "--json",
+    ]);
+    // Every column between the grid keys and status is a field of `simulate --json`, with
+    // the identical number.
+    for (name, cell) in header[2..header.len() - 1].iter().zip(&row[2..]) {
+        let expected = v[name.as_str()]
+            .as_f64()
+            .unwrap_or_else(|| panic!("{name}"));
+        assert_eq!(cell.parse::<f64>().unwrap(), expected, "{name}");
+    }
+    assert_eq!(header.len() - 3, 17);
+}
+
+#[test]
+fn threads_and_shards_do_not_change_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for ext in ["csv", "parquet"] {
+        let one = format!("one.{ext}");
+        let two = format!("two.{ext}");
+        ok_in(
+            d,
+            &[&SMALL[..], &["--threads", "1", "--out", &one]].concat(),
+        );
+        ok_in(
+            d,
+            &[&SMALL[..], &["--threads", "2", "--out", &two]].concat(),
+        );
+        let reference = std::fs::read(d.join(&one)).unwrap();
+        assert_eq!(std::fs::read(d.join(&two)).unwrap(), reference, "{ext}");
+        for layout in ["interleaved", "contiguous"] {
+            let mut parts = Vec::new();
+            for i in 0..3 {
+                let part = format!("part-{layout}-{i}.{ext}");
+                let shard = format!("{i}/3");
+                ok_in(
+                    d,
+                    &[
+                        &SMALL[..],
+                        &["--shard", &shard, "--shard-layout", layout, "--out", &part],
+                    ]
+                    .concat(),
+                );
+                parts.push(part);
+            }
+            // Parts in any order give the single run's file.
+            let merged = format!("merged-{layout}.{ext}");
+            let args: Vec<&str> =
+                ["merge", &parts[2], &parts[0], &parts[1], "--out", &merged].into();
+            ok_in(d, &args);
+            assert_eq!(
+                std::fs::read(d.join(&merged)).unwrap(),
+                reference,
+                "{ext} {layout}"
+            );
+        }
+    }
+    // The Parquet file holds the CSV's values: merged back to CSV it is the same file.
+    ok_in(d, &["merge", "one.parquet", "--out", "from-parquet.csv"]);
+    assert_eq!(
+        std::fs::read(d.join("from-parquet.csv")).unwrap(),
+        std::fs::read(d.join("one.csv")).unwrap()
+    );
+}
+
+#[test]
+fn merge_refuses_overlapping_missing_and_foreign_parts() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for i in 0..3 {
+        let (part, shard) = (format!("p{i}.csv"), format!("{i}/3"));
+        ok_in(
+            d,
+            &[&SMALL[..], &["--shard", &shard, "--out", &part]].concat(),
+        );
+    }
+    ok_in(
+        d,
+        &[&SMALL[..], &["--shard", "0/2", "--out", "q0.csv"]].concat(),
+    );
+    ok_in(
+        d,
+        &[
+            "sweep",
+            "--grid",
+            "omega=20:50:3",
+            "--t-end",
+            "0.5",
+            "--shard",
+            "0/1",
+            "--out",
+            "other.csv",
+        ],
+    );
+    ok_in(d, &[&SMALL[..], &["--out", "plain.csv"]].concat());
+    let cases: [(&[&str], &str); 5] = [
+        (&["p0.csv", "p1.csv"], "missing shard: 2/3"),
+        (
+            &["p0.csv", "p1.csv", "p2.csv", "q0.csv"],
+            "both hold point 0",
+        ),
+        (
+            &["p0.csv", "p1.csv", "p1.csv", "p2.csv"],
+            "the parts overlap",
+        ),
+        (&["p0.csv", "other.csv"], "is from a different sweep"),
+        (&["plain.csv"], "not a sweep part"),
+    ];
+    for (parts, needle) in cases {
+        let out = vibrobot()
+            .current_dir(d)
+            .arg("merge")
+            .args(parts)
+            .args(["--out", "m.csv"])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{parts:?}: {stderr}");
+        assert!(stderr.contains(needle), "{parts:?}: {stderr}");
+        assert!(!d.join("m.csv").exists());
+    }
+}
+
+/// A sweep long enough to be caught running: 1500 points of 1 s (about 0.3 ms each).
+fn long_sweep(out: &str) -> Vec<String> {
+    [
+        "sweep",
+        "--grid",
+        "omega=20:60:50",
+        "--grid",
+        "F=50:300:30",
+        "--t-end",
+        "1",
+        "--out",
+        out,
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+/// Start a sweep, wait until its journal holds at least `rows` rows, return the child.
+fn start_and_wait_for_rows(
+    dir: &std::path::Path,
+    args: &[String],
+    journal: &str,
+    rows: usize,
+) -> std::process::Child {
+    let bin = assert_cmd::cargo::cargo_bin("vibrobot");
+    let mut child = std::process::Command::new(bin)
+        .current_dir(dir)
+        .args(args)
+        .args(["--threads", "1"])
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = std::time::Instant::now();
+    loop {
+        let n = std::fs::read_to_string(dir.join(journal))
+            .map(|t| t.lines().count().saturating_sub(2))
+            .unwrap_or(0);
+        if n >= rows {
+            return child;
+        }
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "finished before {rows} rows were seen"
+        );
+        assert!(start.elapsed().as_secs() < 60, "no journal rows after 60 s");
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+}
+
+fn journal_rows(path: &std::path::Path) -> usize {
+    std::fs::read_to_string(path).unwrap().lines().count() - 2
+}
+
+#[test]
+fn a_killed_sweep_resumes_to_the_uninterrupted_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut child = start_and_wait_for_rows(d, &long_sweep("map.csv"), "map.csv.journal", 20);
+    child.kill().unwrap(); // SIGKILL: no chance to clean up
+    child.wait().unwrap();
+    assert!(!d.join("map.csv").exists());
+    let kept = journal_rows(&d.join("map.csv.journal"));
+    assert!((20..1500).contains(&kept), "{kept} rows kept");
+
+    // Without --resume the journal is protected.
+    let out = vibrobot()
+        .current_dir(d)
+        .args(long_sweep("map.csv"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--resume"));
+
+    let out = vibrobot()
+        .current_dir(d)
+        .args(long_sweep("map.csv"))
+        .args(["--resume", "--threads", "2"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains(&format!("resuming: {kept} of 1500 points")),
+        "{stderr}"
+    );
+    assert!(!d.join("map.csv.journal").exists());
+
+    ok_in(
+        d,
+        &long_sweep("fresh.csv")
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(
+        std::fs::read(d.join("map.csv")).unwrap(),
+        std::fs::read(d.join("fresh.csv")).unwrap()
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_cleanly_and_resumes() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let args = long_sweep("map.parquet");
+    let child = start_and_wait_for_rows(d, &args, "map.parquet.journal", 20);
+    let status = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    // 130 = 128 + SIGINT: stopped on request, finished points kept.
+    assert_eq!(out.status.code(), Some(130));
+    let kept = journal_rows(&d.join("map.parquet.journal"));
+    assert!((20..1500).contains(&kept), "{kept} rows kept");
+    let resumed: Vec<&str> = args
+        .iter()
+        .map(String::as_str)
+        .chain(["--resume"])
+        .collect();
+    ok_in(d, &resumed);
+    ok_in(
+        d,
+        &long_sweep("fresh.parquet")
+            .iter()
+            .map(String::as_str)
+            .collect::<Vec<_>>(),
+    );
+    assert_eq!(
+        std::fs::read(d.join("map.parquet")).unwrap(),
+        std::fs::read(d.join("fresh.parquet")).unwrap()
+    );
+}
+
+#[test]
+fn a_failed_point_is_a_row_not_the_end_of_the_sweep() {
+    let dir = tempfile::tempdir().unwrap();
+    // At omega = 30 a period is 0.209 s: 0.2 s holds no whole period for --steady-periods 1,
+    // 0.5 s and 0.8 s do.
+    ok_in(
+        dir.path(),
+        &[
+            "sweep",
+            "--grid",
+            "t_end=0.2:0.8:3",
+            "--steady-periods",
+            "1",
+            "--out",
+            "t.csv",
+        ],
+    );
+    let text = std::fs::read_to_string(dir.path().join("t.csv")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert!(lines[0].starts_with("grid_t_end,t_end,"), "{}", lines[0]);
+    assert!(
+        lines[1].starts_with("0.2,,,") && lines[1].contains("steady-periods"),
+        "{}",
+        lines[1]
+    );
+    assert!(
+        lines[2].starts_with("0.5,0.5,") && lines[2].ends_with(",ok"),
+        "{}",
+        lines[2]
+    );
+    assert!(lines[3].ends_with(",ok"));
+}
+
+#[test]
+fn sweeps_plot_lines_for_one_key_and_heat_maps_for_two() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok_in(
+        d,
+        &[&SMALL[..], &["--out", "s.csv", "--plot", "map.png"]].concat(),
+    );
+    ok_in(
+        d,
+        &[
+            "sweep",
+            "--grid",
+            "F=50:300:6",
+            "--t-end",
+            "0.5",
+            "--out",
+            "l.csv",
+            "--plot",
+            "line.svg",
+            "--plot-field",
+            "impacts",
+        ],
+    );
+    assert!(std::fs::metadata(d.join("map.png")).unwrap().len() > 10_000);
+    let svg = std::fs::read_to_string(d.join("line.svg")).unwrap();
+    assert!(svg.contains("excitation amplitude F, N") && svg.contains("impacts"));
+}
+
+/// Each bad sweep: exit code 2 and a message naming the flag, before anything is computed.
+#[test]
+fn bad_sweeps_exit_2_and_name_the_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(&[&str], &str); 13] = [
+        (&["--grid", "mass=1:2:3"], "unknown parameter `mass`"),
+        (&["--grid", "omega=10:60:0"], "COUNT `0`"),
+        (
+            &["--grid", "omega=10:sixty:5"],
+            "STOP `sixty` is not a number",
+        ),
+        (&["--grid", "omega=nan:60:5"], "START = NaN"),
+        (&["--grid", "omega=10:60"], "KEY=START:STOP:COUNT"),
+        (&["--grid", "omega=0:60:5"], "`omega` = 0"),
+        (
+            &["--grid", "omega=10:60:5000", "--grid", "F=1:300:2001"],
+            "--force",
+        ),
+        (
+            &["--grid", "omega=10:60:5", "--shard", "3/3"],
+            "must be below N = 3",
+        ),
+        (
+            &["--grid", "omega=10:60:5", "--shard", "1-3"],
+            "`--shard 1-3`",
+        ),
+        (
+            &["--grid", "omega=10:60:5", "--set", "omega=3"],
+            "conflicts with `--grid omega",
+        ),
+        (&["--grid", "omega=10:60:5", "--threads", "0"], "--threads"),
+        (
+            &[
+                "--grid",
+                "omega=10:60:5",
+                "--grid",
+                "F=1:2:2",
+                "--grid",
+                "f1=0.1:0.2:2",
+                "--plot",
+                "p.png",
+            ],
+            "--plot",
+        ),
+        (
+            &[
+                "--grid",
+                "omega=10:60:5",
+                "--plot",
+                "p.png",
+                "--plot-field",
+                "speed",
+            ],
+            "--plot-field speed",
+        ),
+    ];
+    for (args, needle) in cases {
+        let out = vibrobot()
+            .current_dir(dir.path())
+            .arg("sweep")
+            .args(args)
+            .args(["--out", "s.csv"])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert!(!dir.path().join("s.csv.journal").exists(), "{args:?}");
+    }
+    let out = vibrobot()
+        .args(["sweep", "--grid", "omega=10:60:5", "--out", "s.txt"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("`--out s.txt`"));
+}
