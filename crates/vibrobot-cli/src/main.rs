@@ -6,6 +6,7 @@
 
 mod output;
 mod plot;
+mod reproduce;
 mod scenario;
 mod sweep_cmd;
 mod table;
@@ -42,6 +43,8 @@ enum Command {
     Sweep(sweep_cmd::SweepArgs),
     /// Join the part files of a sharded sweep into the file a single run writes.
     Merge(sweep_cmd::MergeArgs),
+    /// Run the paper's cases and write a report of its values beside ours.
+    Reproduce(reproduce::ReproduceArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -114,6 +117,7 @@ fn main() -> ExitCode {
         }
         Command::Sweep(args) => sweep_cmd::sweep(args),
         Command::Merge(args) => sweep_cmd::merge(args),
+        Command::Reproduce(args) => reproduce::reproduce(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -659,3 +659,131 @@ fn bad_sweeps_exit_2_and_name_the_flag() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("`--out s.txt`"));
 }
+
+// ---------------------------------------------------------------- reproducing the paper
+
+/// A reproduce table as header → cell maps.
+fn table(path: &std::path::Path) -> Vec<std::collections::HashMap<String, String>> {
+    let rows = csv_rows(path);
+    rows[1..]
+        .iter()
+        .map(|r| rows[0].iter().cloned().zip(r.iter().cloned()).collect())
+        .collect()
+}
+
+fn number(row: &std::collections::HashMap<String, String>, key: &str) -> f64 {
+    row[key]
+        .parse()
+        .unwrap_or_else(|_| panic!("{key} = {:?}", row[key]))
+}
+
+#[test]
+fn reproduce_writes_every_table_and_plot_from_the_simulator() {
+    let dir = tempfile::tempdir().unwrap();
+    ok_in(dir.path(), &["reproduce", "--out", "rep"]);
+    let rep = dir.path().join("rep");
+    let report = std::fs::read_to_string(rep.join("REPORT.md")).unwrap();
+    for heading in [
+        "## Base case",
+        "## Table 1",
+        "## Table 2",
+        "## SolidWorks case",
+        "## Fig. 8",
+        "## Where ours",
+    ] {
+        assert!(report.contains(heading), "{heading}");
+    }
+    // Every image the report shows exists.
+    let images: Vec<&str> = report
+        .split("](")
+        .skip(1)
+        .filter_map(|s| s.split(')').next())
+        .filter(|s| s.ends_with(".png"))
+        .collect();
+    // Figs. 4–5 and 10 (three each), Fig. 8a and 8b (two each).
+    assert_eq!(images.len(), 10, "{images:?}");
+    for img in images {
+        assert!(
+            std::fs::metadata(rep.join(img)).unwrap().len() > 10_000,
+            "{img}"
+        );
+    }
+
+    // Table 1 (paper: F = 100 N, ω = 10 … 60 rad/s) at ω = 40: each measure is `simulate`.
+    let t1 = table(&rep.join("table1.csv"));
+    assert_eq!(t1.len(), 6);
+    let row = &t1[3];
+    assert_eq!(
+        (
+            number(row, "omega"),
+            number(row, "F"),
+            number(row, "paper_speed")
+        ),
+        (40.0, 100.0, 0.06)
+    );
+    let run =
+        |extra: &[&str]| json(&[&["simulate", "--set", "omega=40", "--json"], extra].concat());
+    let five = run(&[]);
+    assert_eq!(
+        number(row, "mean_speed_5s"),
+        five["mean_speed"].as_f64().unwrap()
+    );
+    assert_eq!(
+        number(row, "steady_speed"),
+        five["steady_speed"].as_f64().unwrap()
+    );
+    assert_eq!(
+        number(row, "min_rel_disp"),
+        five["min_rel_disp"].as_f64().unwrap()
+    );
+    assert_eq!(number(row, "impacts"), five["impacts"].as_f64().unwrap());
+    let first = run(&["--t-end", "1"]);
+    assert_eq!(
+        number(row, "mean_speed_1s"),
+        first["mean_speed"].as_f64().unwrap()
+    );
+    let damped = run(&["--set", "mu=1", "--set", "mu1=1"]);
+    assert_eq!(
+        number(row, "mean_speed_damped"),
+        damped["mean_speed"].as_f64().unwrap()
+    );
+    let stiff = run(&["--set", "c=10000", "--set", "c1=300000"]);
+    assert_eq!(
+        number(row, "mean_speed_stiff_ncm"),
+        stiff["mean_speed"].as_f64().unwrap()
+    );
+
+    // The base case is the model notes' reference run: x2(5 s) = −0.0320523 m.
+    let base = table(&rep.join("base_case.csv"));
+    assert!((number(&base[0], "mean_speed_5s") * 5.0 + 0.0320523).abs() < 1e-6);
+    // Table 2 (ω = 50 rad/s, F = 50 … 300 N) and the SolidWorks case (F = 300 N, f2 = 0).
+    let t2 = table(&rep.join("table2.csv"));
+    assert_eq!(
+        t2.iter().map(|r| number(r, "F")).collect::<Vec<_>>(),
+        [50.0, 100.0, 150.0, 200.0, 250.0, 300.0]
+    );
+    let sw = &table(&rep.join("solidworks.csv"))[0];
+    let v = json(&[
+        "simulate", "--set", "F=300", "--set", "omega=50", "--set", "f2=0", "--json",
+    ]);
+    assert_eq!(
+        number(sw, "mean_speed_5s"),
+        v["mean_speed"].as_f64().unwrap()
+    );
+    assert_eq!(number(sw, "paper_speed"), 0.18);
+    // The fine Fig. 8 curves: 201 points each, the table points on them.
+    for name in ["fig8a_omega.csv", "fig8b_force.csv"] {
+        let t = table(&rep.join(name));
+        assert_eq!(t.len(), 201, "{name}");
+        assert_eq!(
+            t.iter().filter(|r| !r["paper_speed"].is_empty()).count(),
+            6,
+            "{name}"
+        );
+        assert!(t.iter().all(|r| r["status"] == "ok"), "{name}");
+    }
+    assert_eq!(
+        number(&table(&rep.join("fig8a_omega.csv"))[120], "mean_speed_5s"),
+        number(row, "mean_speed_5s")
+    );
+}
