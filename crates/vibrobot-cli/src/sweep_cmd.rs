@@ -171,6 +171,13 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
             Err(e) => return Err(run_err(e)),
         }
     } else {
+        if args.resume && already_complete(&args.out, &info) {
+            eprintln!(
+                "`{}` is already complete: nothing to resume",
+                args.out.display()
+            );
+            return Ok(());
+        }
         if args.resume {
             eprintln!(
                 "no journal `{}`: nothing to resume, computing every point",
@@ -327,6 +334,15 @@ pub fn merge(args: MergeArgs) -> Result<(), Failure> {
         eprintln!("wrote {}", p.display());
     }
     Ok(())
+}
+
+/// Whether `out` already holds this run's complete result (a part, or a Parquet file, carry
+/// their run's description; a plain CSV result does not, and is computed again).
+fn already_complete(out: &Path, info: &RunInfo) -> bool {
+    let readable = info.shard.is_some() || Format::of(out) == Some(Format::Parquet);
+    readable
+        && out.exists()
+        && Table::read(out).is_ok_and(|t| t.info == *info && t.rows.len() as u64 == info.len())
 }
 
 fn point_text(grid: &Grid, index: u64) -> String {

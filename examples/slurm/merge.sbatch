@@ -1,0 +1,12 @@
+#!/bin/bash
+# Join the parts written by sweep-array.sbatch. merge refuses (exit code 2, naming the shards)
+# if a part is missing, incomplete, duplicated, or from another sweep.
+#SBATCH --job-name=vibrobot-merge
+#SBATCH --cpus-per-task=1
+#SBATCH --time=00:10:00
+#SBATCH --output=logs/merge-%j.out
+set -euo pipefail
+
+VIBROBOT=${VIBROBOT:-vibrobot}
+
+"$VIBROBOT" merge parts/map-*.csv --out map.parquet --plot map.png
