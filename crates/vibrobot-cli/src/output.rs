@@ -128,23 +128,43 @@ pub fn write_trajectory(
     }
     w.flush()?;
     let mut written = vec![csv_path.display().to_string()];
+    let titles = [
+        "Displacements of the body and the platform (paper's Fig. 4)",
+        "Platform displacement",
+        "Platform speed (paper's Fig. 5)",
+    ];
+    let names = write_trajectory_plots(dir, "", titles, [&t, &x1, &x2, &v2], &["png", "svg"])?;
+    written.extend(names.iter().map(|n| dir.join(n).display().to_string()));
+    Ok(written)
+}
+
+/// Draw the trajectory figures `{prefix}displacements` (body and platform),
+/// `{prefix}platform_position` and `{prefix}platform_speed` into `dir`, once per extension in
+/// `exts`, from the samples `[t, x1, x2, v2]`; `titles` in that order. Returns the file names.
+pub fn write_trajectory_plots(
+    dir: &Path,
+    prefix: &str,
+    titles: [&str; 3],
+    [t, x1, x2, v2]: [&[f64]; 4],
+    exts: &[&str],
+) -> Result<Vec<String>> {
     let figures = [
         (
             "displacements",
             LinePlot {
-                title: "Displacements of the body and the platform (paper's Fig. 4)",
+                title: titles[0],
                 x_label: "time t, s",
                 y_label: "displacement, m",
                 series: vec![
                     Series {
                         label: "body x1",
-                        x: &t,
-                        y: &x1,
+                        x: t,
+                        y: x1,
                     },
                     Series {
                         label: "platform x2",
-                        x: &t,
-                        y: &x2,
+                        x: t,
+                        y: x2,
                     },
                 ],
                 points: vec![],
@@ -154,13 +174,13 @@ pub fn write_trajectory(
         (
             "platform_position",
             LinePlot {
-                title: "Platform displacement",
+                title: titles[1],
                 x_label: "time t, s",
                 y_label: "platform displacement x2, m",
                 series: vec![Series {
                     label: "platform x2",
-                    x: &t,
-                    y: &x2,
+                    x: t,
+                    y: x2,
                 }],
                 points: vec![],
                 style: Style::Lines,
@@ -169,25 +189,27 @@ pub fn write_trajectory(
         (
             "platform_speed",
             LinePlot {
-                title: "Platform speed (paper's Fig. 5)",
+                title: titles[2],
                 x_label: "time t, s",
                 y_label: "platform speed dx2/dt, m/s",
                 series: vec![Series {
                     label: "platform speed",
-                    x: &t,
-                    y: &v2,
+                    x: t,
+                    y: v2,
                 }],
                 points: vec![],
                 style: Style::Lines,
             },
         ),
     ];
+    let mut written = Vec::new();
     for (name, fig) in &figures {
-        for ext in ["png", "svg"] {
-            let path = dir.join(format!("{name}.{ext}"));
+        for ext in exts {
+            let file = format!("{prefix}{name}.{ext}");
+            let path = dir.join(&file);
             fig.write(&path)
                 .with_context(|| format!("cannot draw `{}`", path.display()))?;
-            written.push(path.display().to_string());
+            written.push(file);
         }
     }
     Ok(written)

@@ -17,6 +17,7 @@ use vibrobot_core::record::Recorder;
 use vibrobot_core::sweep::{measurement_fields, Axis, Grid, MAX_POINTS, STATUS_OK};
 use vibrobot_core::{simulate, RunOptions};
 
+use crate::output::write_trajectory_plots;
 use crate::plot::{LinePlot, Series, Style};
 use crate::sweep_cmd::{evaluate, key_label};
 use crate::table::Row;
@@ -405,66 +406,13 @@ fn trajectory_plots(
         format!("Platform displacement, {what}"),
         format!("Platform speed, {what} (paper's Fig. {fig_v})"),
     ];
-    let figures = [
-        (
-            format!("{stem}_displacements.png"),
-            LinePlot {
-                title: &titles[0],
-                x_label: "time t, s",
-                y_label: "displacement, m",
-                series: vec![
-                    Series {
-                        label: "body x1",
-                        x: &t,
-                        y: &x1,
-                    },
-                    Series {
-                        label: "platform x2",
-                        x: &t,
-                        y: &x2,
-                    },
-                ],
-                points: vec![],
-                style: Style::Lines,
-            },
-        ),
-        (
-            format!("{stem}_platform.png"),
-            LinePlot {
-                title: &titles[1],
-                x_label: "time t, s",
-                y_label: "platform displacement x2, m",
-                series: vec![Series {
-                    label: "platform x2",
-                    x: &t,
-                    y: &x2,
-                }],
-                points: vec![],
-                style: Style::Lines,
-            },
-        ),
-        (
-            format!("{stem}_platform_speed.png"),
-            LinePlot {
-                title: &titles[2],
-                x_label: "time t, s",
-                y_label: "platform speed dx2/dt, m/s",
-                series: vec![Series {
-                    label: "platform speed",
-                    x: &t,
-                    y: &v2,
-                }],
-                points: vec![],
-                style: Style::Lines,
-            },
-        ),
-    ];
-    let mut names = Vec::new();
-    for (name, fig) in &figures {
-        fig.write(&dir.join(name))?;
-        names.push(name.clone());
-    }
-    Ok(names)
+    write_trajectory_plots(
+        dir,
+        &format!("{stem}_"),
+        [&titles[0], &titles[1], &titles[2]],
+        [&t, &x1, &x2, &v2],
+        &["png"],
+    )
 }
 
 /// `+0.0467`, or `failed`.
@@ -618,7 +566,7 @@ fn report(
     let _ = writeln!(
         w,
         "![displacements](base_case_displacements.png)\n\n\
-         ![platform displacement](base_case_platform.png)\n\n\
+         ![platform displacement](base_case_platform_position.png)\n\n\
          ![platform speed](base_case_platform_speed.png)\n"
     );
 
@@ -659,7 +607,7 @@ fn report(
     let _ = writeln!(
         w,
         "![displacements](solidworks_displacements.png)\n\n\
-         ![platform displacement](solidworks_platform.png)\n\n\
+         ![platform displacement](solidworks_platform_position.png)\n\n\
          ![platform speed](solidworks_platform_speed.png)\n"
     );
 

@@ -72,12 +72,8 @@ pub struct SweepArgs {
     /// Result file: .csv or .parquet (a shard's part file with --shard).
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
-    /// Also draw the result: .png or .svg (a line plot for one grid key, a heat map for two).
-    #[arg(long, value_name = "FILE")]
-    plot: Option<PathBuf>,
-    /// Measurement drawn by --plot.
-    #[arg(long, value_name = "NAME", default_value = "mean_speed")]
-    plot_field: String,
+    #[command(flatten)]
+    plot: PlotArgs,
 }
 
 /// Arguments of `vibrobot merge`.
@@ -89,7 +85,14 @@ pub struct MergeArgs {
     /// Merged result: .csv or .parquet.
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
-    /// Also draw the result: .png or .svg.
+    #[command(flatten)]
+    plot: PlotArgs,
+}
+
+/// The plot of a sweep's result.
+#[derive(clap::Args)]
+pub struct PlotArgs {
+    /// Also draw the result: .png or .svg (a line plot for one grid key, a heat map for two).
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
     /// Measurement drawn by --plot.
@@ -142,14 +145,14 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         steady_periods: args.steady_periods,
         shard,
     };
-    if let Some(p) = &args.plot {
+    if let Some(p) = &args.plot.plot {
         if shard.is_some() {
             return Err(input(anyhow!(
                 "`--plot` draws a whole grid: plot when merging the parts (`vibrobot merge ... --plot {}`)",
                 p.display()
             )));
         }
-        check_plot(p, &info.grid, &args.plot_field)?;
+        check_plot(p, &info.grid, &args.plot.plot_field)?;
     }
     if let Some(dir) = args.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)
@@ -250,8 +253,8 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         if threads == 1 { "" } else { "s" },
         args.out.display()
     );
-    if let Some(p) = &args.plot {
-        plot_table(&table, p, &args.plot_field).map_err(run_err)?;
+    if let Some(p) = &args.plot.plot {
+        plot_table(&table, p, &args.plot.plot_field).map_err(run_err)?;
         eprintln!("wrote {}", p.display());
     }
     Ok(())
@@ -265,8 +268,8 @@ pub fn merge(args: MergeArgs) -> Result<(), Failure> {
         parts.push(Table::read(p).map_err(input)?);
     }
     let whole = parts[0].info.whole();
-    if let Some(p) = &args.plot {
-        check_plot(p, &whole.grid, &args.plot_field)?;
+    if let Some(p) = &args.plot.plot {
+        check_plot(p, &whole.grid, &args.plot.plot_field)?;
     }
     for (t, path) in parts.iter().zip(&args.parts).skip(1) {
         if t.info.whole() != whole {
@@ -329,8 +332,8 @@ pub fn merge(args: MergeArgs) -> Result<(), Failure> {
         total,
         args.out.display()
     );
-    if let Some(p) = &args.plot {
-        plot_table(&table, p, &args.plot_field).map_err(run_err)?;
+    if let Some(p) = &args.plot.plot {
+        plot_table(&table, p, &args.plot.plot_field).map_err(run_err)?;
         eprintln!("wrote {}", p.display());
     }
     Ok(())

@@ -251,7 +251,19 @@ const SMALL: [&str; 7] = [
 #[test]
 fn a_sweep_point_equals_simulate_json_field_for_field() {
     let dir = tempfile::tempdir().unwrap();
-    ok_in(dir.path(), &[&SMALL[..], &["--out", "s.csv"]].concat());
+    let out = vibrobot()
+        .current_dir(dir.path())
+        .args(SMALL)
+        .args(["--out", "s.csv"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    // stderr is not a terminal here: no progress bar, only the closing summary line.
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !stderr.contains("ETA") && stderr.lines().count() == 1,
+        "{stderr}"
+    );
     let rows = csv_rows(&dir.path().join("s.csv"));
     let header = &rows[0];
     assert_eq!(header[..2], ["omega", "F"]);
