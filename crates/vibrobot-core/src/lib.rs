@@ -9,11 +9,13 @@
 //! * [`params`] — the validated parameter set, with the table of keys, meanings and units;
 //! * [`model`] — robot models as hybrid systems ([`model::two_mass`] is the paper's robot);
 //! * [`friction`] — set-valued Coulomb friction and its exact small complementarity solver;
-//! * [`integrate`] — the event-driven integrator (DOP853 + [`event`] location) and Moreau–Jean
+//! * [`integrate`] — the event-driven integrator (closed-form segments via [`analytic`], or
+//!   DOP853 with [`event`] location) and Moreau–Jean
 //!   time-stepping as an independent check;
 //! * [`observe`] — observers that receive the run as it is produced;
 //! * [`analysis`] — the measurements (speeds, impacts, stroke, energy balance);
-//! * [`simulate()`] — one call from parameters to a [`Summary`].
+//! * [`simulate()`] — one call from parameters to a [`Summary`];
+//! * [`sweep`] — grids over any parameters, evaluated point by point.
 //!
 //! ```
 //! use vibrobot_core::{simulate, Params, RunOptions};
@@ -37,6 +39,7 @@ pub mod observe;
 pub mod params;
 pub mod record;
 pub mod simulate;
+pub mod sweep;
 pub mod trig;
 
 pub use analysis::{Summary, Value};
