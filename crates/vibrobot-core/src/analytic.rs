@@ -266,9 +266,10 @@ impl Oscillator {
         self.t0
     }
 
-    /// `e^{iθ(t)}` and `e^{λ_k·τ}`: the only transcendental functions any evaluation needs.
+    /// `e^{iθ(t)}`, `e^{λ_k·τ}` and `|e^{λ_k·τ}|`: the only transcendental functions any
+    /// evaluation needs.
     #[inline]
-    fn rotations(&self, t: f64) -> (C64, [C64; 2]) {
+    fn rotations(&self, t: f64) -> (C64, [C64; 2], [f64; 2]) {
         let tau = t - self.t0;
         let e_theta = if tau == 0.0 {
             self.e_theta0
@@ -277,35 +278,36 @@ impl Oscillator {
             C64::new(cos, sin)
         };
         let mut e = [C64::real(1.0); 2];
+        let mut decay = [1.0; 2];
         if tau != 0.0 {
             for k in 0..self.n_modes {
                 let lam = self.lambda[k];
                 // Undamped modes (the paper's μ = μ1 = 0) need no exponential.
-                let decay = if lam.re == 0.0 {
+                decay[k] = if lam.re == 0.0 {
                     1.0
                 } else {
                     (lam.re * tau).exp()
                 };
                 e[k] = if lam.im == 0.0 {
-                    C64::real(decay)
+                    C64::real(decay[k])
                 } else {
                     let (s, c) = crate::trig::sin_cos(lam.im * tau);
-                    C64::new(decay * c, decay * s)
+                    C64::new(decay[k] * c, decay[k] * s)
                 };
             }
         }
-        (e_theta, e)
+        (e_theta, e, decay)
     }
 
     /// Derivatives, their bounds and the drive's phase at `t ≥ t0`.
     #[inline]
     pub fn eval(&self, t: f64) -> OscState {
-        let (e_theta, e) = self.rotations(t);
-        self.state_from(e_theta, &e)
+        let (e_theta, e, decay) = self.rotations(t);
+        self.state_from(e_theta, &e, &decay)
     }
 
     #[inline]
-    fn state_from(&self, e_theta: C64, e: &[C64; 2]) -> OscState {
+    fn state_from(&self, e_theta: C64, e: &[C64; 2], decay: &[f64; 2]) -> OscState {
         let mut d = [0.0; ORDERS];
         let mut bound = [0.0; ORDERS];
         for j in 0..ORDERS {
@@ -313,11 +315,9 @@ impl Oscillator {
             bound[j] = self.z_env[j];
         }
         for k in 0..self.n_modes {
-            // |e^{λτ}| = e^{Re λ·τ}: the envelope's decay.
-            let decay = (e[k].re * e[k].re + e[k].im * e[k].im).sqrt();
             for j in 0..ORDERS {
                 d[j] += (self.y_pow[k][j] * e[k]).re;
-                bound[j] += self.y_env[k][j] * decay;
+                bound[j] += self.y_env[k][j] * decay[k];
             }
         }
         d[0] += self.uc;
@@ -337,7 +337,7 @@ impl Oscillator {
         amplitude: f64,
         square: bool,
     ) -> (OscState, f64, f64) {
-        let (e_theta, e) = self.rotations(t);
+        let (e_theta, e, decay) = self.rotations(t);
         let tau = t - self.t0;
         let terms = self.velocity_terms(e_theta, &e);
         let n = 1 + self.n_modes;
@@ -359,7 +359,7 @@ impl Oscillator {
                 }
             }
         }
-        (self.state_from(e_theta, &e), work, sq)
+        (self.state_from(e_theta, &e, &decay), work, sq)
     }
 
     /// The terms of `u'(t)` as `(amplitude, exponent, e^{exponent·τ})` in `τ = t − t0`:

@@ -63,8 +63,10 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
     probe: f64,
     evals: &mut u64,
 ) -> Option<Crossing> {
-    let mut gb = GuardBounds::default();
-    seg.guards(t0, &mut gb);
+    // Two buffers, swapped by reference as the march advances.
+    let (mut buf_a, mut buf_b) = (GuardBounds::default(), GuardBounds::default());
+    let (mut gb, mut next) = (&mut buf_a, &mut buf_b);
+    seg.guards(t0, gb);
     *evals += 1;
     let t_probe = t0 + probe;
     let mut pending = [false; crate::model::MAX_GUARDS];
@@ -89,13 +91,12 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
         }
     }
     let mut t = t0;
-    let mut next = GuardBounds::default();
     loop {
         if any_pending && t >= t_probe {
             if let Some(&k) = active.iter().find(|&&k| pending[k] && gb.guards.g[k] < 0.0) {
                 if start.g[k] > 0.0 {
                     // A genuine crossing soon after the start: locate it.
-                    let root = polish(seg, k, t0, start.g[k], t, &mut gb, evals);
+                    let root = polish(seg, k, t0, start.g[k], t, gb, evals);
                     return Some(Crossing { t: root, guard: k });
                 }
                 // Leave the mode where the guard's sign is no longer a matter of round-off.
@@ -151,10 +152,10 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
             let monotone = -g.dg[cand] > gb.curvature[cand] * dn;
             let others_clear = active.iter().all(|&j| j == cand || safe[j] >= dn);
             if dn > limit && monotone && others_clear {
-                seg.guards(t + dn, &mut next);
+                seg.guards(t + dn, next);
                 *evals += 1;
                 if next.guards.g[cand] < 0.0 {
-                    let root = polish(seg, cand, t, g.g[cand], t + dn, &mut next, evals);
+                    let root = polish(seg, cand, t, g.g[cand], t + dn, next, evals);
                     return Some(Crossing {
                         t: root,
                         guard: cand,
@@ -170,7 +171,7 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
         if step == 0.0 {
             return None; // t_end reached while a degenerate start was pending
         }
-        seg.guards(t + step, &mut next);
+        seg.guards(t + step, next);
         *evals += 1;
         // Round-off can put a guard a hair below zero at the end of a safe step.
         if let Some(&k) = active
@@ -178,7 +179,7 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
             .find(|&&k| !pending[k] && next.guards.g[k] < 0.0)
         {
             let g_start = gb.guards.g[k];
-            let root = polish(seg, k, t, g_start, t + step, &mut next, evals);
+            let root = polish(seg, k, t, g_start, t + step, next, evals);
             return Some(Crossing { t: root, guard: k });
         }
         t += step;
