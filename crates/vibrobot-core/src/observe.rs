@@ -40,6 +40,39 @@ pub trait Piece<const N: usize> {
     fn eval(&self, t: f64, out: &mut [f64; N]);
 }
 
+/// A piece given by its two ends and an interpolant `interp(t, out)` (the integrators' pieces:
+/// dense output, closed form, linear interpolation).
+pub struct Span<'a, const N: usize, F> {
+    /// Start time, s.
+    pub t0: f64,
+    /// End time, s.
+    pub t1: f64,
+    /// State at the start.
+    pub x0: &'a [f64; N],
+    /// State at the end.
+    pub x1: &'a [f64; N],
+    /// State at any `t ∈ [t0, t1]`.
+    pub interp: F,
+}
+
+impl<const N: usize, F: Fn(f64, &mut [f64; N])> Piece<N> for Span<'_, N, F> {
+    fn t0(&self) -> f64 {
+        self.t0
+    }
+    fn t1(&self) -> f64 {
+        self.t1
+    }
+    fn x0(&self) -> &[f64; N] {
+        self.x0
+    }
+    fn x1(&self) -> &[f64; N] {
+        self.x1
+    }
+    fn eval(&self, t: f64, out: &mut [f64; N]) {
+        (self.interp)(t, out)
+    }
+}
+
 /// A mode switch.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Event<const N: usize, Mo> {

@@ -18,7 +18,7 @@ use crate::integrate::closed_form;
 use crate::integrate::dop853::{initial_step, next_step_size, Dop853, Tolerance};
 use crate::integrate::RunStats;
 use crate::model::{ClosedForm, ClosedSegment, Guards, HybridModel};
-use crate::observe::{Event, Flow, Observer, Piece};
+use crate::observe::{Event, Flow, Observer, Span};
 
 /// Settings of the event-driven integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -73,60 +73,6 @@ trait Segments<const N: usize, M: HybridModel<N>> {
         observer: &mut O,
         stats: &mut RunStats,
     ) -> Result<SegmentEnd, SimError>;
-}
-
-/// A DOP853 step seen through its dense output, cut at `t1`.
-struct DensePiece<'a, const N: usize> {
-    stepper: &'a Dop853<N>,
-    t0: f64,
-    t1: f64,
-    x0: &'a [f64; N],
-    x1: &'a [f64; N],
-}
-
-impl<const N: usize> Piece<N> for DensePiece<'_, N> {
-    fn t0(&self) -> f64 {
-        self.t0
-    }
-    fn t1(&self) -> f64 {
-        self.t1
-    }
-    fn x0(&self) -> &[f64; N] {
-        self.x0
-    }
-    fn x1(&self) -> &[f64; N] {
-        self.x1
-    }
-    fn eval(&self, t: f64, out: &mut [f64; N]) {
-        self.stepper.dense(t, out);
-    }
-}
-
-/// A closed-form segment, cut at `t1`.
-struct ClosedPiece<'a, const N: usize, S> {
-    segment: &'a S,
-    t0: f64,
-    t1: f64,
-    x0: &'a [f64; N],
-    x1: &'a [f64; N],
-}
-
-impl<const N: usize, S: ClosedSegment<N>> Piece<N> for ClosedPiece<'_, N, S> {
-    fn t0(&self) -> f64 {
-        self.t0
-    }
-    fn t1(&self) -> f64 {
-        self.t1
-    }
-    fn x0(&self) -> &[f64; N] {
-        self.x0
-    }
-    fn x1(&self) -> &[f64; N] {
-        self.x1
-    }
-    fn eval(&self, t: f64, out: &mut [f64; N]) {
-        self.segment.state(t, out);
-    }
 }
 
 /// Numeric segments: DOP853 with guards checked on the dense output.
@@ -260,12 +206,12 @@ impl<const N: usize, M: HybridModel<N>> Segments<N, M> for Numeric<N> {
             };
             let flow = observer.piece(
                 mode,
-                &DensePiece {
-                    stepper,
+                &Span {
                     t0: *t,
                     t1: t_cut,
                     x0: x,
                     x1: &x_cut,
+                    interp: |s: f64, out: &mut [f64; N]| stepper.dense(s, out),
                 },
             );
             *t = t_cut;
@@ -338,12 +284,12 @@ impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N> {
         }
         let flow = observer.piece(
             mode,
-            &ClosedPiece {
-                segment: &segment,
+            &Span {
                 t0: *t,
                 t1: t_cut,
                 x0: x,
                 x1: &x_cut,
+                interp: |s: f64, out: &mut [f64; N]| segment.state(s, out),
             },
         );
         *t = t_cut;

@@ -20,7 +20,7 @@ use crate::error::SimError;
 use crate::friction::{self, Contact};
 use crate::integrate::RunStats;
 use crate::model::HybridModel;
-use crate::observe::{Event, Flow, Observer, Piece};
+use crate::observe::{Event, Flow, Observer, Span};
 
 /// What Moreau–Jean time-stepping needs of a model with `D` degrees of freedom, each carrying
 /// one frictional contact.
@@ -55,39 +55,6 @@ pub trait MoreauJeanModel<const N: usize, const D: usize>: HybridModel<N> {
 pub struct MoreauJean {
     /// Step size, s.
     pub dt: f64,
-}
-
-/// Linear interpolation between two time steps.
-struct LinearPiece<'a, const N: usize> {
-    t0: f64,
-    t1: f64,
-    x0: &'a [f64; N],
-    x1: &'a [f64; N],
-}
-
-impl<const N: usize> Piece<N> for LinearPiece<'_, N> {
-    fn t0(&self) -> f64 {
-        self.t0
-    }
-    fn t1(&self) -> f64 {
-        self.t1
-    }
-    fn x0(&self) -> &[f64; N] {
-        self.x0
-    }
-    fn x1(&self) -> &[f64; N] {
-        self.x1
-    }
-    fn eval(&self, t: f64, out: &mut [f64; N]) {
-        let s = if self.t1 > self.t0 {
-            (t - self.t0) / (self.t1 - self.t0)
-        } else {
-            1.0
-        };
-        for i in 0..N {
-            out[i] = self.x0[i] + s * (self.x1[i] - self.x0[i]);
-        }
-    }
 }
 
 impl MoreauJean {
@@ -164,13 +131,26 @@ impl MoreauJean {
             }
             let new_mode = model.mode_from(&q_new, sol.state);
             stats.steps += 1;
+            let (x_old, h_step) = (&x, t_next - t);
+            let t_old = t;
             let mut flow = observer.piece(
                 mode,
-                &LinearPiece {
+                &Span {
                     t0: t,
                     t1: t_next,
                     x0: &x,
                     x1: &x_new,
+                    // Linear interpolation between the two time steps.
+                    interp: |s: f64, out: &mut [f64; N]| {
+                        let theta = if h_step > 0.0 {
+                            (s - t_old) / h_step
+                        } else {
+                            1.0
+                        };
+                        for i in 0..N {
+                            out[i] = x_old[i] + theta * (x_new[i] - x_old[i]);
+                        }
+                    },
                 },
             );
             t = t_next;
