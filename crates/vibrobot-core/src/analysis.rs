@@ -8,7 +8,7 @@ use crate::model::MobileRobot;
 use crate::observe::{Event, Flow, Observer, Piece};
 
 /// What a run measured (SI units).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Summary {
     /// Simulated time reached, s.
     pub t_end: f64,

@@ -34,6 +34,7 @@ pub mod friction;
 pub mod integrate;
 pub mod model;
 pub mod observe;
+pub mod optimise;
 pub mod params;
 pub mod record;
 pub mod simulate;

@@ -1,0 +1,1468 @@
+//! Design optimisation: the parameters, inside a box, whose run maximises (or minimises) a
+//! measurement under constraints.
+//!
+//! The search ([`search`]) is generic over what it evaluates, so the same code that optimises
+//! the robot is tested on objectives with known optima:
+//!
+//! 1. a **Latin hypercube** of starting points (one point in each of `n` slices of every
+//!    axis, slices paired at random by a small seeded [`SplitMix64`] generator), evaluated as one
+//!    batch (a front end may evaluate it in parallel);
+//! 2. **Nelder–Mead** runs (adaptive coefficients of Gao & Han 2012, points clamped to the box)
+//!    that explore one basin each, to [`Settings::explore_xtol`] of the box, from the design's
+//!    *leaders* (after multi-level single linkage, Rinnooy Kan & Timmer 1987): the points that
+//!    no design point within two design spacings beats in both objective and violation — the
+//!    best point first, then by the sum of their ranks in objective and in violation; a leader
+//!    within half a spacing of an earlier run's optimum is skipped;
+//! 3. a **polish**: the run that found the best point carried on to [`Settings::xtol`], then
+//!    fresh small simplices at the best point while they improve it. A tenth of the budget is
+//!    kept for it.
+//!
+//! The search stops when the budget is spent or the polish brings nothing more.
+//!
+//! Constraints are handled by the **feasibility-first** comparison of Deb (2000): a point that
+//! satisfies every constraint beats one that does not; of two feasible points the better
+//! objective wins; of two infeasible points the smaller total violation. Nelder–Mead needs only
+//! comparisons, so it follows this order as it is, and a search that never finds a feasible
+//! point ends at the least-violating one.
+//!
+//! [`Problem`] ties this to the simulator: varied parameters ([`Range`], `KEY=LO:HI`), an
+//! [`Objective`] and [`Constraint`]s (`KEY<=VALUE`, `KEY>=VALUE`) over any [`Quantity`] of a run
+//! (a parameter, a measurement of [`Summary::fields`], or a derived figure: `efficiency`,
+//! `cost_of_transport`, `mean_power`).
+//!
+//! ```
+//! use vibrobot_core::optimise::{Objective, Problem, Range, Settings};
+//! use vibrobot_core::{Params, RunOptions};
+//!
+//! let mut base = Params::default();
+//! base.t_end = 1.0;
+//! let problem = Problem::new(
+//!     base,
+//!     vec![Range::parse("omega=20:60").unwrap()],
+//!     Objective::parse("steady_speed", None).unwrap(),
+//!     vec!["max_rel_disp<=0.5".parse().unwrap()],
+//!     RunOptions::default(),
+//! )
+//! .unwrap();
+//! let outcome = problem.solve(&Settings { budget: 40, ..Settings::default() }).unwrap();
+//! assert!(outcome.trials.len() <= 40);
+//! let best = outcome.best();
+//! assert!(best.assessment.feasible());
+//! ```
+
+use std::fmt;
+use std::str::FromStr;
+
+use thiserror::Error;
+
+use crate::analysis::{Summary, Value};
+use crate::error::{ParamError, SimError};
+use crate::params::{self, Params};
+use crate::simulate::{simulate, RunOptions};
+
+/// Why a search cannot be set up. Every variant names the part of the input to fix.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum OptimiseError {
+    /// A range is not `KEY=LO:HI`, or its bounds are not numbers.
+    #[error(
+        "range `{spec}` must have the form KEY=LO:HI with numbers LO < HI (for example `F=50:300`)"
+    )]
+    RangeSyntax {
+        /// The range as given.
+        spec: String,
+    },
+    /// A range's bounds are equal or in the wrong order.
+    #[error("range `{spec}` is {}: LO = {lo} must be below HI = {hi}", if lo == hi { "empty" } else { "inverted" })]
+    EmptyRange {
+        /// The range as given.
+        spec: String,
+        /// Lower bound.
+        lo: f64,
+        /// Upper bound.
+        hi: f64,
+    },
+    /// A range's bound lies outside the parameter's domain.
+    #[error("range `{spec}`: {source}")]
+    RangeDomain {
+        /// The range as given.
+        spec: String,
+        /// What the parameter allows.
+        source: ParamError,
+    },
+    /// A range names a parameter that is not one of the model's.
+    #[error("range `{spec}`: {source}")]
+    RangeKey {
+        /// The range as given.
+        spec: String,
+        /// The unknown key.
+        source: ParamError,
+    },
+    /// The same parameter is varied twice.
+    #[error("parameter `{key}` is varied twice")]
+    DuplicateRange {
+        /// The key.
+        key: &'static str,
+    },
+    /// Nothing is varied.
+    #[error("nothing to vary: give at least one range KEY=LO:HI")]
+    NoRange,
+    /// A name is neither a parameter, a measurement nor a derived figure.
+    #[error("unknown quantity `{name}`{}; known: {}", context, known_quantities().join(", "))]
+    UnknownQuantity {
+        /// The name as given.
+        name: String,
+        /// Where it was used (e.g. " in constraint `x<=1`"), or empty.
+        context: String,
+    },
+    /// A constraint is not `KEY<=VALUE` or `KEY>=VALUE`.
+    #[error("constraint `{spec}` must have the form KEY<=VALUE or KEY>=VALUE (for example `max_rel_disp<=0.05`)")]
+    ConstraintSyntax {
+        /// The constraint as given.
+        spec: String,
+    },
+    /// A constraint's bound is not a finite number.
+    #[error("constraint `{spec}`: bound `{bound}` is not a finite number")]
+    ConstraintBound {
+        /// The constraint as given.
+        spec: String,
+        /// The bound as written.
+        bound: String,
+    },
+    /// The budget cannot pay for the search.
+    #[error("budget of {budget} evaluations is too small: at least {least} are needed for {dim} varied parameter(s)")]
+    Budget {
+        /// The budget asked for.
+        budget: usize,
+        /// The least budget that works.
+        least: usize,
+        /// Number of varied parameters.
+        dim: usize,
+    },
+    /// The size of the starting design is not usable.
+    #[error("starting design of {initial} points is not usable with a budget of {budget}: expected 2..={budget}")]
+    Initial {
+        /// Points asked for.
+        initial: usize,
+        /// The budget.
+        budget: usize,
+    },
+}
+
+// ------------------------------------------------------------------------------- randomness
+
+/// SplitMix64 (Steele, Lea & Flood 2014): a tiny, fast generator whose whole state is one
+/// `u64`, so a search is reproduced exactly from its seed on every platform.
+#[derive(Clone, Debug)]
+pub struct SplitMix64(u64);
+
+impl SplitMix64 {
+    /// Generator seeded with `seed`.
+    pub fn new(seed: u64) -> Self {
+        SplitMix64(seed)
+    }
+
+    /// Next 64 random bits.
+    pub fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    /// Uniform in `[0, 1)`, 53 random bits.
+    pub fn next_f64(&mut self) -> f64 {
+        (self.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+    }
+
+    /// Uniform in `0..n` (n > 0), without modulo bias.
+    pub fn below(&mut self, n: u64) -> u64 {
+        let zone = u64::MAX - u64::MAX % n;
+        loop {
+            let r = self.next_u64();
+            if r < zone {
+                return r % n;
+            }
+        }
+    }
+}
+
+/// `n` points of a Latin hypercube in `[0, 1)^dim`: along every axis, exactly one point in each
+/// slice `[k/n, (k+1)/n)`, at a random place inside it.
+pub fn latin_hypercube(n: usize, dim: usize, rng: &mut SplitMix64) -> Vec<Vec<f64>> {
+    let mut points = vec![vec![0.0; dim]; n];
+    let mut slices: Vec<usize> = (0..n).collect();
+    for k in 0..dim {
+        // Fisher–Yates.
+        for i in (1..n).rev() {
+            slices.swap(i, rng.below(i as u64 + 1) as usize);
+        }
+        for (point, &slice) in points.iter_mut().zip(&slices) {
+            point[k] = (slice as f64 + rng.next_f64()) / n as f64;
+        }
+    }
+    points
+}
+
+// ------------------------------------------------------------------------ the search itself
+
+/// Whether larger or smaller is better.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Sense {
+    /// Larger is better.
+    Maximize,
+    /// Smaller is better.
+    Minimize,
+}
+
+/// How one point fared: its objective and how far it is from satisfying the constraints.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Assessment {
+    /// Value of the objective (NaN where undefined, e.g. a run that failed).
+    pub objective: f64,
+    /// Total constraint violation, `0` when every constraint holds, `+∞` for a run that failed.
+    pub violation: f64,
+}
+
+impl Assessment {
+    /// A point that could not be evaluated (the simulation failed).
+    pub const FAILED: Assessment = Assessment {
+        objective: f64::NAN,
+        violation: f64::INFINITY,
+    };
+
+    /// Whether every constraint holds.
+    pub fn feasible(&self) -> bool {
+        self.violation == 0.0
+    }
+
+    /// Objective oriented so that smaller is better; NaN ranks last.
+    fn score(&self, sense: Sense) -> f64 {
+        let s = match sense {
+            Sense::Maximize => -self.objective,
+            Sense::Minimize => self.objective,
+        };
+        if s.is_nan() {
+            f64::INFINITY
+        } else {
+            s
+        }
+    }
+
+    /// Feasibility first (Deb 2000): smaller violation wins, then the better objective.
+    pub fn better_than(&self, other: &Assessment, sense: Sense) -> bool {
+        let (va, vb) = (self.violation, other.violation);
+        if va != vb {
+            return va < vb;
+        }
+        self.score(sense) < other.score(sense)
+    }
+}
+
+/// Settings of a search.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Most evaluations (simulations) the search may use. Default 1000.
+    pub budget: usize,
+    /// Seed of the starting design; the same seed gives the same search. Default 1.
+    pub seed: u64,
+    /// Points of the Latin hypercube; `None`: half the budget.
+    pub initial: Option<usize>,
+    /// Nelder–Mead runs that explore a basin end when their simplex fits in a cube of this
+    /// side, as a fraction of each range. Default 1e-2.
+    pub explore_xtol: f64,
+    /// The run that polishes the best point ends when its simplex fits in a cube of this side,
+    /// as a fraction of each range. Default 1e-6.
+    pub xtol: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            budget: 1000,
+            seed: 1,
+            initial: None,
+            explore_xtol: 1e-2,
+            xtol: 1e-6,
+        }
+    }
+}
+
+/// Which part of the search produced a point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// The Latin-hypercube start.
+    Initial,
+    /// Nelder–Mead run number `k` (from 0).
+    Local(u32),
+}
+
+/// One evaluated point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trial {
+    /// The point, in the problem's coordinates (one value per range).
+    pub x: Vec<f64>,
+    /// How it fared.
+    pub assessment: Assessment,
+    /// Who asked for it.
+    pub stage: Stage,
+}
+
+/// Everything a search evaluated, in order, and its best point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// Every evaluation in the order made (its length is the number of evaluations).
+    pub trials: Vec<Trial>,
+    /// Index of the best trial (feasibility first).
+    pub best: usize,
+    /// Direction of the objective.
+    pub sense: Sense,
+    /// Number of Nelder–Mead runs started.
+    pub local_runs: u32,
+}
+
+impl Outcome {
+    /// The best trial.
+    pub fn best(&self) -> &Trial {
+        &self.trials[self.best]
+    }
+
+    /// After each evaluation, the best objective found so far among feasible points (`None`
+    /// until the first feasible point): the convergence history.
+    pub fn best_so_far(&self) -> Vec<Option<f64>> {
+        let mut best: Option<&Assessment> = None;
+        self.trials
+            .iter()
+            .map(|t| {
+                let a = &t.assessment;
+                if a.feasible() && best.is_none_or(|b| a.better_than(b, self.sense)) {
+                    best = Some(a);
+                }
+                best.map(|b| b.objective)
+            })
+            .collect()
+    }
+}
+
+/// Search the box `bounds` (one `(lo, hi)` per coordinate) for the best point.
+///
+/// `evaluate` receives a batch of points and returns one [`Assessment`] per point, in order;
+/// the search is deterministic for a given [`Settings::seed`] whatever order or thread the
+/// evaluator uses inside a batch.
+pub fn search<E>(
+    bounds: &[(f64, f64)],
+    sense: Sense,
+    settings: &Settings,
+    mut evaluate: E,
+) -> Result<Outcome, OptimiseError>
+where
+    E: FnMut(&[Vec<f64>]) -> Vec<Assessment>,
+{
+    let dim = bounds.len();
+    if dim == 0 {
+        return Err(OptimiseError::NoRange);
+    }
+    // The starting design plus one simplex.
+    let least = 2 * dim + 2;
+    if settings.budget < least {
+        return Err(OptimiseError::Budget {
+            budget: settings.budget,
+            least,
+            dim,
+        });
+    }
+    let initial = settings
+        .initial
+        .unwrap_or((settings.budget / 2).max(dim + 1));
+    if initial < 2 || initial > settings.budget {
+        return Err(OptimiseError::Initial {
+            initial,
+            budget: settings.budget,
+        });
+    }
+    let mut s = Search {
+        bounds,
+        sense,
+        budget: settings.budget,
+        trials: Vec::with_capacity(settings.budget),
+        unit: Vec::with_capacity(settings.budget),
+        evaluate: &mut evaluate,
+    };
+    let mut rng = SplitMix64::new(settings.seed);
+    let design = latin_hypercube(initial, dim, &mut rng);
+    s.evaluate_unit(&design, Stage::Initial);
+
+    // Starting points (after multi-level single linkage, Rinnooy Kan & Timmer 1987): the
+    // design points that no other design point within two spacings beats in both objective and
+    // violation. Feasibility alone would pass over a good point just outside a thin feasible
+    // region, where the best designs usually are (on the constraint's boundary).
+    let spacing = (initial as f64).powf(-1.0 / dim as f64);
+    let radius = 2.0 * spacing;
+    let mut leaders: Vec<usize> = (0..s.trials.len())
+        .filter(|&i| {
+            !(0..s.trials.len())
+                .any(|j| s.dominates(j, i) && distance(&s.unit[i], &s.unit[j]) < radius)
+        })
+        .collect();
+    // The best point first, then the leaders by the sum of their ranks in objective and in
+    // violation (all feasible points share the first violation rank).
+    let rank = s.rank_sums();
+    let best = s.best_index();
+    leaders.retain(|&i| i != best);
+    leaders.sort_by_key(|&i| (rank[i], i));
+    leaders.insert(0, best);
+
+    // Exploration keeps a tenth of the budget for the polish.
+    let polish_reserve = settings.budget / 10;
+    let explore_xtol = settings.explore_xtol.max(settings.xtol);
+    let mut runs = 0u32;
+    let mut simplices: Vec<Vec<usize>> = Vec::new();
+    for leader in leaders {
+        if s.remaining() <= polish_reserve {
+            break;
+        }
+        // A leader in the basin of a run already made would only find it again.
+        if simplices
+            .iter()
+            .any(|v| distance(&s.unit[v[0]], &s.unit[leader]) < 0.5 * spacing)
+        {
+            continue;
+        }
+        let Some(simplex) = s.simplex(leader, 0.5 * spacing, Stage::Local(runs)) else {
+            break;
+        };
+        simplices.push(nelder_mead(
+            &mut s,
+            simplex,
+            explore_xtol,
+            Stage::Local(runs),
+        ));
+        runs += 1;
+    }
+    // Polish: carry the run that found the best point on to the fine tolerance (its simplex has
+    // taken the shape of the valley, which a fresh one would have to learn again), then restart
+    // from the best point with fresh simplices while that still improves it.
+    let best = s.best_index();
+    let mut simplex = simplices.into_iter().find(|v| v[0] == best);
+    while s.remaining() > 0 {
+        let before = s.best_index();
+        let start = match simplex.take() {
+            Some(v) => Some(v),
+            None => s.simplex(before, 2.0 * explore_xtol, Stage::Local(runs)),
+        };
+        let Some(start) = start else { break };
+        nelder_mead(&mut s, start, settings.xtol, Stage::Local(runs));
+        runs += 1;
+        if s.best_index() == before {
+            break;
+        }
+    }
+    Ok(Outcome {
+        best: s.best_index(),
+        trials: s.trials,
+        sense,
+        local_runs: runs,
+    })
+}
+
+/// Largest coordinate difference.
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The state of a search: every evaluation, in problem and unit coordinates.
+struct Search<'a, E> {
+    bounds: &'a [(f64, f64)],
+    sense: Sense,
+    budget: usize,
+    trials: Vec<Trial>,
+    /// The trials' points in the unit cube.
+    unit: Vec<Vec<f64>>,
+    evaluate: &'a mut E,
+}
+
+impl<E: FnMut(&[Vec<f64>]) -> Vec<Assessment>> Search<'_, E> {
+    fn to_problem(&self, z: &[f64]) -> Vec<f64> {
+        z.iter()
+            .zip(self.bounds)
+            .map(
+                |(&z, &(lo, hi))| {
+                    if z >= 1.0 {
+                        hi
+                    } else {
+                        lo + z * (hi - lo)
+                    }
+                },
+            )
+            .collect()
+    }
+
+    fn remaining(&self) -> usize {
+        self.budget - self.trials.len()
+    }
+
+    /// Evaluate points of the unit cube (as many as the budget allows); returns the indices
+    /// of their trials.
+    fn evaluate_unit(&mut self, zs: &[Vec<f64>], stage: Stage) -> Vec<usize> {
+        let zs = &zs[..zs.len().min(self.remaining())];
+        let xs: Vec<Vec<f64>> = zs.iter().map(|z| self.to_problem(z)).collect();
+        let assessed = (self.evaluate)(&xs);
+        assert_eq!(assessed.len(), xs.len(), "one assessment per point");
+        let first = self.trials.len();
+        for ((x, z), assessment) in xs.into_iter().zip(zs).zip(assessed) {
+            self.trials.push(Trial {
+                x,
+                assessment,
+                stage,
+            });
+            self.unit.push(z.clone());
+        }
+        (first..self.trials.len()).collect()
+    }
+
+    fn better(&self, a: usize, b: usize) -> bool {
+        self.trials[a]
+            .assessment
+            .better_than(&self.trials[b].assessment, self.sense)
+    }
+
+    fn compare(&self, a: usize, b: usize) -> std::cmp::Ordering {
+        if self.better(a, b) {
+            std::cmp::Ordering::Less
+        } else if self.better(b, a) {
+            std::cmp::Ordering::Greater
+        } else {
+            a.cmp(&b)
+        }
+    }
+
+    /// Whether trial `a` is at least as good as `b` in both objective and violation, and
+    /// better in one.
+    fn dominates(&self, a: usize, b: usize) -> bool {
+        let (a, b) = (&self.trials[a].assessment, &self.trials[b].assessment);
+        let (sa, sb) = (a.score(self.sense), b.score(self.sense));
+        sa <= sb && a.violation <= b.violation && (sa < sb || a.violation < b.violation)
+    }
+
+    /// For each trial, its rank by objective plus its rank by violation (equal values share
+    /// the lower rank).
+    fn rank_sums(&self) -> Vec<usize> {
+        let n = self.trials.len();
+        let sense = self.sense;
+        let mut sum = vec![0; n];
+        let keys: [fn(&Assessment, Sense) -> f64; 2] = [Assessment::score, |a, _| a.violation];
+        for key in keys {
+            let value = |i: usize| key(&self.trials[i].assessment, sense);
+            let mut order: Vec<usize> = (0..n).collect();
+            order.sort_by(|&a, &b| value(a).total_cmp(&value(b)));
+            let mut rank = 0;
+            for (k, &i) in order.iter().enumerate() {
+                if k > 0 && value(i) != value(order[k - 1]) {
+                    rank = k;
+                }
+                sum[i] += rank;
+            }
+        }
+        sum
+    }
+
+    /// A first simplex at trial `start`: it and one step of `length` along each axis (turned
+    /// round where it would leave the box); `None` when the budget cannot pay for it.
+    fn simplex(&mut self, start: usize, length: f64, stage: Stage) -> Option<Vec<usize>> {
+        let dim = self.bounds.len();
+        let z0 = &self.unit[start];
+        let edges: Vec<Vec<f64>> = (0..dim)
+            .map(|k| {
+                let mut z = z0.clone();
+                z[k] += if z[k] + length <= 1.0 {
+                    length
+                } else {
+                    -length
+                };
+                z
+            })
+            .collect();
+        let mut simplex = vec![start];
+        simplex.extend(self.evaluate_unit(&edges, stage));
+        (simplex.len() == dim + 1).then_some(simplex)
+    }
+
+    /// The best trial; of equals, the earliest.
+    fn best_index(&self) -> usize {
+        (1..self.trials.len()).fold(0, |best, i| if self.better(i, best) { i } else { best })
+    }
+}
+
+/// One Nelder–Mead run in the unit cube from `simplex` (`dim + 1` trial indices) until it fits
+/// in a cube of side `xtol` or the budget is spent; returns the final simplex, best vertex
+/// first.
+fn nelder_mead<E: FnMut(&[Vec<f64>]) -> Vec<Assessment>>(
+    s: &mut Search<'_, E>,
+    mut simplex: Vec<usize>,
+    xtol: f64,
+    stage: Stage,
+) -> Vec<usize> {
+    let dim = s.bounds.len();
+    let n = dim as f64;
+    // Adaptive coefficients (Gao & Han 2012); the classic 1, 2, ½, ½ in two dimensions.
+    let (alpha, gamma, rho, sigma) = (1.0, 1.0 + 2.0 / n, 0.75 - 0.5 / n, 1.0 - 1.0 / n);
+    let clamp = |z: Vec<f64>| -> Vec<f64> { z.into_iter().map(|v| v.clamp(0.0, 1.0)).collect() };
+    let point = |s: &Search<'_, E>, i: usize| s.unit[i].clone();
+    loop {
+        simplex.sort_by(|&a, &b| s.compare(a, b));
+        let best = point(s, simplex[0]);
+        let size = simplex[1..]
+            .iter()
+            .map(|&i| distance(&s.unit[i], &best))
+            .fold(0.0, f64::max);
+        if size <= xtol || s.remaining() == 0 {
+            return simplex;
+        }
+        let worst = simplex[dim];
+        let centroid: Vec<f64> = (0..dim)
+            .map(|k| simplex[..dim].iter().map(|&i| s.unit[i][k]).sum::<f64>() / n)
+            .collect();
+        let toward = |coef: f64, from: &[f64]| -> Vec<f64> {
+            centroid
+                .iter()
+                .zip(from)
+                .map(|(c, f)| c + coef * (c - f))
+                .collect()
+        };
+        let zw = point(s, worst);
+        let Some(&r) = s.evaluate_unit(&[clamp(toward(alpha, &zw))], stage).first() else {
+            return simplex;
+        };
+        if s.better(r, simplex[0]) {
+            // Expand.
+            let Some(&e) = s
+                .evaluate_unit(&[clamp(toward(alpha * gamma, &zw))], stage)
+                .first()
+            else {
+                return simplex;
+            };
+            simplex[dim] = if s.better(e, r) { e } else { r };
+            continue;
+        }
+        if s.better(r, simplex[dim - 1]) {
+            simplex[dim] = r;
+            continue;
+        }
+        // Contract: outside if the reflection beat the worst, inside otherwise.
+        let outside = s.better(r, worst);
+        let coef = if outside { alpha * rho } else { -rho };
+        let Some(&c) = s.evaluate_unit(&[clamp(toward(coef, &zw))], stage).first() else {
+            return simplex;
+        };
+        let accepted = if outside {
+            !s.better(r, c)
+        } else {
+            s.better(c, worst)
+        };
+        if accepted {
+            simplex[dim] = c;
+            continue;
+        }
+        // Shrink towards the best vertex.
+        let shrunk: Vec<Vec<f64>> = simplex[1..]
+            .iter()
+            .map(|&i| {
+                best.iter()
+                    .zip(&s.unit[i])
+                    .map(|(b, v)| b + sigma * (v - b))
+                    .collect()
+            })
+            .collect();
+        let new = s.evaluate_unit(&shrunk, stage);
+        if new.len() < dim {
+            return simplex;
+        }
+        simplex[1..].copy_from_slice(&new);
+    }
+}
+
+// ------------------------------------------------------------------ the robot as a problem
+
+/// One varied parameter and its range, `KEY=LO:HI`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Range {
+    /// Parameter key (as in [`params::PARAMS`]).
+    pub key: &'static str,
+    /// Lower bound.
+    pub lo: f64,
+    /// Upper bound (> `lo`).
+    pub hi: f64,
+}
+
+impl Range {
+    /// Parse `KEY=LO:HI`, checking the key, that `LO < HI` and that both lie in the
+    /// parameter's domain.
+    pub fn parse(spec: &str) -> Result<Range, OptimiseError> {
+        let syntax = || OptimiseError::RangeSyntax {
+            spec: spec.to_string(),
+        };
+        let (key, bounds) = spec.split_once('=').ok_or_else(syntax)?;
+        let key = key.trim();
+        let param = params::spec(key).ok_or_else(|| OptimiseError::RangeKey {
+            spec: spec.to_string(),
+            source: ParamError::UnknownKey {
+                key: key.to_string(),
+            },
+        })?;
+        let (lo, hi) = bounds.split_once(':').ok_or_else(syntax)?;
+        let number = |s: &str| s.trim().parse::<f64>().ok().filter(|v| v.is_finite());
+        let (Some(lo), Some(hi)) = (number(lo), number(hi)) else {
+            return Err(syntax());
+        };
+        if lo >= hi {
+            return Err(OptimiseError::EmptyRange {
+                spec: spec.to_string(),
+                lo,
+                hi,
+            });
+        }
+        for v in [lo, hi] {
+            if !param.domain.contains(v) {
+                return Err(OptimiseError::RangeDomain {
+                    spec: spec.to_string(),
+                    source: ParamError::OutOfDomain {
+                        key: param.key,
+                        value: v,
+                        expected: param.domain.describe(),
+                    },
+                });
+            }
+        }
+        Ok(Range {
+            key: param.key,
+            lo,
+            hi,
+        })
+    }
+}
+
+impl fmt::Display for Range {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}={}:{}", self.key, self.lo, self.hi)
+    }
+}
+
+/// Derived figures of a run, besides the parameters and [`Summary::fields`].
+pub const DERIVED: [(&str, &str); 3] = [
+    (
+        "efficiency",
+        "distance travelled forwards per unit of drive work, (x2_end - x2_0)/drive_work, m/J",
+    ),
+    (
+        "cost_of_transport",
+        "drive work per weight and distance, drive_work/((m + M)*g*(x2_end - x2_0)), - (+inf without forward motion)",
+    ),
+    ("mean_power", "mean drive power, drive_work/t_end, W"),
+];
+
+/// Something a run has a value for: a parameter, a measurement or a derived figure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quantity {
+    /// A measurement of [`Summary::fields`], by name.
+    Measurement(&'static str),
+    /// A parameter, by key.
+    Parameter(&'static str),
+    /// `(x2_end − x2_0) / drive_work`, m/J; NaN while the drive has done no positive work.
+    Efficiency,
+    /// `drive_work / ((m + M)·g·(x2_end − x2_0))`, dimensionless; `+∞` without forward motion
+    /// or positive work.
+    CostOfTransport,
+    /// `drive_work / t_end`, W.
+    MeanPower,
+}
+
+/// Every name a [`Quantity`] may have: measurements, derived figures, parameters.
+pub fn known_quantities() -> Vec<&'static str> {
+    let mut names: Vec<&'static str> = Summary::default().fields().map(|(n, _)| n).to_vec();
+    names.extend(DERIVED.iter().map(|(n, _)| *n));
+    names.extend(params::keys().filter(|k| *k != "t_end"));
+    names
+}
+
+impl Quantity {
+    /// The quantity called `name` (a measurement is preferred where a parameter has the same
+    /// name: `t_end` is the time reached).
+    pub fn parse(name: &str) -> Result<Quantity, OptimiseError> {
+        let name = name.trim();
+        if let Some((n, _)) = Summary::default()
+            .fields()
+            .into_iter()
+            .find(|(n, _)| *n == name)
+        {
+            return Ok(Quantity::Measurement(n));
+        }
+        match name {
+            "efficiency" => return Ok(Quantity::Efficiency),
+            "cost_of_transport" => return Ok(Quantity::CostOfTransport),
+            "mean_power" => return Ok(Quantity::MeanPower),
+            _ => {}
+        }
+        params::spec(name)
+            .map(|s| Quantity::Parameter(s.key))
+            .ok_or_else(|| OptimiseError::UnknownQuantity {
+                name: name.to_string(),
+                context: String::new(),
+            })
+    }
+
+    /// Its name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Quantity::Measurement(n) | Quantity::Parameter(n) => n,
+            Quantity::Efficiency => "efficiency",
+            Quantity::CostOfTransport => "cost_of_transport",
+            Quantity::MeanPower => "mean_power",
+        }
+    }
+
+    /// Its value for a run of `p` that measured `s`.
+    pub fn value(&self, p: &Params, s: &Summary) -> f64 {
+        let distance = s.x2_end - p.x2_0;
+        match self {
+            Quantity::Measurement(name) => s
+                .fields()
+                .into_iter()
+                .find(|(n, _)| n == name)
+                .map_or(f64::NAN, |(_, v)| Value::as_f64(v)),
+            Quantity::Parameter(key) => p.get(key).unwrap_or(f64::NAN),
+            Quantity::Efficiency => {
+                if s.drive_work > 0.0 {
+                    distance / s.drive_work
+                } else {
+                    f64::NAN
+                }
+            }
+            Quantity::CostOfTransport => {
+                if s.drive_work > 0.0 && distance > 0.0 {
+                    s.drive_work / ((p.m + p.big_m) * p.g * distance)
+                } else {
+                    f64::INFINITY
+                }
+            }
+            Quantity::MeanPower => s.drive_work / s.t_end,
+        }
+    }
+}
+
+/// What to optimise, and which way.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Objective {
+    /// The quantity.
+    pub quantity: Quantity,
+    /// Larger or smaller is better.
+    pub sense: Sense,
+}
+
+impl Objective {
+    /// The objective `name`, in the direction given, or by default minimised for
+    /// `cost_of_transport` and maximised for everything else.
+    pub fn parse(name: &str, sense: Option<Sense>) -> Result<Objective, OptimiseError> {
+        let quantity = Quantity::parse(name)?;
+        let sense = sense.unwrap_or(if quantity == Quantity::CostOfTransport {
+            Sense::Minimize
+        } else {
+            Sense::Maximize
+        });
+        Ok(Objective { quantity, sense })
+    }
+}
+
+/// Which side of the bound is allowed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Relation {
+    /// `quantity <= bound`.
+    AtMost,
+    /// `quantity >= bound`.
+    AtLeast,
+}
+
+/// A constraint `KEY<=VALUE` or `KEY>=VALUE`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Constraint {
+    /// The constrained quantity.
+    pub quantity: Quantity,
+    /// Which side is allowed.
+    pub relation: Relation,
+    /// The bound.
+    pub bound: f64,
+}
+
+impl FromStr for Constraint {
+    type Err = OptimiseError;
+
+    fn from_str(spec: &str) -> Result<Constraint, OptimiseError> {
+        let (name, relation, bound) = if let Some((n, b)) = spec.split_once("<=") {
+            (n, Relation::AtMost, b)
+        } else if let Some((n, b)) = spec.split_once(">=") {
+            (n, Relation::AtLeast, b)
+        } else {
+            return Err(OptimiseError::ConstraintSyntax {
+                spec: spec.to_string(),
+            });
+        };
+        if name.trim().is_empty() || bound.contains(['<', '>', '=']) {
+            return Err(OptimiseError::ConstraintSyntax {
+                spec: spec.to_string(),
+            });
+        }
+        let quantity = Quantity::parse(name).map_err(|e| match e {
+            OptimiseError::UnknownQuantity { name, .. } => OptimiseError::UnknownQuantity {
+                name,
+                context: format!(" in constraint `{spec}`"),
+            },
+            other => other,
+        })?;
+        let bound = bound
+            .trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|b| b.is_finite())
+            .ok_or_else(|| OptimiseError::ConstraintBound {
+                spec: spec.to_string(),
+                bound: bound.trim().to_string(),
+            })?;
+        Ok(Constraint {
+            quantity,
+            relation,
+            bound,
+        })
+    }
+}
+
+impl fmt::Display for Constraint {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let op = match self.relation {
+            Relation::AtMost => "<=",
+            Relation::AtLeast => ">=",
+        };
+        write!(f, "{}{op}{}", self.quantity.name(), self.bound)
+    }
+}
+
+impl Constraint {
+    /// How far `value` is on the wrong side of the bound, relative to the bound's size
+    /// (`|bound|`, or 1 for a zero bound); `0` when the constraint holds, `+∞` for NaN.
+    pub fn violation(&self, value: f64) -> f64 {
+        let excess = match self.relation {
+            Relation::AtMost => value - self.bound,
+            Relation::AtLeast => self.bound - value,
+        };
+        if excess.is_nan() {
+            f64::INFINITY
+        } else if excess <= 0.0 {
+            0.0
+        } else {
+            let scale = if self.bound == 0.0 {
+                1.0
+            } else {
+                self.bound.abs()
+            };
+            excess / scale
+        }
+    }
+}
+
+/// The robot as an optimisation problem: base parameters, the varied ranges, the objective,
+/// the constraints and how each point is simulated.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    /// Parameters of every run, except the varied ones.
+    pub base: Params,
+    /// The varied parameters.
+    pub ranges: Vec<Range>,
+    /// What to optimise.
+    pub objective: Objective,
+    /// What must hold.
+    pub constraints: Vec<Constraint>,
+    /// How each point is simulated.
+    pub options: RunOptions,
+}
+
+impl Problem {
+    /// A problem, checked: at least one range, no parameter varied twice, the base parameters
+    /// valid.
+    pub fn new(
+        base: Params,
+        ranges: Vec<Range>,
+        objective: Objective,
+        constraints: Vec<Constraint>,
+        options: RunOptions,
+    ) -> Result<Problem, OptimiseError> {
+        if ranges.is_empty() {
+            return Err(OptimiseError::NoRange);
+        }
+        for (i, r) in ranges.iter().enumerate() {
+            if ranges[..i].iter().any(|o| o.key == r.key) {
+                return Err(OptimiseError::DuplicateRange { key: r.key });
+            }
+        }
+        Ok(Problem {
+            base,
+            ranges,
+            objective,
+            constraints,
+            options,
+        })
+    }
+
+    /// The box of the ranges.
+    pub fn bounds(&self) -> Vec<(f64, f64)> {
+        self.ranges.iter().map(|r| (r.lo, r.hi)).collect()
+    }
+
+    /// The parameters at point `x` (one value per range).
+    pub fn params_at(&self, x: &[f64]) -> Result<Params, ParamError> {
+        let mut p = self.base;
+        for (r, &v) in self.ranges.iter().zip(x) {
+            p.set(r.key, v)?;
+        }
+        Ok(p)
+    }
+
+    /// Simulate point `x`.
+    pub fn run(&self, x: &[f64]) -> Result<(Params, Summary), SimError> {
+        let p = self.params_at(x)?;
+        let s = simulate(&p, &self.options, &mut ())?;
+        Ok((p, s))
+    }
+
+    /// The objective and total violation of a run.
+    pub fn assess(&self, p: &Params, s: &Summary) -> Assessment {
+        Assessment {
+            objective: self.objective.quantity.value(p, s),
+            violation: self
+                .constraints
+                .iter()
+                .map(|c| c.violation(c.quantity.value(p, s)))
+                .sum(),
+        }
+    }
+
+    /// Simulate and assess point `x` ([`Assessment::FAILED`] where the run fails).
+    pub fn evaluate(&self, x: &[f64]) -> Assessment {
+        match self.run(x) {
+            Ok((p, s)) => self.assess(&p, &s),
+            Err(_) => Assessment::FAILED,
+        }
+    }
+
+    /// Search the box, one simulation after another (a front end may pass its own parallel
+    /// evaluator to [`search`] instead; the outcome is the same).
+    pub fn solve(&self, settings: &Settings) -> Result<Outcome, OptimiseError> {
+        search(&self.bounds(), self.objective.sense, settings, |xs| {
+            xs.iter().map(|x| self.evaluate(x)).collect()
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Minimum of a smooth bowl at a known point.
+    #[test]
+    fn finds_the_minimum_of_a_shifted_bowl() {
+        // f = (x − 0.3)² + 10·(y + 1.2)² + 2 has its minimum 2 at (0.3, −1.2).
+        let f = |x: &[f64]| (x[0] - 0.3).powi(2) + 10.0 * (x[1] + 1.2).powi(2) + 2.0;
+        let settings = Settings {
+            budget: 300,
+            ..Settings::default()
+        };
+        let out = search(
+            &[(-2.0, 2.0), (-3.0, 1.0)],
+            Sense::Minimize,
+            &settings,
+            |xs| {
+                xs.iter()
+                    .map(|x| Assessment {
+                        objective: f(x),
+                        violation: 0.0,
+                    })
+                    .collect()
+            },
+        )
+        .unwrap();
+        let b = out.best();
+        assert!(
+            (b.x[0] - 0.3).abs() < 1e-4 && (b.x[1] + 1.2).abs() < 1e-4,
+            "{:?}",
+            b.x
+        );
+        assert!((b.assessment.objective - 2.0).abs() < 1e-8);
+        assert!(out.trials.len() <= 300);
+    }
+
+    /// The Rosenbrock valley, minimum 0 at (1, 1), in three dimensions (adaptive
+    /// coefficients).
+    #[test]
+    fn finds_the_rosenbrock_minimum_in_three_dimensions() {
+        let f = |x: &[f64]| {
+            (0..2)
+                .map(|i| 100.0 * (x[i + 1] - x[i] * x[i]).powi(2) + (1.0 - x[i]).powi(2))
+                .sum::<f64>()
+        };
+        let settings = Settings {
+            budget: 3000,
+            initial: Some(100),
+            xtol: 1e-9,
+            ..Settings::default()
+        };
+        let out = search(&[(-2.0, 2.0); 3], Sense::Minimize, &settings, |xs| {
+            xs.iter()
+                .map(|x| Assessment {
+                    objective: f(x),
+                    violation: 0.0,
+                })
+                .collect()
+        })
+        .unwrap();
+        let b = out.best();
+        for v in &b.x {
+            assert!((v - 1.0).abs() < 1e-3, "{:?}", b.x);
+        }
+    }
+
+    /// A constrained maximum on the boundary: max x + y subject to x² + y² ≤ 1 is √2 at
+    /// (1/√2, 1/√2); every point reported feasible satisfies the constraint.
+    #[test]
+    fn finds_a_constrained_maximum_on_the_boundary() {
+        let settings = Settings::default();
+        let out = search(
+            &[(-2.0, 2.0), (-2.0, 2.0)],
+            Sense::Maximize,
+            &settings,
+            |xs| {
+                xs.iter()
+                    .map(|x| Assessment {
+                        objective: x[0] + x[1],
+                        violation: (x[0] * x[0] + x[1] * x[1] - 1.0).max(0.0),
+                    })
+                    .collect()
+            },
+        )
+        .unwrap();
+        let b = out.best();
+        assert!(b.assessment.feasible());
+        assert!(b.x[0] * b.x[0] + b.x[1] * b.x[1] <= 1.0);
+        // Measured: 4.7e-6 below √2 with the default budget of 1000 (a simplex creeps along a
+        // curved constraint).
+        assert!(
+            (b.assessment.objective - std::f64::consts::SQRT_2).abs() < 1e-4,
+            "{}",
+            b.assessment.objective
+        );
+    }
+
+    #[test]
+    fn an_infeasible_problem_ends_at_the_least_violating_point() {
+        // x ≥ 3 is impossible in [0, 1]: the least violation, 2, is at x = 1.
+        let out = search(&[(0.0, 1.0)], Sense::Maximize, &Settings::default(), |xs| {
+            xs.iter()
+                .map(|x| Assessment {
+                    objective: -x[0],
+                    violation: 3.0 - x[0],
+                })
+                .collect()
+        })
+        .unwrap();
+        let b = out.best();
+        assert!(!b.assessment.feasible());
+        assert_eq!(b.x[0], 1.0);
+        assert!(out.best_so_far().iter().all(Option::is_none));
+    }
+
+    #[test]
+    fn the_same_seed_gives_the_same_search_and_another_seed_another() {
+        let f = |xs: &[Vec<f64>]| {
+            xs.iter()
+                .map(|x| Assessment {
+                    objective: (3.0 * x[0]).sin() * x[1].cos(),
+                    violation: 0.0,
+                })
+                .collect()
+        };
+        let settings = Settings {
+            budget: 120,
+            seed: 42,
+            ..Settings::default()
+        };
+        let bounds = [(0.0, 3.0), (-1.0, 1.0)];
+        let a = search(&bounds, Sense::Maximize, &settings, f).unwrap();
+        let b = search(&bounds, Sense::Maximize, &settings, f).unwrap();
+        assert_eq!(a, b);
+        let other = Settings {
+            seed: 43,
+            ..settings
+        };
+        let c = search(&bounds, Sense::Maximize, &other, f).unwrap();
+        assert_ne!(a.trials[0].x, c.trials[0].x);
+    }
+
+    #[test]
+    fn latin_hypercube_puts_one_point_in_every_slice() {
+        let mut rng = SplitMix64::new(3);
+        let pts = latin_hypercube(17, 3, &mut rng);
+        for k in 0..3 {
+            let mut slices: Vec<usize> = pts.iter().map(|p| (p[k] * 17.0) as usize).collect();
+            slices.sort_unstable();
+            assert_eq!(slices, (0..17).collect::<Vec<_>>());
+        }
+    }
+
+    #[test]
+    fn splitmix_matches_the_reference_sequence() {
+        // First outputs of SplitMix64 seeded with 0 (reference implementation by S. Vigna).
+        let mut r = SplitMix64::new(0);
+        assert_eq!(r.next_u64(), 0xE220_A839_7B1D_CDAF);
+        assert_eq!(r.next_u64(), 0x6E78_9E6A_A1B9_65F4);
+    }
+
+    #[test]
+    fn the_budget_is_never_exceeded() {
+        for budget in [6, 7, 10, 33] {
+            let settings = Settings {
+                budget,
+                ..Settings::default()
+            };
+            let out = search(
+                &[(0.0, 1.0), (0.0, 1.0)],
+                Sense::Minimize,
+                &settings,
+                |xs| {
+                    xs.iter()
+                        .map(|x| Assessment {
+                            objective: x[0] + x[1],
+                            violation: 0.0,
+                        })
+                        .collect()
+                },
+            )
+            .unwrap();
+            assert!(out.trials.len() <= budget, "{budget}");
+        }
+        let e = search(
+            &[(0.0, 1.0)],
+            Sense::Minimize,
+            &Settings {
+                budget: 3,
+                ..Settings::default()
+            },
+            |_| vec![],
+        )
+        .unwrap_err();
+        assert!(matches!(e, OptimiseError::Budget { least: 4, .. }), "{e}");
+    }
+
+    #[test]
+    fn ranges_are_checked_and_errors_name_the_part() {
+        assert_eq!(
+            Range::parse("F=50:300").unwrap(),
+            Range {
+                key: "F",
+                lo: 50.0,
+                hi: 300.0
+            }
+        );
+        for (spec, needle) in [
+            ("F=300:50", "inverted"),
+            ("F=50:50", "empty"),
+            ("mass=1:2", "`mass`"),
+            ("F=a:3", "KEY=LO:HI"),
+            ("F=1", "KEY=LO:HI"),
+            ("omega=0:120", "`omega`"),
+            ("F=-1:10", "`F`"),
+            ("F=1:inf", "KEY=LO:HI"),
+        ] {
+            let e = Range::parse(spec).unwrap_err().to_string();
+            assert!(e.contains(needle), "{spec}: {e}");
+            assert!(e.contains(spec), "{spec}: {e}");
+        }
+    }
+
+    #[test]
+    fn constraints_parse_and_errors_name_the_part() {
+        let c: Constraint = "max_rel_disp<=0.05".parse().unwrap();
+        assert_eq!(c.quantity, Quantity::Measurement("max_rel_disp"));
+        assert_eq!((c.relation, c.bound), (Relation::AtMost, 0.05));
+        let c: Constraint = " impacts >= 1 ".parse().unwrap();
+        assert_eq!(
+            (c.quantity, c.relation, c.bound),
+            (Quantity::Measurement("impacts"), Relation::AtLeast, 1.0)
+        );
+        let c: Constraint = "F<=150".parse().unwrap();
+        assert_eq!(c.quantity, Quantity::Parameter("F"));
+        assert_eq!(c.to_string(), "F<=150");
+        for (spec, needle) in [
+            (
+                "speed<=1",
+                "unknown quantity `speed` in constraint `speed<=1`",
+            ),
+            ("F<150", "KEY<=VALUE"),
+            ("<=3", "KEY<=VALUE"),
+            ("F<=abc", "bound `abc`"),
+            ("F<=nan", "bound `nan`"),
+            ("F<=>=3", "KEY<=VALUE"),
+        ] {
+            let e = spec.parse::<Constraint>().unwrap_err().to_string();
+            assert!(e.contains(needle), "{spec}: {e}");
+        }
+    }
+
+    #[test]
+    fn violations_are_relative_to_the_bound() {
+        let c: Constraint = "max_rel_disp<=0.05".parse().unwrap();
+        assert_eq!(c.violation(0.04), 0.0);
+        assert_eq!(c.violation(0.05), 0.0);
+        assert!((c.violation(0.1) - 1.0).abs() < 1e-12);
+        assert_eq!(c.violation(f64::NAN), f64::INFINITY);
+        let z: Constraint = "mean_speed>=0".parse().unwrap();
+        assert_eq!(z.violation(-0.5), 0.5);
+    }
+
+    #[test]
+    fn derived_quantities_follow_their_definitions() {
+        let p = Params::default();
+        let s = Summary {
+            t_end: 2.0,
+            x2_end: 0.5,
+            drive_work: 10.0,
+            ..Summary::default()
+        };
+        assert_eq!(Quantity::Efficiency.value(&p, &s), 0.05);
+        let w = (p.m + p.big_m) * p.g;
+        assert_eq!(Quantity::CostOfTransport.value(&p, &s), 10.0 / (w * 0.5));
+        assert_eq!(Quantity::MeanPower.value(&p, &s), 5.0);
+        let backwards = Summary { x2_end: -0.5, ..s };
+        assert_eq!(
+            Quantity::CostOfTransport.value(&p, &backwards),
+            f64::INFINITY
+        );
+        assert_eq!(Quantity::Parameter("F").value(&p, &s), 100.0);
+        assert_eq!(
+            Objective::parse("cost_of_transport", None).unwrap().sense,
+            Sense::Minimize
+        );
+        assert_eq!(
+            Objective::parse("efficiency", None).unwrap().sense,
+            Sense::Maximize
+        );
+        let e = Objective::parse("fast", None).unwrap_err().to_string();
+        assert!(e.contains("`fast`") && e.contains("steady_speed"), "{e}");
+    }
+
+    fn speed_problem(base: Params, ranges: &[&str], constraints: &[&str]) -> Problem {
+        Problem::new(
+            base,
+            ranges.iter().map(|r| Range::parse(r).unwrap()).collect(),
+            Objective::parse("steady_speed", None).unwrap(),
+            constraints.iter().map(|c| c.parse().unwrap()).collect(),
+            RunOptions::default(),
+        )
+        .unwrap()
+    }
+
+    /// The speed over F at ω = 50 rad/s (2 s runs) has one high peak near F = 41 N; a sweep of
+    /// 2000 points (step 0.14 N) puts its top at 0.14464 m/s (measured). The optimiser, with
+    /// 60 simulations, must do at least as well, at the same place.
+    #[test]
+    fn finds_the_top_of_a_speed_curve_that_a_fine_sweep_locates() {
+        let base = Params {
+            omega: 50.0,
+            t_end: 2.0,
+            ..Params::default()
+        };
+        let (lo, hi, n) = (20.0, 300.0, 2000);
+        let (mut sweep_best, mut sweep_f) = (f64::NEG_INFINITY, 0.0);
+        for i in 0..n {
+            let f = lo + (hi - lo) * i as f64 / (n - 1) as f64;
+            let p = Params { force: f, ..base };
+            let s = simulate(&p, &RunOptions::default(), &mut ()).unwrap();
+            if s.steady_speed > sweep_best {
+                (sweep_best, sweep_f) = (s.steady_speed, f);
+            }
+        }
+        assert!((sweep_f - 41.15).abs() < 0.1, "{sweep_f}");
+        let problem = speed_problem(base, &["F=20:300"], &[]);
+        let settings = Settings {
+            budget: 60,
+            ..Settings::default()
+        };
+        let out = problem.solve(&settings).unwrap();
+        let b = out.best();
+        assert!(out.trials.len() <= 60);
+        assert!(
+            b.assessment.objective >= sweep_best,
+            "{} < {sweep_best}",
+            b.assessment.objective
+        );
+        // Within one sweep step of the sweep's best point.
+        assert!(
+            (b.x[0] - sweep_f).abs() < (hi - lo) / (n - 1) as f64,
+            "{:?}",
+            b.x
+        );
+    }
+
+    /// Re-simulating the best point gives its objective to the last bit, and every point the
+    /// search calls feasible satisfies every constraint when its run is measured again.
+    #[test]
+    fn reported_points_reproduce_and_satisfy_the_constraints() {
+        let base = Params {
+            t_end: 2.0,
+            ..Params::default()
+        };
+        let problem = speed_problem(
+            base,
+            &["F=0:300", "omega=5:120"],
+            &["max_rel_disp<=0.1", "F<=150", "impacts>=1"],
+        );
+        let settings = Settings {
+            budget: 150,
+            seed: 3,
+            ..Settings::default()
+        };
+        let out = problem.solve(&settings).unwrap();
+        let b = out.best();
+        assert!(b.assessment.feasible());
+        let (p, s) = problem.run(&b.x).unwrap();
+        assert_eq!(
+            problem.objective.quantity.value(&p, &s).to_bits(),
+            b.assessment.objective.to_bits()
+        );
+        for t in out.trials.iter().filter(|t| t.assessment.feasible()) {
+            let (p, s) = problem.run(&t.x).unwrap();
+            assert!(
+                s.max_rel_disp <= 0.1 && p.force <= 150.0 && s.impacts >= 1,
+                "{t:?}"
+            );
+        }
+        // The history never gets worse.
+        let history: Vec<f64> = out.best_so_far().into_iter().flatten().collect();
+        assert!(history.windows(2).all(|w| w[1] >= w[0]));
+        assert_eq!(history.last(), Some(&b.assessment.objective));
+    }
+
+    #[test]
+    fn a_parameter_varied_twice_is_refused() {
+        let e = Problem::new(
+            Params::default(),
+            vec![
+                Range::parse("F=1:2").unwrap(),
+                Range::parse("F=3:4").unwrap(),
+            ],
+            Objective::parse("mean_speed", None).unwrap(),
+            vec![],
+            RunOptions::default(),
+        )
+        .unwrap_err();
+        assert_eq!(e, OptimiseError::DuplicateRange { key: "F" });
+    }
+}
