@@ -28,6 +28,7 @@
 
 pub mod analysis;
 pub mod analytic;
+pub mod control;
 pub mod error;
 pub mod event;
 pub mod friction;
