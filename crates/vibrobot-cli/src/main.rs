@@ -3,6 +3,8 @@
 //! The binary only parses, calls the core library, and formats. Exit codes: 0 success, 1 a run
 //! that could not finish (Zeno behaviour, step-size underflow), 2 bad input.
 
+mod control_cmd;
+mod optimize_cmd;
 mod output;
 mod plot;
 mod scenario;
@@ -35,6 +37,10 @@ enum Command {
     Simulate(SimulateArgs),
     /// List the parameters: key, meaning, default, unit.
     Params,
+    /// Search a box of parameters for the best design under constraints.
+    Optimize(optimize_cmd::OptimizeArgs),
+    /// Find the drive (F, omega) that moves the robot at a target speed.
+    Control(control_cmd::ControlArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -107,6 +113,8 @@ fn main() -> ExitCode {
             print_params();
             Ok(())
         }
+        Command::Optimize(args) => optimize_cmd::optimize(args),
+        Command::Control(args) => control_cmd::control(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -123,6 +123,34 @@ pub fn parse_set(s: &str) -> Result<(&str, &str), ScenarioError> {
     }
 }
 
+/// The scenario options shared by the commands that run many simulations: a file, `--set`
+/// overrides, the simulated time and the steady-speed window.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ScenarioArgs {
+    /// Scenario file (TOML, keys as listed by `vibrobot params`).
+    pub scenario: Option<std::path::PathBuf>,
+    /// Override a parameter: KEY=VALUE (repeatable; wins over the scenario file).
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Simulated time of every run, s (same as --set t_end=S).
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
+    pub t_end: Option<f64>,
+    /// Whole excitation periods at the end of each run for the steady speed [default: last half].
+    #[arg(long, value_name = "N")]
+    pub steady_periods: Option<u32>,
+}
+
+impl ScenarioArgs {
+    /// The base parameters (defaults < file < `--set` < `--t-end`).
+    pub fn params(&self) -> Result<Params, ScenarioError> {
+        let mut sets = self.set.clone();
+        if let Some(t) = self.t_end {
+            sets.push(format!("t_end={t}"));
+        }
+        assemble(self.scenario.as_deref(), &sets)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -228,3 +228,248 @@ fn a_run_that_cannot_finish_exits_1_and_says_where() {
         "{stderr}"
     );
 }
+
+// ---------------------------------------------------------------- optimize
+
+/// Runs `vibrobot` and returns (exit code, stdout, stderr).
+fn outcome(args: &[&str]) -> (Option<i32>, String, String) {
+    let out = vibrobot().args(args).output().unwrap();
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Maximise the steady speed over (F, ω) of 2 s runs under a stroke limit, a force limit and at
+/// least one impact, with 80 simulations.
+const OPTIMIZE: &[&str] = &[
+    "optimize",
+    "--t-end",
+    "2",
+    "--vary",
+    "F=0:300",
+    "--vary",
+    "omega=5:120",
+    "--constraint",
+    "max_rel_disp<=0.1",
+    "--constraint",
+    "F<=150",
+    "--constraint",
+    "impacts>=1",
+    "--budget",
+    "80",
+    "--json",
+];
+
+#[test]
+fn optimize_reports_a_best_point_that_reproduces_and_satisfies_the_constraints() {
+    let v = json(OPTIMIZE);
+    let best = &v["best"];
+    let (f, omega) = (best["F"].as_f64().unwrap(), best["omega"].as_f64().unwrap());
+    assert!(
+        (0.0..=150.0).contains(&f) && (5.0..=120.0).contains(&omega),
+        "{v}"
+    );
+    assert_eq!(v["feasible"], true);
+    let sims = v["simulations"].as_u64().unwrap();
+    assert!(sims > 0 && sims <= 80, "{sims}");
+    // `measurements` holds every field of `simulate --json` at the best point, and the
+    // objective is its steady speed.
+    let m = &v["measurements"];
+    let plain = json(&[
+        "simulate",
+        "--t-end",
+        "2",
+        "--set",
+        &format!("F={f}"),
+        "--set",
+        &format!("omega={omega}"),
+        "--json",
+    ]);
+    assert_eq!(m, &plain, "re-simulating the best point gives the same run");
+    assert_eq!(v["objective"], plain["steady_speed"]);
+    assert!(plain["max_rel_disp"].as_f64().unwrap() <= 0.1);
+    assert!(plain["impacts"].as_u64().unwrap() >= 1);
+    for c in v["constraints"].as_array().unwrap() {
+        assert_eq!(c["satisfied"], true, "{c}");
+    }
+    // Deterministic for a given seed (the default, 1), whatever the thread count.
+    let again = vibrobot()
+        .args(OPTIMIZE)
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .unwrap();
+    let again: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    assert_eq!(again, v);
+}
+
+#[test]
+fn optimize_writes_its_history_and_convergence_plot() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let mut args: Vec<&str> = OPTIMIZE.to_vec();
+    args.pop(); // no --json: the human report
+    args.extend(["--out", d]);
+    let (code, stdout, stderr) = outcome(&args);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(
+        stdout.contains("best point") && stdout.contains("simulations"),
+        "{stdout}"
+    );
+    let csv = std::fs::read_to_string(dir.path().join("history.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "simulation,stage,F,omega,steady_speed,violation,feasible,best_steady_speed"
+    );
+    let rows = lines.count();
+    assert!(rows > 0 && rows <= 80, "{rows}");
+    for f in ["convergence.png", "convergence.svg"] {
+        assert!(dir.path().join(f).metadata().unwrap().len() > 1000, "{f}");
+    }
+}
+
+#[test]
+fn an_infeasible_optimization_says_so_with_the_least_violating_point() {
+    // F >= 400 N cannot hold for F in [0, 300] N: the least violation is at F = 300 N.
+    let (code, stdout, stderr) = outcome(&[
+        "optimize",
+        "--t-end",
+        "1",
+        "--vary",
+        "F=0:300",
+        "--constraint",
+        "F>=400",
+        "--budget",
+        "20",
+        "--json",
+    ]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("least-violating") && stderr.contains("F = 300"),
+        "{stderr}"
+    );
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["feasible"], false);
+    assert_eq!(v["best"]["F"], 300.0);
+}
+
+#[test]
+fn optimize_bad_input_exits_2_and_names_the_part() {
+    let base = ["optimize", "--t-end", "1", "--budget", "20"];
+    for (extra, needle) in [
+        (vec!["--vary", "F=300:0"], "inverted"),
+        (vec!["--vary", "F=50:50"], "empty"),
+        (vec!["--vary", "omega=0:50"], "`omega`"),
+        (vec!["--vary", "mass=1:2"], "`mass`"),
+        (vec!["--vary", "F=1"], "KEY=LO:HI"),
+        (vec!["--vary", "F=1:2", "--vary", "F=3:4"], "varied twice"),
+        (vec!["--vary", "F=1:2", "--objective", "fast"], "`fast`"),
+        (
+            vec!["--vary", "F=1:2", "--constraint", "speed<=1"],
+            "`speed`",
+        ),
+        (vec!["--vary", "F=1:2", "--constraint", "F<1"], "KEY<=VALUE"),
+        (vec!["--vary", "F=1:2", "--constraint", "F<=x"], "bound `x`"),
+        (vec!["--vary", "F=1:2", "--budget", "3"], "budget"),
+        (
+            vec!["--vary", "omega=1:50", "--steady-periods", "3"],
+            "steady-periods",
+        ),
+        (vec!["--vary", "F=1:2", "--set", "m=0"], "`m`"),
+        (vec![], "--vary"),
+    ] {
+        let mut args: Vec<&str> = base.to_vec();
+        args.extend(&extra);
+        let (code, _, stderr) = outcome(&args);
+        assert_eq!(code, Some(2), "{extra:?}: {stderr}");
+        assert!(stderr.contains(needle), "{extra:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{extra:?}: {stderr}");
+    }
+}
+
+// ---------------------------------------------------------------- control
+
+#[test]
+fn control_reaches_three_targets_within_5_percent_and_refuses_one_out_of_reach() {
+    // 2 s runs over F in [0, 300] N and omega in [10, 60] rad/s, 21 x 21: the map reaches from
+    // -0.551 to +0.957 m/s (the core's control test measures the same map).
+    let cache = tempfile::tempdir().unwrap();
+    let dir = cache.path().to_str().unwrap();
+    let args = |target: &str, prefer: &str| -> Vec<String> {
+        [
+            "control",
+            "--t-end",
+            "2",
+            "--points",
+            "21",
+            "--target-speed",
+            target,
+            "--prefer",
+            prefer,
+            "--cache-dir",
+            dir,
+            "--json",
+        ]
+        .map(String::from)
+        .to_vec()
+    };
+    let run = |a: Vec<String>| {
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        json(&a)
+    };
+    let mut first = true;
+    for (target, prefer) in [
+        (-0.25, "min-force"),
+        (0.05, "min-force"),
+        (0.5, "min-power"),
+    ] {
+        let v = run(args(&target.to_string(), prefer));
+        let achieved = v["achieved_speed"].as_f64().unwrap();
+        assert!((achieved - target).abs() <= 0.05 * target.abs(), "{v}");
+        assert!(v["predicted_speed"].as_f64().is_some(), "{v}");
+        // The map is computed once, then read from the cache.
+        assert_eq!(v["map"]["cached"], !first, "{v}");
+        first = false;
+        let reachable = v["map"]["reachable"].as_array().unwrap();
+        assert!((reachable[0].as_f64().unwrap() + 0.551).abs() < 1e-3, "{v}");
+        // The achieved speed is that of a plain run at the chosen drive.
+        let plain = json(&[
+            "simulate",
+            "--t-end",
+            "2",
+            "--set",
+            &format!("F={}", v["F"]),
+            "--set",
+            &format!("omega={}", v["omega"]),
+            "--json",
+        ]);
+        assert_eq!(plain["steady_speed"], v["achieved_speed"]);
+    }
+    let a = args("1.5", "min-force");
+    let a: Vec<&str> = a.iter().map(String::as_str).collect();
+    let (code, _, stderr) = outcome(&a);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("out of reach") && stderr.contains("-0.5508 to 0.9565 m/s"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn control_bad_input_exits_2() {
+    for (extra, needle) in [
+        (vec!["--vary", "m=1:2"], "`m`"),
+        (vec!["--vary", "F=10:5"], "inverted"),
+        (vec!["--vary", "omega=-1:5"], "`omega`"),
+        (vec!["--points", "1"], "points"),
+        (vec!["--tolerance", "0"], "tolerance"),
+    ] {
+        let mut args = vec!["control", "--t-end", "1", "--target-speed", "0.01"];
+        args.extend(&extra);
+        let (code, _, stderr) = outcome(&args);
+        assert_eq!(code, Some(2), "{extra:?}: {stderr}");
+        assert!(stderr.contains(needle), "{extra:?}: {stderr}");
+    }
+}

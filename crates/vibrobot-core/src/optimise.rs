@@ -823,6 +823,23 @@ impl Quantity {
         }
     }
 
+    /// Its SI unit (`-` for dimensionless quantities and counts).
+    pub fn unit(&self) -> &'static str {
+        match self {
+            Quantity::Parameter(key) => params::spec(key).map_or("-", |s| s.unit),
+            Quantity::Measurement(name) => match *name {
+                "t_end" => "s",
+                "x1_end" | "x2_end" | "min_rel_disp" | "max_rel_disp" => "m",
+                "v1_end" | "v2_end" | "mean_speed" | "steady_speed" => "m/s",
+                "drive_work" | "friction_loss" | "damping_loss" => "J",
+                _ => "-",
+            },
+            Quantity::Efficiency => "m/J",
+            Quantity::CostOfTransport => "-",
+            Quantity::MeanPower => "W",
+        }
+    }
+
     /// Its value for a run of `p` that measured `s`.
     pub fn value(&self, p: &Params, s: &Summary) -> f64 {
         let distance = s.x2_end - p.x2_0;
@@ -1346,6 +1363,9 @@ mod tests {
             f64::INFINITY
         );
         assert_eq!(Quantity::Parameter("F").value(&p, &s), 100.0);
+        assert_eq!(Quantity::Parameter("F").unit(), "N");
+        assert_eq!(Quantity::parse("steady_speed").unwrap().unit(), "m/s");
+        assert_eq!(Quantity::parse("impacts").unwrap().unit(), "-");
         assert_eq!(
             Objective::parse("cost_of_transport", None).unwrap().sense,
             Sense::Minimize

@@ -1,0 +1,436 @@
+//! `vibrobot control`: the drive `(F, ω)` for a target speed, from a speed map computed once
+//! (in parallel) and cached on disk, verified by simulating the chosen drive.
+//!
+//! The cache is a CSV file `speed-map-KEY.csv` in the cache directory (`--cache-dir`, else
+//! `$XDG_CACHE_HOME/vibrobot`, else `~/.cache/vibrobot`); `KEY` is [`SpeedMap::key`] of the
+//! fixed parameters, the grid and the run options, and the file repeats the key and the grid
+//! so that a stale or foreign file is recomputed, never trusted. Numbers are written in Rust's
+//! shortest round-trip form and read back exactly.
+
+use std::fmt::Write as _;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use anyhow::Context;
+use clap::ValueEnum;
+use rayon::prelude::*;
+use vibrobot_core::control::{Axis, Grid, MapPoint, Prefer, SpeedMap};
+use vibrobot_core::optimise::Range;
+use vibrobot_core::params::Params;
+use vibrobot_core::{ParamError, RunOptions};
+
+use crate::plot::HeatMap;
+use crate::scenario::ScenarioArgs;
+use crate::Failure;
+
+/// Arguments of `vibrobot control`.
+#[derive(clap::Args)]
+pub struct ControlArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// The platform speed to reach (steady speed), m/s.
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
+    target_speed: f64,
+    /// Range of the drive amplitude or frequency searched: F=LO:HI [default: F=0:300] and/or
+    /// omega=LO:HI [default: omega=10:60].
+    #[arg(long = "vary", value_name = "KEY=LO:HI")]
+    vary: Vec<String>,
+    /// Grid points per axis of the speed map.
+    #[arg(long, value_name = "N", default_value_t = 41)]
+    points: usize,
+    /// Which drive to choose among those that reach the target.
+    #[arg(long, value_enum, default_value = "min-force")]
+    prefer: PreferArg,
+    /// Largest accepted miss of the verifying run, relative to the target.
+    #[arg(long, value_name = "R", default_value_t = 0.05)]
+    tolerance: f64,
+    /// Directory of the speed-map cache [default: $XDG_CACHE_HOME/vibrobot or ~/.cache/vibrobot].
+    #[arg(long, value_name = "DIR")]
+    cache_dir: Option<PathBuf>,
+    /// Print one JSON object instead of the human report.
+    #[arg(long)]
+    json: bool,
+    /// Also draw the speed map (PNG and SVG) into DIR.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum PreferArg {
+    /// The least drive amplitude F.
+    MinForce,
+    /// The least mean drive power, drive_work / t_end.
+    MinPower,
+}
+
+/// Candidates tried (each verified, and refined along its edge) before giving up.
+const TRIES: usize = 5;
+
+fn input(e: impl Into<anyhow::Error>) -> Failure {
+    Failure::Input(e.into())
+}
+
+/// The grid from the `--vary` ranges (only F and omega) and `--points`.
+fn grid(args: &ControlArgs) -> Result<Grid, Failure> {
+    let n = args.points;
+    let mut force = Axis {
+        lo: 0.0,
+        hi: 300.0,
+        points: n,
+    };
+    let mut omega = Axis {
+        lo: 10.0,
+        hi: 60.0,
+        points: n,
+    };
+    let mut seen: Vec<&str> = Vec::new();
+    for spec in &args.vary {
+        let r = Range::parse(spec).map_err(input)?;
+        if seen.contains(&r.key) {
+            return Err(input(anyhow::anyhow!(
+                "parameter `{}` is varied twice",
+                r.key
+            )));
+        }
+        seen.push(r.key);
+        let axis = match r.key {
+            "F" => &mut force,
+            "omega" => &mut omega,
+            other => {
+                return Err(input(anyhow::anyhow!(
+                "`--vary {spec}`: control varies only the drive, `F` and `omega` (not `{other}`)"
+            )))
+            }
+        };
+        (axis.lo, axis.hi) = (r.lo, r.hi);
+    }
+    if !(2..=1000).contains(&n) {
+        return Err(input(ParamError::BadOption {
+            name: "points",
+            value: n as f64,
+            expected: "2 to 1000 grid points per axis".to_string(),
+        }));
+    }
+    Grid::new(force, omega).map_err(input)
+}
+
+/// Where the cache lives, if anywhere.
+fn cache_dir(args: &ControlArgs) -> Option<PathBuf> {
+    if let Some(d) = &args.cache_dir {
+        return Some(d.clone());
+    }
+    let from = |var: &str| {
+        std::env::var_os(var)
+            .filter(|v| !v.is_empty())
+            .map(PathBuf::from)
+    };
+    from("XDG_CACHE_HOME")
+        .or_else(|| from("HOME").map(|h| h.join(".cache")))
+        .map(|d| d.join("vibrobot"))
+}
+
+/// How the map was obtained.
+struct MapSource {
+    /// The cache file, if any.
+    file: Option<PathBuf>,
+    /// Whether it was read from the cache.
+    cached: bool,
+    /// Simulations run to compute it (0 when read).
+    simulations: usize,
+    /// Seconds spent computing or reading it.
+    seconds: f64,
+}
+
+const HEADER: &str = "# vibrobot speed map 1";
+const COLUMNS: &str = "F,omega,steady_speed,mean_power";
+
+fn axis_text(name: &str, a: &Axis) -> String {
+    format!("# {name}={}:{}:{}", a.lo, a.hi, a.points)
+}
+
+/// The CSV text of a map.
+fn map_text(map: &SpeedMap, key: u64) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "{HEADER}");
+    let _ = writeln!(s, "# key={key:016x}");
+    let _ = writeln!(s, "{}", axis_text("F", &map.grid.force));
+    let _ = writeln!(s, "{}", axis_text("omega", &map.grid.omega));
+    let _ = writeln!(s, "{COLUMNS}");
+    for (i, p) in map.points.iter().enumerate() {
+        let (f, w) = map.grid.point(i);
+        let _ = writeln!(s, "{f},{w},{},{}", p.speed, p.power);
+    }
+    s
+}
+
+/// Read a map written by [`map_text`] for exactly this key and grid (`None` otherwise).
+fn read_map(text: &str, key: u64, grid: &Grid) -> Option<SpeedMap> {
+    let mut lines = text.lines();
+    let expected = [
+        HEADER.to_string(),
+        format!("# key={key:016x}"),
+        axis_text("F", &grid.force),
+        axis_text("omega", &grid.omega),
+        COLUMNS.to_string(),
+    ];
+    for e in &expected {
+        if lines.next()? != e {
+            return None;
+        }
+    }
+    let mut points = Vec::with_capacity(grid.len());
+    for (i, line) in lines.enumerate() {
+        let v: Vec<f64> = line
+            .split(',')
+            .map(str::parse)
+            .collect::<Result<_, _>>()
+            .ok()?;
+        let (f, w) = grid.point(i);
+        if v.len() != 4 || v[0] != f || v[1] != w {
+            return None;
+        }
+        points.push(MapPoint {
+            speed: v[2],
+            power: v[3],
+        });
+    }
+    (points.len() == grid.len()).then_some(SpeedMap {
+        grid: *grid,
+        points,
+    })
+}
+
+/// The speed map, from the cache or computed in parallel (and then cached).
+fn speed_map(
+    args: &ControlArgs,
+    base: &Params,
+    grid: Grid,
+    options: &RunOptions,
+) -> (SpeedMap, MapSource) {
+    let started = Instant::now();
+    let key = SpeedMap::key(base, &grid, options);
+    let file = cache_dir(args).map(|d| d.join(format!("speed-map-{key:016x}.csv")));
+    if let Some(path) = &file {
+        if let Ok(text) = std::fs::read_to_string(path) {
+            match read_map(&text, key, &grid) {
+                Some(map) => {
+                    let source = MapSource {
+                        file: file.clone(),
+                        cached: true,
+                        simulations: 0,
+                        seconds: started.elapsed().as_secs_f64(),
+                    };
+                    return (map, source);
+                }
+                None => eprintln!(
+                    "warning: the cached speed map `{}` does not match; computing it again",
+                    path.display()
+                ),
+            }
+        }
+    }
+    let show = std::io::stderr().is_terminal();
+    let done = AtomicUsize::new(0);
+    let total = grid.len();
+    let points: Vec<MapPoint> = (0..total)
+        .into_par_iter()
+        .map(|i| {
+            let p = MapPoint::run(&grid.params(base, i), options);
+            let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+            if show && (k % 64 == 0 || k == total) {
+                eprint!("\rspeed map: {k}/{total} runs");
+            }
+            p
+        })
+        .collect();
+    if show {
+        eprintln!();
+    }
+    let map = SpeedMap { grid, points };
+    let mut source = MapSource {
+        file: None,
+        cached: false,
+        simulations: total,
+        seconds: started.elapsed().as_secs_f64(),
+    };
+    if let Some(path) = file {
+        match write_atomically(&path, &map_text(&map, key)) {
+            Ok(()) => source.file = Some(path),
+            Err(e) => eprintln!("warning: speed map not cached: {e:#}"),
+        }
+    }
+    (map, source)
+}
+
+/// Write through a temporary file and a rename, so that a reader never sees half a map.
+fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
+    let dir = path.parent().unwrap_or(Path::new("."));
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create cache directory `{}`", dir.display()))?;
+    let tmp = path.with_extension(format!("csv.tmp{}", std::process::id()));
+    std::fs::write(&tmp, text).with_context(|| format!("cannot write `{}`", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("cannot write `{}`", path.display()))
+}
+
+/// Run `vibrobot control`.
+pub fn control(args: ControlArgs) -> Result<(), Failure> {
+    let base = args.scenario.params().map_err(input)?;
+    let grid = grid(&args)?;
+    let options = RunOptions {
+        steady_periods: args.scenario.steady_periods,
+        ..RunOptions::default()
+    };
+    // The steady-speed window must fit the lowest frequency.
+    options
+        .validate(&grid.params(&base, 0))
+        .map_err(|e| input(anyhow::Error::new(e).context("at the lowest frequency of the map")))?;
+    if !(args.tolerance > 0.0 && args.tolerance < 1.0) {
+        return Err(input(ParamError::BadOption {
+            name: "tolerance",
+            value: args.tolerance,
+            expected: "a relative tolerance in (0, 1)".to_string(),
+        }));
+    }
+    if !args.target_speed.is_finite() {
+        return Err(input(ParamError::BadOption {
+            name: "target-speed",
+            value: args.target_speed,
+            expected: "a finite speed in m/s".to_string(),
+        }));
+    }
+    let (map, source) = speed_map(&args, &base, grid, &options);
+    if let Some(dir) = &args.out {
+        for f in draw_map(dir, &map, base.t_end)
+            .context("drawing the speed map")
+            .map_err(Failure::Run)?
+        {
+            eprintln!("wrote {f}");
+        }
+    }
+    let prefer = match args.prefer {
+        PreferArg::MinForce => Prefer::MinForce,
+        PreferArg::MinPower => Prefer::MinPower,
+    };
+    let solution = map
+        .control(
+            &base,
+            &options,
+            args.target_speed,
+            prefer,
+            args.tolerance,
+            TRIES,
+        )
+        .map_err(|e| Failure::Run(e.into()))?;
+    let (min, max) = map.range().expect("a solution comes from a map with runs");
+    let relative_error = if solution.target == 0.0 {
+        f64::NAN
+    } else {
+        (solution.achieved_speed - solution.target) / solution.target.abs()
+    };
+    let g = &map.grid;
+    if args.json {
+        let axis = |a: &Axis| serde_json::json!([a.lo, a.hi, a.points]);
+        let v = serde_json::json!({
+            "F": solution.force,
+            "omega": solution.omega,
+            "target_speed": solution.target,
+            "predicted_speed": solution.predicted_speed,
+            "achieved_speed": solution.achieved_speed,
+            "relative_error": finite(relative_error),
+            "mean_power": finite(solution.power),
+            "prefer": match prefer { Prefer::MinForce => "min-force", Prefer::MinPower => "min-power" },
+            "verifying_simulations": solution.simulations,
+            "map": {
+                "F": axis(&g.force),
+                "omega": axis(&g.omega),
+                "reachable": [min, max],
+                "cached": source.cached,
+                "cache_file": source.file.as_ref().map(|f| f.display().to_string()),
+                "simulations": source.simulations,
+            },
+        });
+        println!("{v}");
+    } else {
+        let preference = match prefer {
+            Prefer::MinForce => "the least force",
+            Prefer::MinPower => "the least mean power",
+        };
+        let origin = match (&source.file, source.cached) {
+            (Some(f), true) => format!("read from {}", f.display()),
+            (Some(f), false) => format!(
+                "computed ({} runs, {:.2} s) and cached in {}",
+                source.simulations,
+                source.seconds,
+                f.display()
+            ),
+            (None, _) => format!(
+                "computed ({} runs, {:.2} s), not cached",
+                source.simulations, source.seconds
+            ),
+        };
+        let miss = if relative_error.is_finite() {
+            format!("{:+.2} % from the target", 100.0 * relative_error)
+        } else {
+            format!("{:+.2e} m/s from the target", solution.achieved_speed)
+        };
+        println!(
+            "target speed      {:+.6} m/s (preferring {preference})",
+            solution.target
+        );
+        println!(
+            "drive             F = {:.4} N, omega = {:.4} rad/s",
+            solution.force, solution.omega
+        );
+        println!(
+            "predicted speed   {:+.6} m/s (speed map, interpolated)",
+            solution.predicted_speed
+        );
+        println!(
+            "achieved speed    {:+.6} m/s (verifying run, {miss})",
+            solution.achieved_speed
+        );
+        println!("mean drive power  {:.4} W", solution.power);
+        println!(
+            "speed map         {} x {} over F {}..{} N, omega {}..{} rad/s: {origin}",
+            g.force.points, g.omega.points, g.force.lo, g.force.hi, g.omega.lo, g.omega.hi
+        );
+        println!("reachable speeds  {min:+.6} .. {max:+.6} m/s");
+        println!("verification      {} simulation(s)", solution.simulations);
+    }
+    Ok(())
+}
+
+fn finite(v: f64) -> serde_json::Value {
+    serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, serde_json::Value::Number)
+}
+
+/// Draw the map's steady speed as a heat map into `dir`.
+fn draw_map(dir: &Path, map: &SpeedMap, t_end: f64) -> anyhow::Result<Vec<String>> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create output directory `{}`", dir.display()))?;
+    let g = &map.grid;
+    let x: Vec<f64> = (0..g.force.points).map(|i| g.force.value(i)).collect();
+    let y: Vec<f64> = (0..g.omega.points).map(|j| g.omega.value(j)).collect();
+    let z: Vec<f64> = map.points.iter().map(|p| p.speed).collect();
+    let title =
+        format!("Steady platform speed over the drive amplitude and frequency ({t_end} s runs)");
+    let plot = HeatMap {
+        title: &title,
+        x_label: "drive amplitude F, N",
+        y_label: "drive frequency omega, rad/s",
+        z_label: "steady speed, m/s",
+        x: &x,
+        y: &y,
+        z: &z,
+    };
+    let mut written = Vec::new();
+    for ext in ["png", "svg"] {
+        let path = dir.join(format!("speed_map.{ext}"));
+        plot.write(&path)
+            .with_context(|| format!("cannot draw `{}`", path.display()))?;
+        written.push(path.display().to_string());
+    }
+    Ok(written)
+}

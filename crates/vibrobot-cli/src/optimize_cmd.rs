@@ -1,0 +1,415 @@
+//! `vibrobot optimize`: the parameters, inside a box, that maximise (or minimise) a measurement
+//! under constraints — the core's search with the batches simulated in parallel.
+
+use std::fmt::Write as _;
+use std::io::{IsTerminal, Write as _};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context;
+use rayon::prelude::*;
+use vibrobot_core::optimise::{
+    self, Assessment, Constraint, Objective, Outcome, Problem, Range, Sense, Settings, Stage,
+};
+use vibrobot_core::params::Params;
+use vibrobot_core::{simulate_with_stats, RunOptions};
+
+use crate::output;
+use crate::plot::{LinePlot, Series, Style};
+use crate::scenario::ScenarioArgs;
+use crate::Failure;
+
+/// Arguments of `vibrobot optimize`.
+#[derive(clap::Args)]
+pub struct OptimizeArgs {
+    #[command(flatten)]
+    scenario: ScenarioArgs,
+    /// A varied parameter and its range, KEY=LO:HI (repeatable, at least one).
+    #[arg(long = "vary", value_name = "KEY=LO:HI", required = true)]
+    vary: Vec<String>,
+    /// What to optimise: any measurement of `simulate --json` (steady_speed, mean_speed, …),
+    /// efficiency, cost_of_transport, mean_power, or a parameter.
+    #[arg(long, value_name = "NAME", default_value = "steady_speed")]
+    objective: String,
+    /// Maximise the objective [default, except for cost_of_transport].
+    #[arg(long, conflicts_with = "minimize")]
+    maximize: bool,
+    /// Minimise the objective [default for cost_of_transport].
+    #[arg(long)]
+    minimize: bool,
+    /// A constraint KEY<=VALUE or KEY>=VALUE over the same names (repeatable), e.g.
+    /// max_rel_disp<=0.05, F<=150, impacts>=1.
+    #[arg(long = "constraint", value_name = "EXPR", allow_hyphen_values = true)]
+    constraint: Vec<String>,
+    /// Most simulations the search may use.
+    #[arg(long, value_name = "N", default_value_t = Settings::default().budget)]
+    budget: usize,
+    /// Seed of the starting design (the same seed gives the same search).
+    #[arg(long, value_name = "S", default_value_t = Settings::default().seed)]
+    seed: u64,
+    /// Print one JSON object instead of the human report.
+    #[arg(long)]
+    json: bool,
+    /// Also write history.csv and the convergence plot (PNG and SVG) into DIR.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+}
+
+fn input(e: impl Into<anyhow::Error>) -> Failure {
+    Failure::Input(e.into())
+}
+
+/// Parse the arguments into a problem and settings (bad input: exit code 2).
+fn problem(args: &OptimizeArgs) -> Result<(Problem, Settings), Failure> {
+    let base = args.scenario.params().map_err(input)?;
+    let ranges = args
+        .vary
+        .iter()
+        .map(|s| Range::parse(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(input)?;
+    let sense = match (args.maximize, args.minimize) {
+        (true, _) => Some(Sense::Maximize),
+        (_, true) => Some(Sense::Minimize),
+        _ => None,
+    };
+    let objective = Objective::parse(&args.objective, sense).map_err(input)?;
+    let constraints = args
+        .constraint
+        .iter()
+        .map(|c| c.parse::<Constraint>())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(input)?;
+    let options = RunOptions {
+        steady_periods: args.scenario.steady_periods,
+        ..RunOptions::default()
+    };
+    let problem = Problem::new(base, ranges, objective, constraints, options).map_err(input)?;
+    // Every corner of the box must be a valid run (for example, enough periods for
+    // --steady-periods at the lowest frequency and the shortest run).
+    let d = problem.ranges.len();
+    if d <= 12 {
+        for corner in 0..1u32 << d {
+            let x: Vec<f64> = problem
+                .ranges
+                .iter()
+                .enumerate()
+                .map(|(k, r)| if corner >> k & 1 == 0 { r.lo } else { r.hi })
+                .collect();
+            let p = problem.params_at(&x).map_err(input)?;
+            options.validate(&p).map_err(|e| {
+                input(anyhow::Error::new(e).context(format!(
+                    "at the corner {} of the search box",
+                    point_text(&problem, &x)
+                )))
+            })?;
+        }
+    }
+    let settings = Settings {
+        budget: args.budget,
+        seed: args.seed,
+        ..Settings::default()
+    };
+    Ok((problem, settings))
+}
+
+/// `KEY = value, …` for a point.
+fn point_text(problem: &Problem, x: &[f64]) -> String {
+    problem
+        .ranges
+        .iter()
+        .zip(x)
+        .map(|(r, v)| format!("{} = {v}", r.key))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Run `vibrobot optimize`.
+pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
+    let (problem, settings) = problem(&args)?;
+    let started = Instant::now();
+    let show_progress = std::io::stderr().is_terminal();
+    let mut done = 0usize;
+    let outcome = optimise::search(
+        &problem.bounds(),
+        problem.objective.sense,
+        &settings,
+        |xs: &[Vec<f64>]| {
+            let batch: Vec<Assessment> = xs.par_iter().map(|x| problem.evaluate(x)).collect();
+            done += batch.len();
+            if show_progress {
+                eprint!("\roptimize: {done}/{} simulations", settings.budget);
+                let _ = std::io::stderr().flush();
+            }
+            batch
+        },
+    )
+    .map_err(input)?;
+    if show_progress {
+        eprintln!();
+    }
+    let elapsed = started.elapsed().as_secs_f64();
+    let best = outcome.best();
+    // The report's measurements come from simulating the best point again (with the
+    // integrator's statistics, as `simulate --json` prints them); runs are deterministic, so
+    // the objective is reproduced exactly.
+    let (summary, stats, params) = {
+        let p = problem.params_at(&best.x).map_err(input)?;
+        match simulate_with_stats(&p, &problem.options, &mut ()) {
+            Ok((s, st)) => (Some(s), Some(st), p),
+            Err(_) => (None, None, p),
+        }
+    };
+    if let Some(s) = &summary {
+        let again = problem.assess(&params, s);
+        assert_eq!(
+            again.objective.to_bits(),
+            best.assessment.objective.to_bits(),
+            "a run is deterministic"
+        );
+    }
+    if let Some(dir) = &args.out {
+        for f in write_history(dir, &problem, &outcome)
+            .context("writing the search history")
+            .map_err(Failure::Run)?
+        {
+            eprintln!("wrote {f}");
+        }
+    }
+    let failed = outcome
+        .trials
+        .iter()
+        .filter(|t| t.assessment.violation == f64::INFINITY)
+        .count();
+    if args.json {
+        let mut obj = serde_json::Map::new();
+        let mut point = serde_json::Map::new();
+        for (r, v) in problem.ranges.iter().zip(&best.x) {
+            point.insert(r.key.to_string(), number(*v));
+        }
+        obj.insert("best".into(), point.into());
+        obj.insert("objective".into(), number(best.assessment.objective));
+        obj.insert(
+            "objective_name".into(),
+            problem.objective.quantity.name().into(),
+        );
+        obj.insert("sense".into(), sense_name(problem.objective.sense).into());
+        obj.insert("feasible".into(), best.assessment.feasible().into());
+        obj.insert("violation".into(), number(best.assessment.violation));
+        let measurements = match (&summary, &stats) {
+            (Some(s), Some(st)) => {
+                let extra = [
+                    ("method", serde_json::Value::from("event")),
+                    ("steps", serde_json::Value::from(st.steps)),
+                    ("rejected_steps", serde_json::Value::from(st.rejected)),
+                ];
+                serde_json::from_str(&output::json(s, &extra)).expect("valid JSON")
+            }
+            _ => serde_json::Value::Null,
+        };
+        obj.insert("measurements".into(), measurements);
+        let constraints: Vec<serde_json::Value> = problem
+            .constraints
+            .iter()
+            .map(|c| {
+                let value = summary.as_ref().map(|s| c.quantity.value(&params, s));
+                let satisfied = value.is_some_and(|v| c.violation(v) == 0.0);
+                serde_json::json!({
+                    "constraint": c.to_string(),
+                    "value": value.map(number),
+                    "satisfied": satisfied,
+                })
+            })
+            .collect();
+        obj.insert("constraints".into(), constraints.into());
+        obj.insert("simulations".into(), outcome.trials.len().into());
+        obj.insert("failed_simulations".into(), failed.into());
+        obj.insert("local_runs".into(), outcome.local_runs.into());
+        obj.insert("seed".into(), settings.seed.into());
+        println!("{}", serde_json::Value::Object(obj));
+    } else {
+        print!(
+            "{}",
+            human(
+                &problem,
+                &outcome,
+                summary.as_ref(),
+                &params,
+                elapsed,
+                failed
+            )
+        );
+    }
+    if !best.assessment.feasible() {
+        return Err(Failure::Run(anyhow::anyhow!(
+            "no point of the box satisfies the constraints in {} simulations; the least-violating \
+             point found is {} (total violation {:.4})",
+            outcome.trials.len(),
+            point_text(&problem, &best.x),
+            best.assessment.violation
+        )));
+    }
+    Ok(())
+}
+
+fn number(v: f64) -> serde_json::Value {
+    serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, serde_json::Value::Number)
+}
+
+fn sense_name(sense: Sense) -> &'static str {
+    match sense {
+        Sense::Maximize => "maximize",
+        Sense::Minimize => "minimize",
+    }
+}
+
+fn human(
+    problem: &Problem,
+    outcome: &Outcome,
+    summary: Option<&vibrobot_core::Summary>,
+    params: &Params,
+    elapsed: f64,
+    failed: usize,
+) -> String {
+    let best = outcome.best();
+    let mut out = String::new();
+    let initial = outcome
+        .trials
+        .iter()
+        .filter(|t| t.stage == Stage::Initial)
+        .count();
+    let _ = writeln!(
+        out,
+        "{} simulations in {elapsed:.2} s ({initial} Latin-hypercube points, {} Nelder-Mead runs{})",
+        outcome.trials.len(),
+        outcome.local_runs,
+        if failed > 0 {
+            format!(", {failed} runs failed")
+        } else {
+            String::new()
+        }
+    );
+    let heading = if best.assessment.feasible() {
+        "best point"
+    } else {
+        "no feasible point found; least-violating point"
+    };
+    let _ = writeln!(out, "{heading}:");
+    for (r, v) in problem.ranges.iter().zip(&best.x) {
+        let unit = vibrobot_core::params::spec(r.key).map_or("", |s| s.unit);
+        let _ = writeln!(
+            out,
+            "  {:<8} = {v:<22} {unit}  (range {}..{})",
+            r.key, r.lo, r.hi
+        );
+    }
+    let _ = writeln!(
+        out,
+        "{} ({}d) = {}",
+        problem.objective.quantity.name(),
+        sense_name(problem.objective.sense),
+        best.assessment.objective
+    );
+    if let Some(s) = summary {
+        for c in &problem.constraints {
+            let v = c.quantity.value(params, s);
+            let ok = if c.violation(v) == 0.0 {
+                "holds"
+            } else {
+                "VIOLATED"
+            };
+            let _ = writeln!(out, "constraint {c}: {} = {v} ({ok})", c.quantity.name());
+        }
+        let _ = writeln!(out, "measurements at the best point:");
+        for line in output::human(s).lines() {
+            let _ = writeln!(out, "  {line}");
+        }
+    }
+    out
+}
+
+/// Write `history.csv` (every simulation, in order) and the convergence plot into `dir`.
+fn write_history(dir: &Path, problem: &Problem, outcome: &Outcome) -> anyhow::Result<Vec<String>> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create output directory `{}`", dir.display()))?;
+    let path = dir.join("history.csv");
+    let mut csv = String::from("simulation,stage");
+    for r in &problem.ranges {
+        let _ = write!(csv, ",{}", r.key);
+    }
+    let name = problem.objective.quantity.name();
+    let _ = writeln!(csv, ",{name},violation,feasible,best_{name}");
+    let best_so_far = outcome.best_so_far();
+    for (i, (t, b)) in outcome.trials.iter().zip(&best_so_far).enumerate() {
+        let stage = match t.stage {
+            Stage::Initial => "initial".to_string(),
+            Stage::Local(k) => format!("local{k}"),
+        };
+        let _ = write!(csv, "{},{stage}", i + 1);
+        for v in &t.x {
+            let _ = write!(csv, ",{v}");
+        }
+        let best = b.map_or(String::new(), |v| v.to_string());
+        let _ = writeln!(
+            csv,
+            ",{},{},{},{best}",
+            t.assessment.objective,
+            t.assessment.violation,
+            u8::from(t.assessment.feasible())
+        );
+    }
+    std::fs::write(&path, csv).with_context(|| format!("cannot write `{}`", path.display()))?;
+    let mut written = vec![path.display().to_string()];
+    let (x, y): (Vec<f64>, Vec<f64>) = best_so_far
+        .iter()
+        .enumerate()
+        .filter_map(|(i, b)| b.map(|v| ((i + 1) as f64, v)))
+        .unzip();
+    if x.is_empty() {
+        return Ok(written);
+    }
+    // Where the Latin hypercube ends and the Nelder-Mead runs begin.
+    let initial = outcome
+        .trials
+        .iter()
+        .filter(|t| t.stage == Stage::Initial)
+        .count() as f64;
+    let split_x = [initial, initial];
+    let (lo, hi) = y
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let split_y = [lo, hi];
+    let title = format!(
+        "Convergence of the search: best feasible {name} ({}d)",
+        sense_name(problem.objective.sense)
+    );
+    let y_label = format!("best {name} so far, {}", problem.objective.quantity.unit());
+    let mut series = vec![Series {
+        label: "best so far",
+        x: &x,
+        y: &y,
+    }];
+    if initial > x[0] && initial < outcome.trials.len() as f64 {
+        series.push(Series {
+            label: "end of the Latin hypercube",
+            x: &split_x,
+            y: &split_y,
+        });
+    }
+    let plot = LinePlot {
+        title: &title,
+        x_label: "simulations",
+        y_label: &y_label,
+        series,
+        style: Style::Lines,
+    };
+    for ext in ["png", "svg"] {
+        let path = dir.join(format!("convergence.{ext}"));
+        plot.write(&path)
+            .with_context(|| format!("cannot draw `{}`", path.display()))?;
+        written.push(path.display().to_string());
+    }
+    Ok(written)
+}
