@@ -38,6 +38,7 @@ pub mod observe;
 pub mod optimise;
 pub mod params;
 pub mod record;
+pub mod schedule;
 pub mod simulate;
 
 pub use analysis::{Summary, Value};

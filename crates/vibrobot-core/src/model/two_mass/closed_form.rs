@@ -47,6 +47,10 @@ impl ClosedForm<DIM> for TwoMass {
     type Segment = Segment;
 
     fn closed_segment(&self, t0: f64, x0: &[f64; DIM], mode: Mode) -> Option<Segment> {
+        // A drive that changes in time is a chirp: no closed form.
+        if self.ramp.is_some() {
+            return None;
+        }
         let p = &self.p;
         let (stiff, damping) = self.stiffness_damping(mode.engaged);
         let ground_slides = mode.ground != Contact::Stick;

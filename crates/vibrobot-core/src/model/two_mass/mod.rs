@@ -55,6 +55,7 @@ use std::fmt;
 use crate::friction::{self, Contact};
 use crate::model::{Energy, Guards, HybridModel, MobileRobot};
 use crate::params::Params;
+use crate::schedule::Span;
 
 /// State component: relative displacement `u = x1 − x2`, m.
 pub const U: usize = 0;
@@ -145,6 +146,9 @@ pub struct TwoMass {
     inv_big_m: f64,
     /// Largest step with the restricting spring open / engaged, s.
     h_max: [f64; 2],
+    /// A drive whose amplitude or frequency changes (a ramp of a schedule), instead of
+    /// `F·sin(ωt + ξ)`; such a model has no closed-form segments.
+    ramp: Option<Span>,
 }
 
 impl TwoMass {
@@ -174,6 +178,32 @@ impl TwoMass {
             inv_m,
             inv_big_m,
             h_max: [h_max(p.c), h_max(p.c + p.c1)],
+            ramp: None,
+        }
+    }
+
+    /// The model driven over one span of a schedule: a constant span is the plain model with
+    /// the span's `F`, `ω` and the phase carried in `ξ` (closed-form segments); a changing one
+    /// drives with the span itself, its step bounds and error scales set by the span's largest
+    /// amplitude and frequency.
+    pub fn driven(p: &Params, span: &Span) -> Self {
+        let (f, w) = (span.force, span.omega);
+        if span.is_constant() {
+            return TwoMass::new(&Params {
+                force: f.0,
+                omega: w.0,
+                xi: span.theta0 - w.0 * span.t0,
+                ..*p
+            });
+        }
+        let largest = Params {
+            force: f.0.max(f.1),
+            omega: w.0.max(w.1),
+            ..*p
+        };
+        TwoMass {
+            ramp: Some(*span),
+            ..TwoMass::new(&largest)
         }
     }
 
@@ -203,6 +233,15 @@ impl TwoMass {
         (self.p.force * s, self.p.force * self.p.omega * c)
     }
 
+    /// The drive in force, the span's where it changes in time.
+    #[inline]
+    fn excitation(&self, t: f64) -> (f64, f64) {
+        match &self.ramp {
+            Some(span) => span.drive(t),
+            None => self.drive(t),
+        }
+    }
+
     /// Spring stiffness and damping in force: `(k, d)` with `Fs = k-part + d·w`.
     #[inline]
     fn spring_force(&self, u: f64, w: f64, engaged: bool) -> f64 {
@@ -227,7 +266,7 @@ impl TwoMass {
     /// Drive, spring and both friction forces in `mode` (holding forces where stuck).
     #[inline]
     pub fn forces(&self, t: f64, x: &[f64; DIM], mode: Mode) -> Forces {
-        let (fe, _) = self.drive(t);
+        let (fe, _) = self.excitation(t);
         let fs = self.spring_force(x[U], x[W], mode.engaged);
         let (t12, t2) = self.friction(fe, fs, mode);
         Forces {
@@ -258,7 +297,7 @@ impl TwoMass {
     /// forces contact k (0 body, 1 ground) out of sticking because its holding force has just
     /// reached the bound; the other contact is then re-decided against the new sliding force.
     fn settle(&self, t: f64, x: &[f64; DIM], engaged: bool, must_break: [bool; 2]) -> Mode {
-        let (fe, _) = self.drive(t);
+        let (fe, _) = self.excitation(t);
         let fs = self.spring_force(x[U], x[W], engaged);
         let (im, ibm) = (self.inv_m, self.inv_big_m);
         // y = (ẇ, ẍ2) = W·(T12, T2) + y_free.
@@ -329,7 +368,7 @@ impl HybridModel<DIM> for TwoMass {
 
     #[inline]
     fn rhs(&self, t: f64, x: &[f64; DIM], mode: Mode, dx: &mut [f64; DIM]) {
-        let (fe, _) = self.drive(t);
+        let (fe, _) = self.excitation(t);
         let (u, w, v2) = (x[U], x[W], x[V2]);
         let fs = self.spring_force(u, w, mode.engaged);
         let (t12, t2) = self.friction(fe, fs, mode);
@@ -356,7 +395,7 @@ impl HybridModel<DIM> for TwoMass {
     #[inline]
     fn guards(&self, t: f64, x: &[f64; DIM], dx: &[f64; DIM], mode: Mode, out: &mut Guards) {
         const OFF: f64 = f64::INFINITY;
-        let (fe, dfe) = self.drive(t);
+        let (fe, dfe) = self.excitation(t);
         let fs = self.spring_force(x[U], x[W], mode.engaged);
         let (stiff, damp) = self.stiffness_damping(mode.engaged);
         let dfs = stiff * x[W] + damp * dx[W];
@@ -497,7 +536,7 @@ impl crate::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMass {
     fn generalized_force(&self, t: f64, q: &[f64; 2], v: &[f64; 2]) -> [f64; 2] {
         // Virtual work F1·δx1 + F2·δx2 with x1 = x2 + u: Q_u = F1 = Fe − Fs; Q_x2 = F1 + F2 = 0
         // (drive and springs are internal forces).
-        let (fe, _) = self.drive(t);
+        let (fe, _) = self.excitation(t);
         [fe - self.spring_force(q[0], v[0], q[0] >= self.gap), 0.0]
     }
     fn friction_bounds(&self) -> [f64; 2] {
@@ -512,7 +551,7 @@ impl crate::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMass {
         friction_power: f64,
         x: &mut [f64; DIM],
     ) {
-        let (fe, _) = self.drive(t_m);
+        let (fe, _) = self.excitation(t_m);
         let (_, damping) = self.stiffness_damping(q_m[0] >= self.gap);
         x[WORK] += h * fe * v_m[0];
         x[FRICTION_LOSS] -= h * friction_power;
