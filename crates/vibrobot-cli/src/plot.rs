@@ -348,6 +348,94 @@ impl HeatMap<'_> {
     }
 }
 
+/// Line plots stacked top to bottom in one figure, for quantities with different units over
+/// the same abscissa (a response above the inputs that drive it). Each panel is drawn as a
+/// [`LinePlot`] in a strip of the figure; their y-axis label areas are made equal so that the
+/// plotting areas line up. Panels should have the same x range and no legend (or legends of
+/// equal width).
+#[derive(Debug, Clone)]
+pub struct Stack<'a> {
+    /// The panels, top to bottom.
+    pub panels: Vec<LinePlot<'a>>,
+}
+
+/// Height of one panel of a [`Stack`].
+const PANEL_HEIGHT: u32 = 380;
+
+impl Stack<'_> {
+    /// Write the figure to `path` (`.png`, 1200 px wide and 380 px per panel, or `.svg`).
+    ///
+    /// # Errors
+    ///
+    /// As [`LinePlot::write`], for any panel; `NoSeries` for a stack without panels.
+    pub fn write(&self, path: &Path) -> Result<(), PlotError> {
+        let format = Format::of(path)?;
+        if self.panels.is_empty() {
+            return Err(PlotError::NoSeries {
+                title: "stack of panels".to_owned(),
+            });
+        }
+        for p in &self.panels {
+            p.validate()?;
+        }
+        // Each panel is a figure of its own, the figures laid one below the other.
+        let (w, h) = (FIGURE_SIZE.0, PANEL_HEIGHT);
+        let n = self.panels.len() as u32;
+        let panel = |index| StackPanel { stack: self, index };
+        match format {
+            Format::Png => {
+                let mut rgb = Vec::new();
+                for i in 0..self.panels.len() {
+                    rgb.extend(render_png(&panel(i), path, (w, h))?);
+                }
+                write_png(path, w, h * n, &rgb)
+            }
+            Format::Svg => {
+                let mut svg = format!(
+                    "<svg width=\"{w}\" height=\"{0}\" viewBox=\"0 0 {w} {0}\" xmlns=\"http://www.w3.org/2000/svg\">\n",
+                    h * n
+                );
+                for i in 0..self.panels.len() {
+                    let part = render_svg(&panel(i), path, (w, h))?;
+                    svg.push_str(&part.replacen(
+                        "<svg ",
+                        &format!("<svg y=\"{}\" ", h * i as u32),
+                        1,
+                    ));
+                }
+                svg.push_str("</svg>\n");
+                write_svg(path, &svg)
+            }
+        }
+    }
+
+    /// The widest y-axis label area of the panels.
+    fn y_area<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, sc: Scale) -> u32 {
+        self.panels
+            .iter()
+            .map(|p| {
+                let (_, yd) = p.data_ranges();
+                let labels = Axis::new(padded_range(yd, 0.05), 9).labels;
+                label_areas(root, &labels, sc).0
+            })
+            .max()
+            .unwrap_or(0)
+    }
+}
+
+/// One panel of a stack, drawn as a figure of its own with the stack's y-axis label area.
+struct StackPanel<'s, 'a> {
+    stack: &'s Stack<'a>,
+    index: usize,
+}
+
+impl Figure for StackPanel<'_, '_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, sc: Scale) -> DrawResult<DB> {
+        let y_area = self.stack.y_area(root, sc);
+        self.stack.panels[self.index].draw_aligned(root, sc, y_area)
+    }
+}
+
 /// Output file format.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Format {
@@ -425,48 +513,62 @@ fn ensure_font() -> Result<(), PlotError> {
 }
 
 fn write_figure<F: Figure>(fig: &F, path: &Path, format: Format) -> Result<(), PlotError> {
-    ensure_font()?;
-    let render_err = |e: &dyn std::fmt::Display| PlotError::Render {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    };
     let (w, h) = FIGURE_SIZE;
     match format {
-        Format::Png => {
-            let k = SUPERSAMPLE;
-            let (bw, bh) = (w * k, h * k);
-            let mut buf = vec![255u8; (bw as usize) * (bh as usize) * 3];
-            {
-                let root = BitMapBackend::with_buffer(&mut buf, (bw, bh)).into_drawing_area();
-                let sc = Scale {
-                    k,
-                    segmented_lines: true,
-                    center_dy: 0.2,
-                };
-                fig.draw(&root, sc).map_err(|e| render_err(&e))?;
-                root.present().map_err(|e| render_err(&e))?;
-            }
-            let rgb = downsample(&buf, bw as usize, bh as usize, k as usize);
-            write_png(path, w, h, &rgb)
-        }
-        Format::Svg => {
-            let mut svg = String::new();
-            {
-                let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
-                let sc = Scale {
-                    k: 1,
-                    segmented_lines: false,
-                    center_dy: 0.0,
-                };
-                fig.draw(&root, sc).map_err(|e| render_err(&e))?;
-                root.present().map_err(|e| render_err(&e))?;
-            }
-            std::fs::write(path, svg).map_err(|source| PlotError::Io {
-                path: path.to_path_buf(),
-                source,
-            })
-        }
+        Format::Png => write_png(path, w, h, &render_png(fig, path, (w, h))?),
+        Format::Svg => write_svg(path, &render_svg(fig, path, (w, h))?),
     }
+}
+
+fn render_error(path: &Path, e: &dyn std::fmt::Display) -> PlotError {
+    PlotError::Render {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// The figure as `w` x `h` RGB pixels (drawn `SUPERSAMPLE` times larger and averaged down);
+/// `path` only names the file in errors.
+fn render_png<F: Figure>(fig: &F, path: &Path, (w, h): (u32, u32)) -> Result<Vec<u8>, PlotError> {
+    ensure_font()?;
+    let k = SUPERSAMPLE;
+    let (bw, bh) = (w * k, h * k);
+    let mut buf = vec![255u8; (bw as usize) * (bh as usize) * 3];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (bw, bh)).into_drawing_area();
+        let sc = Scale {
+            k,
+            segmented_lines: true,
+            center_dy: 0.2,
+        };
+        fig.draw(&root, sc).map_err(|e| render_error(path, &e))?;
+        root.present().map_err(|e| render_error(path, &e))?;
+    }
+    Ok(downsample(&buf, bw as usize, bh as usize, k as usize))
+}
+
+/// The figure as an SVG document of `w` x `h` user units.
+fn render_svg<F: Figure>(fig: &F, path: &Path, (w, h): (u32, u32)) -> Result<String, PlotError> {
+    ensure_font()?;
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
+        let sc = Scale {
+            k: 1,
+            segmented_lines: false,
+            center_dy: 0.0,
+        };
+        fig.draw(&root, sc).map_err(|e| render_error(path, &e))?;
+        root.present().map_err(|e| render_error(path, &e))?;
+    }
+    Ok(svg)
+}
+
+fn write_svg(path: &Path, svg: &str) -> Result<(), PlotError> {
+    std::fs::write(path, svg).map_err(|source| PlotError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Averages `k` x `k` blocks of an RGB image.
@@ -1007,6 +1109,19 @@ fn draw_frame<DB: DrawingBackend>(
 
 impl Figure for LinePlot<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>, sc: Scale) -> DrawResult<DB> {
+        self.draw_aligned(root, sc, 0)
+    }
+}
+
+impl LinePlot<'_> {
+    /// Draw with a y-axis label area at least `min_y_area` wide (stacked panels share one, so
+    /// that their plotting areas line up).
+    fn draw_aligned<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        sc: Scale,
+        min_y_area: u32,
+    ) -> DrawResult<DB> {
         root.fill(&WHITE)?;
         let (w, _h) = root.dim_in_pixel();
         let tick_font = sc.font(TICK_FONT);
@@ -1049,6 +1164,7 @@ impl Figure for LinePlot<'_> {
 
         let y_axis = Axis::new(yr, 9);
         let (y_area, x_area) = label_areas(root, &y_axis.labels, sc);
+        let y_area = y_area.max(min_y_area);
         let plot_w = w.saturating_sub(margin_left + y_area + margin_right);
         let x_axis = Axis::fitted(root, xr, 12, plot_w, &tick_font, sc.px(28));
 
