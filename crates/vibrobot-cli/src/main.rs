@@ -8,6 +8,7 @@ mod optimize_cmd;
 mod output;
 mod plot;
 mod scenario;
+mod schedule;
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -86,6 +87,10 @@ struct SimulateArgs {
     /// Also write trajectory.csv and plots (PNG and SVG) into DIR.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Drive the robot with a schedule of F and omega over time (TOML: [[stage]] tables with
+    /// until, F, omega, ramp); with --out also draws schedule.png.
+    #[arg(long, value_name = "SCHEDULE.toml")]
+    schedule: Option<PathBuf>,
 }
 
 /// A failure, classified for the exit code.
@@ -203,6 +208,10 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
         MethodArg::Adaptive => "adaptive",
         MethodArg::Timestep => "timestep",
     };
+    if let Some(file) = &args.schedule {
+        let out = args.out.as_deref();
+        return schedule::simulate(file, &params, &options, method_name, args.json, out);
+    }
     let (summary, stats) = if let Some(dir) = &args.out {
         // Dense enough to draw: 200 samples per excitation period, at least 2000 in all.
         let spacing = (params.period() / 200.0).min(params.t_end / 2000.0);

@@ -5,7 +5,7 @@ use std::io::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use vibrobot_core::model::two_mass::{Mode, TwoMass, DIM, U, V2, W, X2};
+use vibrobot_core::model::two_mass::{Forces, Mode, TwoMass, DIM, U, V2, W, X2};
 use vibrobot_core::record::Sample;
 use vibrobot_core::{Summary, Value};
 
@@ -88,6 +88,16 @@ pub fn write_trajectory(
     model: &TwoMass,
     rows: &[Sample<DIM, Mode>],
 ) -> Result<Vec<String>> {
+    write_trajectory_with(dir, |t, x, mode| model.forces(t, x, mode), rows)
+}
+
+/// As [`write_trajectory`], with the forces of each row from `forces` (a drive that changes in
+/// time has one model per span).
+pub fn write_trajectory_with(
+    dir: &Path,
+    forces: impl Fn(f64, &[f64; DIM], Mode) -> Forces,
+    rows: &[Sample<DIM, Mode>],
+) -> Result<Vec<String>> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create output directory `{}`", dir.display()))?;
     let csv_path = dir.join("trajectory.csv");
@@ -103,7 +113,7 @@ pub fn write_trajectory(
         Vec::with_capacity(n),
     );
     for r in rows {
-        let f = model.forces(r.t, &r.x, r.mode);
+        let f = forces(r.t, &r.x, r.mode);
         let (body, platform) = (r.x[X2] + r.x[U], r.x[X2]);
         writeln!(
             w,

@@ -473,3 +473,93 @@ fn control_bad_input_exits_2() {
         assert!(stderr.contains(needle), "{extra:?}: {stderr}");
     }
 }
+
+// ---------------------------------------------------------------- schedule
+
+#[test]
+fn a_constant_schedule_equals_the_plain_simulation_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("constant.toml");
+    // Restates the default drive (F = 100 N, omega = 30 rad/s) in two stages.
+    std::fs::write(
+        &f,
+        "[[stage]]\nuntil = 2\nF = 100\nomega = 30\n\n[[stage]]\nuntil = 5\nomega = 30\n",
+    )
+    .unwrap();
+    let scheduled = json(&["simulate", "--schedule", f.to_str().unwrap(), "--json"]);
+    let plain = json(&["simulate", "--json"]);
+    assert_eq!(scheduled, plain);
+}
+
+#[test]
+fn a_schedule_that_steps_omega_up_then_down_shows_in_the_trajectory() {
+    // mu = 3 N*s/m, F = 100 N; omega 30 -> 50 -> 30 rad/s at 3 s and 6 s. The core's schedule
+    // test measures the mean speeds of the three stages: -0.118, -0.013, -0.107 m/s.
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("steps.toml");
+    std::fs::write(
+        &f,
+        "[[stage]]\nuntil = 3\nomega = 30\n[[stage]]\nuntil = 6\nomega = 50\n[[stage]]\nuntil = 9\nomega = 30\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let (code, _, stderr) = outcome(&[
+        "simulate",
+        "--set",
+        "mu=3",
+        "--t-end",
+        "9",
+        "--schedule",
+        f.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, Some(0), "{stderr}");
+    let csv = std::fs::read_to_string(out.join("trajectory.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            vec![
+                c[0].parse().unwrap(),
+                c[3].parse().unwrap(),
+                c[7].parse().unwrap(),
+            ]
+        })
+        .collect();
+    // x2 at the two changes: the event rows at 3 s and 6 s.
+    let at = |t: f64| rows.iter().find(|r| r[0] == t && r[2] == 1.0).unwrap()[1];
+    let end = rows.last().unwrap();
+    assert_eq!(end[0], 9.0);
+    let v = [
+        at(3.0) / 3.0,
+        (at(6.0) - at(3.0)) / 3.0,
+        (end[1] - at(6.0)) / 3.0,
+    ];
+    assert!(v[1] - v[0] > 0.08 && v[1] - v[2] > 0.08, "{v:?}");
+    assert!((v[2] - v[0]).abs() < 0.02, "{v:?}");
+    for f in ["schedule.png", "schedule.svg", "platform_speed.png"] {
+        assert!(out.join(f).metadata().unwrap().len() > 1000, "{f}");
+    }
+}
+
+#[test]
+fn a_bad_schedule_exits_2_and_names_the_stage() {
+    let dir = tempfile::tempdir().unwrap();
+    for (text, needle) in [
+        ("[[stage]]\nuntil = 1\nfreq = 3\n", "unknown key `freq`"),
+        ("[[stage]]\nuntil = 2\n[[stage]]\nuntil = 1\n", "stage 2"),
+        ("[[stage]]\nuntil = 1\nF = -5\n", "`F`"),
+        ("[[stage]]\nomega = 3\n", "`until`"),
+    ] {
+        let f = dir.path().join("bad.toml");
+        std::fs::write(&f, text).unwrap();
+        let (code, _, stderr) = outcome(&["simulate", "--schedule", f.to_str().unwrap()]);
+        assert_eq!(code, Some(2), "{text}: {stderr}");
+        assert!(stderr.contains(needle), "{text}: {stderr}");
+    }
+    let (code, _, stderr) = outcome(&["simulate", "--schedule", "/nonexistent/s.toml"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("cannot read schedule"), "{stderr}");
+}

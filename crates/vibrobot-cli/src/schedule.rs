@@ -1,0 +1,384 @@
+//! `vibrobot simulate --schedule SCHEDULE.toml`: a drive whose amplitude and frequency change in
+//! time. The file is a list of stages, each ending at an absolute time:
+//!
+//! ```toml
+//! [[stage]]          # hold F = 100 N, omega = 30 rad/s until 3 s
+//! until = 3.0
+//! F = 100
+//! omega = 30
+//!
+//! [[stage]]          # ramp omega up to 50 rad/s by 5 s (F unchanged)
+//! until = 5.0
+//! omega = 50
+//! ramp = true
+//!
+//! [[stage]]          # switch the drive off
+//! until = 8.0
+//! F = 0
+//! ```
+//!
+//! A stage without `ramp` (or with `ramp = false`) steps to its values and holds them; a key
+//! left out keeps the value before; before the first stage the drive is the scenario's, after
+//! the last one its values are held to `t_end`.
+
+use std::path::Path;
+
+use anyhow::Context;
+use vibrobot_core::model::two_mass::{Mode, TwoMass, DIM, X2};
+use vibrobot_core::observe::{Flow, Observer, Piece};
+use vibrobot_core::params::Params;
+use vibrobot_core::record::Recorder;
+use vibrobot_core::schedule::{cycle_starts, simulate_schedule, Change, Schedule, Span, Stage};
+use vibrobot_core::RunOptions;
+
+use crate::output;
+use crate::plot::{LinePlot, Series, Stack, Style};
+use crate::Failure;
+
+/// Why a schedule file cannot be used. All of these are the user's input to fix.
+#[derive(Debug, thiserror::Error)]
+pub enum ScheduleFileError {
+    /// The file could not be read.
+    #[error("cannot read schedule file `{path}`: {source}")]
+    Read {
+        /// File path as given.
+        path: String,
+        /// Underlying error.
+        source: std::io::Error,
+    },
+    /// Not valid TOML.
+    #[error("schedule file `{path}` is not valid TOML: {message}")]
+    Parse {
+        /// File path as given.
+        path: String,
+        /// Parser message (with line and column).
+        message: String,
+    },
+    /// Valid TOML, but not a schedule.
+    #[error("schedule file `{path}`: {message}")]
+    Shape {
+        /// File path as given.
+        path: String,
+        /// What is wrong, naming the stage and key.
+        message: String,
+    },
+    /// A schedule whose stages are out of order or out of their domains.
+    #[error("schedule file `{path}`: {source}")]
+    Invalid {
+        /// File path as given.
+        path: String,
+        /// The stage and what it breaks.
+        source: vibrobot_core::schedule::ScheduleError,
+    },
+}
+
+/// Keys a stage may have.
+const KEYS: &str = "until, F, omega, ramp";
+
+/// Read and check a schedule file.
+pub fn read(path: &Path) -> Result<Schedule, ScheduleFileError> {
+    let shown = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| ScheduleFileError::Read {
+        path: shown.clone(),
+        source,
+    })?;
+    parse(&text, &shown)
+}
+
+/// Parse the text of a schedule file (`path` names it in messages).
+pub fn parse(text: &str, path: &str) -> Result<Schedule, ScheduleFileError> {
+    let shape = |message: String| ScheduleFileError::Shape {
+        path: path.to_string(),
+        message,
+    };
+    let table: toml::Table =
+        text.parse()
+            .map_err(|e: toml::de::Error| ScheduleFileError::Parse {
+                path: path.to_string(),
+                message: e.to_string(),
+            })?;
+    if let Some(other) = table.keys().find(|k| *k != "stage") {
+        return Err(shape(format!(
+            "unknown key `{other}`; a schedule is a list of [[stage]] tables"
+        )));
+    }
+    let stages = match table.get("stage") {
+        Some(toml::Value::Array(a)) => a,
+        Some(_) => return Err(shape("`stage` must be a list of [[stage]] tables".into())),
+        None => return Err(shape("no [[stage]] table".into())),
+    };
+    let mut out = Vec::with_capacity(stages.len());
+    for (k, stage) in stages.iter().enumerate() {
+        let n = k + 1;
+        let toml::Value::Table(stage) = stage else {
+            return Err(shape(format!("stage {n} is not a table")));
+        };
+        if let Some(other) = stage
+            .keys()
+            .find(|key| !KEYS.split(", ").any(|k| k == *key))
+        {
+            return Err(shape(format!(
+                "stage {n}: unknown key `{other}`; a stage has {KEYS}"
+            )));
+        }
+        let number = |key: &str| -> Result<Option<f64>, ScheduleFileError> {
+            match stage.get(key) {
+                None => Ok(None),
+                Some(toml::Value::Float(f)) => Ok(Some(*f)),
+                Some(toml::Value::Integer(i)) => Ok(Some(*i as f64)),
+                Some(other) => Err(shape(format!(
+                    "stage {n}: `{key}` = {other} is not a number"
+                ))),
+            }
+        };
+        let until = number("until")?.ok_or_else(|| {
+            shape(format!(
+                "stage {n}: `until` (the time the stage ends, s) is missing"
+            ))
+        })?;
+        let change = match stage.get("ramp") {
+            None | Some(toml::Value::Boolean(false)) => Change::Hold,
+            Some(toml::Value::Boolean(true)) => Change::Ramp,
+            Some(other) => {
+                return Err(shape(format!(
+                    "stage {n}: `ramp` = {other} must be true or false"
+                )))
+            }
+        };
+        out.push(Stage {
+            until,
+            force: number("F")?,
+            omega: number("omega")?,
+            change,
+        });
+    }
+    Schedule::new(out).map_err(|source| ScheduleFileError::Invalid {
+        path: path.to_string(),
+        source,
+    })
+}
+
+/// Samples the platform position at given times (in increasing order).
+struct AtTimes<'a> {
+    times: &'a [f64],
+    next: usize,
+    x2: Vec<f64>,
+}
+
+impl Observer<DIM, Mode> for AtTimes<'_> {
+    fn start(&mut self, t: f64, x: &[f64; DIM], _mode: Mode) -> Flow {
+        if self.times.first() == Some(&t) {
+            self.x2.push(x[X2]);
+            self.next = 1;
+        }
+        Flow::Continue
+    }
+
+    fn piece<P: Piece<DIM>>(&mut self, _mode: Mode, piece: &P) -> Flow {
+        let mut x = [0.0; DIM];
+        while let Some(&t) = self.times.get(self.next) {
+            if t > piece.t1() {
+                break;
+            }
+            piece.eval(t, &mut x);
+            self.x2.push(x[X2]);
+            self.next += 1;
+        }
+        Flow::Continue
+    }
+}
+
+/// The span in force at `t` (a change belongs to the span it starts).
+fn span_at(spans: &[Span], t: f64) -> usize {
+    spans.iter().rposition(|s| s.t0 <= t).unwrap_or(0)
+}
+
+/// Simulate with the schedule in `file` and report as `simulate` does; with `out`, also write
+/// the trajectory, its plots and the schedule figure.
+pub fn simulate(
+    file: &Path,
+    params: &Params,
+    options: &RunOptions,
+    method_name: &str,
+    json: bool,
+    out: Option<&Path>,
+) -> Result<(), Failure> {
+    let schedule = read(file).map_err(|e| Failure::Input(e.into()))?;
+    let spans = schedule.spans(params);
+    let (summary, stats) = match out {
+        None => simulate_schedule(params, &schedule, options, &mut ())?,
+        Some(dir) => {
+            // Dense enough to draw: 200 samples per period of the fastest drive, at least 2000.
+            let fastest = spans
+                .iter()
+                .map(|s| s.omega.0.max(s.omega.1))
+                .fold(0.0, f64::max);
+            let spacing = (std::f64::consts::TAU / fastest / 200.0).min(params.t_end / 2000.0);
+            let starts = cycle_starts(&spans);
+            let mut recorder = Recorder::new(spacing);
+            let mut cycles = AtTimes {
+                times: &starts,
+                next: 0,
+                x2: Vec::with_capacity(starts.len()),
+            };
+            let result = simulate_schedule(
+                params,
+                &schedule,
+                options,
+                &mut (&mut recorder, &mut cycles),
+            )?;
+            let end = (result.0.t_end, result.0.x2_end);
+            let models: Vec<TwoMass> = spans.iter().map(|s| TwoMass::driven(params, s)).collect();
+            let forces =
+                |t: f64, x: &[f64; DIM], mode: Mode| models[span_at(&spans, t)].forces(t, x, mode);
+            let mut files = output::write_trajectory_with(dir, forces, &recorder.rows)
+                .context("writing the trajectory")
+                .map_err(Failure::Run)?;
+            files.extend(
+                draw_schedule(dir, &spans, &starts[..cycles.x2.len()], &cycles.x2, end)
+                    .context("drawing the schedule")
+                    .map_err(Failure::Run)?,
+            );
+            for f in files {
+                eprintln!("wrote {f}");
+            }
+            result
+        }
+    };
+    if json {
+        let extra = [
+            ("method", serde_json::Value::from(method_name)),
+            ("steps", serde_json::Value::from(stats.steps)),
+            ("rejected_steps", serde_json::Value::from(stats.rejected)),
+        ];
+        println!("{}", output::json(&summary, &extra));
+    } else {
+        print!("{}", output::human(&summary));
+    }
+    Ok(())
+}
+
+/// The schedule figure: the platform's mean speed over each drive cycle (cycles starting at
+/// `starts`, where the platform is at `x2`; the run ends at `end = (t_end, x2_end)`) above the
+/// drive's frequency and amplitude, on one time axis.
+fn draw_schedule(
+    dir: &Path,
+    spans: &[Span],
+    starts: &[f64],
+    x2: &[f64],
+    end: (f64, f64),
+) -> anyhow::Result<Vec<String>> {
+    // Mean speed over each cycle, drawn as a step over the cycle. The run's end closes the
+    // last interval: a remainder shorter than a quarter of the cycle before it joins that
+    // cycle, so that the panel spans the run without a spike from a sliver.
+    let (mut ends, mut x) = (starts.to_vec(), x2.to_vec());
+    let n = ends.len();
+    if n >= 2 && end.0 - ends[n - 1] < 0.25 * (ends[n - 1] - ends[n - 2]) {
+        ends.pop();
+        x.pop();
+    }
+    if end.0 > ends[ends.len() - 1] {
+        ends.push(end.0);
+        x.push(end.1);
+    }
+    let (mut t, mut v) = (Vec::new(), Vec::new());
+    for k in 1..ends.len() {
+        let speed = (x[k] - x[k - 1]) / (ends[k] - ends[k - 1]);
+        t.extend([ends[k - 1], ends[k]]);
+        v.extend([speed, speed]);
+    }
+    if t.is_empty() {
+        return Ok(Vec::new());
+    }
+    // The drive: each span's ends (a step shows as a vertical jump).
+    let (mut ts, mut omega, mut force) = (Vec::new(), Vec::new(), Vec::new());
+    for s in spans {
+        ts.extend([s.t0, s.t1]);
+        omega.extend([s.omega.0, s.omega.1]);
+        force.extend([s.force.0, s.force.1]);
+    }
+    let panel = |title, x_label, y_label, x, y| LinePlot {
+        title,
+        x_label,
+        y_label,
+        series: vec![Series { label: "", x, y }],
+        style: Style::Lines,
+    };
+    let stack = Stack {
+        panels: vec![
+            panel(
+                "Platform speed under the schedule (mean over each drive cycle) and the drive",
+                "",
+                "platform speed, m/s",
+                &t,
+                &v,
+            ),
+            panel("", "", "drive frequency omega, rad/s", &ts, &omega),
+            panel("", "time t, s", "drive amplitude F, N", &ts, &force),
+        ],
+    };
+    let mut written = Vec::new();
+    for ext in ["png", "svg"] {
+        let path = dir.join(format!("schedule.{ext}"));
+        stack
+            .write(&path)
+            .with_context(|| format!("cannot draw `{}`", path.display()))?;
+        written.push(path.display().to_string());
+    }
+    Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_schedule_file_reads_into_stages() {
+        let s = parse(
+            "[[stage]]\nuntil = 3\nF = 100\nomega = 30.0\n\n[[stage]]\nuntil = 5.0\nomega = 50\nramp = true\n",
+            "s.toml",
+        )
+        .unwrap();
+        assert_eq!(
+            s.stages(),
+            &[
+                Stage {
+                    until: 3.0,
+                    force: Some(100.0),
+                    omega: Some(30.0),
+                    change: Change::Hold
+                },
+                Stage {
+                    until: 5.0,
+                    force: None,
+                    omega: Some(50.0),
+                    change: Change::Ramp
+                },
+            ]
+        );
+    }
+
+    #[test]
+    fn errors_name_the_stage_and_key() {
+        for (text, needle) in [
+            (
+                "[[stage]]\nuntil = 1\nfreq = 3\n",
+                "stage 1: unknown key `freq`",
+            ),
+            ("[[stage]]\nF = 3\n", "stage 1: `until`"),
+            ("[[stage]]\nuntil = 1\nF = \"big\"\n", "stage 1: `F`"),
+            ("[[stage]]\nuntil = 1\nramp = 1\n", "`ramp`"),
+            (
+                "[[stage]]\nuntil = 2\n[[stage]]\nuntil = 1\n",
+                "stage 2: `until` = 1",
+            ),
+            ("[[stage]]\nuntil = 2\nomega = 0\n", "`omega`"),
+            ("speed = 3\n", "unknown key `speed`"),
+            ("", "no [[stage]]"),
+            ("[[stage]\n", "not valid TOML"),
+        ] {
+            let e = parse(text, "s.toml").unwrap_err().to_string();
+            assert!(e.contains(needle) && e.contains("s.toml"), "{text:?}: {e}");
+        }
+    }
+}
