@@ -13,7 +13,10 @@
 //!   time-stepping as an independent check;
 //! * [`observe`] — observers that receive the run as it is produced;
 //! * [`analysis`] — the measurements (speeds, impacts, stroke, energy balance);
-//! * [`simulate()`] — one call from parameters to a [`Summary`].
+//! * [`simulate()`] — one call from parameters to a [`Summary`];
+//! * [`schedule`] — a drive whose amplitude and frequency change in time;
+//! * [`optimise`] — the best parameters in a box under constraints;
+//! * [`control`] — the drive `(F, ω)` for a target speed, from a speed map.
 //!
 //! ```
 //! use vibrobot_core::{simulate, Params, RunOptions};
