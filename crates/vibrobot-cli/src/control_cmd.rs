@@ -425,12 +425,5 @@ fn draw_map(dir: &Path, map: &SpeedMap, t_end: f64) -> anyhow::Result<Vec<String
         y: &y,
         z: &z,
     };
-    let mut written = Vec::new();
-    for ext in ["png", "svg"] {
-        let path = dir.join(format!("speed_map.{ext}"));
-        plot.write(&path)
-            .with_context(|| format!("cannot draw `{}`", path.display()))?;
-        written.push(path.display().to_string());
-    }
-    Ok(written)
+    crate::output::save_figure(dir, "speed_map", |path| plot.write(path))
 }

@@ -227,15 +227,9 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
     } else {
         simulate_with_stats(&params, &options, &mut ())?
     };
-    if args.json {
-        let extra = [
-            ("method", serde_json::Value::from(method_name)),
-            ("steps", serde_json::Value::from(stats.steps)),
-            ("rejected_steps", serde_json::Value::from(stats.rejected)),
-        ];
-        println!("{}", output::json(&summary, &extra));
-    } else {
-        print!("{}", output::human(&summary));
-    }
+    print!(
+        "{}",
+        output::report(&summary, &stats, method_name, args.json)
+    );
     Ok(())
 }

@@ -198,12 +198,7 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
         obj.insert("violation".into(), number(best.assessment.violation));
         let measurements = match (&summary, &stats) {
             (Some(s), Some(st)) => {
-                let extra = [
-                    ("method", serde_json::Value::from("event")),
-                    ("steps", serde_json::Value::from(st.steps)),
-                    ("rejected_steps", serde_json::Value::from(st.rejected)),
-                ];
-                serde_json::from_str(&output::json(s, &extra)).expect("valid JSON")
+                serde_json::from_str(&output::report(s, st, "event", true)).expect("valid JSON")
             }
             _ => serde_json::Value::Null,
         };
@@ -405,11 +400,8 @@ fn write_history(dir: &Path, problem: &Problem, outcome: &Outcome) -> anyhow::Re
         series,
         style: Style::Lines,
     };
-    for ext in ["png", "svg"] {
-        let path = dir.join(format!("convergence.{ext}"));
-        plot.write(&path)
-            .with_context(|| format!("cannot draw `{}`", path.display()))?;
-        written.push(path.display().to_string());
-    }
+    written.extend(output::save_figure(dir, "convergence", |path| {
+        plot.write(path)
+    })?);
     Ok(written)
 }

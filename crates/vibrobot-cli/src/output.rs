@@ -5,6 +5,7 @@ use std::io::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
+use vibrobot_core::integrate::RunStats;
 use vibrobot_core::model::two_mass::{Forces, Mode, TwoMass, DIM, U, V2, W, X2};
 use vibrobot_core::record::Sample;
 use vibrobot_core::{Summary, Value};
@@ -26,6 +27,36 @@ pub fn json(summary: &Summary, extra: &[(&str, serde_json::Value)]) -> String {
         obj.insert(k.to_string(), v.clone());
     }
     serde_json::Value::Object(obj).to_string()
+}
+
+/// What `simulate` prints for a run: one JSON object (every measurement, then the method and
+/// the integrator's step counts) with `json`, else the human summary.
+pub fn report(summary: &Summary, stats: &RunStats, method: &str, json: bool) -> String {
+    if json {
+        let extra = [
+            ("method", serde_json::Value::from(method)),
+            ("steps", serde_json::Value::from(stats.steps)),
+            ("rejected_steps", serde_json::Value::from(stats.rejected)),
+        ];
+        format!("{}\n", self::json(summary, &extra))
+    } else {
+        human(summary)
+    }
+}
+
+/// Write a figure as `dir/name.png` and `dir/name.svg` with `write`; returns the paths.
+pub fn save_figure<E: std::error::Error + Send + Sync + 'static>(
+    dir: &Path,
+    name: &str,
+    write: impl Fn(&Path) -> std::result::Result<(), E>,
+) -> Result<Vec<String>> {
+    let mut written = Vec::new();
+    for ext in ["png", "svg"] {
+        let path = dir.join(format!("{name}.{ext}"));
+        write(&path).with_context(|| format!("cannot draw `{}`", path.display()))?;
+        written.push(path.display().to_string());
+    }
+    Ok(written)
 }
 
 /// A short summary for people.
@@ -190,12 +221,7 @@ pub fn write_trajectory_with(
         ),
     ];
     for (name, fig) in &figures {
-        for ext in ["png", "svg"] {
-            let path = dir.join(format!("{name}.{ext}"));
-            fig.write(&path)
-                .with_context(|| format!("cannot draw `{}`", path.display()))?;
-            written.push(path.display().to_string());
-        }
+        written.extend(save_figure(dir, name, |path| fig.write(path))?);
     }
     Ok(written)
 }

@@ -245,16 +245,7 @@ pub fn simulate(
             result
         }
     };
-    if json {
-        let extra = [
-            ("method", serde_json::Value::from(method_name)),
-            ("steps", serde_json::Value::from(stats.steps)),
-            ("rejected_steps", serde_json::Value::from(stats.rejected)),
-        ];
-        println!("{}", output::json(&summary, &extra));
-    } else {
-        print!("{}", output::human(&summary));
-    }
+    print!("{}", output::report(&summary, &stats, method_name, json));
     Ok(())
 }
 
@@ -317,15 +308,7 @@ fn draw_schedule(
             panel("", "time t, s", "drive amplitude F, N", &ts, &force),
         ],
     };
-    let mut written = Vec::new();
-    for ext in ["png", "svg"] {
-        let path = dir.join(format!("schedule.{ext}"));
-        stack
-            .write(&path)
-            .with_context(|| format!("cannot draw `{}`", path.display()))?;
-        written.push(path.display().to_string());
-    }
-    Ok(written)
+    output::save_figure(dir, "schedule", |path| stack.write(path))
 }
 
 #[cfg(test)]

@@ -1084,6 +1084,18 @@ impl Problem {
 mod tests {
     use super::*;
 
+    /// An evaluator of `f` without constraints.
+    fn unconstrained(f: impl Fn(&[f64]) -> f64) -> impl FnMut(&[Vec<f64>]) -> Vec<Assessment> {
+        move |xs| {
+            xs.iter()
+                .map(|x| Assessment {
+                    objective: f(x),
+                    violation: 0.0,
+                })
+                .collect()
+        }
+    }
+
     /// Minimum of a smooth bowl at a known point.
     #[test]
     fn finds_the_minimum_of_a_shifted_bowl() {
@@ -1097,14 +1109,7 @@ mod tests {
             &[(-2.0, 2.0), (-3.0, 1.0)],
             Sense::Minimize,
             &settings,
-            |xs| {
-                xs.iter()
-                    .map(|x| Assessment {
-                        objective: f(x),
-                        violation: 0.0,
-                    })
-                    .collect()
-            },
+            unconstrained(f),
         )
         .unwrap();
         let b = out.best();
@@ -1132,14 +1137,12 @@ mod tests {
             xtol: 1e-9,
             ..Settings::default()
         };
-        let out = search(&[(-2.0, 2.0); 3], Sense::Minimize, &settings, |xs| {
-            xs.iter()
-                .map(|x| Assessment {
-                    objective: f(x),
-                    violation: 0.0,
-                })
-                .collect()
-        })
+        let out = search(
+            &[(-2.0, 2.0); 3],
+            Sense::Minimize,
+            &settings,
+            unconstrained(f),
+        )
         .unwrap();
         let b = out.best();
         for v in &b.x {
@@ -1253,14 +1256,7 @@ mod tests {
                 &[(0.0, 1.0), (0.0, 1.0)],
                 Sense::Minimize,
                 &settings,
-                |xs| {
-                    xs.iter()
-                        .map(|x| Assessment {
-                            objective: x[0] + x[1],
-                            violation: 0.0,
-                        })
-                        .collect()
-                },
+                unconstrained(|x| x[0] + x[1]),
             )
             .unwrap();
             assert!(out.trials.len() <= budget, "{budget}");
