@@ -4,10 +4,13 @@
 //! that could not finish (Zeno behaviour, step-size underflow), 2 bad input, 130 a sweep
 //! interrupted by a signal (its finished points kept for `--resume`).
 
+mod control_cmd;
+mod optimize_cmd;
 mod output;
 mod plot;
 mod reproduce;
 mod scenario;
+mod schedule;
 mod sweep_cmd;
 mod table;
 
@@ -45,6 +48,10 @@ enum Command {
     Merge(sweep_cmd::MergeArgs),
     /// Run the paper's cases and write a report of its values beside ours.
     Reproduce(reproduce::ReproduceArgs),
+    /// Search a box of parameters for the best design under constraints.
+    Optimize(optimize_cmd::OptimizeArgs),
+    /// Find the drive (F, omega) that moves the robot at a target speed.
+    Control(control_cmd::ControlArgs),
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -90,6 +97,10 @@ struct SimulateArgs {
     /// Also write trajectory.csv and plots (PNG and SVG) into DIR.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
+    /// Drive the robot with a schedule of F and omega over time (TOML: [[stage]] tables with
+    /// until, F, omega, ramp); with --out also draws schedule.png.
+    #[arg(long, value_name = "SCHEDULE.toml")]
+    schedule: Option<PathBuf>,
 }
 
 /// A failure, classified for the exit code.
@@ -122,6 +133,8 @@ fn main() -> ExitCode {
         Command::Sweep(args) => sweep_cmd::sweep(args),
         Command::Merge(args) => sweep_cmd::merge(args),
         Command::Reproduce(args) => reproduce::reproduce(args),
+        Command::Optimize(args) => optimize_cmd::optimize(args),
+        Command::Control(args) => control_cmd::control(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -214,6 +227,10 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
         MethodArg::Adaptive => "adaptive",
         MethodArg::Timestep => "timestep",
     };
+    if let Some(file) = &args.schedule {
+        let out = args.out.as_deref();
+        return schedule::simulate(file, &params, &options, method_name, args.json, out);
+    }
     let (summary, stats) = if let Some(dir) = &args.out {
         // Dense enough to draw: 200 samples per excitation period, at least 2000 in all.
         let spacing = (params.period() / 200.0).min(params.t_end / 2000.0);
@@ -229,15 +246,9 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
     } else {
         simulate_with_stats(&params, &options, &mut ())?
     };
-    if args.json {
-        let extra = [
-            ("method", serde_json::Value::from(method_name)),
-            ("steps", serde_json::Value::from(stats.steps)),
-            ("rejected_steps", serde_json::Value::from(stats.rejected)),
-        ];
-        println!("{}", output::json(&summary, &extra));
-    } else {
-        print!("{}", output::human(&summary));
-    }
+    print!(
+        "{}",
+        output::report(&summary, &stats, method_name, args.json)
+    );
     Ok(())
 }

@@ -5,7 +5,8 @@ use std::io::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use vibrobot_core::model::two_mass::{Mode, TwoMass, DIM, U, V2, W, X2};
+use vibrobot_core::integrate::RunStats;
+use vibrobot_core::model::two_mass::{Forces, Mode, TwoMass, DIM, U, V2, W, X2};
 use vibrobot_core::record::Sample;
 use vibrobot_core::{Summary, Value};
 
@@ -26,6 +27,51 @@ pub fn json(summary: &Summary, extra: &[(&str, serde_json::Value)]) -> String {
         obj.insert(k.to_string(), v.clone());
     }
     serde_json::Value::Object(obj).to_string()
+}
+
+/// What `simulate` prints for a run: one JSON object (every measurement, then the method and
+/// the integrator's step counts) with `json`, else the human summary.
+pub fn report(summary: &Summary, stats: &RunStats, method: &str, json: bool) -> String {
+    if json {
+        let extra = [
+            ("method", serde_json::Value::from(method)),
+            ("steps", serde_json::Value::from(stats.steps)),
+            ("rejected_steps", serde_json::Value::from(stats.rejected)),
+        ];
+        format!("{}\n", self::json(summary, &extra))
+    } else {
+        human(summary)
+    }
+}
+
+/// Write a figure as `dir/name.png` and `dir/name.svg` with `write`; returns the paths.
+pub fn save_figure<E: std::error::Error + Send + Sync + 'static>(
+    dir: &Path,
+    name: &str,
+    write: impl Fn(&Path) -> std::result::Result<(), E>,
+) -> Result<Vec<String>> {
+    let names = figure_files(dir, name, &["png", "svg"], write)?;
+    Ok(names
+        .iter()
+        .map(|n| dir.join(n).display().to_string())
+        .collect())
+}
+
+/// Write a figure as `dir/stem.EXT` for each extension with `write`; returns the file names.
+pub fn figure_files<E: std::error::Error + Send + Sync + 'static>(
+    dir: &Path,
+    stem: &str,
+    exts: &[&str],
+    write: impl Fn(&Path) -> std::result::Result<(), E>,
+) -> Result<Vec<String>> {
+    let mut written = Vec::new();
+    for ext in exts {
+        let file = format!("{stem}.{ext}");
+        let path = dir.join(&file);
+        write(&path).with_context(|| format!("cannot draw `{}`", path.display()))?;
+        written.push(file);
+    }
+    Ok(written)
 }
 
 /// A short summary for people.
@@ -88,6 +134,16 @@ pub fn write_trajectory(
     model: &TwoMass,
     rows: &[Sample<DIM, Mode>],
 ) -> Result<Vec<String>> {
+    write_trajectory_with(dir, |t, x, mode| model.forces(t, x, mode), rows)
+}
+
+/// As [`write_trajectory`], with the forces of each row from `forces` (a drive that changes in
+/// time has one model per span).
+pub fn write_trajectory_with(
+    dir: &Path,
+    forces: impl Fn(f64, &[f64; DIM], Mode) -> Forces,
+    rows: &[Sample<DIM, Mode>],
+) -> Result<Vec<String>> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create output directory `{}`", dir.display()))?;
     let csv_path = dir.join("trajectory.csv");
@@ -103,7 +159,7 @@ pub fn write_trajectory(
         Vec::with_capacity(n),
     );
     for r in rows {
-        let f = model.forces(r.t, &r.x, r.mode);
+        let f = forces(r.t, &r.x, r.mode);
         let (body, platform) = (r.x[X2] + r.x[U], r.x[X2]);
         writeln!(
             w,
@@ -204,13 +260,12 @@ pub fn write_trajectory_plots(
     ];
     let mut written = Vec::new();
     for (name, fig) in &figures {
-        for ext in exts {
-            let file = format!("{prefix}{name}.{ext}");
-            let path = dir.join(&file);
-            fig.write(&path)
-                .with_context(|| format!("cannot draw `{}`", path.display()))?;
-            written.push(file);
-        }
+        written.extend(figure_files(
+            dir,
+            &format!("{prefix}{name}"),
+            exts,
+            |path| fig.write(path),
+        )?);
     }
     Ok(written)
 }

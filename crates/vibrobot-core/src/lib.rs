@@ -15,7 +15,10 @@
 //! * [`observe`] — observers that receive the run as it is produced;
 //! * [`analysis`] — the measurements (speeds, impacts, stroke, energy balance);
 //! * [`simulate()`] — one call from parameters to a [`Summary`];
-//! * [`sweep`] — grids over any parameters, evaluated point by point.
+//! * [`sweep`] — grids over any parameters, evaluated point by point;
+//! * [`schedule`] — a drive whose amplitude and frequency change in time;
+//! * [`optimise`] — the best parameters in a box under constraints;
+//! * [`control`] — the drive `(F, ω)` for a target speed, from a speed map.
 //!
 //! ```
 //! use vibrobot_core::{simulate, Params, RunOptions};
@@ -30,14 +33,17 @@
 
 pub mod analysis;
 pub mod analytic;
+pub mod control;
 pub mod error;
 pub mod event;
 pub mod friction;
 pub mod integrate;
 pub mod model;
 pub mod observe;
+pub mod optimise;
 pub mod params;
 pub mod record;
+pub mod schedule;
 pub mod simulate;
 pub mod sweep;
 pub mod trig;
