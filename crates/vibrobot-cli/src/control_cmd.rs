@@ -258,7 +258,7 @@ fn speed_map(
     if let Some(path) = file {
         match write_atomically(&path, &map_text(&map, key)) {
             Ok(()) => source.file = Some(path),
-            Err(e) => eprintln!("warning: speed map not cached: {e:#}"),
+            Err(e) => eprintln!("warning: speed map not cached: {}", crate::cause_chain(&e)),
         }
     }
     (map, source)

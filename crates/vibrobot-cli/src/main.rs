@@ -139,18 +139,32 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(Failure::Input(e)) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", cause_chain(&e));
             ExitCode::from(2)
         }
         Err(Failure::Run(e)) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", cause_chain(&e));
             ExitCode::from(1)
         }
         Err(Failure::Interrupted(e)) => {
-            eprintln!("{e:#}");
+            eprintln!("{}", cause_chain(&e));
             ExitCode::from(130)
         }
     }
+}
+
+/// The error and its causes, each cause once: the library errors already name their source in
+/// their own message, so a cause whose text is already there is not repeated.
+fn cause_chain(e: &anyhow::Error) -> String {
+    let mut message = e.to_string();
+    for cause in e.chain().skip(1) {
+        let text = cause.to_string();
+        if !message.contains(&text) {
+            message.push_str(": ");
+            message.push_str(&text);
+        }
+    }
+    message
 }
 
 fn print_params() {

@@ -1147,3 +1147,21 @@ fn a_bad_schedule_exits_2_and_names_the_stage() {
     assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("cannot read schedule"), "{stderr}");
 }
+
+#[test]
+fn an_error_message_names_its_cause_once() {
+    // The library errors carry their source in their own text; the CLI must not repeat it.
+    let out = vibrobot()
+        .args(["simulate", "--set", "m=0"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(stderr.matches("is not allowed").count(), 1, "{stderr}");
+    let out = vibrobot()
+        .args(["sweep", "--grid", "m=0:1:3", "--out", "x.csv"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.matches("is not allowed").count(), 1, "{stderr}");
+}
