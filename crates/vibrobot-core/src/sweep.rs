@@ -401,22 +401,29 @@ impl Grid {
     /// a measurement's name, as `t_end` is), then every measurement of [`Summary::fields`],
     /// then `status`.
     pub fn column_names(&self) -> Vec<String> {
-        let fields = measurement_fields();
-        let mut names: Vec<String> = self
-            .axes
-            .iter()
-            .map(|a| {
-                if fields.iter().any(|(n, _)| *n == a.key) {
-                    format!("grid_{}", a.key)
-                } else {
-                    a.key.to_string()
-                }
-            })
-            .collect();
-        names.extend(fields.iter().map(|(n, _)| n.to_string()));
-        names.push("status".to_string());
-        names
+        column_names(self.axes.iter().map(|a| a.key))
     }
+}
+
+/// Column names of a sweep table over the grid keys `keys` (in axis order): each key (or
+/// `grid_KEY` where the key is also a measurement's name, as `t_end` is), then every
+/// measurement of [`Summary::fields`], then `status`. Shared by every front end, so that their
+/// tables have the same columns.
+pub fn column_names<'a>(keys: impl IntoIterator<Item = &'a str>) -> Vec<String> {
+    let fields = measurement_fields();
+    let mut names: Vec<String> = keys
+        .into_iter()
+        .map(|key| {
+            if fields.iter().any(|(n, _)| *n == key) {
+                format!("grid_{key}")
+            } else {
+                key.to_string()
+            }
+        })
+        .collect();
+    names.extend(fields.iter().map(|(n, _)| n.to_string()));
+    names.push("status".to_string());
+    names
 }
 
 /// The measurements of a run, in [`Summary::fields`] order, with their kind (a real number or

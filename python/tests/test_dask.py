@@ -1,0 +1,52 @@
+"""`vibrobot.dask.sweep` on a local Dask cluster of two worker processes on loopback."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import vibrobot
+import vibrobot.dask
+
+distributed = pytest.importorskip("distributed")
+
+
+@pytest.fixture(scope="module")
+def client():
+    cluster = distributed.LocalCluster(
+        n_workers=2,
+        threads_per_worker=1,
+        processes=True,
+        host="127.0.0.1",
+        dashboard_address=None,
+    )
+    client = distributed.Client(cluster)
+    try:
+        yield client
+    finally:
+        client.close()
+        cluster.close()
+
+
+GRID = {"omega": np.linspace(10, 60, 9), "F": np.linspace(50, 300, 4)}
+
+
+@pytest.mark.parametrize("chunks", [None, 1, 5, 36, 100])
+def test_the_dask_sweep_equals_the_local_sweep(client, chunks):
+    local = vibrobot.sweep(GRID, t_end=1)
+    remote = vibrobot.dask.sweep(client, GRID, chunks=chunks, t_end=1)
+    pd.testing.assert_frame_equal(remote, local, check_exact=True)
+
+
+def test_the_work_is_spread_over_both_workers(client):
+    assert len(client.scheduler_info()["workers"]) == 2
+    remote = vibrobot.dask.sweep(client, GRID, chunks=3, steady_periods=2, t_end=1)
+    pd.testing.assert_frame_equal(remote, vibrobot.sweep(GRID, steady_periods=2, t_end=1), check_exact=True)
+
+
+def test_bad_input_raises_before_any_task(client):
+    with pytest.raises(vibrobot.ParameterError) as info:
+        vibrobot.dask.sweep(client, {"omega": [10, -1]})
+    assert info.value.field == "omega"
+    with pytest.raises(vibrobot.ParameterError) as info:
+        vibrobot.dask.sweep(client, GRID, chunks=0)
+    assert info.value.field == "chunks"

@@ -1,0 +1,372 @@
+"""Simulate vibration-driven vibro-impact mobile robots: the two-mass robot of Korendiy (2018).
+
+The same simulator as the ``vibrobot`` command line, called from Python::
+
+    import numpy as np
+    import vibrobot
+
+    run = vibrobot.simulate(omega=50, F=300, t_end=5)
+    run.mean_speed, run.impacts          # the measurements of ``vibrobot simulate --json``
+    run.t, run.x2                        # the trajectory as numpy arrays
+
+    table = vibrobot.sweep(grid={"omega": np.linspace(10, 60, 51)}, F=100)
+    # a pandas DataFrame with the columns of ``vibrobot sweep``'s CSV
+
+Parameters are keyword arguments with the keys of ``vibrobot params`` (``m M c c1 mu mu1 delta
+ratio F omega xi f1 f2 g x1_0 v1_0 x2_0 v2_0 t_end``), in SI units; :class:`Params` lists them
+with their defaults and units. Bad input raises :class:`ParameterError` (a ``ValueError``) whose
+``field`` names the parameter or option; a run that cannot finish raises
+:class:`SimulationError`.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from ._core import ParameterError, SimulationError
+
+__version__ = _core.__version__
+
+__all__ = [
+    "Params",
+    "ParameterError",
+    "Run",
+    "SimulationError",
+    "simulate",
+    "sweep",
+    "MEASUREMENTS",
+    "grid_size",
+]
+
+_SPECS = _core.param_specs()
+_KEYS = tuple(s[0] for s in _SPECS)
+_COUNTS = frozenset(_core.count_fields())
+#: Names of the measurements of a run, in the order of ``vibrobot simulate --json``.
+MEASUREMENTS: Tuple[str, ...] = (
+    "t_end",
+    "x1_end",
+    "v1_end",
+    "x2_end",
+    "v2_end",
+    "mean_speed",
+    "steady_speed",
+    "steady_periods",
+    "impacts",
+    "segments",
+    "min_rel_disp",
+    "max_rel_disp",
+    "stick_fraction",
+    "drive_work",
+    "friction_loss",
+    "damping_loss",
+    "energy_residual",
+)
+
+
+def _error(field: str, message: str) -> ParameterError:
+    e = ParameterError(message)
+    e.field = field
+    return e
+
+
+def _number(key: str, value: Any) -> float:
+    """``value`` as a float, or a ParameterError naming ``key``."""
+    if isinstance(value, (bool, np.bool_)) or isinstance(value, (str, bytes)):
+        raise _error(key, f"parameter `{key}` = {value!r} is not a number")
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise _error(key, f"parameter `{key}` = {value!r} is not a number") from None
+
+
+def _checked(key: str, value: Any) -> float:
+    return _core.check_param(key, _number(key, value))
+
+
+class Params:
+    """The robot's parameters (equation (8) of the paper), validated, in SI units.
+
+    ``Params()`` holds the paper's input data; keyword arguments override any key of
+    ``vibrobot params``. Every assignment is checked: an unknown key or a value outside the
+    parameter's domain raises :class:`ParameterError` naming the key. The repr shows the units.
+
+    >>> p = Params(omega=50)
+    >>> p.omega, p.F
+    (50.0, 100.0)
+    """
+
+    #: ``{key: (meaning, default, unit, allowed values)}`` for every parameter.
+    SPECS: Dict[str, Tuple[str, float, str, str]] = {
+        s[0]: (s[1], s[2], s[3], s[4]) for s in _SPECS
+    }
+
+    __slots__ = ("_values",)
+
+    def __init__(self, **values: float) -> None:
+        object.__setattr__(self, "_values", {k: s[2] for k, s in zip(_KEYS, _SPECS)})
+        for k, v in values.items():
+            setattr(self, k, v)
+
+    def __getattr__(self, key: str) -> float:
+        values = object.__getattribute__(self, "_values")
+        if key in values:
+            return values[key]
+        raise AttributeError(f"Params has no parameter `{key}`; known: {', '.join(_KEYS)}")
+
+    def __setattr__(self, key: str, value: float) -> None:
+        self._values[key] = _checked(key, value)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, Params) and self._values == other._values
+
+    def __repr__(self) -> str:
+        parts = []
+        for k in _KEYS:
+            unit = self.SPECS[k][2]
+            parts.append(f"{k}={self._values[k]!r}" + ("" if unit == "-" else f" {unit}"))
+        return "Params(" + ", ".join(parts) + ")"
+
+    def to_dict(self) -> Dict[str, float]:
+        """Every parameter, ``{key: value}``, in the table's order."""
+        return dict(self._values)
+
+    def replace(self, **values: float) -> "Params":
+        """A copy with ``values`` set."""
+        return Params(**{**self._values, **values})
+
+    @staticmethod
+    def describe() -> str:
+        """The table of ``vibrobot params``: key, meaning, default, unit."""
+        lines = [f"{'key':<8} {'meaning':<58} {'default':>9}  unit"]
+        for key, meaning, default, unit, _ in _SPECS:
+            lines.append(f"{key:<8} {meaning:<58} {default:>9}  {unit}")
+        return "\n".join(lines)
+
+
+def _merge_params(params: Optional[Params], values: Mapping[str, Any]) -> List[Tuple[str, float]]:
+    """``params`` (or the defaults) overridden by ``values``, as ``(key, value)`` pairs; each
+    value checked and named."""
+    out: Dict[str, float] = {} if params is None else params.to_dict()
+    if params is not None and not isinstance(params, Params):
+        raise TypeError(f"params must be a vibrobot.Params, not {type(params).__name__}")
+    for k, v in values.items():
+        out[k] = _checked(k, v)
+    return list(out.items())
+
+
+def _option(name: str, value: Any, kind: type) -> Any:
+    if value is None:
+        return None
+    if kind is int:
+        if isinstance(value, bool) or not float(value).is_integer() or value < 0:
+            raise _error(name, f"option `{name}` = {value!r} is not allowed: expected a whole number >= 0")
+        return int(value)
+    v = _number(name, value)
+    return v
+
+
+class Run:
+    """One run: every measurement of ``vibrobot simulate --json`` as an attribute, and the
+    recorded trajectory as numpy arrays.
+
+    Attributes ``t, x1, v1, x2, v2`` (float64, s, m, m/s), ``mode`` (the mode code
+    ``ground/body/stop`` of each sample, as in ``trajectory.csv``) and ``event`` (bool: the
+    sample is a mode switch) all have one entry per sample; they are empty when the run was made
+    with ``record=False``. ``method``, ``steps`` and ``rejected_steps`` are the integrator's.
+    """
+
+    t: np.ndarray
+    x1: np.ndarray
+    v1: np.ndarray
+    x2: np.ndarray
+    v2: np.ndarray
+    mode: np.ndarray
+    event: np.ndarray
+
+    def __init__(self, fields: Dict[str, Any], trajectory: Optional[tuple], params: Params):
+        self._fields = fields
+        self.params = params
+        if trajectory is None:
+            empty = np.empty(0, dtype=np.float64)
+            self.t = self.x1 = self.v1 = self.x2 = self.v2 = empty
+            self.mode = np.empty(0, dtype=str)
+            self.event = np.empty(0, dtype=bool)
+        else:
+            cols, modes, events = trajectory
+            self.t, self.x1, self.v1, self.x2, self.v2 = (
+                np.frombuffer(c, dtype=np.float64) for c in cols
+            )
+            self.mode = np.asarray(modes, dtype=str)
+            self.event = np.frombuffer(events, dtype=np.uint8).astype(bool)
+        for k, v in fields.items():
+            setattr(self, k, v)
+
+    def summary(self) -> Dict[str, Any]:
+        """The object ``vibrobot simulate --json`` prints: every measurement, then ``method``,
+        ``steps``, ``rejected_steps``."""
+        return dict(self._fields)
+
+    def to_pandas(self):
+        """The trajectory as a pandas DataFrame with columns ``t, x1, v1, x2, v2, mode, event``
+        (needs pandas)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("Run.to_pandas() needs pandas: pip install pandas") from e
+        return pd.DataFrame(
+            {
+                "t": self.t,
+                "x1": self.x1,
+                "v1": self.v1,
+                "x2": self.x2,
+                "v2": self.v2,
+                "mode": self.mode,
+                "event": self.event,
+            }
+        )
+
+    def __repr__(self) -> str:
+        return (
+            f"Run(t_end={self.t_end} s, mean_speed={self.mean_speed} m/s, "
+            f"steady_speed={self.steady_speed} m/s, impacts={self.impacts}, "
+            f"samples={len(self.t)})"
+        )
+
+
+def simulate(
+    params: Optional[Params] = None,
+    *,
+    method: str = "event",
+    rtol: Optional[float] = None,
+    dt: Optional[float] = None,
+    max_steps: Optional[int] = None,
+    steady_periods: Optional[int] = None,
+    record: bool = True,
+    spacing: Optional[float] = None,
+    **values: float,
+) -> Run:
+    """Simulate one run, as ``vibrobot simulate``.
+
+    ``params`` (default: the paper's input data) overridden by keyword parameters (``omega=50,
+    F=300, t_end=10``, any key of :class:`Params`). ``method`` is ``"event"`` (closed-form
+    segments, the reference), ``"adaptive"`` (DOP853 segments, tolerance ``rtol``, default 1e-10)
+    or ``"timestep"`` (Moreau–Jean, step ``dt``, default 1e-5 s); ``max_steps`` bounds the
+    event-driven integrators; ``steady_periods`` is the steady-speed window in excitation
+    periods (default: the last half of the run). With ``record=True`` the trajectory is sampled
+    every ``spacing`` seconds (default: 200 samples per period, at least 2000 in all, as
+    ``vibrobot simulate --out``) and at every mode switch. The GIL is released during the run.
+    """
+    merged = _merge_params(params, values)
+    fields, trajectory = _core.simulate_run(
+        merged,
+        str(method),
+        _option("rtol", rtol, float),
+        _option("dt", dt, float),
+        _option("max_steps", max_steps, int),
+        _option("steady_periods", steady_periods, int),
+        bool(record),
+        _option("spacing", spacing, float),
+    )
+    return Run(fields, trajectory, Params(**dict(merged)))
+
+
+GridSpec = Mapping[str, Union[Sequence[float], np.ndarray, float]]
+
+
+def _axes(grid: GridSpec, fixed: Mapping[str, Any]) -> List[Tuple[str, List[float]]]:
+    if not isinstance(grid, Mapping) or len(grid) == 0:
+        raise _error("grid", "grid must be a non-empty dict {key: values}")
+    axes = []
+    for key, values in grid.items():
+        if key in fixed:
+            raise _error(key, f"`{key}` is both a grid key and a fixed parameter: a key is either swept or set")
+        arr = np.atleast_1d(np.asarray(values))
+        if arr.ndim != 1:
+            raise _error(key, f"grid key `{key}` needs a 1-D sequence of values")
+        if arr.size == 0:
+            raise _error(key, f"grid key `{key}` has no values")
+        axes.append((key, [_checked(key, v) for v in arr.tolist()]))
+    return axes
+
+
+def _frame(names: List[str], columns: List[bytes], statuses: List[str], n_grid: int):
+    try:
+        import pandas as pd
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError("vibrobot.sweep returns a pandas DataFrame: pip install pandas") from e
+    data: Dict[str, Any] = {}
+    for k, (name, col) in enumerate(zip(names, columns)):
+        arr = np.frombuffer(col, dtype=np.float64)
+        # Counts are integers, as in the CSV, unless a failed point left them empty.
+        if k >= n_grid and name in _COUNTS and not np.isnan(arr).any():
+            arr = arr.astype(np.int64)
+        data[name] = arr
+    data[names[-1]] = np.asarray(statuses, dtype=object)
+    return pd.DataFrame(data, columns=names)
+
+
+def _sweep_columns(
+    axes: List[Tuple[str, List[float]]],
+    base: List[Tuple[str, float]],
+    steady_periods: Optional[int],
+    threads: Optional[int],
+    indices: Optional[Sequence[int]],
+):
+    return _core.sweep_points(
+        axes,
+        base,
+        _option("steady_periods", steady_periods, int),
+        _option("threads", threads, int),
+        None if indices is None else [int(i) for i in indices],
+    )
+
+
+def sweep(
+    grid: GridSpec,
+    params: Optional[Params] = None,
+    *,
+    steady_periods: Optional[int] = None,
+    threads: Optional[int] = None,
+    **fixed: float,
+):
+    """Simulate every point of a grid, in parallel, as ``vibrobot sweep``.
+
+    ``grid`` maps parameter keys to their values (``{"omega": np.linspace(10, 60, 51), "F":
+    [100, 200]}``); several keys make a full factorial, the first key varying slowest.
+    ``params`` and the keyword parameters ``fixed`` apply to every point (a key is either swept
+    or fixed). Points run on ``threads`` worker threads (default one per core) with the GIL
+    released; a point that cannot finish does not stop the sweep: its ``status`` holds the
+    error and its measurements are NaN.
+
+    Returns a pandas DataFrame with the columns of ``vibrobot sweep``'s CSV, in the same order
+    and with the same values: the grid keys (``grid_t_end`` for a swept ``t_end``), every
+    measurement of :func:`simulate` (counts as int64 unless a point failed), and ``status``
+    (``"ok"`` or the error). For a grid of ``np.linspace`` axes it equals
+    ``pandas.read_csv(..., float_precision="round_trip")`` of the CLI's file for the same grid
+    (``--grid KEY=START:STOP:COUNT``), up to the dtype of columns whose values are all whole.
+    """
+    axes = _axes(grid, fixed)
+    base = _merge_params(params, fixed)
+    names, columns, statuses = _sweep_columns(axes, base, steady_periods, threads, None)
+    return _frame(names, columns, statuses, len(axes))
+
+
+def grid_size(grid: GridSpec) -> int:
+    """Number of points of ``grid`` (the product of its axes' lengths)."""
+    return math.prod(len(np.atleast_1d(np.asarray(v))) for v in grid.values())
+
+
+def _sweep_chunk(
+    axes: List[Tuple[str, List[float]]],
+    base: List[Tuple[str, float]],
+    steady_periods: Optional[int],
+    threads: Optional[int],
+    indices: Iterable[int],
+):
+    """The rows ``indices`` of a sweep, as a DataFrame (one task of :mod:`vibrobot.dask`)."""
+    names, columns, statuses = _sweep_columns(axes, base, steady_periods, threads, list(indices))
+    return _frame(names, columns, statuses, len(axes))

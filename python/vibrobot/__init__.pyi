@@ -1,0 +1,126 @@
+"""Type stubs of the vibrobot package (see ``vibrobot/__init__.py`` for the documentation)."""
+
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+MEASUREMENTS: Tuple[str, ...]
+
+GridSpec = Mapping[str, Union[Sequence[float], npt.NDArray[np.float64], float]]
+
+class ParameterError(ValueError):
+    """A parameter or option that cannot be used."""
+
+    field: str
+    """The parameter's key or the option's keyword."""
+
+class SimulationError(RuntimeError):
+    """A run that could not finish (Zeno behaviour, step-size underflow, step limit)."""
+
+class Params:
+    """The robot's parameters, validated, in SI units (defaults: the paper's input data)."""
+
+    SPECS: Dict[str, Tuple[str, float, str, str]]
+    m: float
+    """Exciting (inner) body mass, kg. Default 0.25."""
+    M: float
+    """Platform mass (without the inner body), kg. Default 5.5."""
+    c: float
+    """Main spring stiffness, N/m. Default 100."""
+    c1: float
+    """Restricting spring stiffness, N/m. Default 3000."""
+    mu: float
+    """Viscous damping of the main spring, N·s/m. Default 0."""
+    mu1: float
+    """Viscous damping of the restricting spring, N·s/m. Default 0."""
+    delta: float
+    """Clearance (free length of the main spring), m. Default 0.04."""
+    ratio: float
+    """Fraction of delta at which the restricting spring engages, in (0, 1]. Default 0.85."""
+    F: float
+    """Excitation amplitude, N. Default 100."""
+    omega: float
+    """Excitation circular frequency, rad/s. Default 30."""
+    xi: float
+    """Excitation initial phase, rad. Default 0."""
+    f1: float
+    """Friction coefficient platform–ground. Default 0.17."""
+    f2: float
+    """Friction coefficient body–platform. Default 0.17."""
+    g: float
+    """Gravitational acceleration, m/s². Default 9.81."""
+    x1_0: float
+    """Initial body position, m. Default 0."""
+    v1_0: float
+    """Initial body velocity, m/s. Default 0."""
+    x2_0: float
+    """Initial platform position, m. Default 0."""
+    v2_0: float
+    """Initial platform velocity, m/s. Default 0."""
+    t_end: float
+    """Simulated time, s. Default 5."""
+    def __init__(self, **values: float) -> None: ...
+    def to_dict(self) -> Dict[str, float]: ...
+    def replace(self, **values: float) -> "Params": ...
+    @staticmethod
+    def describe() -> str: ...
+
+class Run:
+    """One run: the measurements as attributes, the trajectory as numpy arrays."""
+
+    params: Params
+    t: npt.NDArray[np.float64]
+    x1: npt.NDArray[np.float64]
+    v1: npt.NDArray[np.float64]
+    x2: npt.NDArray[np.float64]
+    v2: npt.NDArray[np.float64]
+    mode: npt.NDArray[np.str_]
+    event: npt.NDArray[np.bool_]
+    t_end: float
+    x1_end: float
+    v1_end: float
+    x2_end: float
+    v2_end: float
+    mean_speed: float
+    steady_speed: float
+    steady_periods: int
+    impacts: int
+    segments: int
+    min_rel_disp: float
+    max_rel_disp: float
+    stick_fraction: float
+    drive_work: float
+    friction_loss: float
+    damping_loss: float
+    energy_residual: float
+    method: str
+    steps: int
+    rejected_steps: int
+    def summary(self) -> Dict[str, Any]: ...
+    def to_pandas(self) -> Any: ...
+
+def simulate(
+    params: Optional[Params] = None,
+    *,
+    method: str = "event",
+    rtol: Optional[float] = None,
+    dt: Optional[float] = None,
+    max_steps: Optional[int] = None,
+    steady_periods: Optional[int] = None,
+    record: bool = True,
+    spacing: Optional[float] = None,
+    **values: float,
+) -> Run: ...
+def sweep(
+    grid: GridSpec,
+    params: Optional[Params] = None,
+    *,
+    steady_periods: Optional[int] = None,
+    threads: Optional[int] = None,
+    **fixed: float,
+) -> Any:
+    """A pandas DataFrame with the columns of ``vibrobot sweep``'s CSV."""
+
+def grid_size(grid: GridSpec) -> int: ...

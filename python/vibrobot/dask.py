@@ -1,0 +1,67 @@
+"""Sweeps over a Dask ``distributed`` cluster.
+
+:func:`sweep` splits a grid's points into chunks of consecutive indices, evaluates each chunk
+on a worker with :func:`vibrobot.sweep`'s code, and gathers one DataFrame in grid order. Since a
+point's row depends on its index alone, the result equals the local :func:`vibrobot.sweep` for
+any chunking and any number of workers. The workers need ``vibrobot`` installed (the same
+wheel as the client)::
+
+    from distributed import Client, LocalCluster
+    import numpy as np
+    import vibrobot.dask
+
+    with LocalCluster(n_workers=2, threads_per_worker=1) as cluster, Client(cluster) as client:
+        table = vibrobot.dask.sweep(client, {"omega": np.linspace(10, 60, 101)}, F=100)
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Optional
+
+from . import GridSpec, Params, _axes, _merge_params, _option, _sweep_chunk, grid_size
+
+__all__ = ["sweep"]
+
+
+def sweep(
+    client: Any,
+    grid: GridSpec,
+    params: Optional[Params] = None,
+    *,
+    chunks: Optional[int] = None,
+    threads_per_task: int = 1,
+    steady_periods: Optional[int] = None,
+    **fixed: float,
+):
+    """Evaluate ``grid`` (as :func:`vibrobot.sweep`) on the workers of ``client``, a
+    ``distributed.Client``.
+
+    ``chunks`` is the number of points per task (default: about four tasks per worker thread,
+    so that a slow chunk does not leave the other workers idle); each task runs its points on
+    ``threads_per_task`` threads (default 1: Dask's worker threads are the parallelism).
+    Returns the same DataFrame as ``vibrobot.sweep(grid, params, **fixed)``.
+    """
+    import pandas as pd
+
+    axes = _axes(grid, fixed)
+    base = _merge_params(params, fixed)
+    steady = _option("steady_periods", steady_periods, int)
+    total = grid_size(grid)
+    if chunks is None:
+        slots = sum(client.nthreads().values()) or 1
+        chunks = max(1, math.ceil(total / (4 * slots)))
+    chunks = _option("chunks", chunks, int)
+    if chunks < 1:
+        from . import _error
+
+        raise _error("chunks", f"option `chunks` = {chunks} is not allowed: use at least 1 point per task")
+    ranges = [range(s, min(s + chunks, total)) for s in range(0, total, chunks)]
+    # Scatter the grid once instead of pickling it into every task.
+    axes_f, base_f = client.scatter([axes, base], broadcast=True, hash=False)
+    futures = [
+        client.submit(_sweep_chunk, axes_f, base_f, steady, threads_per_task, r, pure=False)
+        for r in ranges
+    ]
+    parts = client.gather(futures)
+    return pd.concat(parts, ignore_index=True)
