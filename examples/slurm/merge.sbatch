@@ -8,5 +8,10 @@
 set -euo pipefail
 
 VIBROBOT=${VIBROBOT:-vibrobot}
+# The parts' folder and the result (as in sweep-array.sbatch, from the environment);
+# VIBROBOT_PLOT= (empty) draws nothing.
+PARTS=${VIBROBOT_PARTS:-parts}
+OUT=${VIBROBOT_OUT:-map.parquet}
+PLOT=${VIBROBOT_PLOT-map.png}
 
-"$VIBROBOT" merge parts/map-*.csv --out map.parquet --plot map.png
+"$VIBROBOT" merge "$PARTS"/map-*.csv --out "$OUT" ${PLOT:+--plot "$PLOT"}

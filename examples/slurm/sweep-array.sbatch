@@ -19,13 +19,18 @@
 set -euo pipefail
 
 VIBROBOT=${VIBROBOT:-vibrobot}
+# The grid, the simulated time and the parts' folder; sbatch passes the environment on, so
+# `VIBROBOT_GRID="--grid omega=10:60:20" sbatch ...` runs a smaller map (scripts/slurm-test.sh).
+GRID=${VIBROBOT_GRID:-"--grid omega=10:60:1000 --grid F=50:300:1000"}
+PARTS=${VIBROBOT_PARTS:-parts}
 # Shards are numbered from 0, like the array above (--array=0-15 gives 16 tasks).
 SHARD="$SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT"
 
+# shellcheck disable=SC2086 # GRID is several words
 "$VIBROBOT" sweep \
-    --grid omega=10:60:1000 --grid F=50:300:1000 \
-    --t-end 5 \
+    $GRID \
+    --t-end "${VIBROBOT_T_END:-5}" \
     --threads "${SLURM_CPUS_PER_TASK:-1}" \
     --shard "$SHARD" \
     --resume \
-    --out "parts/map-$SLURM_ARRAY_TASK_ID.csv"
+    --out "$PARTS/map-$SLURM_ARRAY_TASK_ID.csv"
