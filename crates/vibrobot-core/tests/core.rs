@@ -631,3 +631,35 @@ fn a_run_that_records_nothing_allocates_nothing() {
     });
     assert_eq!(n, 0, "time-stepping");
 }
+
+#[test]
+fn stroboscopic_samples_equal_runs_to_those_times() {
+    // observe::Sampler samples the state once per excitation period from the dense output of
+    // the pieces; the sample at t = k·T must equal a run that ends at k·T (same segments up to
+    // there), to round-off of the closed form: 1e-12 m.
+    use vibrobot_core::observe::Sampler;
+    let p = Params::default();
+    let period = p.period();
+    let mut samples: Vec<(u64, f64, f64)> = Vec::new();
+    let mut sampler = Sampler::new(0.0, period, |k: u64, t: f64, x: &[f64; 7]| {
+        samples.push((k, t, x[X2]));
+        Flow::Continue
+    });
+    simulate(&p, &closed(), &mut sampler).unwrap();
+    // 5 s holds 23 whole periods (T = 0.2094 s): samples k = 0..=23, at k·T by index.
+    assert_eq!(samples.len(), 24);
+    for (i, &(k, t, _)) in samples.iter().enumerate() {
+        assert_eq!(k, i as u64);
+        assert_eq!(t, k as f64 * period);
+    }
+    for k in [3usize, 11, 23] {
+        let mut q = p;
+        q.t_end = samples[k].1;
+        let x2 = run(&q, &closed()).x2_end;
+        assert!(
+            (samples[k].2 - x2).abs() < 1e-12,
+            "k = {k}: {} vs {x2}",
+            samples[k].2
+        );
+    }
+}
