@@ -3,6 +3,7 @@
 import os
 import pathlib
 import subprocess
+import threading
 
 import pandas as pd
 import pytest
@@ -29,3 +30,23 @@ def cli():
         return subprocess.run([exe, *map(str, args)], capture_output=True, text=True, check=check)
 
     return run
+
+
+def ticks_while(call):
+    """How often a pure-Python thread got to run while `call()` ran in this one: many ticks mean
+    the call released the GIL."""
+    ticks = []
+    done = threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks.append(1)
+
+    counter = threading.Thread(target=count)
+    counter.start()
+    try:
+        call()
+    finally:
+        done.set()
+        counter.join()
+    return len(ticks)

@@ -2,14 +2,13 @@
 
 import json
 import sys
-import threading
 
 import numpy as np
 import pandas as pd
 import pytest
 
 import vibrobot
-from conftest import EXACT
+from conftest import EXACT, ticks_while
 
 
 def test_the_package_is_the_installed_wheel():
@@ -137,18 +136,4 @@ def test_params_defaults_validation_and_units():
 
 
 def test_simulate_releases_the_gil():
-    ticks = []
-    done = threading.Event()
-
-    def count():
-        while not done.is_set():
-            ticks.append(1)
-
-    counter = threading.Thread(target=count)
-    counter.start()
-    try:
-        vibrobot.simulate(t_end=20, record=False)
-    finally:
-        done.set()
-        counter.join()
-    assert len(ticks) > 1000
+    assert ticks_while(lambda: vibrobot.simulate(t_end=20, record=False)) > 1000

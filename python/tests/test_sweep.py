@@ -1,13 +1,11 @@
 """`vibrobot.sweep` against `vibrobot sweep`'s CSV."""
 
-import threading
-
 import numpy as np
 import pandas as pd
 import pytest
 
 import vibrobot
-from conftest import EXACT
+from conftest import EXACT, ticks_while
 
 
 def read_cli(path):
@@ -87,18 +85,4 @@ def test_bad_grids_raise_naming_the_field(grid, fixed, field):
 
 
 def test_sweep_releases_the_gil():
-    ticks = []
-    done = threading.Event()
-
-    def count():
-        while not done.is_set():
-            ticks.append(1)
-
-    counter = threading.Thread(target=count)
-    counter.start()
-    try:
-        vibrobot.sweep({"omega": np.linspace(10, 60, 40)}, threads=1)
-    finally:
-        done.set()
-        counter.join()
-    assert len(ticks) > 1000
+    assert ticks_while(lambda: vibrobot.sweep({"omega": np.linspace(10, 60, 40)}, threads=1)) > 1000
