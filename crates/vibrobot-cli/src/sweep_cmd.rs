@@ -496,19 +496,12 @@ fn evaluate_point(grid: &Grid, base: &Params, options: &RunOptions, index: u64) 
     let values = grid.values(index);
     match std::panic::catch_unwind(|| grid.evaluate(base, options, index)) {
         Ok(outcome) => Row::new(index, values, &outcome),
-        Err(payload) => {
-            let msg = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_default();
-            Row {
-                index,
-                grid: values,
-                fields: None,
-                status: format!("internal error (panic): {msg}"),
-            }
-        }
+        Err(payload) => Row {
+            index,
+            grid: values,
+            fields: None,
+            status: vibrobot_core::sweep::panic_status(payload.as_ref()),
+        },
     }
 }
 

@@ -440,6 +440,17 @@ pub fn status(outcome: &Result<Summary, SimError>) -> String {
     }
 }
 
+/// The `status` text of a point whose run panicked, from the panic's payload (a bug, reported
+/// per point rather than stopping a sweep).
+pub fn panic_status(payload: &(dyn std::any::Any + Send)) -> String {
+    let msg = payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_default();
+    format!("internal error (panic): {msg}")
+}
+
 /// How a grid is split between shards.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Layout {

@@ -20,7 +20,7 @@ use vibrobot_core::integrate::{EventDriven, MoreauJean};
 use vibrobot_core::model::two_mass::{Mode, DIM, U, V2, W, X2};
 use vibrobot_core::params::{self, PARAMS};
 use vibrobot_core::record::Recorder;
-use vibrobot_core::sweep::{column_names, status};
+use vibrobot_core::sweep::{column_names, panic_status, status};
 use vibrobot_core::{
     simulate, simulate_with_stats, Method, ParamError, Params, RunOptions, SimError, Summary, Value,
 };
@@ -238,14 +238,7 @@ fn evaluate_point(
     match std::panic::catch_unwind(|| simulate(&p, options, &mut ())) {
         Ok(Ok(s)) => Ok(s),
         Ok(failed) => Err(status(&failed)),
-        Err(payload) => {
-            let msg = payload
-                .downcast_ref::<&str>()
-                .map(|s| s.to_string())
-                .or_else(|| payload.downcast_ref::<String>().cloned())
-                .unwrap_or_default();
-            Err(format!("internal error (panic): {msg}"))
-        }
+        Err(payload) => Err(panic_status(payload.as_ref())),
     }
 }
 
