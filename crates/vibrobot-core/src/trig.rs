@@ -7,6 +7,12 @@
 //! minimax polynomials on `[−π/4, π/4]`. Larger or non-finite arguments go to the platform's
 //! `sin_cos`. A test checks it against `f64::sin_cos` to within one ulp-scale on millions of
 //! arguments.
+//!
+//! [`sin_cos2`] does two arguments at once, branch-free up to one range test, in straight-line
+//! code that the compiler packs two lanes to a SIMD register (SSE2 on x86-64: `mulpd`, `addpd`,
+//! integer masks for the quadrant). Its results are bit for bit those of [`sin_cos`] on each lane
+//! (the same operations in the same order), so a caller can switch to it without changing any
+//! number. `cargo bench -p vibrobot-core --bench trig` compares the two.
 
 // The constants are written with fdlibm's published digits.
 #![allow(clippy::excessive_precision)]
@@ -92,6 +98,70 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     }
 }
 
+/// One lane of [`sin_cos2`] for `|x| < MEDIUM`, branch-free: the reduction of [`sin_cos`]
+/// without its `|x| < π/4` shortcut (with `n = 0` the reduction returns `x` and a zero tail
+/// exactly, so the result is the same), and the quadrant applied by bit masks.
+#[inline(always)]
+fn sin_cos_lane(x: f64) -> (f64, f64) {
+    // k = 1.5·2^52 + n with the integer n in the low bits of the significand: `n & 3` is the
+    // quadrant (also for n < 0, in two's complement), read without a float-to-int conversion.
+    const SHIFTER: f64 = 6_755_399_441_055_744.0;
+    let k = x * INV_PIO2 + SHIFTER;
+    let n = k.to_bits();
+    let f = k - SHIFTER;
+    // The same Cody–Waite reduction as `sin_cos`, operation for operation. (Two parts,
+    // `x − f·P1 − f·(π/2 − P1)` with its Fast2Sum tail, would save about 14 of the ~118
+    // instructions per pair, with the same absolute error against `f64::sin_cos`, but would lose
+    // the bit-for-bit agreement and the relative accuracy next to the zeros.)
+    let r1 = x - f * PIO2_1;
+    let w2 = f * PIO2_2;
+    let r2 = r1 - w2;
+    let e2 = (r1 - r2) - w2;
+    let w3 = f * PIO2_3;
+    let r3 = r2 - w3;
+    let e3 = (r2 - r3) - w3;
+    let tail = f * PIO2_3T - e3 - e2;
+    let hi = r3 - tail;
+    let lo = (r3 - hi) - tail;
+    let s = kernel_sin(hi, lo).to_bits();
+    let c = kernel_cos(hi, lo).to_bits();
+    // Quadrant n: (s, c), (c, −s), (−s, −c), (−c, s). Swap when n is odd; sin changes sign
+    // for n = 2, 3, cos for n = 1, 2.
+    let swap = 0u64.wrapping_sub(n & 1);
+    let sin = (s & !swap) | (c & swap);
+    let cos = (c & !swap) | (s & swap);
+    let sin_sign = (n & 2) << 62;
+    let cos_sign = (n.wrapping_add(1) & 2) << 62;
+    (
+        f64::from_bits(sin ^ sin_sign),
+        f64::from_bits(cos ^ cos_sign),
+    )
+}
+
+/// Both lanes through the scalar [`sin_cos`] (NaN, infinities, `|x| ≥ 2^19·π/2`).
+#[cold]
+#[inline(never)]
+fn sin_cos2_scalar(x: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+    let (s0, c0) = sin_cos(x[0]);
+    let (s1, c1) = sin_cos(x[1]);
+    ([s0, s1], [c0, c1])
+}
+
+/// `([sin x0, sin x1], [cos x0, cos x1])`: two [`sin_cos`] evaluated together, the lanes in
+/// straight-line code that the compiler packs into SIMD registers (two `f64` per SSE2 register on
+/// x86-64). Bit for bit the results of [`sin_cos`] on each lane. If either lane is NaN, infinite
+/// or `|x| ≥ 2^19·π/2`, both go through the scalar path.
+#[inline(always)]
+pub fn sin_cos2(x: [f64; 2]) -> ([f64; 2], [f64; 2]) {
+    // `!(a < M)` is also true for NaN; `&` rather than `&&` keeps it one test.
+    if !((x[0].abs() < MEDIUM) & (x[1].abs() < MEDIUM)) {
+        return sin_cos2_scalar(x);
+    }
+    let (s0, c0) = sin_cos_lane(x[0]);
+    let (s1, c1) = sin_cos_lane(x[1]);
+    ([s0, s1], [c0, c1])
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -131,5 +201,107 @@ mod tests {
             );
         }
         assert!(sin_cos(f64::NAN).0.is_nan());
+    }
+
+    /// Agrees with `f64::sin_cos` within `tol` and bit for bit with the scalar `sin_cos`.
+    fn check_lane(x: f64, s: f64, c: f64, tol: f64) {
+        let (s0, c0) = x.sin_cos();
+        assert!(
+            (s - s0).abs() <= tol && (c - c0).abs() <= tol,
+            "x = {x:e}: ({s:e}, {c:e}) against ({s0:e}, {c0:e})"
+        );
+        let (s1, c1) = sin_cos(x);
+        assert_eq!(
+            (s.to_bits(), c.to_bits()),
+            (s1.to_bits(), c1.to_bits()),
+            "x = {x:e}"
+        );
+    }
+
+    #[test]
+    fn two_lanes_agree_with_the_platform_and_with_sin_cos() {
+        // Each lane draws its own argument and its own scale, so the lanes take different
+        // quadrants and one or both may fall outside the reduced range.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        let mut worst = 0.0f64;
+        let (mut reduced, mut mixed) = (0u32, 0u32);
+        for _ in 0..1_000_000u32 {
+            let mut x = [0.0; 2];
+            for xi in &mut x {
+                let r = next();
+                let unit = (r >> 11) as f64 / (1u64 << 53) as f64;
+                let scale = [1.0, 10.0, 1e3, 1e5, 1e7][(r % 5) as usize];
+                *xi = (unit * 2.0 - 1.0) * scale;
+            }
+            let in_range = x.map(|xi| xi.abs() < MEDIUM);
+            reduced += u32::from(in_range[0] && in_range[1]);
+            mixed += u32::from(in_range[0] != in_range[1]);
+            let (s, c) = sin_cos2(x);
+            for i in 0..2 {
+                let (s0, c0) = x[i].sin_cos();
+                worst = worst.max((s[i] - s0).abs()).max((c[i] - c0).abs());
+                let (s1, c1) = sin_cos(x[i]);
+                assert_eq!(
+                    (s[i].to_bits(), c[i].to_bits()),
+                    (s1.to_bits(), c1.to_bits()),
+                    "x = {:e}",
+                    x[i]
+                );
+            }
+        }
+        assert!(worst <= 2.3e-16, "largest difference {worst:e}");
+        // Both paths taken many times.
+        assert!(reduced > 500_000 && mixed > 100_000, "{reduced} {mixed}");
+    }
+
+    #[test]
+    fn two_lanes_special_values() {
+        use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+        let finite = [
+            0.0,
+            -0.0,
+            1e-300,
+            -1e-300,
+            f64::MIN_POSITIVE,
+            f64::MIN_POSITIVE / 4.0, // subnormal
+            -5e-324,                 // the smallest subnormal
+            FRAC_PI_4,
+            -FRAC_PI_4,
+            FRAC_PI_2,
+            PI,
+            -PI,
+            1.5 * PI,
+            2.0 * PI,
+            822_000.0 * FRAC_PI_2, // near the top of the reduced range
+            MEDIUM,
+            1e7,
+            f64::MAX,
+        ];
+        let special = [f64::NAN, -f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        for &a in finite.iter().chain(&special) {
+            for &b in finite.iter().chain(&special) {
+                let (s, c) = sin_cos2([a, b]);
+                for (x, s, c) in [(a, s[0], c[0]), (b, s[1], c[1])] {
+                    if x.is_finite() {
+                        check_lane(x, s, c, 2.3e-16);
+                    } else {
+                        assert!(s.is_nan() && c.is_nan(), "x = {x}: ({s}, {c})");
+                    }
+                }
+            }
+        }
+        // sin keeps the sign of zero, cos(±0) = 1 exactly.
+        let (s, c) = sin_cos2([-0.0, 0.0]);
+        assert_eq!(s.map(f64::to_bits), [(-0.0f64).to_bits(), 0.0f64.to_bits()]);
+        assert_eq!(c, [1.0, 1.0]);
+        // Tiny arguments: sin x = x exactly.
+        let (s, _) = sin_cos2([1e-300, -5e-324]);
+        assert_eq!(s, [1e-300, -5e-324]);
     }
 }
