@@ -192,7 +192,7 @@ impl<const N: usize, M: MobileRobot<N>> Observer<N, M::Mode> for Measure<'_, N, 
         }
         if self.x2_window.is_none() && self.window_start <= t1 {
             let mut xw = [0.0; N];
-            piece.eval(self.window_start, &mut xw);
+            piece.eval_motion(self.window_start, &mut xw);
             self.x2_window = Some(self.model.platform_position(&xw));
         }
         self.see_u(piece.x1());
@@ -205,13 +205,13 @@ impl<const N: usize, M: MobileRobot<N>> Observer<N, M::Mode> for Measure<'_, N, 
         if w0 * w1 < 0.0 {
             let mut xs = [0.0; N];
             let w = |t: f64, xs: &mut [f64; N]| {
-                piece.eval(t, xs);
+                piece.eval_motion(t, xs);
                 self.model.relative_velocity(xs) * w0.signum()
             };
             let near_end = t1 - 1e-9 * (t1 - t0);
             if w(near_end, &mut xs) < 0.0 {
                 let t_ext = crate::event::locate(t0, w0.abs(), near_end, |t| w(t, &mut xs));
-                piece.eval(t_ext, &mut xs);
+                piece.eval_motion(t_ext, &mut xs);
                 self.see_u(&xs);
             }
         }

@@ -105,7 +105,7 @@ pub fn exp_integral(q: C64, tau: f64) -> C64 {
 #[inline]
 fn exp_integral_with(q: C64, e_q_tau: C64, tau: f64) -> C64 {
     let z = q.scale(tau);
-    if z.abs() < 1e-3 {
+    if z.re * z.re + z.im * z.im < 1e-6 {
         // τ·(1 + z/2 + z²/6 + z³/24 + z⁴/120): truncation below 1e-16 relative.
         let mut term = C64::real(1.0);
         let mut sum = C64::real(1.0);
@@ -135,21 +135,45 @@ pub struct OscState {
     pub cos: f64,
 }
 
+/// The free modes of the homogeneous solution.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+enum Modes {
+    /// No free motion: a frozen coordinate (a stuck contact).
+    #[default]
+    None,
+    /// One complex mode `λ = −ζ + i·ω_d` (underdamped; `ζ = 0` needs no exponential).
+    Complex,
+    /// Two real modes (overdamped).
+    Real,
+}
+
+/// The rotations of one evaluation: `e^{iωτ}`, `e^{λ_k·τ}` and `|e^{λ_k·τ}|`.
+#[derive(Clone, Copy, Debug)]
+struct Rotations {
+    drive: C64,
+    modes: [C64; 2],
+    decay: [f64; 2],
+}
+
 /// Closed-form forced, damped linear oscillator on `t ≥ t0` (see the module doc).
-#[derive(Clone, Copy, Debug, PartialEq)]
+///
+/// The drive's phase at the start is folded into the steady response, so that an evaluation
+/// needs only the rotations `e^{iωτ}` and `e^{iω_d·τ}` of the time `τ = t − t0` since the
+/// segment began: both arguments are moderate (a segment lasts a fraction of a period), and
+/// they are computed together ([`crate::trig::sin_cos2`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Oscillator {
     t0: f64,
     omega: f64,
-    phi: f64,
     /// `e^{iθ(t0)}`.
     e_theta0: C64,
-    n_modes: usize,
+    modes: Modes,
     lambda: [C64; 2],
     /// `Y_k·λ_k^j`.
     y_pow: [[C64; ORDERS]; 2],
     /// `|Y_k|·|λ_k|^j`.
     y_env: [[f64; ORDERS]; 2],
-    /// `Z·(iω)^j`.
+    /// `Z·e^{iθ(t0)}·(iω)^j`: the steady response in the rotation `e^{iωτ}`.
     z_pow: [C64; ORDERS],
     /// `|Z|·ω^j`.
     z_env: [f64; ORDERS],
@@ -171,32 +195,53 @@ impl Oscillator {
         u0: f64,
         w0: f64,
     ) -> Option<Self> {
+        let mut osc = Oscillator::default();
+        osc.set(zeta, big_omega, a, omega, phi, b, t0, u0, w0)
+            .then_some(osc)
+    }
+
+    /// [`Oscillator::new`] in place (no copy of the solution); `false` for the degenerate
+    /// cases, leaving `self` unspecified.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    pub fn set(
+        &mut self,
+        zeta: f64,
+        big_omega: f64,
+        a: f64,
+        omega: f64,
+        phi: f64,
+        b: f64,
+        t0: f64,
+        u0: f64,
+        w0: f64,
+    ) -> bool {
         let w2 = big_omega * big_omega;
         // Also refuses NaN.
         if big_omega.is_nan() || big_omega <= 0.0 || zeta.is_nan() || zeta < 0.0 {
-            return None;
+            return false;
         }
         let disc = zeta * zeta - w2;
         if disc.abs() < 1e-6 * w2 {
-            return None; // near-critical damping: the two modes merge
+            return false; // near-critical damping: the two modes merge
         }
         let detune = w2 - omega * omega;
         let d = detune * detune + (2.0 * zeta * omega).powi(2);
         if d < 1e-12 * w2 * w2 {
-            return None; // undamped resonance: the steady response is unbounded
+            return false; // undamped resonance: the steady response is unbounded
         }
         let p = a * detune / d;
         let q = -a * 2.0 * zeta * omega / d;
-        let z = C64::new(q, -p);
-        let uc = b / w2;
         let (s0, c0) = crate::trig::sin_cos(omega * t0 + phi);
-        let up0 = q * c0 + p * s0;
-        let dup0 = omega * (p * c0 - q * s0);
-        let (y0, dy0) = (u0 - up0 - uc, w0 - dup0);
-        let (n_modes, lambda, y) = if disc < 0.0 {
+        let e_theta0 = C64::new(c0, s0);
+        // u_p = Re(Z·e^{iθ}) with Z = Q − i·P, here in the rotation e^{iωτ}.
+        let z = C64::new(q, -p) * e_theta0;
+        let uc = b / w2;
+        let (y0, dy0) = (u0 - z.re - uc, w0 + omega * z.im);
+        let (modes, lambda, y) = if disc < 0.0 {
             let wd = (-disc).sqrt();
             (
-                1,
+                Modes::Complex,
                 [C64::new(-zeta, wd), C64::default()],
                 [C64::new(y0, -(dy0 + zeta * y0) / wd), C64::default()],
             )
@@ -207,58 +252,65 @@ impl Oscillator {
             let r2 = -zeta - s;
             let c1 = (dy0 - r2 * y0) / (r1 - r2);
             (
-                2,
+                Modes::Real,
                 [C64::real(r1), C64::real(r2)],
                 [C64::real(c1), C64::real(y0 - c1)],
             )
         };
-        let mut osc = Oscillator {
-            t0,
-            omega,
-            phi,
-            e_theta0: C64::new(c0, s0),
-            n_modes,
-            lambda,
-            y_pow: [[C64::default(); ORDERS]; 2],
-            y_env: [[0.0; ORDERS]; 2],
-            z_pow: [C64::default(); ORDERS],
-            z_env: [0.0; ORDERS],
-            uc,
-        };
-        for k in 0..n_modes {
-            let mut yp = y[k];
+        self.t0 = t0;
+        self.omega = omega;
+        self.e_theta0 = e_theta0;
+        self.modes = modes;
+        self.lambda = lambda;
+        self.uc = uc;
+        for k in 0..2 {
+            let lam = lambda[k];
+            let (mut yp, mut env, lam_abs) = (y[k], y[k].abs(), lam.abs());
             for j in 0..ORDERS {
-                osc.y_pow[k][j] = yp;
-                osc.y_env[k][j] = yp.abs();
-                yp = yp * lambda[k];
+                self.y_pow[k][j] = yp;
+                self.y_env[k][j] = env;
+                yp = yp * lam;
+                env *= lam_abs;
             }
         }
-        let iw = C64::new(0.0, omega);
-        let mut zp = z;
+        self.set_drive_powers(z);
+        true
+    }
+
+    /// `z_pow[j] = z·(iω)^j` and their moduli.
+    #[inline]
+    fn set_drive_powers(&mut self, z: C64) {
+        let omega = self.omega;
+        let (mut zp, mut env) = (z, z.abs());
         for j in 0..ORDERS {
-            osc.z_pow[j] = zp;
-            osc.z_env[j] = zp.abs();
-            zp = zp * iw;
+            self.z_pow[j] = zp;
+            self.z_env[j] = env;
+            zp = C64::new(-omega * zp.im, omega * zp.re);
+            env *= omega;
         }
-        Some(osc)
     }
 
     /// A relative coordinate frozen at `u0` (a stuck contact), keeping the drive's phase.
     pub fn frozen(u0: f64, omega: f64, phi: f64, t0: f64) -> Self {
+        let mut osc = Oscillator::default();
+        osc.set_frozen(u0, omega, phi, t0);
+        osc
+    }
+
+    /// [`Oscillator::frozen`] in place.
+    #[inline]
+    pub fn set_frozen(&mut self, u0: f64, omega: f64, phi: f64, t0: f64) {
         let (s0, c0) = crate::trig::sin_cos(omega * t0 + phi);
-        Oscillator {
-            t0,
-            omega,
-            phi,
-            e_theta0: C64::new(c0, s0),
-            n_modes: 0,
-            lambda: [C64::default(); 2],
-            y_pow: [[C64::default(); ORDERS]; 2],
-            y_env: [[0.0; ORDERS]; 2],
-            z_pow: [C64::default(); ORDERS],
-            z_env: [0.0; ORDERS],
-            uc: u0,
-        }
+        self.t0 = t0;
+        self.omega = omega;
+        self.e_theta0 = C64::new(c0, s0);
+        self.modes = Modes::None;
+        self.lambda = [C64::default(); 2];
+        self.y_pow = [[C64::default(); ORDERS]; 2];
+        self.y_env = [[0.0; ORDERS]; 2];
+        self.z_pow = [C64::default(); ORDERS];
+        self.z_env = [0.0; ORDERS];
+        self.uc = u0;
     }
 
     /// Start time.
@@ -266,61 +318,76 @@ impl Oscillator {
         self.t0
     }
 
-    /// `e^{iθ(t)}`, `e^{λ_k·τ}` and `|e^{λ_k·τ}|`: the only transcendental functions any
+    /// `e^{iωτ}`, `e^{λ_k·τ}` and `|e^{λ_k·τ}|`: the only transcendental functions any
     /// evaluation needs.
     #[inline]
-    fn rotations(&self, t: f64) -> (C64, [C64; 2], [f64; 2]) {
+    fn rotations(&self, t: f64) -> Rotations {
         let tau = t - self.t0;
-        let e_theta = if tau == 0.0 {
-            self.e_theta0
-        } else {
-            let (sin, cos) = crate::trig::sin_cos(self.omega * t + self.phi);
-            C64::new(cos, sin)
+        let mut r = Rotations {
+            drive: C64::real(1.0),
+            modes: [C64::real(1.0); 2],
+            decay: [1.0; 2],
         };
-        let mut e = [C64::real(1.0); 2];
-        let mut decay = [1.0; 2];
-        if tau != 0.0 {
-            for k in 0..self.n_modes {
-                let lam = self.lambda[k];
+        if tau == 0.0 {
+            return r;
+        }
+        match self.modes {
+            Modes::None => {
+                let (s, c) = crate::trig::sin_cos(self.omega * tau);
+                r.drive = C64::new(c, s);
+            }
+            Modes::Complex => {
+                let lam = self.lambda[0];
+                let ([s, sd], [c, cd]) = crate::trig::sin_cos2([self.omega * tau, lam.im * tau]);
+                r.drive = C64::new(c, s);
                 // Undamped modes (the paper's μ = μ1 = 0) need no exponential.
-                decay[k] = if lam.re == 0.0 {
+                let decay = if lam.re == 0.0 {
                     1.0
                 } else {
                     (lam.re * tau).exp()
                 };
-                e[k] = if lam.im == 0.0 {
-                    C64::real(decay[k])
-                } else {
-                    let (s, c) = crate::trig::sin_cos(lam.im * tau);
-                    C64::new(decay[k] * c, decay[k] * s)
-                };
+                r.decay[0] = decay;
+                r.modes[0] = C64::new(decay * cd, decay * sd);
+            }
+            Modes::Real => {
+                let (s, c) = crate::trig::sin_cos(self.omega * tau);
+                r.drive = C64::new(c, s);
+                for k in 0..2 {
+                    r.decay[k] = (self.lambda[k].re * tau).exp();
+                    r.modes[k] = C64::real(r.decay[k]);
+                }
             }
         }
-        (e_theta, e, decay)
+        r
     }
 
     /// Derivatives, their bounds and the drive's phase at `t ≥ t0`.
     #[inline]
     pub fn eval(&self, t: f64) -> OscState {
-        let (e_theta, e, decay) = self.rotations(t);
-        self.state_from(e_theta, &e, &decay)
+        self.state_from(&self.rotations(t))
     }
 
     #[inline]
-    fn state_from(&self, e_theta: C64, e: &[C64; 2], decay: &[f64; 2]) -> OscState {
+    fn state_from(&self, r: &Rotations) -> OscState {
         let mut d = [0.0; ORDERS];
         let mut bound = [0.0; ORDERS];
         for j in 0..ORDERS {
-            d[j] = (self.z_pow[j] * e_theta).re;
+            d[j] = (self.z_pow[j] * r.drive).re;
             bound[j] = self.z_env[j];
         }
-        for k in 0..self.n_modes {
+        let n = match self.modes {
+            Modes::None => 0,
+            Modes::Complex => 1,
+            Modes::Real => 2,
+        };
+        for k in 0..n {
             for j in 0..ORDERS {
-                d[j] += (self.y_pow[k][j] * e[k]).re;
-                bound[j] += self.y_env[k][j] * decay[k];
+                d[j] += (self.y_pow[k][j] * r.modes[k]).re;
+                bound[j] += self.y_env[k][j] * r.decay[k];
             }
         }
         d[0] += self.uc;
+        let e_theta = self.e_theta0 * r.drive;
         OscState {
             d,
             bound,
@@ -337,10 +404,14 @@ impl Oscillator {
         amplitude: f64,
         square: bool,
     ) -> (OscState, f64, f64) {
-        let (e_theta, e, decay) = self.rotations(t);
+        let r = self.rotations(t);
         let tau = t - self.t0;
-        let terms = self.velocity_terms(e_theta, &e);
-        let n = 1 + self.n_modes;
+        let terms = self.velocity_terms(&r);
+        let n = match self.modes {
+            Modes::None => 1,
+            Modes::Complex => 2,
+            Modes::Real => 3,
+        };
         // amplitude·sin θ = Re(−i·amplitude·e^{iθ0}·e^{iωτ}): the same rotation as term 0.
         let drive = (
             C64::new(0.0, -amplitude) * self.e_theta0,
@@ -353,28 +424,24 @@ impl Oscillator {
             .sum();
         let mut sq = 0.0;
         if square {
-            for &a in &terms[..n] {
-                for &b in &terms[..n] {
-                    sq += product_integral(a, b, tau);
+            // The double sum is symmetric: the diagonal once, each pair twice.
+            for i in 0..n {
+                sq += product_integral(terms[i], terms[i], tau);
+                for j in i + 1..n {
+                    sq += 2.0 * product_integral(terms[i], terms[j], tau);
                 }
             }
         }
-        (self.state_from(e_theta, &e, &decay), work, sq)
+        (self.state_from(&r), work, sq)
     }
 
     /// The terms of `u'(t)` as `(amplitude, exponent, e^{exponent·τ})` in `τ = t − t0`:
     /// `u' = Σ Re(a·e^{s·τ})`.
-    fn velocity_terms(&self, e_theta: C64, e: &[C64; 2]) -> [(C64, C64, C64); 3] {
+    fn velocity_terms(&self, r: &Rotations) -> [(C64, C64, C64); 3] {
         let mut terms = [(C64::default(), C64::default(), C64::default()); 3];
-        // e^{iωτ} = e^{iθ}·e^{−iθ0} (both of modulus one).
-        let e_omega_tau = e_theta * self.e_theta0.conj();
-        terms[0] = (
-            self.z_pow[1] * self.e_theta0,
-            C64::new(0.0, self.omega),
-            e_omega_tau,
-        );
-        for k in 0..self.n_modes {
-            terms[k + 1] = (self.y_pow[k][1], self.lambda[k], e[k]);
+        terms[0] = (self.z_pow[1], C64::new(0.0, self.omega), r.drive);
+        for k in 0..2 {
+            terms[k + 1] = (self.y_pow[k][1], self.lambda[k], r.modes[k]);
         }
         terms
     }

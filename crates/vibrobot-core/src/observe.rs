@@ -38,6 +38,11 @@ pub trait Piece<const N: usize> {
     fn x1(&self) -> &[f64; N];
     /// State at `t ∈ [t0, t1]` (interpolated to the integrator's order).
     fn eval(&self, t: f64, out: &mut [f64; N]);
+    /// As [`Piece::eval`] where only the motion is needed: components that are quadratures
+    /// (energy accumulators) may be left as they were at `t0` when that is cheaper.
+    fn eval_motion(&self, t: f64, out: &mut [f64; N]) {
+        self.eval(t, out)
+    }
 }
 
 /// A piece given by its two ends and an interpolant `interp(t, out)` (the integrators' pieces:

@@ -1,29 +1,46 @@
 //! Guaranteed root isolation on closed-form segments.
 //!
 //! On a closed-form segment every guard `g(t)` comes with its rate `g'(t)` and a bound `K(t)`
-//! on `|g''|` over the rest of the segment (from the oscillator's decaying envelopes). From a
-//! point where `g > 0` the guard cannot reach zero before
+//! on `|g''|` over the rest of the segment (from the oscillator's decaying envelopes), so that
+//! ahead of a point `t` the guard lies between two parabolas:
 //!
 //! ```text
-//!   δ = (g' + √(g'² + 2·K·g)) / K          (the positive root of g + g'·δ − K·δ²/2)
+//!   g + g'·δ − K·δ²/2  ≤  g(t + δ)  ≤  g + g'·δ + K·δ²/2.
 //! ```
 //!
-//! so marching by the smallest `δ` of all guards never skips a root — not even a graze whose
-//! excursion below zero is far shorter than any sampling grid. Near a transversal root `δ`
-//! converges quadratically (it is a Newton step corrected by the curvature bound). To finish
-//! faster, a plain Newton step `g/|g'|` (slightly lengthened) is also tried where it is certified:
-//! the guard is monotone over it (`|g'| > K·Δ`) and every other guard is provably positive over
-//! it. A certified Newton step that lands past the root brackets exactly one root, which is then
-//! polished by safeguarded Newton iteration to a few ulps; the event is placed at the first
-//! point past the root, as in the numeric path.
+//! * The first root of the lower one,
+//!   `δ_lo = (g' + √(g'² + 2·K·g)) / K`, is a **safe step**: the guard cannot reach zero before
+//!   it. Marching by the smallest `δ_lo` of all guards never skips a root — not even a graze
+//!   whose excursion below zero is far shorter than any sampling grid.
+//! * The first root of the upper one, `δ_hi = 2·g / (−g' + √(g'² − 2·K·g))` (when `g' < 0` and
+//!   the root exists), is a **certain crossing**: the guard is `≤ 0` there. If the guard is
+//!   monotone up to it (`−g' > K·δ_hi`) and every other guard is safe beyond it, the first event
+//!   of the segment is this guard's single root in `[t + δ_lo, t + δ_hi]`. The bracket's width
+//!   is `≈ K·g²/|g'|³`: once it is below a few ulps of `t`, the event is located without
+//!   evaluating the guard again. Otherwise the next evaluation is at the Newton estimate
+//!   `g/|g'|` inside the bracket — from the convex side it stays ahead of the root, from the
+//!   concave side it lands past it and brackets it — so the march converges quadratically.
+//! * Far from any root the upper parabola has no root; a plain Newton step (slightly
+//!   lengthened) is still taken where it is certified — the guard monotone over it
+//!   (`|g'| > K·Δ`) and every other guard safe over it.
+//!
+//! A bracketed root is polished by safeguarded Newton iteration that stops, without a last
+//! confirming evaluation, as soon as the root is certified within a few ulps: past it (an
+//! evaluated point with `g < 0` within a Newton step of the root) or ahead of it (the certain
+//! crossing within a few ulps). The event is placed at the first of those points past the root.
 
 use crate::event::Crossing;
-use crate::model::{ClosedSegment, GuardBounds};
+use crate::model::{ClosedSegment, GuardBounds, MAX_GUARDS};
 
-/// Lengthening of the Newton step so that it lands past a convex root instead of creeping.
+/// Lengthening of a Newton step taken far from a root, so that it lands past a convex root
+/// instead of creeping.
 const NEWTON_OVERSHOOT: f64 = 1e-3;
 
-/// Guaranteed root-free step of one guard from a point where it is positive.
+/// Root location tolerance, in ulps of the time.
+const ULPS: f64 = 4.0;
+
+/// Guaranteed root-free step of one guard from a point where it is positive: the first root of
+/// the lower parabola.
 #[inline]
 fn safe_step(g: f64, dg: f64, k: f64) -> f64 {
     if g.is_infinite() {
@@ -40,10 +57,52 @@ fn safe_step(g: f64, dg: f64, k: f64) -> f64 {
     }
 }
 
+/// Certain crossing of one guard from a point where it is `g ≥ 0`: the first root of the
+/// upper parabola, or `+∞` where it has none.
+#[inline]
+fn certain_step(g: f64, dg: f64, k: f64) -> f64 {
+    if dg >= 0.0 {
+        return f64::INFINITY;
+    }
+    let disc = dg * dg - 2.0 * k.max(0.0) * g;
+    if disc < 0.0 {
+        return f64::INFINITY;
+    }
+    2.0 * g / (disc.sqrt() - dg)
+}
+
+/// Step to the root nearest to the point of the guard's second-order Taylor polynomial
+/// `g + g'·δ + g''·δ²/2` (a Newton step corrected for curvature: the error is third order in
+/// the distance), or the plain Newton step `−g/g'` where the polynomial has no real root.
+#[inline]
+fn taylor_step(g: f64, dg: f64, ddg: f64) -> f64 {
+    let disc = dg * dg - 2.0 * g * ddg;
+    if disc < 0.0 {
+        return -g / dg;
+    }
+    let q = dg + disc.sqrt().copysign(dg);
+    if q == 0.0 {
+        -g / dg
+    } else {
+        -2.0 * g / q
+    }
+}
+
 /// Smallest increment of `t` that changes it.
 #[inline]
 fn ulp(t: f64) -> f64 {
     f64::EPSILON * t.abs().max(f64::MIN_POSITIVE)
+}
+
+/// The first float after `t`.
+#[inline]
+fn next_up(t: f64) -> f64 {
+    let n = t + 0.5 * ulp(t);
+    if n > t {
+        n
+    } else {
+        t + ulp(t)
+    }
 }
 
 /// The first guard crossing of `seg` in `(t0, t_end]`, or `None`. `evals` counts guard
@@ -69,11 +128,11 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
     seg.guards(t0, gb);
     *evals += 1;
     let t_probe = t0 + probe;
-    let mut pending = [false; crate::model::MAX_GUARDS];
+    let mut pending = [false; MAX_GUARDS];
     let mut any_pending = false;
-    let start = gb.guards;
+    let start = gb.guards.g;
     // Guards that are off (+∞) stay off for the whole segment.
-    let mut active = [0usize; crate::model::MAX_GUARDS];
+    let mut active = [0usize; MAX_GUARDS];
     let mut n_active = 0;
     for k in 0..gb.guards.len {
         if gb.guards.g[k] != f64::INFINITY {
@@ -94,42 +153,99 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
     loop {
         if any_pending && t >= t_probe {
             if let Some(&k) = active.iter().find(|&&k| pending[k] && gb.guards.g[k] < 0.0) {
-                if start.g[k] > 0.0 {
+                if start[k] > 0.0 {
                     // A genuine crossing soon after the start: locate it.
-                    let root = polish(seg, k, t0, start.g[k], t, gb, evals);
+                    let root = polish(seg, k, t0, start[k], t, gb, evals);
                     return Some(Crossing { t: root, guard: k });
                 }
                 // Leave the mode where the guard's sign is no longer a matter of round-off.
                 return Some(Crossing { t, guard: k });
             }
-            pending = [false; crate::model::MAX_GUARDS];
+            pending = [false; MAX_GUARDS];
             any_pending = false;
         }
         let g = &gb.guards;
-        let mut safe = [f64::INFINITY; crate::model::MAX_GUARDS];
+        // Newton candidate: the guard whose linear extrapolation reaches zero first. No
+        // shortcuts while a degenerate start is undecided.
+        let mut newton = f64::INFINITY;
+        let mut cand = usize::MAX;
+        if !any_pending {
+            for &k in active {
+                if g.dg[k] < 0.0 {
+                    let d = g.g[k] / -g.dg[k];
+                    if d < newton {
+                        newton = d;
+                        cand = k;
+                    }
+                }
+            }
+        }
+        if cand != usize::MAX {
+            let (gc, dgc, ddgc, kc) = (g.g[cand], g.dg[cand], gb.ddg[cand], gb.curvature[cand]);
+            // Every other guard positive over [t, t + d]: its lower parabola, concave and
+            // non-negative at 0, is positive at d.
+            let others_clear = |d: f64| {
+                active
+                    .iter()
+                    .all(|&j| j == cand || g.g[j] + d * (g.dg[j] - 0.5 * gb.curvature[j] * d) > 0.0)
+            };
+            let hi = certain_step(gc, dgc, kc);
+            if t + hi <= t_end && -dgc > kc * hi && others_clear(hi) {
+                // Exactly one root of this guard in [t + lo, t + hi], and no other event.
+                let lo = safe_step(gc, dgc, kc);
+                if hi - lo <= ULPS * ulp(t) {
+                    return Some(Crossing {
+                        t: next_up(t + hi),
+                        guard: cand,
+                    });
+                }
+                let step = taylor_step(gc, dgc, ddgc).clamp(lo, hi);
+                seg.guards(t + step, next);
+                *evals += 1;
+                if next.guards.g[cand] < 0.0 {
+                    let root = polish(seg, cand, t, gc, t + step, next, evals);
+                    return Some(Crossing {
+                        t: root,
+                        guard: cand,
+                    });
+                }
+                t += step;
+                std::mem::swap(&mut gb, &mut next);
+                continue;
+            }
+            // Far from the root: a Newton step (curvature-corrected where that reaches
+            // further) where it is certified.
+            let est = taylor_step(gc, dgc, ddgc);
+            let dn = (est.max(newton) * (1.0 + NEWTON_OVERSHOOT)).min(t_end - t);
+            if -dgc > kc * dn && dn > safe_step(gc, dgc, kc) && others_clear(dn) {
+                seg.guards(t + dn, next);
+                *evals += 1;
+                if next.guards.g[cand] < 0.0 {
+                    let root = polish(seg, cand, t, gc, t + dn, next, evals);
+                    return Some(Crossing {
+                        t: root,
+                        guard: cand,
+                    });
+                }
+                // Monotone and positive at both ends: [t, t + dn] is clear for every guard.
+                t += dn;
+                std::mem::swap(&mut gb, &mut next);
+                continue;
+            }
+        }
+        // A safe step: the smallest of all guards'.
         let mut limit = if any_pending {
             t_probe - t
         } else {
             f64::INFINITY
         };
         let mut limiting = usize::MAX;
-        // Newton candidate: the guard whose linear extrapolation reaches zero first.
-        let mut newton = f64::INFINITY;
-        let mut cand = usize::MAX;
         for &k in active {
-            if pending[k] {
-                continue;
-            }
-            safe[k] = safe_step(g.g[k], g.dg[k], gb.curvature[k]);
-            if safe[k] < limit {
-                limit = safe[k];
-                limiting = k;
-            }
-            if g.dg[k] < 0.0 {
-                let d = g.g[k] / -g.dg[k];
-                if d < newton {
-                    newton = d;
-                    cand = k;
+            if !pending[k] {
+                let s = safe_step(g.g[k], g.dg[k], gb.curvature[k]);
+                if s < limit {
+                    limit = s;
+                    limiting = k;
                 }
             }
         }
@@ -143,31 +259,7 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
                 guard: limiting,
             });
         }
-        if any_pending {
-            cand = usize::MAX; // no Newton shortcuts until the degenerate start is decided
-        }
-        let mut step = limit;
-        if cand != usize::MAX {
-            let dn = (newton * (1.0 + NEWTON_OVERSHOOT)).min(t_end - t);
-            let monotone = -g.dg[cand] > gb.curvature[cand] * dn;
-            let others_clear = active.iter().all(|&j| j == cand || safe[j] >= dn);
-            if dn > limit && monotone && others_clear {
-                seg.guards(t + dn, next);
-                *evals += 1;
-                if next.guards.g[cand] < 0.0 {
-                    let root = polish(seg, cand, t, g.g[cand], t + dn, next, evals);
-                    return Some(Crossing {
-                        t: root,
-                        guard: cand,
-                    });
-                }
-                // Monotone and positive at both ends: [t, t + dn] is clear for every guard.
-                t += dn;
-                std::mem::swap(&mut gb, &mut next);
-                continue;
-            }
-        }
-        step = step.min(t_end - t).max(0.0);
+        let step = limit.min(t_end - t).max(0.0);
         if step == 0.0 {
             return None; // t_end reached while a degenerate start was pending
         }
@@ -188,8 +280,9 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
 }
 
 /// Root of guard `k` in `[a, b]` with `g(a) ≥ 0 > g(b)` and exactly one root: Newton's method
-/// kept inside the bracket (bisection where a Newton step would leave it or stalls), to a few
-/// ulps; returns the first point found with `g < 0`. `work` holds the guards at `b` on entry.
+/// kept inside the bracket (bisection where a Newton step would leave it or stalls), until the
+/// root is certified within a few ulps (see the module doc). Returns a point past the root, at
+/// most a few ulps from it. `work` holds the guards at `b` on entry.
 fn polish<const N: usize, S: ClosedSegment<N>>(
     seg: &S,
     k: usize,
@@ -200,17 +293,37 @@ fn polish<const N: usize, S: ClosedSegment<N>>(
     evals: &mut u64,
 ) -> f64 {
     // Start from the end with the smaller |g|.
-    let (mut x, mut g, mut dg) = if ga < -work.guards.g[k] {
+    if ga < -work.guards.g[k] {
         seg.guards(a, work);
         *evals += 1;
-        (a, work.guards.g[k], work.guards.dg[k])
-    } else {
-        (b, work.guards.g[k], work.guards.dg[k])
-    };
+    }
+    let mut x = if ga < -work.guards.g[k] { a } else { b };
     let mut dx_old = b - a;
     for _ in 0..100 {
-        // Newton if it stays inside and halves the step; otherwise bisect.
-        let newton = x - g / dg;
+        let (g, dg, ddg, kk) = (
+            work.guards.g[k],
+            work.guards.dg[k],
+            work.ddg[k],
+            work.curvature[k],
+        );
+        let tol = ULPS * ulp(x);
+        if g < 0.0 {
+            // Past the root; done when the root is within a Newton step behind.
+            if (g / dg).abs() <= tol {
+                return x;
+            }
+        } else {
+            // Ahead of the root; done when its certain crossing is within a few ulps.
+            let hi = certain_step(g, dg, kk);
+            if hi - safe_step(g, dg, kk) <= tol && x + hi < b {
+                return next_up(x + hi).min(b);
+            }
+        }
+        if b - a <= tol {
+            return b;
+        }
+        // Newton (curvature-corrected) if it stays inside and halves the step; otherwise bisect.
+        let newton = x + taylor_step(g, dg, ddg);
         let x_new = if newton > a && newton < b && (2.0 * g).abs() <= (dx_old * dg).abs() {
             newton
         } else {
@@ -223,32 +336,10 @@ fn polish<const N: usize, S: ClosedSegment<N>>(
         x = x_new;
         seg.guards(x, work);
         *evals += 1;
-        g = work.guards.g[k];
-        dg = work.guards.dg[k];
-        if g < 0.0 {
+        if work.guards.g[k] < 0.0 {
             b = x;
         } else {
             a = x;
-        }
-        // Converged when the next Newton step is below two ulps: the root is within them.
-        if (g / dg).abs() <= 2.0 * ulp(x) || dx_old <= 2.0 * ulp(x) {
-            if g < 0.0 {
-                return x;
-            }
-            // Step to the first float past the root.
-            let mut s = x;
-            for _ in 0..4 {
-                s += ulp(s);
-                if s >= b {
-                    break;
-                }
-                seg.guards(s, work);
-                *evals += 1;
-                if work.guards.g[k] < 0.0 {
-                    return s;
-                }
-            }
-            break;
         }
     }
     b
@@ -259,6 +350,7 @@ mod tests {
     use super::*;
 
     /// g(t) = cos(ω t) − level, one guard; second derivative bounded by ω².
+    #[derive(Default)]
     struct Cosine {
         omega: f64,
         level: f64,
@@ -270,7 +362,8 @@ mod tests {
         fn guards(&self, t: f64, out: &mut GuardBounds) {
             out.guards.len = 0;
             let (s, c) = (self.omega * t).sin_cos();
-            out.push(c - self.level, -self.omega * s, self.omega * self.omega);
+            let w2 = self.omega * self.omega;
+            out.push(c - self.level, -self.omega * s, -w2 * c, w2);
         }
     }
 

@@ -18,7 +18,7 @@ use crate::integrate::closed_form;
 use crate::integrate::dop853::{initial_step, next_step_size, Dop853, Tolerance};
 use crate::integrate::RunStats;
 use crate::model::{ClosedForm, ClosedSegment, Guards, HybridModel};
-use crate::observe::{Event, Flow, Observer, Span};
+use crate::observe::{Event, Flow, Observer, Piece, Span};
 
 /// Settings of the event-driven integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -240,11 +240,43 @@ impl<const N: usize, M: HybridModel<N>> Segments<N, M> for Numeric<N> {
 }
 
 /// Closed-form segments where the model has them, numeric ones elsewhere.
-struct Closed<const N: usize> {
+struct Closed<const N: usize, S> {
     numeric: Numeric<N>,
+    /// The current segment, rebuilt in place at every mode switch.
+    segment: S,
 }
 
-impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N> {
+/// A closed-form segment as a [`Piece`] of trajectory.
+struct ClosedPiece<'a, const N: usize, S> {
+    segment: &'a S,
+    t0: f64,
+    t1: f64,
+    x0: &'a [f64; N],
+    x1: &'a [f64; N],
+}
+
+impl<const N: usize, S: ClosedSegment<N>> Piece<N> for ClosedPiece<'_, N, S> {
+    fn t0(&self) -> f64 {
+        self.t0
+    }
+    fn t1(&self) -> f64 {
+        self.t1
+    }
+    fn x0(&self) -> &[f64; N] {
+        self.x0
+    }
+    fn x1(&self) -> &[f64; N] {
+        self.x1
+    }
+    fn eval(&self, t: f64, out: &mut [f64; N]) {
+        self.segment.state(t, out)
+    }
+    fn eval_motion(&self, t: f64, out: &mut [f64; N]) {
+        self.segment.motion(t, out)
+    }
+}
+
+impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N, M::Segment> {
     fn advance<O: Observer<N, M::Mode>>(
         &mut self,
         model: &M,
@@ -255,11 +287,12 @@ impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N> {
         observer: &mut O,
         stats: &mut RunStats,
     ) -> Result<SegmentEnd, SimError> {
-        let Some(segment) = model.closed_segment(*t, x, mode) else {
+        if !model.closed_segment(*t, x, mode, &mut self.segment) {
             return self
                 .numeric
                 .advance(model, t, x, mode, t_end, observer, stats);
-        };
+        }
+        let segment = &self.segment;
         if stats.steps >= self.numeric.max_steps {
             return Err(SimError::StepLimit {
                 t: *t,
@@ -271,7 +304,7 @@ impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N> {
         // of its shortest period): far below any physical time scale, far above round-off.
         let probe = 1e-6 * model.max_step(mode);
         let crossing =
-            closed_form::first_crossing(&segment, *t, t_end, probe, &mut stats.closed_form_evals);
+            closed_form::first_crossing(segment, *t, t_end, probe, &mut stats.closed_form_evals);
         stats.steps += 1;
         let t_cut = crossing.map_or(t_end, |c| c.t);
         let mut x_cut = [0.0; N];
@@ -284,12 +317,12 @@ impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N> {
         }
         let flow = observer.piece(
             mode,
-            &Span {
+            &ClosedPiece {
+                segment,
                 t0: *t,
                 t1: t_cut,
                 x0: x,
                 x1: &x_cut,
-                interp: |s: f64, out: &mut [f64; N]| segment.state(s, out),
             },
         );
         *t = t_cut;
@@ -348,6 +381,7 @@ impl EventDriven {
         }
         let mut closed = Closed {
             numeric: Numeric::new(model, self),
+            segment: M::Segment::default(),
         };
         self.drive(&mut closed, model, t0, x0, t_end, observer)
     }

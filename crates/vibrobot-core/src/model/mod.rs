@@ -108,12 +108,14 @@ pub trait MobileRobot<const N: usize>: HybridModel<N> {
     fn period(&self) -> f64;
 }
 
-/// Guard values with what guaranteed root isolation needs: rates, and a bound on the second
-/// derivative over the rest of the segment.
+/// Guard values with what guaranteed root isolation needs: rates, second derivatives, and a
+/// bound on the second derivative over the rest of the segment.
 #[derive(Clone, Copy, Debug)]
 pub struct GuardBounds {
     /// Values, rates (as in [`Guards`]).
     pub guards: Guards,
+    /// `g''(t)`.
+    pub ddg: [f64; MAX_GUARDS],
     /// `max |g''(t')|` over all `t' ≥ t` in the segment.
     pub curvature: [f64; MAX_GUARDS],
 }
@@ -122,24 +124,36 @@ impl Default for GuardBounds {
     fn default() -> Self {
         GuardBounds {
             guards: Guards::default(),
+            ddg: [0.0; MAX_GUARDS],
             curvature: [0.0; MAX_GUARDS],
         }
     }
 }
 
 impl GuardBounds {
-    /// Append one guard: value, rate, and bound on the second derivative.
+    /// Append one guard: value, rate, second derivative, and bound on the second derivative.
     #[inline]
-    pub fn push(&mut self, g: f64, dg: f64, curvature: f64) {
+    pub fn push(&mut self, g: f64, dg: f64, ddg: f64, curvature: f64) {
+        self.ddg[self.guards.len] = ddg;
         self.curvature[self.guards.len] = curvature;
         self.guards.push(g, dg);
     }
 }
 
 /// One mode interval solved in closed form.
-pub trait ClosedSegment<const N: usize> {
+///
+/// `Default` gives a placeholder that the integrator overwrites in place
+/// ([`ClosedForm::closed_segment`]): a segment is built once per mode interval into a workspace
+/// kept for the whole run, never copied.
+pub trait ClosedSegment<const N: usize>: Default {
     /// State at `t ≥ t0`.
     fn state(&self, t: f64, out: &mut [f64; N]);
+    /// The state at `t ≥ t0` where only the motion is needed: components that are quadratures
+    /// (energy accumulators) may be left as they were at the start. Defaults to
+    /// [`ClosedSegment::state`].
+    fn motion(&self, t: f64, out: &mut [f64; N]) {
+        self.state(t, out)
+    }
     /// Guards at `t ≥ t0` with their rates and curvature bounds.
     fn guards(&self, t: f64, out: &mut GuardBounds);
 }
@@ -148,7 +162,14 @@ pub trait ClosedSegment<const N: usize> {
 pub trait ClosedForm<const N: usize>: HybridModel<N> {
     /// The closed-form solution of one mode interval.
     type Segment: ClosedSegment<N>;
-    /// The segment starting at `(t0, x0)` in `mode`, or `None` where the mode has no closed
-    /// form (the integrator then integrates that segment numerically).
-    fn closed_segment(&self, t0: f64, x0: &[f64; N], mode: Self::Mode) -> Option<Self::Segment>;
+    /// Set `segment` to the closed-form solution from `(t0, x0)` in `mode` and return `true`,
+    /// or return `false` where the mode has no closed form (the integrator then integrates
+    /// that interval numerically; `segment` is then unspecified).
+    fn closed_segment(
+        &self,
+        t0: f64,
+        x0: &[f64; N],
+        mode: Self::Mode,
+        segment: &mut Self::Segment,
+    ) -> bool;
 }

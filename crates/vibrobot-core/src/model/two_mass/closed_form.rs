@@ -43,13 +43,38 @@ pub struct Segment {
     damping: f64,
 }
 
+impl Default for Segment {
+    fn default() -> Self {
+        Segment {
+            t0: 0.0,
+            x0: [0.0; DIM],
+            mode: Mode {
+                ground: Contact::Stick,
+                body: Contact::Stick,
+                engaged: false,
+            },
+            osc: Oscillator::default(),
+            accel: 0.0,
+            kappa: 0.0,
+            hold0: 0.0,
+            force: 0.0,
+            omega: 0.0,
+            m: 0.0,
+            b12: 0.0,
+            b2: 0.0,
+            gap: 0.0,
+            damping: 0.0,
+        }
+    }
+}
+
 impl ClosedForm<DIM> for TwoMass {
     type Segment = Segment;
 
-    fn closed_segment(&self, t0: f64, x0: &[f64; DIM], mode: Mode) -> Option<Segment> {
+    fn closed_segment(&self, t0: f64, x0: &[f64; DIM], mode: Mode, seg: &mut Segment) -> bool {
         // A drive that changes in time is a chirp: no closed form.
         if self.ramp.is_some() {
-            return None;
+            return false;
         }
         let p = &self.p;
         let (stiff, damping) = self.stiffness_damping(mode.engaged);
@@ -57,8 +82,8 @@ impl ClosedForm<DIM> for TwoMass {
         let t2 = -self.b2 * mode.ground.sign();
         let t12 = -self.b12 * mode.body.sign();
         let total = p.m + p.big_m;
-        let osc = match mode.body {
-            Contact::Stick => Oscillator::frozen(x0[U], p.omega, p.xi, t0),
+        match mode.body {
+            Contact::Stick => seg.osc.set_frozen(x0[U], p.omega, p.xi, t0),
             _ => {
                 let m_e = if ground_slides {
                     p.m * p.big_m / total
@@ -72,7 +97,7 @@ impl ClosedForm<DIM> for TwoMass {
                     } else {
                         0.0
                     };
-                Oscillator::new(
+                if !seg.osc.set(
                     damping / (2.0 * m_e),
                     (stiff / m_e).sqrt(),
                     p.force / m_e,
@@ -82,27 +107,26 @@ impl ClosedForm<DIM> for TwoMass {
                     t0,
                     x0[U],
                     x0[W],
-                )?
+                ) {
+                    return false;
+                }
             }
-        };
+        }
         let kappa = if ground_slides { p.m / total } else { 0.0 };
-        let accel = if ground_slides { t2 / total } else { 0.0 };
-        Some(Segment {
-            t0,
-            x0: *x0,
-            mode,
-            osc,
-            accel,
-            kappa,
-            hold0: self.spring_force(x0[U], 0.0, mode.engaged) + kappa * t2,
-            force: p.force,
-            omega: p.omega,
-            m: p.m,
-            b12: self.b12,
-            b2: self.b2,
-            gap: self.gap,
-            damping,
-        })
+        seg.t0 = t0;
+        seg.x0 = *x0;
+        seg.mode = mode;
+        seg.accel = if ground_slides { t2 / total } else { 0.0 };
+        seg.kappa = kappa;
+        seg.hold0 = self.spring_force(x0[U], 0.0, mode.engaged) + kappa * t2;
+        seg.force = p.force;
+        seg.omega = p.omega;
+        seg.m = p.m;
+        seg.b12 = self.b12;
+        seg.b2 = self.b2;
+        seg.gap = self.gap;
+        seg.damping = damping;
+        true
     }
 }
 
@@ -141,6 +165,17 @@ impl ClosedSegment<DIM> for Segment {
         out[DAMPING_LOSS] = x0[DAMPING_LOSS] + self.damping * square;
     }
 
+    fn motion(&self, t: f64, out: &mut [f64; DIM]) {
+        let s = self.osc.eval(t);
+        let (u, w) = (s.d[0], s.d[1]);
+        let (v2, x2) = self.platform(t - self.t0, u, w);
+        *out = self.x0;
+        out[U] = u;
+        out[W] = w;
+        out[X2] = x2;
+        out[V2] = v2;
+    }
+
     #[inline]
     fn guards(&self, t: f64, out: &mut GuardBounds) {
         const OFF: f64 = f64::INFINITY;
@@ -151,16 +186,17 @@ impl ClosedSegment<DIM> for Segment {
         // Ground contact (0, 1, 2).
         match self.mode.ground {
             Contact::Stick => {
-                out.push(OFF, 0.0, 0.0);
+                out.push(OFF, 0.0, 0.0, 0.0);
                 if self.mode.body == Contact::Stick {
                     // Only internal forces act: no holding force needed.
-                    out.push(self.b2, 0.0, 0.0);
-                    out.push(self.b2, 0.0, 0.0);
+                    out.push(self.b2, 0.0, 0.0, 0.0);
+                    out.push(self.b2, 0.0, 0.0, 0.0);
                 } else {
                     // T2 = m·u''.
-                    let (t2, dt2, c2) = (self.m * d[2], self.m * d[3], self.m * env[4]);
-                    out.push(self.b2 - t2, -dt2, c2);
-                    out.push(self.b2 + t2, dt2, c2);
+                    let m = self.m;
+                    let (t2, dt2, ddt2, c2) = (m * d[2], m * d[3], m * d[4], m * env[4]);
+                    out.push(self.b2 - t2, -dt2, -ddt2, c2);
+                    out.push(self.b2 + t2, dt2, ddt2, c2);
                 }
             }
             g => {
@@ -169,34 +205,37 @@ impl ClosedSegment<DIM> for Segment {
                 out.push(
                     sg * v2,
                     sg * (self.accel - self.kappa * d[2]),
+                    -sg * self.kappa * d[3],
                     self.kappa * env[3],
                 );
-                out.push(OFF, 0.0, 0.0);
-                out.push(OFF, 0.0, 0.0);
+                out.push(OFF, 0.0, 0.0, 0.0);
+                out.push(OFF, 0.0, 0.0, 0.0);
             }
         }
         // Body contact (3, 4, 5).
         match self.mode.body {
             Contact::Stick => {
-                let t12 = self.hold0 - self.force * s.sin;
-                let dt12 = -self.force * self.omega * s.cos;
-                let c12 = self.force * self.omega * self.omega;
-                out.push(OFF, 0.0, 0.0);
-                out.push(self.b12 - t12, -dt12, c12);
-                out.push(self.b12 + t12, dt12, c12);
+                let (f, w) = (self.force, self.omega);
+                let t12 = self.hold0 - f * s.sin;
+                let dt12 = -f * w * s.cos;
+                let ddt12 = f * w * w * s.sin;
+                let c12 = f * w * w;
+                out.push(OFF, 0.0, 0.0, 0.0);
+                out.push(self.b12 - t12, -dt12, -ddt12, c12);
+                out.push(self.b12 + t12, dt12, ddt12, c12);
             }
             b => {
                 let sb = b.sign();
-                out.push(sb * d[1], sb * d[2], env[3]);
-                out.push(OFF, 0.0, 0.0);
-                out.push(OFF, 0.0, 0.0);
+                out.push(sb * d[1], sb * d[2], sb * d[3], env[3]);
+                out.push(OFF, 0.0, 0.0, 0.0);
+                out.push(OFF, 0.0, 0.0, 0.0);
             }
         }
         // Restricting spring (6).
         if self.mode.engaged {
-            out.push(d[0] - self.gap, d[1], env[2]);
+            out.push(d[0] - self.gap, d[1], d[2], env[2]);
         } else {
-            out.push(self.gap - d[0], -d[1], env[2]);
+            out.push(self.gap - d[0], -d[1], -d[2], env[2]);
         }
     }
 }
@@ -234,7 +273,8 @@ mod tests {
                         x0[V2] = 0.0;
                     }
                     let t0 = 0.25;
-                    let seg = model.closed_segment(t0, &x0, mode).expect("linear mode");
+                    let mut seg = Segment::default();
+                    assert!(model.closed_segment(t0, &x0, mode, &mut seg), "linear mode");
                     let mut xs = [0.0; DIM];
                     seg.state(t0, &mut xs);
                     for i in 0..DIM {
@@ -275,6 +315,22 @@ mod tests {
                                 assert!(
                                     (da - db).abs() < 1e-8 * (1.0 + db.abs()),
                                     "{mode}: rate {k}: {da} vs {db}"
+                                );
+                                // Second derivative against a central difference of the rate,
+                                // and within the curvature bound.
+                                let (mut gp, mut gm) =
+                                    (GuardBounds::default(), GuardBounds::default());
+                                seg.guards(t + h, &mut gp);
+                                seg.guards(t - h, &mut gm);
+                                let fd = (gp.guards.dg[k] - gm.guards.dg[k]) / (2.0 * h);
+                                let dd = gb.ddg[k];
+                                assert!(
+                                    (fd - dd).abs() < 1e-5 * (1.0 + dd.abs()),
+                                    "{mode}: second derivative {k}: {fd} vs {dd}"
+                                );
+                                assert!(
+                                    dd.abs() <= gb.curvature[k] * (1.0 + 1e-12),
+                                    "{mode}: bound {k}"
                                 );
                             }
                         }
