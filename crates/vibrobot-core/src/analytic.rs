@@ -119,15 +119,15 @@ fn exp_integral_with(q: C64, e_q_tau: C64, tau: f64) -> C64 {
     }
 }
 
-/// Highest derivative order tracked (u, u', u'', u''', u'''').
-pub const ORDERS: usize = 5;
+/// Derivative orders tracked (u up to its fifth derivative).
+pub const ORDERS: usize = 6;
 
 /// The oscillator's state at one instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct OscState {
-    /// `u^{(j)}(t)` for j = 0..=4.
+    /// `u^{(j)}(t)` for j = 0..=5.
     pub d: [f64; ORDERS],
-    /// Bound on `|u^{(j)}(t')|` for all `t' ≥ t`, j = 0..=4 (without the constant part for j = 0).
+    /// Bound on `|u^{(j)}(t')|` for all `t' ≥ t`, j = 0..=5 (without the constant part for j = 0).
     pub bound: [f64; ORDERS],
     /// `sin θ` of the drive at `t`.
     pub sin: f64,
@@ -178,6 +178,12 @@ pub struct Oscillator {
     /// `|Z|·ω^j`.
     z_env: [f64; ORDERS],
     uc: f64,
+    /// `Ω²`, `2ζ`, `B` and the initial state, for the energy identity.
+    w2: f64,
+    two_zeta: f64,
+    b: f64,
+    u0: f64,
+    w0: f64,
 }
 
 impl Oscillator {
@@ -263,6 +269,11 @@ impl Oscillator {
         self.modes = modes;
         self.lambda = lambda;
         self.uc = uc;
+        self.w2 = w2;
+        self.two_zeta = 2.0 * zeta;
+        self.b = b;
+        self.u0 = u0;
+        self.w0 = w0;
         for k in 0..2 {
             let lam = lambda[k];
             let (mut yp, mut env, lam_abs) = (y[k], y[k].abs(), lam.abs());
@@ -311,6 +322,11 @@ impl Oscillator {
         self.z_pow = [C64::default(); ORDERS];
         self.z_env = [0.0; ORDERS];
         self.uc = u0;
+        self.w2 = 0.0;
+        self.two_zeta = 0.0;
+        self.b = 0.0;
+        self.u0 = u0;
+        self.w0 = 0.0;
     }
 
     /// Start time.
@@ -435,6 +451,31 @@ impl Oscillator {
         (self.state_from(&r), work, sq)
     }
 
+    /// The state at `t` and `∫ u'² dt` since `t0`, sharing one set of rotations.
+    #[inline]
+    pub fn eval_with_square(&self, t: f64) -> (OscState, f64) {
+        let (s, _, sq) = self.eval_with_integrals(t, 0.0, true);
+        (s, sq)
+    }
+
+    /// The forcing's work per unit mass, `∫_{t0}^{t} A·sin θ·u' dt`, from the energy
+    /// identity of the equation (multiply it by `u'` and integrate):
+    ///
+    /// ```text
+    ///   ∫ A·sin θ·u' dt = [u'²/2 + Ω²·u²/2 − B·u]_{t0}^{t} + 2ζ·∫ u'² dt
+    /// ```
+    ///
+    /// given `u(t)`, `u'(t)` and `∫ u'² dt` (needed only when damped). Exact for the closed
+    /// form, and a few flops instead of the product integrals of
+    /// [`Oscillator::drive_work`] (which a test checks it against).
+    #[inline]
+    pub fn forcing_work(&self, u: f64, w: f64, square: f64) -> f64 {
+        let (u0, w0) = (self.u0, self.w0);
+        0.5 * (w - w0) * (w + w0)
+            + (u - u0) * (0.5 * self.w2 * (u + u0) - self.b)
+            + self.two_zeta * square
+    }
+
     /// The terms of `u'(t)` as `(amplitude, exponent, e^{exponent·τ})` in `τ = t − t0`:
     /// `u' = Σ Re(a·e^{s·τ})`.
     fn velocity_terms(&self, r: &Rotations) -> [(C64, C64, C64); 3] {
@@ -519,6 +560,27 @@ mod tests {
         assert!(Oscillator::new(0.0, 0.0, 1.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0).is_none());
         assert!(Oscillator::new(20.0, 20.0, 1.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0).is_none());
         assert!(Oscillator::new(0.0, 20.0, 1.0, 20.0, 0.0, 0.0, 0.0, 0.0, 0.0).is_none());
+    }
+
+    #[test]
+    fn energy_identity_matches_the_product_integrals() {
+        // Undamped, underdamped, overdamped; the forcing's work per unit mass both ways.
+        for (zeta, big) in [(0.0, 20.0), (0.7, 40.0), (0.5, 111.0), (50.0, 20.0)] {
+            let (a, b) = (400.0, -3.0);
+            let osc = Oscillator::new(zeta, big, a, 30.0, 0.4, b, 0.1, 0.01, 0.3).unwrap();
+            for t in [0.1, 0.1 + 1e-7, 0.13, 0.35, 0.9] {
+                let (s, sq) = osc.eval_with_square(t);
+                let by_identity = osc.forcing_work(s.d[0], s.d[1], sq);
+                let by_integral = osc.drive_work(t, a);
+                assert!(
+                    (by_identity - by_integral).abs() < 1e-12 * by_integral.abs().max(1.0),
+                    "ζ = {zeta}, t = {t}: {by_identity} vs {by_integral}"
+                );
+            }
+        }
+        let frozen = Oscillator::frozen(0.02, 30.0, 0.0, 0.0);
+        let s = frozen.eval(0.5);
+        assert_eq!(frozen.forcing_work(s.d[0], s.d[1], 0.0), 0.0);
     }
 
     #[test]

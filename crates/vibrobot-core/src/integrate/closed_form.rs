@@ -88,6 +88,39 @@ fn taylor_step(g: f64, dg: f64, ddg: f64) -> f64 {
     }
 }
 
+/// Whether guard `k` is certainly positive over `(t, t + d]`: one of its two lower bounds,
+/// both concave in the step and non-negative at 0, is positive at `d` — the parabola
+/// `g + g'·d − K·d²/2`, or the cubic `g + g'·d + min(g'', 0)·d²/2 − K3·d³/6`.
+#[inline]
+fn positive_over(gb: &GuardBounds, k: usize, d: f64) -> bool {
+    let (g, dg) = (gb.g[k], gb.dg[k]);
+    g + d * (dg - 0.5 * gb.curvature[k] * d) > 0.0
+        || g + d * (dg + d * (0.5 * gb.ddg[k].min(0.0) - gb.third[k] * d / 6.0)) > 0.0
+}
+
+/// Lower bound on `−g'` over `[t, t + d]` for a guard with `g' < 0` at `t` (positive: the
+/// guard decreases strictly there, so it has at most one root): the better of the first-order
+/// bound `−g' − K·d` and the second-order one `−(g' + g''·d + K3·d²/2)` (the upper bound of
+/// `g'` is a convex parabola in the step, largest at an end).
+#[inline]
+fn least_slope(dg: f64, ddg: f64, k: f64, k3: f64, d: f64) -> f64 {
+    let first = -dg - k * d;
+    let second = -(dg + d * (ddg + 0.5 * k3 * d)).max(dg);
+    first.max(second)
+}
+
+/// Bound on the distance from the Taylor root `est` to the guard's root: the remainder of the
+/// second-order Taylor polynomial, `K3·|est|³/6` with `K3` the bound on `|g'''|`, over the
+/// least slope; `+∞` where the slope is not bounded away from zero.
+#[inline]
+fn third_order_error(est: f64, third: f64, least_slope: f64) -> f64 {
+    if least_slope > 0.0 {
+        third * (est * est * est).abs() / (6.0 * least_slope)
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// Smallest increment of `t` that changes it.
 #[inline]
 fn ulp(t: f64) -> f64 {
@@ -127,154 +160,181 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
     let (mut gb, mut next) = (&mut buf_a, &mut buf_b);
     seg.guards(t0, gb);
     *evals += 1;
-    let t_probe = t0 + probe;
+    // Slots that are off (+∞) stay off for the whole segment.
+    let mut slots = [0usize; MAX_GUARDS];
+    let mut n = 0;
     let mut pending = [false; MAX_GUARDS];
-    let mut any_pending = false;
-    let start = gb.guards.g;
-    // Guards that are off (+∞) stay off for the whole segment.
-    let mut active = [0usize; MAX_GUARDS];
-    let mut n_active = 0;
-    for k in 0..gb.guards.len {
-        if gb.guards.g[k] != f64::INFINITY {
-            active[n_active] = k;
-            n_active += 1;
+    for k in 0..MAX_GUARDS {
+        let (g, dg) = (gb.g[k], gb.dg[k]);
+        if g.is_finite() {
+            slots[n] = k;
+            n += 1;
+            // Degenerate, or so close to zero that its clearance is below the probe.
+            pending[k] =
+                g <= 0.0 && dg <= 0.0 || safe_step(g.max(0.0), dg, gb.curvature[k]) < probe;
         }
     }
-    let active = &active[..n_active];
-    for &k in active {
-        let (g, dg) = (gb.guards.g[k], gb.guards.dg[k]);
-        // Degenerate, or so close to zero that its clearance is below the probe.
-        if g <= 0.0 && dg <= 0.0 || safe_step(g.max(0.0), dg, gb.curvature[k]) < probe {
-            pending[k] = true;
-            any_pending = true;
-        }
-    }
+    let active = &slots[..n];
     let mut t = t0;
-    loop {
-        if any_pending && t >= t_probe {
-            if let Some(&k) = active.iter().find(|&&k| pending[k] && gb.guards.g[k] < 0.0) {
-                if start[k] > 0.0 {
-                    // A genuine crossing soon after the start: locate it.
-                    let root = polish(seg, k, t0, start[k], t, gb, evals);
-                    return Some(Crossing { t: root, guard: k });
-                }
-                // Leave the mode where the guard's sign is no longer a matter of round-off.
-                return Some(Crossing { t, guard: k });
+    if pending.contains(&true) {
+        // Safe steps over the other guards up to t0 + probe, then decide the pending ones.
+        let start = gb.g;
+        let t_probe = t0 + probe;
+        while t < t_probe {
+            let (limit, _) = smallest_safe_step(gb, active, &pending);
+            let step = limit.min(t_probe - t).min(t_end - t);
+            if step <= 0.0 {
+                return None; // t_end reached while a degenerate start was pending
             }
-            pending = [false; MAX_GUARDS];
-            any_pending = false;
+            seg.guards(t + step, next);
+            *evals += 1;
+            if let Some(&k) = active.iter().find(|&&k| !pending[k] && next.g[k] < 0.0) {
+                let root = polish(seg, k, t, gb.g[k], t + step, next, evals);
+                return Some(Crossing { t: root, guard: k });
+            }
+            t += step;
+            std::mem::swap(&mut gb, &mut next);
         }
-        let g = &gb.guards;
-        // Newton candidate: the guard whose linear extrapolation reaches zero first. No
-        // shortcuts while a degenerate start is undecided.
+        if let Some(&k) = active.iter().find(|&&k| pending[k] && gb.g[k] < 0.0) {
+            if start[k] > 0.0 {
+                // A genuine crossing soon after the start: locate it.
+                let root = polish(seg, k, t0, start[k], t, gb, evals);
+                return Some(Crossing { t: root, guard: k });
+            }
+            // Leave the mode where the guard's sign is no longer a matter of round-off.
+            return Some(Crossing { t, guard: k });
+        }
+    }
+    march(seg, t, t_end, active, gb, next, evals)
+}
+
+/// The smallest safe step of the `active` guards not marked `skip`, and its guard.
+#[inline]
+fn smallest_safe_step(
+    gb: &GuardBounds,
+    active: &[usize],
+    skip: &[bool; MAX_GUARDS],
+) -> (f64, usize) {
+    let (mut limit, mut limiting) = (f64::INFINITY, usize::MAX);
+    for &k in active {
+        let s = safe_step(gb.g[k], gb.dg[k], gb.curvature[k]);
+        if !skip[k] && s < limit {
+            limit = s;
+            limiting = k;
+        }
+    }
+    (limit, limiting)
+}
+
+/// The march from `t`, where every guard is positive (`gb` holds them), to the first crossing
+/// of the `active` guards (the others are off).
+fn march<'a, const N: usize, S: ClosedSegment<N>>(
+    seg: &S,
+    mut t: f64,
+    t_end: f64,
+    active: &[usize],
+    mut gb: &'a mut GuardBounds,
+    mut next: &'a mut GuardBounds,
+    evals: &mut u64,
+) -> Option<Crossing> {
+    loop {
+        // Newton candidate: the guard whose linear extrapolation reaches zero first.
         let mut newton = f64::INFINITY;
         let mut cand = usize::MAX;
-        if !any_pending {
-            for &k in active {
-                if g.dg[k] < 0.0 {
-                    let d = g.g[k] / -g.dg[k];
-                    if d < newton {
-                        newton = d;
-                        cand = k;
-                    }
+        for &k in active {
+            if gb.dg[k] < 0.0 {
+                let d = gb.g[k] / -gb.dg[k];
+                if d < newton {
+                    newton = d;
+                    cand = k;
                 }
             }
         }
         if cand != usize::MAX {
-            let (gc, dgc, ddgc, kc) = (g.g[cand], g.dg[cand], gb.ddg[cand], gb.curvature[cand]);
-            // Every other guard positive over [t, t + d]: its lower parabola, concave and
-            // non-negative at 0, is positive at d.
-            let others_clear = |d: f64| {
-                active
-                    .iter()
-                    .all(|&j| j == cand || g.g[j] + d * (g.dg[j] - 0.5 * gb.curvature[j] * d) > 0.0)
-            };
+            let (gc, dgc, ddgc, kc) = (gb.g[cand], gb.dg[cand], gb.ddg[cand], gb.curvature[cand]);
+            // Every other guard positive over [t, t + d].
+            let others_clear =
+                |d: f64| active.iter().all(|&j| j == cand || positive_over(gb, j, d));
             let hi = certain_step(gc, dgc, kc);
-            if t + hi <= t_end && -dgc > kc * hi && others_clear(hi) {
-                // Exactly one root of this guard in [t + lo, t + hi], and no other event.
-                let lo = safe_step(gc, dgc, kc);
-                if hi - lo <= ULPS * ulp(t) {
+            let lo = safe_step(gc, dgc, kc);
+            // Exactly one root of this guard in [t + lo, t + hi], and no other event: aim at
+            // the curvature-corrected Newton estimate inside. Far from the root (no certain
+            // crossing), a Newton step where it is certified.
+            let k3 = gb.third[cand];
+            let certain =
+                t + hi <= t_end && least_slope(dgc, ddgc, kc, k3, hi) > 0.0 && others_clear(hi);
+            if certain && hi - lo <= ULPS * ulp(t) {
+                return Some(Crossing {
+                    t: next_up(t + hi),
+                    guard: cand,
+                });
+            }
+            let est = taylor_step(gc, dgc, ddgc);
+            if certain {
+                // The Taylor root is within K3·δ³/6 / (least slope) of the root.
+                let err = third_order_error(est, k3, least_slope(dgc, ddgc, kc, k3, hi));
+                if err <= ULPS * ulp(t) && est >= lo {
                     return Some(Crossing {
-                        t: next_up(t + hi),
+                        t: next_up(t + (est + err).min(hi)),
                         guard: cand,
                     });
                 }
-                let step = taylor_step(gc, dgc, ddgc).clamp(lo, hi);
+            }
+            let step = if certain {
+                est.clamp(lo, hi)
+            } else {
+                let est = if est > 0.0 { est } else { newton };
+                (est * (1.0 + NEWTON_OVERSHOOT)).min(t_end - t)
+            };
+            if certain
+                || step > lo && least_slope(dgc, ddgc, kc, k3, step) > 0.0 && others_clear(step)
+            {
                 seg.guards(t + step, next);
                 *evals += 1;
-                if next.guards.g[cand] < 0.0 {
+                if next.g[cand] < 0.0 {
                     let root = polish(seg, cand, t, gc, t + step, next, evals);
                     return Some(Crossing {
                         t: root,
                         guard: cand,
                     });
                 }
+                // Monotone and positive at both ends: [t, t + step] is clear for every guard.
                 t += step;
                 std::mem::swap(&mut gb, &mut next);
                 continue;
             }
-            // Far from the root: a Newton step (curvature-corrected where that reaches
-            // further) where it is certified.
-            let est = taylor_step(gc, dgc, ddgc);
-            let dn = (est.max(newton) * (1.0 + NEWTON_OVERSHOOT)).min(t_end - t);
-            if -dgc > kc * dn && dn > safe_step(gc, dgc, kc) && others_clear(dn) {
-                seg.guards(t + dn, next);
-                *evals += 1;
-                if next.guards.g[cand] < 0.0 {
-                    let root = polish(seg, cand, t, gc, t + dn, next, evals);
-                    return Some(Crossing {
-                        t: root,
-                        guard: cand,
-                    });
-                }
-                // Monotone and positive at both ends: [t, t + dn] is clear for every guard.
-                t += dn;
-                std::mem::swap(&mut gb, &mut next);
-                continue;
-            }
         }
-        // A safe step: the smallest of all guards'.
-        let mut limit = if any_pending {
-            t_probe - t
-        } else {
-            f64::INFINITY
-        };
-        let mut limiting = usize::MAX;
-        for &k in active {
-            if !pending[k] {
-                let s = safe_step(g.g[k], g.dg[k], gb.curvature[k]);
-                if s < limit {
-                    limit = s;
-                    limiting = k;
-                }
-            }
-        }
-        if t + limit >= t_end && !any_pending {
+        // A safe step: the smallest of all guards' parabolic ones, lengthened where every
+        // guard's cubic bound allows.
+        let (mut limit, limiting) = smallest_safe_step(gb, active, &[false; MAX_GUARDS]);
+        if t + limit >= t_end {
             return None;
         }
-        if limit <= ulp(t) && limiting != usize::MAX {
+        for factor in [4.0, 2.0] {
+            let longer = (factor * limit).min(t_end - t);
+            if active.iter().all(|&j| positive_over(gb, j, longer)) {
+                if t + longer >= t_end {
+                    return None;
+                }
+                limit = longer;
+                break;
+            }
+        }
+        if limit <= ulp(t) {
             // Within rounding of a root (or a tangency): the mode ends here.
             return Some(Crossing {
                 t: t + ulp(t),
                 guard: limiting,
             });
         }
-        let step = limit.min(t_end - t).max(0.0);
-        if step == 0.0 {
-            return None; // t_end reached while a degenerate start was pending
-        }
-        seg.guards(t + step, next);
+        seg.guards(t + limit, next);
         *evals += 1;
         // Round-off can put a guard a hair below zero at the end of a safe step.
-        if let Some(&k) = active
-            .iter()
-            .find(|&&k| !pending[k] && next.guards.g[k] < 0.0)
-        {
-            let g_start = gb.guards.g[k];
-            let root = polish(seg, k, t, g_start, t + step, next, evals);
+        if let Some(&k) = active.iter().find(|&&k| next.g[k] < 0.0) {
+            let root = polish(seg, k, t, gb.g[k], t + limit, next, evals);
             return Some(Crossing { t: root, guard: k });
         }
-        t += step;
+        t += limit;
         std::mem::swap(&mut gb, &mut next);
     }
 }
@@ -293,24 +353,26 @@ fn polish<const N: usize, S: ClosedSegment<N>>(
     evals: &mut u64,
 ) -> f64 {
     // Start from the end with the smaller |g|.
-    if ga < -work.guards.g[k] {
+    if ga < -work.g[k] {
         seg.guards(a, work);
         *evals += 1;
     }
-    let mut x = if ga < -work.guards.g[k] { a } else { b };
+    let mut x = if ga < -work.g[k] { a } else { b };
     let mut dx_old = b - a;
     for _ in 0..100 {
-        let (g, dg, ddg, kk) = (
-            work.guards.g[k],
-            work.guards.dg[k],
-            work.ddg[k],
-            work.curvature[k],
-        );
+        let (g, dg, ddg, kk) = (work.g[k], work.dg[k], work.ddg[k], work.curvature[k]);
         let tol = ULPS * ulp(x);
+        let est = taylor_step(g, dg, ddg);
+        // The root is within `err` of the Taylor root, the slope bounded away from zero over
+        // the bracket.
+        let err = third_order_error(est, work.third[k], dg.abs() - kk * (b - a));
         if g < 0.0 {
-            // Past the root; done when the root is within a Newton step behind.
+            // Past the root; done when the root is within a few ulps behind.
             if (g / dg).abs() <= tol {
                 return x;
+            }
+            if err <= tol && x + est > a {
+                return next_up(x + est + err).min(x);
             }
         } else {
             // Ahead of the root; done when its certain crossing is within a few ulps.
@@ -318,12 +380,15 @@ fn polish<const N: usize, S: ClosedSegment<N>>(
             if hi - safe_step(g, dg, kk) <= tol && x + hi < b {
                 return next_up(x + hi).min(b);
             }
+            if err <= tol && x + est + err < b {
+                return next_up(x + est + err);
+            }
         }
         if b - a <= tol {
             return b;
         }
         // Newton (curvature-corrected) if it stays inside and halves the step; otherwise bisect.
-        let newton = x + taylor_step(g, dg, ddg);
+        let newton = x + est;
         let x_new = if newton > a && newton < b && (2.0 * g).abs() <= (dx_old * dg).abs() {
             newton
         } else {
@@ -336,7 +401,7 @@ fn polish<const N: usize, S: ClosedSegment<N>>(
         x = x_new;
         seg.guards(x, work);
         *evals += 1;
-        if work.guards.g[k] < 0.0 {
+        if work.g[k] < 0.0 {
             b = x;
         } else {
             a = x;
@@ -360,10 +425,16 @@ mod tests {
             out[0] = (self.omega * t).cos();
         }
         fn guards(&self, t: f64, out: &mut GuardBounds) {
-            out.guards.len = 0;
             let (s, c) = (self.omega * t).sin_cos();
             let w2 = self.omega * self.omega;
-            out.push(c - self.level, -self.omega * s, -w2 * c, w2);
+            out.set(
+                0,
+                c - self.level,
+                -self.omega * s,
+                -w2 * c,
+                w2,
+                w2 * self.omega,
+            );
         }
     }
 

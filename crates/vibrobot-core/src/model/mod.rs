@@ -110,33 +110,52 @@ pub trait MobileRobot<const N: usize>: HybridModel<N> {
 
 /// Guard values with what guaranteed root isolation needs: rates, second derivatives, and a
 /// bound on the second derivative over the rest of the segment.
+///
+/// Guards sit in fixed slots (a model's guard index is its slot); a slot whose value is `+∞`
+/// is off, as every slot is by default, so that root isolation can run over all
+/// [`MAX_GUARDS`] slots without a list of the active ones.
 #[derive(Clone, Copy, Debug)]
 pub struct GuardBounds {
-    /// Values, rates (as in [`Guards`]).
-    pub guards: Guards,
-    /// `g''(t)`.
+    /// Values `g(t)`; the mode is valid while all are ≥ 0.
+    pub g: [f64; MAX_GUARDS],
+    /// Rates `g'(t)`.
+    pub dg: [f64; MAX_GUARDS],
+    /// Second derivatives `g''(t)`.
     pub ddg: [f64; MAX_GUARDS],
     /// `max |g''(t')|` over all `t' ≥ t` in the segment.
     pub curvature: [f64; MAX_GUARDS],
+    /// `max |g'''(t')|` over all `t' ≥ t` in the segment.
+    pub third: [f64; MAX_GUARDS],
 }
 
 impl Default for GuardBounds {
     fn default() -> Self {
         GuardBounds {
-            guards: Guards::default(),
+            g: [f64::INFINITY; MAX_GUARDS],
+            dg: [0.0; MAX_GUARDS],
             ddg: [0.0; MAX_GUARDS],
             curvature: [0.0; MAX_GUARDS],
+            third: [0.0; MAX_GUARDS],
         }
     }
 }
 
 impl GuardBounds {
-    /// Append one guard: value, rate, second derivative, and bound on the second derivative.
-    #[inline]
-    pub fn push(&mut self, g: f64, dg: f64, ddg: f64, curvature: f64) {
-        self.ddg[self.guards.len] = ddg;
-        self.curvature[self.guards.len] = curvature;
-        self.guards.push(g, dg);
+    /// Set slot `k`: value, rate, second derivative, and bounds on the second and third
+    /// derivatives.
+    #[inline(always)]
+    pub fn set(&mut self, k: usize, g: f64, dg: f64, ddg: f64, curvature: f64, third: f64) {
+        self.g[k] = g;
+        self.dg[k] = dg;
+        self.ddg[k] = ddg;
+        self.curvature[k] = curvature;
+        self.third[k] = third;
+    }
+
+    /// Switch slot `k` off.
+    #[inline(always)]
+    pub fn off(&mut self, k: usize) {
+        self.set(k, f64::INFINITY, 0.0, 0.0, 0.0, 0.0);
     }
 }
 

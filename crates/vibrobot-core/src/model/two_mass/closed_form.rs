@@ -41,6 +41,9 @@ pub struct Segment {
     b2: f64,
     gap: f64,
     damping: f64,
+    /// Mass of the relative motion's equation (the drive's work is `m_e ×` the oscillator's
+    /// forcing work per unit mass).
+    m_e: f64,
 }
 
 impl Default for Segment {
@@ -64,6 +67,7 @@ impl Default for Segment {
             b2: 0.0,
             gap: 0.0,
             damping: 0.0,
+            m_e: 0.0,
         }
     }
 }
@@ -82,14 +86,14 @@ impl ClosedForm<DIM> for TwoMass {
         let t2 = -self.b2 * mode.ground.sign();
         let t12 = -self.b12 * mode.body.sign();
         let total = p.m + p.big_m;
+        let m_e = if ground_slides {
+            p.m * p.big_m / total
+        } else {
+            p.m
+        };
         match mode.body {
             Contact::Stick => seg.osc.set_frozen(x0[U], p.omega, p.xi, t0),
             _ => {
-                let m_e = if ground_slides {
-                    p.m * p.big_m / total
-                } else {
-                    p.m
-                };
                 let preload = if mode.engaged { p.c1 * self.gap } else { 0.0 };
                 let b = (preload + t12) / m_e
                     - if ground_slides {
@@ -126,6 +130,7 @@ impl ClosedForm<DIM> for TwoMass {
         seg.b2 = self.b2;
         seg.gap = self.gap;
         seg.damping = damping;
+        seg.m_e = m_e;
         true
     }
 }
@@ -148,9 +153,15 @@ impl Segment {
 impl ClosedSegment<DIM> for Segment {
     fn state(&self, t: f64, out: &mut [f64; DIM]) {
         let viscous = self.damping > 0.0 && self.mode.body != Contact::Stick;
-        let (s, work, square) = self.osc.eval_with_integrals(t, self.force, viscous);
+        let (s, square) = if viscous {
+            self.osc.eval_with_square(t)
+        } else {
+            (self.osc.eval(t), 0.0)
+        };
         let tau = t - self.t0;
         let (u, w) = (s.d[0], s.d[1]);
+        // The drive's work ∫Fe·w dt from the energy identity of the relative motion.
+        let work = self.m_e * self.osc.forcing_work(u, w, square);
         let (v2, x2) = self.platform(tau, u, w);
         let x0 = &self.x0;
         out[U] = u;
@@ -178,64 +189,64 @@ impl ClosedSegment<DIM> for Segment {
 
     #[inline]
     fn guards(&self, t: f64, out: &mut GuardBounds) {
-        const OFF: f64 = f64::INFINITY;
+        use super::{G_BODY_SLIP, G_BODY_STICK, G_GROUND_SLIP, G_GROUND_STICK, G_SPRING};
         let s = self.osc.eval(t);
-        let tau = t - self.t0;
         let (d, env) = (&s.d, &s.bound);
-        out.guards.len = 0;
-        // Ground contact (0, 1, 2).
         match self.mode.ground {
             Contact::Stick => {
-                out.push(OFF, 0.0, 0.0, 0.0);
+                out.off(G_GROUND_SLIP);
+                let [lo, hi] = G_GROUND_STICK;
                 if self.mode.body == Contact::Stick {
                     // Only internal forces act: no holding force needed.
-                    out.push(self.b2, 0.0, 0.0, 0.0);
-                    out.push(self.b2, 0.0, 0.0, 0.0);
+                    out.set(lo, self.b2, 0.0, 0.0, 0.0, 0.0);
+                    out.set(hi, self.b2, 0.0, 0.0, 0.0, 0.0);
                 } else {
                     // T2 = m·u''.
                     let m = self.m;
-                    let (t2, dt2, ddt2, c2) = (m * d[2], m * d[3], m * d[4], m * env[4]);
-                    out.push(self.b2 - t2, -dt2, -ddt2, c2);
-                    out.push(self.b2 + t2, dt2, ddt2, c2);
+                    let (t2, dt2, ddt2) = (m * d[2], m * d[3], m * d[4]);
+                    let (c2, c3) = (m * env[4], m * env[5]);
+                    out.set(lo, self.b2 - t2, -dt2, -ddt2, c2, c3);
+                    out.set(hi, self.b2 + t2, dt2, ddt2, c2, c3);
                 }
             }
             g => {
                 let sg = g.sign();
-                let (v2, _) = self.platform(tau, d[0], d[1]);
-                out.push(
+                let (v2, _) = self.platform(t - self.t0, d[0], d[1]);
+                out.set(
+                    G_GROUND_SLIP,
                     sg * v2,
                     sg * (self.accel - self.kappa * d[2]),
                     -sg * self.kappa * d[3],
                     self.kappa * env[3],
+                    self.kappa * env[4],
                 );
-                out.push(OFF, 0.0, 0.0, 0.0);
-                out.push(OFF, 0.0, 0.0, 0.0);
+                out.off(G_GROUND_STICK[0]);
+                out.off(G_GROUND_STICK[1]);
             }
         }
-        // Body contact (3, 4, 5).
         match self.mode.body {
             Contact::Stick => {
                 let (f, w) = (self.force, self.omega);
                 let t12 = self.hold0 - f * s.sin;
                 let dt12 = -f * w * s.cos;
                 let ddt12 = f * w * w * s.sin;
-                let c12 = f * w * w;
-                out.push(OFF, 0.0, 0.0, 0.0);
-                out.push(self.b12 - t12, -dt12, -ddt12, c12);
-                out.push(self.b12 + t12, dt12, ddt12, c12);
+                let (c12, c3) = (f * w * w, f * w * w * w);
+                out.off(G_BODY_SLIP);
+                let [lo, hi] = G_BODY_STICK;
+                out.set(lo, self.b12 - t12, -dt12, -ddt12, c12, c3);
+                out.set(hi, self.b12 + t12, dt12, ddt12, c12, c3);
             }
             b => {
                 let sb = b.sign();
-                out.push(sb * d[1], sb * d[2], sb * d[3], env[3]);
-                out.push(OFF, 0.0, 0.0, 0.0);
-                out.push(OFF, 0.0, 0.0, 0.0);
+                out.set(G_BODY_SLIP, sb * d[1], sb * d[2], sb * d[3], env[3], env[4]);
+                out.off(G_BODY_STICK[0]);
+                out.off(G_BODY_STICK[1]);
             }
         }
-        // Restricting spring (6).
         if self.mode.engaged {
-            out.push(d[0] - self.gap, d[1], d[2], env[2]);
+            out.set(G_SPRING, d[0] - self.gap, d[1], d[2], env[2], env[3]);
         } else {
-            out.push(self.gap - d[0], -d[1], -d[2], env[2]);
+            out.set(G_SPRING, self.gap - d[0], -d[1], -d[2], env[2], env[3]);
         }
     }
 }
@@ -301,9 +312,9 @@ mod tests {
                         seg.guards(t, &mut gb);
                         let mut g = Guards::default();
                         model.guards(t, &xc, &dx, mode, &mut g);
-                        assert_eq!(gb.guards.len, g.len);
+
                         for k in 0..g.len {
-                            let (a, b) = (gb.guards.g[k], g.g[k]);
+                            let (a, b) = (gb.g[k], g.g[k]);
                             if a.is_infinite() || b.is_infinite() {
                                 assert_eq!(a, b, "{mode}: guard {k}");
                             } else {
@@ -311,7 +322,7 @@ mod tests {
                                     (a - b).abs() < 1e-9 * (1.0 + b.abs()),
                                     "{mode}: guard {k}: {a} vs {b}"
                                 );
-                                let (da, db) = (gb.guards.dg[k], g.dg[k]);
+                                let (da, db) = (gb.dg[k], g.dg[k]);
                                 assert!(
                                     (da - db).abs() < 1e-8 * (1.0 + db.abs()),
                                     "{mode}: rate {k}: {da} vs {db}"
@@ -322,7 +333,7 @@ mod tests {
                                     (GuardBounds::default(), GuardBounds::default());
                                 seg.guards(t + h, &mut gp);
                                 seg.guards(t - h, &mut gm);
-                                let fd = (gp.guards.dg[k] - gm.guards.dg[k]) / (2.0 * h);
+                                let fd = (gp.dg[k] - gm.dg[k]) / (2.0 * h);
                                 let dd = gb.ddg[k];
                                 assert!(
                                     (fd - dd).abs() < 1e-5 * (1.0 + dd.abs()),
@@ -331,6 +342,13 @@ mod tests {
                                 assert!(
                                     dd.abs() <= gb.curvature[k] * (1.0 + 1e-12),
                                     "{mode}: bound {k}"
+                                );
+                                // Third derivative within its bound.
+                                let d3 = (gp.ddg[k] - gm.ddg[k]) / (2.0 * h);
+                                assert!(
+                                    d3.abs() <= gb.third[k] * (1.0 + 1e-6) + 1e-6,
+                                    "{mode}: third-derivative bound {k}: {d3} vs {}",
+                                    gb.third[k]
                                 );
                             }
                         }
