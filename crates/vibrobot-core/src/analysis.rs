@@ -202,7 +202,10 @@ impl<const N: usize, M: MobileRobot<N>> Observer<N, M::Mode> for Measure<'_, N, 
             self.model.relative_velocity(piece.x0()),
             self.model.relative_velocity(piece.x1()),
         );
-        if w0 * w1 < 0.0 {
+        // A piece that ends where w has just crossed zero (|w1| at round-off level, a piece cut
+        // at the relative-velocity guard) has its extremum at the end, already seen: u there
+        // differs from the extremum by w1²/(2|ẇ|), far below any resolution.
+        if w0 * w1 < 0.0 && w1.abs() > 1e-9 * w0.abs() {
             let mut xs = [0.0; N];
             let w = |t: f64, xs: &mut [f64; N]| {
                 piece.eval_motion(t, xs);

@@ -274,9 +274,14 @@ impl Oscillator {
         self.b = b;
         self.u0 = u0;
         self.w0 = w0;
-        for k in 0..2 {
+        // |λ| = Ω for the complex mode.
+        let (n, abs) = match modes {
+            Modes::Complex => (1, [big_omega, 0.0]),
+            _ => (2, [lambda[0].re.abs(), lambda[1].re.abs()]),
+        };
+        for k in 0..n {
             let lam = lambda[k];
-            let (mut yp, mut env, lam_abs) = (y[k], y[k].abs(), lam.abs());
+            let (mut yp, mut env, lam_abs) = (y[k], y[k].abs(), abs[k]);
             for j in 0..ORDERS {
                 self.y_pow[k][j] = yp;
                 self.y_env[k][j] = env;

@@ -68,39 +68,13 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
     if x.is_nan() || x.abs() >= MEDIUM {
         return x.sin_cos();
     }
-    if x.abs() < std::f64::consts::FRAC_PI_4 {
-        return (kernel_sin(x, 0.0), kernel_cos(x, 0.0));
-    }
-    // Round to nearest by the 1.5·2^52 trick (`f64::round` is a library call on baseline x86-64).
-    const SHIFTER: f64 = 6_755_399_441_055_744.0;
-    let f = (x * INV_PIO2 + SHIFTER) - SHIFTER;
-    let n = f as i64;
-    // x − f·π/2 with π/2 split in 33-bit pieces, so that each product f·piece is exact
-    // (fdlibm's __ieee754_rem_pio2, medium case, all rounds, keeping both rounding errors).
-    // x − f·(P1 + P2 + P3 + P3t) = r3 + e3 + e2 − f·P3t, with e2, e3 the exact rounding errors
-    // of the two subtractions (Fast2Sum).
-    let r1 = x - f * PIO2_1;
-    let w2 = f * PIO2_2;
-    let r2 = r1 - w2;
-    let e2 = (r1 - r2) - w2;
-    let w3 = f * PIO2_3;
-    let r3 = r2 - w3;
-    let e3 = (r2 - r3) - w3;
-    let tail = f * PIO2_3T - e3 - e2;
-    let hi = r3 - tail;
-    let lo = (r3 - hi) - tail;
-    let (s, c) = (kernel_sin(hi, lo), kernel_cos(hi, lo));
-    match n & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    sin_cos_lane(x)
 }
 
-/// One lane of [`sin_cos2`] for `|x| < MEDIUM`, branch-free: the reduction of [`sin_cos`]
-/// without its `|x| < π/4` shortcut (with `n = 0` the reduction returns `x` and a zero tail
-/// exactly, so the result is the same), and the quadrant applied by bit masks.
+/// [`sin_cos`] for `|x| < MEDIUM` (also one lane of [`sin_cos2`]), branch-free: no `|x| < π/4`
+/// shortcut (with `n = 0` the reduction returns `x` and a zero tail exactly), and the quadrant
+/// applied by bit masks rather than a jump (whose mispredictions cost more than the whole
+/// reduction when the quadrants vary).
 #[inline(always)]
 fn sin_cos_lane(x: f64) -> (f64, f64) {
     // k = 1.5·2^52 + n with the integer n in the low bits of the significand: `n & 3` is the
