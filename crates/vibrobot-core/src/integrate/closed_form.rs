@@ -169,9 +169,10 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
         if g.is_finite() {
             slots[n] = k;
             n += 1;
-            // Degenerate, or so close to zero that its clearance is below the probe.
-            pending[k] =
-                g <= 0.0 && dg <= 0.0 || safe_step(g.max(0.0), dg, gb.curvature[k]) < probe;
+            // Degenerate, or so close to zero that its clearance is below the probe (its safe
+            // step is shorter than the probe: the lower parabola is negative there).
+            let clearance = g.max(0.0) + probe * (dg - 0.5 * gb.curvature[k] * probe);
+            pending[k] = g <= 0.0 && dg <= 0.0 || clearance < 0.0;
         }
     }
     let active = &slots[..n];

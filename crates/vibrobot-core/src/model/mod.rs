@@ -151,12 +151,6 @@ impl GuardBounds {
         self.curvature[k] = curvature;
         self.third[k] = third;
     }
-
-    /// Switch slot `k` off.
-    #[inline(always)]
-    pub fn off(&mut self, k: usize) {
-        self.set(k, f64::INFINITY, 0.0, 0.0, 0.0, 0.0);
-    }
 }
 
 /// One mode interval solved in closed form.
@@ -173,7 +167,9 @@ pub trait ClosedSegment<const N: usize>: Default {
     fn motion(&self, t: f64, out: &mut [f64; N]) {
         self.state(t, out)
     }
-    /// Guards at `t ≥ t0` with their rates and curvature bounds.
+    /// Guards at `t ≥ t0` with their rates and curvature bounds. Only the slots of the guards
+    /// of this segment's mode need be set, the same ones at every call: `out` starts each
+    /// segment with every slot off ([`GuardBounds::default`]) and is reused within it.
     fn guards(&self, t: f64, out: &mut GuardBounds);
 }
 

@@ -187,6 +187,7 @@ impl ClosedSegment<DIM> for Segment {
         out[V2] = v2;
     }
 
+    /// Sets the slots of this mode's guards; the others stay off.
     #[inline]
     fn guards(&self, t: f64, out: &mut GuardBounds) {
         use super::{G_BODY_SLIP, G_BODY_STICK, G_GROUND_SLIP, G_GROUND_STICK, G_SPRING};
@@ -194,7 +195,6 @@ impl ClosedSegment<DIM> for Segment {
         let (d, env) = (&s.d, &s.bound);
         match self.mode.ground {
             Contact::Stick => {
-                out.off(G_GROUND_SLIP);
                 let [lo, hi] = G_GROUND_STICK;
                 if self.mode.body == Contact::Stick {
                     // Only internal forces act: no holding force needed.
@@ -220,8 +220,6 @@ impl ClosedSegment<DIM> for Segment {
                     self.kappa * env[3],
                     self.kappa * env[4],
                 );
-                out.off(G_GROUND_STICK[0]);
-                out.off(G_GROUND_STICK[1]);
             }
         }
         match self.mode.body {
@@ -231,7 +229,6 @@ impl ClosedSegment<DIM> for Segment {
                 let dt12 = -f * w * s.cos;
                 let ddt12 = f * w * w * s.sin;
                 let (c12, c3) = (f * w * w, f * w * w * w);
-                out.off(G_BODY_SLIP);
                 let [lo, hi] = G_BODY_STICK;
                 out.set(lo, self.b12 - t12, -dt12, -ddt12, c12, c3);
                 out.set(hi, self.b12 + t12, dt12, ddt12, c12, c3);
@@ -239,8 +236,6 @@ impl ClosedSegment<DIM> for Segment {
             b => {
                 let sb = b.sign();
                 out.set(G_BODY_SLIP, sb * d[1], sb * d[2], sb * d[3], env[3], env[4]);
-                out.off(G_BODY_STICK[0]);
-                out.off(G_BODY_STICK[1]);
             }
         }
         if self.mode.engaged {
