@@ -1,33 +1,43 @@
 //! Guaranteed root isolation on closed-form segments.
 //!
-//! On a closed-form segment every guard `g(t)` comes with its rate `g'(t)` and a bound `K(t)`
-//! on `|g''|` over the rest of the segment (from the oscillator's decaying envelopes), so that
-//! ahead of a point `t` the guard lies between two parabolas:
+//! On a closed-form segment every guard `g(t)` comes with its first two derivatives `g'`, `g''`
+//! and bounds `K ≥ |g''|`, `K3 ≥ |g'''|` over the rest of the segment (from the oscillator's
+//! decaying envelopes), so that ahead of a point `t` the guard lies between two parabolas, and
+//! above a cubic:
 //!
 //! ```text
-//!   g + g'·δ − K·δ²/2  ≤  g(t + δ)  ≤  g + g'·δ + K·δ²/2.
+//!   g + g'·δ − K·δ²/2  ≤  g(t + δ)  ≤  g + g'·δ + K·δ²/2,
+//!   g + g'·δ + min(g'', 0)·δ²/2 − K3·δ³/6  ≤  g(t + δ).
 //! ```
 //!
-//! * The first root of the lower one,
-//!   `δ_lo = (g' + √(g'² + 2·K·g)) / K`, is a **safe step**: the guard cannot reach zero before
-//!   it. Marching by the smallest `δ_lo` of all guards never skips a root — not even a graze
-//!   whose excursion below zero is far shorter than any sampling grid.
-//! * The first root of the upper one, `δ_hi = 2·g / (−g' + √(g'² − 2·K·g))` (when `g' < 0` and
-//!   the root exists), is a **certain crossing**: the guard is `≤ 0` there. If the guard is
-//!   monotone up to it (`−g' > K·δ_hi`) and every other guard is safe beyond it, the first event
-//!   of the segment is this guard's single root in `[t + δ_lo, t + δ_hi]`. The bracket's width
-//!   is `≈ K·g²/|g'|³`: once it is below a few ulps of `t`, the event is located without
-//!   evaluating the guard again. Otherwise the next evaluation is at the Newton estimate
-//!   `g/|g'|` inside the bracket — from the convex side it stays ahead of the root, from the
-//!   concave side it lands past it and brackets it — so the march converges quadratically.
-//! * Far from any root the upper parabola has no root; a plain Newton step (slightly
-//!   lengthened) is still taken where it is certified — the guard monotone over it
-//!   (`|g'| > K·Δ`) and every other guard safe over it.
+//! Both lower bounds are concave in `δ` and non-negative at 0, so one of them being positive at
+//! `d` clears the guard over all of `(t, t + d]`.
 //!
-//! A bracketed root is polished by safeguarded Newton iteration that stops, without a last
-//! confirming evaluation, as soon as the root is certified within a few ulps: past it (an
-//! evaluated point with `g < 0` within a Newton step of the root) or ahead of it (the certain
-//! crossing within a few ulps). The event is placed at the first of those points past the root.
+//! * The first root of the lower parabola,
+//!   `δ_lo = (g' + √(g'² + 2·K·g)) / K`, is a **safe step**: the guard cannot reach zero before
+//!   it. Marching by the smallest `δ_lo` of all guards (lengthened 4× or 2× where every guard's
+//!   bounds clear the longer step) never skips a root — not even a graze whose excursion below
+//!   zero is far shorter than any sampling grid.
+//! * The first root of the upper parabola, `δ_hi = 2·g / (−g' + √(g'² − 2·K·g))` (when `g' < 0`
+//!   and the root exists), is a **certain crossing**: the guard is `≤ 0` there. If the guard is
+//!   monotone up to it and every other guard is clear beyond it, the first event of the segment
+//!   is this guard's single root in `[t + δ_lo, t + δ_hi]`. Monotone means a positive least
+//!   slope over the step: `−g' − K·d`, or `−(g' + g''·d + K3·d²/2)` (the upper bound of `g'`, a
+//!   convex parabola in the step, largest at an end).
+//! * Inside the bracket the next evaluation is at the **Taylor root** `δ_T` of
+//!   `g + g'·δ + g''·δ²/2` (a curvature-corrected Newton step, error `O(δ³)`): from one side it
+//!   stays ahead of the root, from the other it lands past it and brackets it.
+//! * The march **stops without evaluating again** once the root is certified within a few
+//!   ulps of `t`: the bracket is that narrow (its width is `≈ K·g²/|g'|³`), or the Taylor root's
+//!   error, at most the remainder `K3·δ_T³/6` over the least slope, is.
+//! * Far from any root the upper parabola has no root; a Taylor (or Newton) step, slightly
+//!   lengthened, is still taken where it is certified — the guard monotone over it and every
+//!   other guard clear over it.
+//!
+//! A bracketed root is polished by safeguarded Taylor–Newton iteration with the same certified
+//! stops: past the root (an evaluated point with `g < 0` within a Newton step of it) or ahead of
+//! it (the certain crossing, or the Taylor root with its error bound, within a few ulps). The
+//! event is placed just past the root.
 
 use crate::event::Crossing;
 use crate::model::{ClosedSegment, GuardBounds, MAX_GUARDS};
@@ -257,38 +267,53 @@ fn march<'a, const N: usize, S: ClosedSegment<N>>(
             let others_clear =
                 |d: f64| active.iter().all(|&j| j == cand || positive_over(gb, j, d));
             let hi = certain_step(gc, dgc, kc);
-            let lo = safe_step(gc, dgc, kc);
-            // Exactly one root of this guard in [t + lo, t + hi], and no other event: aim at
-            // the curvature-corrected Newton estimate inside. Far from the root (no certain
-            // crossing), a Newton step where it is certified.
             let k3 = gb.third[cand];
-            let certain =
-                t + hi <= t_end && least_slope(dgc, ddgc, kc, k3, hi) > 0.0 && others_clear(hi);
-            if certain && hi - lo <= ULPS * ulp(t) {
-                return Some(Crossing {
-                    t: next_up(t + hi),
-                    guard: cand,
-                });
-            }
             let est = taylor_step(gc, dgc, ddgc);
-            if certain {
-                // The Taylor root is within K3·δ³/6 / (least slope) of the root.
-                let err = third_order_error(est, k3, least_slope(dgc, ddgc, kc, k3, hi));
-                if err <= ULPS * ulp(t) && est >= lo {
-                    return Some(Crossing {
-                        t: next_up(t + (est + err).min(hi)),
-                        guard: cand,
-                    });
+            // Exactly one root of this guard in [t + lo, t + hi], and no other event: aim at
+            // the curvature-corrected Newton estimate inside, or stop where the root is known
+            // to a few ulps.
+            if t + hi <= t_end {
+                let slope = least_slope(dgc, ddgc, kc, k3, hi);
+                if slope > 0.0 && others_clear(hi) {
+                    let lo = safe_step(gc, dgc, kc);
+                    let tol = ULPS * ulp(t);
+                    if hi - lo <= tol {
+                        return Some(Crossing {
+                            t: next_up(t + hi),
+                            guard: cand,
+                        });
+                    }
+                    // The Taylor root is within K3·δ³/6 / (least slope) of the root.
+                    let err = third_order_error(est, k3, slope);
+                    if err <= tol && est >= lo {
+                        return Some(Crossing {
+                            t: next_up(t + (est + err).min(hi)),
+                            guard: cand,
+                        });
+                    }
+                    let step = est.clamp(lo, hi);
+                    seg.guards(t + step, next);
+                    *evals += 1;
+                    if next.g[cand] < 0.0 {
+                        let root = polish(seg, cand, t, gc, t + step, next, evals);
+                        return Some(Crossing {
+                            t: root,
+                            guard: cand,
+                        });
+                    }
+                    // Ahead of the root: [t, t + step] is clear for every guard.
+                    t += step;
+                    std::mem::swap(&mut gb, &mut next);
+                    continue;
                 }
             }
-            let step = if certain {
-                est.clamp(lo, hi)
-            } else {
-                let est = if est > 0.0 { est } else { newton };
-                (est * (1.0 + NEWTON_OVERSHOOT)).min(t_end - t)
-            };
-            if certain
-                || step > lo && least_slope(dgc, ddgc, kc, k3, step) > 0.0 && others_clear(step)
+            // Far from the root (no certain crossing): a curvature-corrected Newton step where
+            // it is certified.
+            let step =
+                (if est > 0.0 { est } else { newton } * (1.0 + NEWTON_OVERSHOOT)).min(t_end - t);
+            if least_slope(dgc, ddgc, kc, k3, step) > 0.0
+                && step > safe_step(gc, dgc, kc)
+                && others_clear(step)
             {
                 seg.guards(t + step, next);
                 *evals += 1;
@@ -437,6 +462,178 @@ mod tests {
                 w2 * self.omega,
             );
         }
+    }
+
+    /// Up to three guards `c + b·t + A·cos(ω1·t + φ) + B·cos(ω2·t + ψ)`: two tones and a drift,
+    /// the shape of every guard of the linear robot models, with exact derivative bounds.
+    #[derive(Default)]
+    struct TwoTone {
+        guards: Vec<[f64; 6]>, // c, b, A, φ, B, ψ
+        omega: [f64; 2],
+    }
+
+    impl TwoTone {
+        /// Guard `k` and its first three derivatives at `t`.
+        fn derivatives(&self, k: usize, t: f64) -> [f64; 4] {
+            let [c, b, a, phi, bb, psi] = self.guards[k];
+            let [w1, w2] = self.omega;
+            let (s1, c1) = (w1 * t + phi).sin_cos();
+            let (s2, c2) = (w2 * t + psi).sin_cos();
+            [
+                c + b * t + a * c1 + bb * c2,
+                b - a * w1 * s1 - bb * w2 * s2,
+                -a * w1 * w1 * c1 - bb * w2 * w2 * c2,
+                a * w1.powi(3) * s1 + bb * w2.powi(3) * s2,
+            ]
+        }
+    }
+
+    impl ClosedSegment<1> for TwoTone {
+        fn state(&self, t: f64, out: &mut [f64; 1]) {
+            out[0] = t;
+        }
+        fn guards(&self, t: f64, out: &mut GuardBounds) {
+            let [w1, w2] = self.omega;
+            for k in 0..self.guards.len() {
+                let [g, dg, ddg, _] = self.derivatives(k, t);
+                let (a, b) = (self.guards[k][2].abs(), self.guards[k][4].abs());
+                let (k2, k3) = (a * w1 * w1 + b * w2 * w2, a * w1.powi(3) + b * w2.powi(3));
+                out.set(k, g, dg, ddg, k2, k3);
+            }
+        }
+    }
+
+    /// The first root of any guard by brute force: a grid far finer than the fastest tone,
+    /// a sign change of `g` or a minimum below zero (a sign change of `g'` from − to +, located
+    /// by bisection) in a cell, then bisection to machine precision.
+    fn first_root_by_grid(seg: &TwoTone, t_end: f64) -> Option<(f64, usize)> {
+        let cells = 400_000;
+        let h = t_end / cells as f64;
+        let bisect = |mut a: f64, mut b: f64, f: &dyn Fn(f64) -> f64| {
+            for _ in 0..200 {
+                let m = 0.5 * (a + b);
+                if m <= a || m >= b {
+                    break;
+                }
+                if f(m) < 0.0 {
+                    b = m;
+                } else {
+                    a = m;
+                }
+            }
+            b
+        };
+        let mut best: Option<(f64, usize)> = None;
+        for k in 0..seg.guards.len() {
+            let g = |t: f64| seg.derivatives(k, t)[0];
+            let dg = |t: f64| seg.derivatives(k, t)[1];
+            for i in 0..cells {
+                let (a, b) = (i as f64 * h, (i + 1) as f64 * h);
+                let root = if g(b) < 0.0 {
+                    Some(bisect(a, b, &g))
+                } else if dg(a) < 0.0 && dg(b) > 0.0 {
+                    // The minimum inside: where g' = 0 (g' increasing there).
+                    let m = bisect(a, b, &|t| -dg(t));
+                    (g(m) < 0.0).then(|| bisect(a, m, &g))
+                } else {
+                    None
+                };
+                if let Some(r) = root {
+                    if best.is_none_or(|(t, _)| r < t) {
+                        best = Some((r, k));
+                    }
+                    break;
+                }
+            }
+        }
+        best
+    }
+
+    #[test]
+    fn random_two_tone_guards_agree_with_a_fine_grid() {
+        // Random guards, some tuned to graze zero within 1e-9 of their minimum (found on a
+        // grid), others crossing transversally; the root isolation must report the same first
+        // event as the brute-force search.
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut uniform = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let t_end = 1.0;
+        let (mut grazes, mut events) = (0, 0);
+        for case in 0..60 {
+            let omega = [5.0 + 40.0 * uniform(), 60.0 + 100.0 * uniform()];
+            let mut seg = TwoTone {
+                guards: Vec::new(),
+                omega,
+            };
+            for _ in 0..1 + case % 3 {
+                let (a, b) = (0.2 + uniform(), 0.5 * uniform());
+                let guard = [
+                    0.0,
+                    0.4 * (uniform() - 0.5),
+                    a,
+                    std::f64::consts::TAU * uniform(),
+                    b,
+                    std::f64::consts::TAU * uniform(),
+                ];
+                seg.guards.push(guard);
+            }
+            // Level each guard so that it starts positive; on every third case put the first
+            // guard's minimum over the run a hair below (or above) zero.
+            for k in 0..seg.guards.len() {
+                // The minimum over the run: the best of a grid, refined where g' = 0.
+                let n = 20_000;
+                let at = |i: usize| t_end * i as f64 / n as f64;
+                let i = (0..=n)
+                    .min_by(|&i, &j| {
+                        let (a, b) = (seg.derivatives(k, at(i))[0], seg.derivatives(k, at(j))[0]);
+                        a.total_cmp(&b)
+                    })
+                    .unwrap();
+                let (mut a, mut b) = (at(i.saturating_sub(1)), at((i + 1).min(n)));
+                for _ in 0..100 {
+                    let m = 0.5 * (a + b);
+                    if seg.derivatives(k, m)[1] < 0.0 {
+                        a = m;
+                    } else {
+                        b = m;
+                    }
+                }
+                let min = seg.derivatives(k, a)[0].min(seg.derivatives(k, at(i))[0]);
+                let start = seg.derivatives(k, 0.0)[0];
+                seg.guards[k][0] = if k == 0 && case % 3 == 0 {
+                    let sign = if case % 2 == 0 { 1.0 } else { -1.0 };
+                    -min + sign * 1e-9
+                } else {
+                    -start + 0.05 + 0.5 * uniform() * (start - min)
+                };
+            }
+            let expected = first_root_by_grid(&seg, t_end);
+            let mut n = 0;
+            let found = first_crossing(&seg, 0.0, t_end, 1e-9, &mut n);
+            match (expected, found) {
+                (None, None) => {}
+                (Some((t, k)), Some(c)) => {
+                    events += 1;
+                    if case % 3 == 0 && k == 0 {
+                        grazes += 1;
+                    }
+                    assert_eq!(c.guard, k, "case {case}: guard");
+                    // A graze 1e-9 below zero has its roots ≈ √(2ε/g'') from the minimum, where
+                    // the slope is only √(2ε·g''): round-off in g moves them by ~1e-13.
+                    let tol = if case % 3 == 0 { 1e-10 } else { 1e-12 };
+                    assert!((c.t - t).abs() < tol, "case {case}: {} against {t}", c.t);
+                }
+                (e, f) => panic!("case {case}: grid {e:?}, root isolation {f:?}"),
+            }
+        }
+        assert!(
+            events > 30 && grazes > 5,
+            "{events} events, {grazes} grazes"
+        );
     }
 
     #[test]
