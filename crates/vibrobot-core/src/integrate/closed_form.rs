@@ -98,6 +98,21 @@ fn taylor_step(g: f64, dg: f64, ddg: f64) -> f64 {
     }
 }
 
+/// The Taylor root `est` (of the second-order polynomial) refined by one Newton step on the
+/// third-order one `g + g'·δ + g''·δ²/2 + g'''·δ³/6`, whose value there is just `g'''·est³/6`:
+/// an aim with error `O(δ⁴)` for the next evaluation (the stops keep their own bounds).
+#[inline]
+fn aim(est: f64, dg: f64, ddg: f64, d3g: f64) -> f64 {
+    let e2 = est * est;
+    let slope = dg + ddg * est + 0.5 * d3g * e2;
+    let refined = est - d3g * e2 * est / (6.0 * slope);
+    if refined.is_finite() {
+        refined
+    } else {
+        est
+    }
+}
+
 /// Whether guard `k` is certainly positive over `(t, t + d]`: one of its two lower bounds,
 /// both concave in the step and non-negative at 0, is positive at `d` — the parabola
 /// `g + g'·d − K·d²/2`, or the cubic `g + g'·d + min(g'', 0)·d²/2 − K3·d³/6`.
@@ -285,13 +300,13 @@ fn march<'a, const N: usize, S: ClosedSegment<N>>(
                     }
                     // The Taylor root is within K3·δ³/6 / (least slope) of the root.
                     let err = third_order_error(est, k3, slope);
-                    if err <= tol && est >= lo {
+                    if err <= tol && est >= lo && est <= hi {
                         return Some(Crossing {
                             t: next_up(t + (est + err).min(hi)),
                             guard: cand,
                         });
                     }
-                    let step = est.clamp(lo, hi);
+                    let step = aim(est, dgc, ddgc, gb.d3g[cand]).clamp(lo, hi);
                     seg.guards(t + step, next);
                     *evals += 1;
                     if next.g[cand] < 0.0 {
@@ -414,7 +429,7 @@ fn polish<const N: usize, S: ClosedSegment<N>>(
             return b;
         }
         // Newton (curvature-corrected) if it stays inside and halves the step; otherwise bisect.
-        let newton = x + est;
+        let newton = x + aim(est, dg, ddg, work.d3g[k]);
         let x_new = if newton > a && newton < b && (2.0 * g).abs() <= (dx_old * dg).abs() {
             newton
         } else {

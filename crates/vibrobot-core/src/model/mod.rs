@@ -126,6 +126,9 @@ pub struct GuardBounds {
     pub curvature: [f64; MAX_GUARDS],
     /// `max |g'''(t')|` over all `t' ≥ t` in the segment.
     pub third: [f64; MAX_GUARDS],
+    /// `g'''(t)` where the model provides it (0 otherwise): it sharpens the aim of the root
+    /// search, never its guarantees.
+    pub d3g: [f64; MAX_GUARDS],
 }
 
 impl Default for GuardBounds {
@@ -136,6 +139,7 @@ impl Default for GuardBounds {
             ddg: [0.0; MAX_GUARDS],
             curvature: [0.0; MAX_GUARDS],
             third: [0.0; MAX_GUARDS],
+            d3g: [0.0; MAX_GUARDS],
         }
     }
 }
@@ -150,6 +154,12 @@ impl GuardBounds {
         self.ddg[k] = ddg;
         self.curvature[k] = curvature;
         self.third[k] = third;
+    }
+
+    /// Set the third derivative `g'''(t)` of slot `k`.
+    #[inline(always)]
+    pub fn set_d3(&mut self, k: usize, d3g: f64) {
+        self.d3g[k] = d3g;
     }
 }
 
