@@ -510,10 +510,11 @@ mod tests {
         fn guards(&self, t: f64, out: &mut GuardBounds) {
             let [w1, w2] = self.omega;
             for k in 0..self.guards.len() {
-                let [g, dg, ddg, _] = self.derivatives(k, t);
+                let [g, dg, ddg, d3g] = self.derivatives(k, t);
                 let (a, b) = (self.guards[k][2].abs(), self.guards[k][4].abs());
                 let (k2, k3) = (a * w1 * w1 + b * w2 * w2, a * w1.powi(3) + b * w2.powi(3));
                 out.set(k, g, dg, ddg, k2, k3);
+                out.set_d3(k, d3g);
             }
         }
     }
