@@ -155,6 +155,74 @@ struct Rotations {
     decay: [f64; 2],
 }
 
+/// The part of the solution that depends on the equation alone, not on the start: the free
+/// modes and the steady response `Z = Q − i·P` (see the module doc). A model whose segments
+/// share an equation builds it once ([`Equation::new`]) and starts each segment's
+/// [`Oscillator`] from it ([`Oscillator::start`]), leaving the square root, the divisions and
+/// the refusal tests out of the per-segment work.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Equation {
+    zeta: f64,
+    omega: f64,
+    w2: f64,
+    modes: Modes,
+    lambda: [C64; 2],
+    /// `|λ_k|` (`Ω` for the complex mode).
+    lambda_abs: [f64; 2],
+    /// `Q − i·P`.
+    z: C64,
+}
+
+impl Equation {
+    /// The equation `u'' + 2ζu' + Ω²u = A·sin(ωt + φ) + B` (any `φ`, `B`); `None` for the
+    /// degenerate cases listed in the module doc.
+    pub fn new(zeta: f64, big_omega: f64, a: f64, omega: f64) -> Option<Self> {
+        let w2 = big_omega * big_omega;
+        // Also refuses NaN.
+        if big_omega.is_nan() || big_omega <= 0.0 || zeta.is_nan() || zeta < 0.0 {
+            return None;
+        }
+        let disc = zeta * zeta - w2;
+        if disc.abs() < 1e-6 * w2 {
+            return None; // near-critical damping: the two modes merge
+        }
+        let detune = w2 - omega * omega;
+        let d = detune * detune + (2.0 * zeta * omega).powi(2);
+        if d < 1e-12 * w2 * w2 {
+            return None; // undamped resonance: the steady response is unbounded
+        }
+        let p = a * detune / d;
+        let q = -a * 2.0 * zeta * omega / d;
+        let (modes, lambda, lambda_abs) = if disc < 0.0 {
+            let wd = (-disc).sqrt();
+            (
+                Modes::Complex,
+                [C64::new(-zeta, wd), C64::default()],
+                [big_omega, 0.0],
+            )
+        } else {
+            let s = disc.sqrt();
+            // r1 = −ζ + s computed without cancellation.
+            let r1 = -w2 / (zeta + s);
+            let r2 = -zeta - s;
+            (
+                Modes::Real,
+                [C64::real(r1), C64::real(r2)],
+                [r1.abs(), r2.abs()],
+            )
+        };
+        Some(Equation {
+            zeta,
+            omega,
+            w2,
+            modes,
+            lambda,
+            lambda_abs,
+            z: C64::new(q, -p),
+        })
+    }
+}
+
 /// Closed-form forced, damped linear oscillator on `t ≥ t0` (see the module doc).
 ///
 /// The drive's phase at the start is folded into the steady response, so that an evaluation
@@ -177,6 +245,11 @@ pub struct Oscillator {
     z_pow: [C64; ORDERS],
     /// `|Z|·ω^j`.
     z_env: [f64; ORDERS],
+    /// The derivative bounds `|Z|·ω^j + |Y|·Ω^j` where no mode decays: the same at all times.
+    /// (`y_env`, `z_env` are set only where a mode decays, `rest_bound` only where none does.)
+    rest_bound: [f64; ORDERS],
+    /// No mode decays (a frozen coordinate, or the complex mode with `ζ = 0`).
+    undamped: bool,
     uc: f64,
     /// `Ω²`, `2ζ`, `B` and the initial state, for the energy identity.
     w2: f64,
@@ -201,72 +274,40 @@ impl Oscillator {
         u0: f64,
         w0: f64,
     ) -> Option<Self> {
+        let eq = Equation::new(zeta, big_omega, a, omega)?;
         let mut osc = Oscillator::default();
-        osc.set(zeta, big_omega, a, omega, phi, b, t0, u0, w0)
-            .then_some(osc)
+        osc.start(&eq, crate::trig::sin_cos(omega * t0 + phi), b, t0, u0, w0);
+        Some(osc)
     }
 
-    /// [`Oscillator::new`] in place (no copy of the solution); `false` for the degenerate
-    /// cases, leaving `self` unspecified.
-    #[allow(clippy::too_many_arguments)]
+    /// The solution of `eq` with the constant forcing `b` from `u(t0) = u0`, `u'(t0) = w0`, in
+    /// place (no copy of the solution); `phase` is `(sin θ(t0), cos θ(t0))` of the drive's phase
+    /// `θ = ω·t + φ` at the start.
     #[inline]
-    pub fn set(
-        &mut self,
-        zeta: f64,
-        big_omega: f64,
-        a: f64,
-        omega: f64,
-        phi: f64,
-        b: f64,
-        t0: f64,
-        u0: f64,
-        w0: f64,
-    ) -> bool {
-        let w2 = big_omega * big_omega;
-        // Also refuses NaN.
-        if big_omega.is_nan() || big_omega <= 0.0 || zeta.is_nan() || zeta < 0.0 {
-            return false;
-        }
-        let disc = zeta * zeta - w2;
-        if disc.abs() < 1e-6 * w2 {
-            return false; // near-critical damping: the two modes merge
-        }
-        let detune = w2 - omega * omega;
-        let d = detune * detune + (2.0 * zeta * omega).powi(2);
-        if d < 1e-12 * w2 * w2 {
-            return false; // undamped resonance: the steady response is unbounded
-        }
-        let p = a * detune / d;
-        let q = -a * 2.0 * zeta * omega / d;
-        let (s0, c0) = crate::trig::sin_cos(omega * t0 + phi);
+    pub fn start(&mut self, eq: &Equation, phase: (f64, f64), b: f64, t0: f64, u0: f64, w0: f64) {
+        let (omega, zeta, w2) = (eq.omega, eq.zeta, eq.w2);
+        let (s0, c0) = phase;
         let e_theta0 = C64::new(c0, s0);
         // u_p = Re(Z·e^{iθ}) with Z = Q − i·P, here in the rotation e^{iωτ}.
-        let z = C64::new(q, -p) * e_theta0;
+        let z = eq.z * e_theta0;
         let uc = b / w2;
         let (y0, dy0) = (u0 - z.re - uc, w0 + omega * z.im);
-        let (modes, lambda, y) = if disc < 0.0 {
-            let wd = (-disc).sqrt();
-            (
-                Modes::Complex,
-                [C64::new(-zeta, wd), C64::default()],
-                [C64::new(y0, -(dy0 + zeta * y0) / wd), C64::default()],
-            )
-        } else {
-            let s = disc.sqrt();
-            // r1 = −ζ + s computed without cancellation.
-            let r1 = -w2 / (zeta + s);
-            let r2 = -zeta - s;
-            let c1 = (dy0 - r2 * y0) / (r1 - r2);
-            (
-                Modes::Real,
-                [C64::real(r1), C64::real(r2)],
-                [C64::real(c1), C64::real(y0 - c1)],
-            )
+        let lambda = eq.lambda;
+        let y = match eq.modes {
+            Modes::Complex => [
+                C64::new(y0, -(dy0 + zeta * y0) / lambda[0].im),
+                C64::default(),
+            ],
+            _ => {
+                let (r1, r2) = (lambda[0].re, lambda[1].re);
+                let c1 = (dy0 - r2 * y0) / (r1 - r2);
+                [C64::real(c1), C64::real(y0 - c1)]
+            }
         };
         self.t0 = t0;
         self.omega = omega;
         self.e_theta0 = e_theta0;
-        self.modes = modes;
+        self.modes = eq.modes;
         self.lambda = lambda;
         self.uc = uc;
         self.w2 = w2;
@@ -274,49 +315,51 @@ impl Oscillator {
         self.b = b;
         self.u0 = u0;
         self.w0 = w0;
-        // |λ| = Ω for the complex mode.
-        let (n, abs) = match modes {
-            Modes::Complex => (1, [big_omega, 0.0]),
-            _ => (2, [lambda[0].re.abs(), lambda[1].re.abs()]),
-        };
-        for k in 0..n {
+        // The powers `Y_k·λ_k^j`, `Z·(iω)^j` and their moduli; the moduli are kept as the
+        // envelopes of the decaying modes or, where none decays, summed once into the bounds.
+        let mut y_env = [[0.0; ORDERS]; 2];
+        for k in 0..self.mode_count() {
             let lam = lambda[k];
-            let (mut yp, mut env, lam_abs) = (y[k], y[k].abs(), abs[k]);
+            let (mut yp, mut env, lam_abs) = (y[k], y[k].abs(), eq.lambda_abs[k]);
             for j in 0..ORDERS {
                 self.y_pow[k][j] = yp;
-                self.y_env[k][j] = env;
+                y_env[k][j] = env;
                 yp = yp * lam;
                 env *= lam_abs;
             }
         }
-        self.set_drive_powers(z);
-        true
-    }
-
-    /// `z_pow[j] = z·(iω)^j` and their moduli.
-    #[inline]
-    fn set_drive_powers(&mut self, z: C64) {
-        let omega = self.omega;
+        let mut z_env = [0.0; ORDERS];
         let (mut zp, mut env) = (z, z.abs());
         for j in 0..ORDERS {
             self.z_pow[j] = zp;
-            self.z_env[j] = env;
+            z_env[j] = env;
             zp = C64::new(-omega * zp.im, omega * zp.re);
             env *= omega;
+        }
+        self.undamped = eq.modes == Modes::Complex && lambda[0].re == 0.0;
+        if self.undamped {
+            self.rest_bound = z_env;
+            for j in 0..ORDERS {
+                self.rest_bound[j] += y_env[0][j];
+            }
+        } else {
+            self.z_env = z_env;
+            self.y_env = y_env;
         }
     }
 
     /// A relative coordinate frozen at `u0` (a stuck contact), keeping the drive's phase.
     pub fn frozen(u0: f64, omega: f64, phi: f64, t0: f64) -> Self {
         let mut osc = Oscillator::default();
-        osc.set_frozen(u0, omega, phi, t0);
+        osc.set_frozen(u0, omega, crate::trig::sin_cos(omega * t0 + phi), t0);
         osc
     }
 
-    /// [`Oscillator::frozen`] in place.
+    /// [`Oscillator::frozen`] in place, given `phase = (sin θ(t0), cos θ(t0))` as in
+    /// [`Oscillator::start`].
     #[inline]
-    pub fn set_frozen(&mut self, u0: f64, omega: f64, phi: f64, t0: f64) {
-        let (s0, c0) = crate::trig::sin_cos(omega * t0 + phi);
+    pub fn set_frozen(&mut self, u0: f64, omega: f64, phase: (f64, f64), t0: f64) {
+        let (s0, c0) = phase;
         self.t0 = t0;
         self.omega = omega;
         self.e_theta0 = C64::new(c0, s0);
@@ -326,6 +369,8 @@ impl Oscillator {
         self.y_env = [[0.0; ORDERS]; 2];
         self.z_pow = [C64::default(); ORDERS];
         self.z_env = [0.0; ORDERS];
+        self.rest_bound = [0.0; ORDERS];
+        self.undamped = true;
         self.uc = u0;
         self.w2 = 0.0;
         self.two_zeta = 0.0;
@@ -341,7 +386,7 @@ impl Oscillator {
 
     /// `e^{iωτ}`, `e^{λ_k·τ}` and `|e^{λ_k·τ}|`: the only transcendental functions any
     /// evaluation needs.
-    #[inline]
+    #[inline(always)]
     fn rotations(&self, t: f64) -> Rotations {
         let tau = t - self.t0;
         let mut r = Rotations {
@@ -390,24 +435,19 @@ impl Oscillator {
 
     #[inline]
     fn state_from(&self, r: &Rotations) -> OscState {
-        let mut d = [0.0; ORDERS];
-        let mut bound = [0.0; ORDERS];
-        for j in 0..ORDERS {
-            d[j] = (self.z_pow[j] * r.drive).re;
-            bound[j] = self.z_env[j];
-        }
-        let n = match self.modes {
-            Modes::None => 0,
-            Modes::Complex => 1,
-            Modes::Real => 2,
-        };
-        for k in 0..n {
-            for j in 0..ORDERS {
-                d[j] += (self.y_pow[k][j] * r.modes[k]).re;
-                bound[j] += self.y_env[k][j] * r.decay[k];
+        let d = self.derivatives::<ORDERS>(r);
+        let bound = if self.undamped {
+            // Every |e^{λτ}| is 1: the bounds are those at the start.
+            self.rest_bound
+        } else {
+            let mut bound = self.z_env;
+            for k in 0..self.mode_count() {
+                for j in 0..ORDERS {
+                    bound[j] += self.y_env[k][j] * r.decay[k];
+                }
             }
-        }
-        d[0] += self.uc;
+            bound
+        };
         let e_theta = self.e_theta0 * r.drive;
         OscState {
             d,
@@ -415,6 +455,49 @@ impl Oscillator {
             sin: e_theta.im,
             cos: e_theta.re,
         }
+    }
+
+    /// Number of free modes.
+    #[inline]
+    fn mode_count(&self) -> usize {
+        match self.modes {
+            Modes::None => 0,
+            Modes::Complex => 1,
+            Modes::Real => 2,
+        }
+    }
+
+    /// `u^{(j)}` for `j < J` (J ≤ [`ORDERS`]): the steady part, then each mode's, then the
+    /// constant.
+    #[inline(always)]
+    fn derivatives<const J: usize>(&self, r: &Rotations) -> [f64; J] {
+        let mut d = [0.0; J];
+        for j in 0..J {
+            d[j] = (self.z_pow[j] * r.drive).re;
+        }
+        let mut add_mode = |k: usize| {
+            for j in 0..J {
+                d[j] += (self.y_pow[k][j] * r.modes[k]).re;
+            }
+        };
+        // One arm per mode count, so that each is straight-line code.
+        match self.modes {
+            Modes::None => {}
+            Modes::Complex => add_mode(0),
+            Modes::Real => {
+                add_mode(0);
+                add_mode(1);
+            }
+        }
+        d[0] += self.uc;
+        d
+    }
+
+    /// `u(t)` and `u'(t)` alone (no bounds, no drive phase): the same numbers as
+    /// [`Oscillator::eval`]'s first two.
+    #[inline]
+    pub fn motion(&self, t: f64) -> [f64; 2] {
+        self.derivatives(&self.rotations(t))
     }
 
     /// The state at `t` with the drive's work `∫ amplitude·sin θ · u' dt` and, if asked,
@@ -426,13 +509,14 @@ impl Oscillator {
         square: bool,
     ) -> (OscState, f64, f64) {
         let r = self.rotations(t);
-        let tau = t - self.t0;
-        let terms = self.velocity_terms(&r);
-        let n = match self.modes {
-            Modes::None => 1,
-            Modes::Complex => 2,
-            Modes::Real => 3,
-        };
+        let (work, sq) = self.integrals(&r, t - self.t0, amplitude, square);
+        (self.state_from(&r), work, sq)
+    }
+
+    /// The integrals of [`Oscillator::eval_with_integrals`] over `τ` given the rotations there.
+    fn integrals(&self, r: &Rotations, tau: f64, amplitude: f64, square: bool) -> (f64, f64) {
+        let terms = self.velocity_terms(r);
+        let n = 1 + self.mode_count();
         // amplitude·sin θ = Re(−i·amplitude·e^{iθ0}·e^{iωτ}): the same rotation as term 0.
         let drive = (
             C64::new(0.0, -amplitude) * self.e_theta0,
@@ -453,7 +537,7 @@ impl Oscillator {
                 }
             }
         }
-        (self.state_from(&r), work, sq)
+        (work, sq)
     }
 
     /// The state at `t` and `∫ u'² dt` since `t0`, sharing one set of rotations.
@@ -461,6 +545,14 @@ impl Oscillator {
     pub fn eval_with_square(&self, t: f64) -> (OscState, f64) {
         let (s, _, sq) = self.eval_with_integrals(t, 0.0, true);
         (s, sq)
+    }
+
+    /// [`Oscillator::motion`] at `t` and `∫ u'² dt` since `t0`, sharing one set of rotations.
+    #[inline]
+    pub fn motion_with_square(&self, t: f64) -> ([f64; 2], f64) {
+        let r = self.rotations(t);
+        let (_, sq) = self.integrals(&r, t - self.t0, 0.0, true);
+        (self.derivatives(&r), sq)
     }
 
     /// The forcing's work per unit mass, `∫_{t0}^{t} A·sin θ·u' dt`, from the energy

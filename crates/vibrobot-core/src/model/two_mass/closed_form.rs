@@ -17,7 +17,7 @@
 //! guard's curvature bound comes from the oscillator's derivative envelopes.
 
 use super::{Mode, TwoMass, DAMPING_LOSS, DIM, FRICTION_LOSS, U, V2, W, WORK, X2};
-use crate::analytic::Oscillator;
+use crate::analytic::{Equation, Oscillator};
 use crate::friction::Contact;
 use crate::model::{ClosedForm, ClosedSegment, GuardBounds};
 
@@ -72,6 +72,34 @@ impl Default for Segment {
     }
 }
 
+impl TwoMass {
+    /// Mass of the relative motion's equation: the reduced mass `mM/(m + M)` while the
+    /// platform slides, `m` while it sticks.
+    #[inline]
+    fn relative_mass(&self, ground_slides: bool) -> f64 {
+        let p = &self.p;
+        if ground_slides {
+            p.m * p.big_m / (p.m + p.big_m)
+        } else {
+            p.m
+        }
+    }
+
+    /// The sliding body's relative motion `u'' + (d/m_e)·u' + (k/m_e)·u = (F/m_e)·sin θ + …`
+    /// (see the module doc), or `None` where it has no closed form.
+    pub(super) fn relative_equation(&self, engaged: bool, ground_slides: bool) -> Option<Equation> {
+        let p = &self.p;
+        let (stiff, damping) = self.stiffness_damping(engaged);
+        let m_e = self.relative_mass(ground_slides);
+        Equation::new(
+            damping / (2.0 * m_e),
+            (stiff / m_e).sqrt(),
+            p.force / m_e,
+            p.omega,
+        )
+    }
+}
+
 impl ClosedForm<DIM> for TwoMass {
     type Segment = Segment;
 
@@ -81,19 +109,21 @@ impl ClosedForm<DIM> for TwoMass {
             return false;
         }
         let p = &self.p;
-        let (stiff, damping) = self.stiffness_damping(mode.engaged);
+        let (_, damping) = self.stiffness_damping(mode.engaged);
         let ground_slides = mode.ground != Contact::Stick;
         let t2 = -self.b2 * mode.ground.sign();
         let t12 = -self.b12 * mode.body.sign();
         let total = p.m + p.big_m;
-        let m_e = if ground_slides {
-            p.m * p.big_m / total
-        } else {
-            p.m
-        };
+        let m_e = self.relative_mass(ground_slides);
+        let phase = self.phase(t0);
         match mode.body {
-            Contact::Stick => seg.osc.set_frozen(x0[U], p.omega, p.xi, t0),
+            Contact::Stick => seg.osc.set_frozen(x0[U], p.omega, phase, t0),
             _ => {
+                let Some(eq) =
+                    &self.equations[usize::from(mode.engaged)][usize::from(ground_slides)]
+                else {
+                    return false;
+                };
                 let preload = if mode.engaged { p.c1 * self.gap } else { 0.0 };
                 let b = (preload + t12) / m_e
                     - if ground_slides {
@@ -101,19 +131,7 @@ impl ClosedForm<DIM> for TwoMass {
                     } else {
                         0.0
                     };
-                if !seg.osc.set(
-                    damping / (2.0 * m_e),
-                    (stiff / m_e).sqrt(),
-                    p.force / m_e,
-                    p.omega,
-                    p.xi,
-                    b,
-                    t0,
-                    x0[U],
-                    x0[W],
-                ) {
-                    return false;
-                }
+                seg.osc.start(eq, phase, b, t0, x0[U], x0[W]);
             }
         }
         let kappa = if ground_slides { p.m / total } else { 0.0 };
@@ -153,13 +171,13 @@ impl Segment {
 impl ClosedSegment<DIM> for Segment {
     fn state(&self, t: f64, out: &mut [f64; DIM]) {
         let viscous = self.damping > 0.0 && self.mode.body != Contact::Stick;
-        let (s, square) = if viscous {
-            self.osc.eval_with_square(t)
+        // Only u and u' (and ∫u'² where damped): no higher orders, no bounds.
+        let ([u, w], square) = if viscous {
+            self.osc.motion_with_square(t)
         } else {
-            (self.osc.eval(t), 0.0)
+            (self.osc.motion(t), 0.0)
         };
         let tau = t - self.t0;
-        let (u, w) = (s.d[0], s.d[1]);
         // The drive's work ∫Fe·w dt from the energy identity of the relative motion.
         let work = self.m_e * self.osc.forcing_work(u, w, square);
         let (v2, x2) = self.platform(tau, u, w);
@@ -177,8 +195,7 @@ impl ClosedSegment<DIM> for Segment {
     }
 
     fn motion(&self, t: f64, out: &mut [f64; DIM]) {
-        let s = self.osc.eval(t);
-        let (u, w) = (s.d[0], s.d[1]);
+        let [u, w] = self.osc.motion(t);
         let (v2, x2) = self.platform(t - self.t0, u, w);
         *out = self.x0;
         out[U] = u;

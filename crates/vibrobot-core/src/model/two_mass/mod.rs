@@ -50,8 +50,10 @@
 
 pub mod closed_form;
 
+use std::cell::Cell;
 use std::fmt;
 
+use crate::analytic::Equation;
 use crate::friction::{self, Contact};
 use crate::model::{Energy, Guards, HybridModel, MobileRobot};
 use crate::params::Params;
@@ -149,6 +151,14 @@ pub struct TwoMass {
     /// A drive whose amplitude or frequency changes (a ramp of a schedule), instead of
     /// `F·sin(ωt + ξ)`; such a model has no closed-form segments.
     ramp: Option<Span>,
+    /// The relative motion's equation while the body slides, by spring state (open, engaged)
+    /// and platform state (stuck, sliding), built once for all closed-form segments (`None`
+    /// where it has no closed form); see [`closed_form`].
+    equations: [[Option<Equation>; 2]; 2],
+    /// `(t, sin θ(t), cos θ(t))` of the drive's phase `θ = ω·t + ξ` at the last instant a
+    /// transition or a closed-form segment asked for it; see [`TwoMass::phase`]. (A `Cell`: a
+    /// model serves one run at a time, on one thread; parallel runs build their own.)
+    phase_memo: Cell<(f64, f64, f64)>,
 }
 
 impl TwoMass {
@@ -170,7 +180,7 @@ impl TwoMass {
             };
             p.period().min(natural) / 8.0
         };
-        TwoMass {
+        let mut model = TwoMass {
             p: *p,
             gap,
             b12: p.f2 * p.m * p.g,
@@ -179,7 +189,16 @@ impl TwoMass {
             inv_big_m,
             h_max: [h_max(p.c), h_max(p.c + p.c1)],
             ramp: None,
+            equations: [[None; 2]; 2],
+            phase_memo: Cell::new((f64::NAN, f64::NAN, f64::NAN)),
+        };
+        for engaged in [false, true] {
+            for ground_slides in [false, true] {
+                model.equations[usize::from(engaged)][usize::from(ground_slides)] =
+                    model.relative_equation(engaged, ground_slides);
+            }
         }
+        model
     }
 
     /// The model driven over one span of a schedule: a constant span is the plain model with
@@ -231,6 +250,31 @@ impl TwoMass {
     fn drive(&self, t: f64) -> (f64, f64) {
         let (s, c) = crate::trig::sin_cos(self.p.omega * t + self.p.xi);
         (self.p.force * s, self.p.force * self.p.omega * c)
+    }
+
+    /// `(sin θ, cos θ)` of the drive's phase `θ = ω·t + ξ`, remembered for the last `t` asked
+    /// (the same bits): the transition at an event and the closed-form segment that starts
+    /// there need it at the same instant. A remembered value is the one computed for that very
+    /// `t`, so no result depends on what was asked before.
+    #[inline]
+    fn phase(&self, t: f64) -> (f64, f64) {
+        let (t_memo, s, c) = self.phase_memo.get();
+        if t_memo.to_bits() == t.to_bits() {
+            return (s, c);
+        }
+        let (s, c) = crate::trig::sin_cos(self.p.omega * t + self.p.xi);
+        self.phase_memo.set((t, s, c));
+        (s, c)
+    }
+
+    /// The drive force at an event, through [`TwoMass::phase`] (the span's where it changes in
+    /// time); the same value as [`TwoMass::excitation`]'s.
+    #[inline]
+    fn event_drive(&self, t: f64) -> f64 {
+        match &self.ramp {
+            Some(span) => span.drive(t).0,
+            None => self.p.force * self.phase(t).0,
+        }
     }
 
     /// The drive in force, the span's where it changes in time.
@@ -297,16 +341,25 @@ impl TwoMass {
     /// forces contact k (0 body, 1 ground) out of sticking because its holding force has just
     /// reached the bound; the other contact is then re-decided against the new sliding force.
     fn settle(&self, t: f64, x: &[f64; DIM], engaged: bool, must_break: [bool; 2]) -> Mode {
-        let (fe, _) = self.excitation(t);
+        let vel = [x[W], x[V2]];
+        let mut free = [vel[0] == 0.0, vel[1] == 0.0];
+        let mut state = [Contact::slip(vel[0]), Contact::slip(vel[1])];
+        if free == [false, false] {
+            // Both contacts slide (a spring event between slips): nothing to decide, and no
+            // drive to evaluate.
+            return Mode {
+                body: state[0],
+                ground: state[1],
+                engaged,
+            };
+        }
+        let fe = self.event_drive(t);
         let fs = self.spring_force(x[U], x[W], engaged);
         let (im, ibm) = (self.inv_m, self.inv_big_m);
         // y = (ẇ, ẍ2) = W·(T12, T2) + y_free.
         let w = [[im + ibm, -ibm], [-ibm, ibm]];
         let y_free = [(fe - fs) * (im + ibm), -(fe - fs) * ibm];
         let bounds = [self.b12, self.b2];
-        let vel = [x[W], x[V2]];
-        let mut free = [vel[0] == 0.0, vel[1] == 0.0];
-        let mut state = [Contact::slip(vel[0]), Contact::slip(vel[1])];
         // At most one re-decision per contact.
         for _ in 0..=2 {
             let (decided, r) = solve_free(&w, &y_free, &bounds, free, state);
@@ -328,7 +381,6 @@ impl TwoMass {
                 break;
             }
         }
-        let _ = t;
         Mode {
             body: state[0],
             ground: state[1],
