@@ -56,6 +56,12 @@ impl C64 {
     pub fn scale(self, s: f64) -> Self {
         C64::new(self.re * s, self.im * s)
     }
+    /// `self · i·w` for real `w`: a quarter turn and a scaling, two products instead of the
+    /// four of a full complex product (and the same values, up to the sign of a zero part).
+    #[inline]
+    pub fn times_i(self, w: f64) -> Self {
+        C64::new(-w * self.im, w * self.re)
+    }
     /// `self / other`.
     pub fn divide(self, other: C64) -> Self {
         let d = other.re * other.re + other.im * other.im;
@@ -317,6 +323,8 @@ impl Oscillator {
         self.w0 = w0;
         // The powers `Y_k·λ_k^j`, `Z·(iω)^j` and their moduli; the moduli are kept as the
         // envelopes of the decaying modes or, where none decays, summed once into the bounds.
+        // Undamped, λ = iΩ: each power is a quarter turn of the last, like the drive's.
+        self.undamped = eq.modes == Modes::Complex && lambda[0].re == 0.0;
         let mut y_env = [[0.0; ORDERS]; 2];
         for k in 0..self.mode_count() {
             let lam = lambda[k];
@@ -324,7 +332,11 @@ impl Oscillator {
             for j in 0..ORDERS {
                 self.y_pow[k][j] = yp;
                 y_env[k][j] = env;
-                yp = yp * lam;
+                yp = if self.undamped {
+                    yp.times_i(lam.im)
+                } else {
+                    yp * lam
+                };
                 env *= lam_abs;
             }
         }
@@ -333,10 +345,9 @@ impl Oscillator {
         for j in 0..ORDERS {
             self.z_pow[j] = zp;
             z_env[j] = env;
-            zp = C64::new(-omega * zp.im, omega * zp.re);
+            zp = zp.times_i(omega);
             env *= omega;
         }
-        self.undamped = eq.modes == Modes::Complex && lambda[0].re == 0.0;
         if self.undamped {
             self.rest_bound = z_env;
             for j in 0..ORDERS {

@@ -14,7 +14,8 @@
 //! With the normal forces fixed (gravity only, as in the paper), `W` is symmetric positive
 //! definite and the problem is strongly monotone: it has exactly one solution. [`solve`] finds
 //! it exactly by enumerating the 3^C stick/slip patterns (C is 1 or 2 here), solving the linear
-//! equations of the stuck contacts, and keeping the pattern that satisfies every inequality.
+//! equations of the stuck contacts, and keeping the pattern that satisfies every inequality
+//! (for one contact, the three patterns written out without the loops: the same bits).
 
 /// State of one frictional contact.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -82,6 +83,49 @@ pub fn solve<const C: usize>(w: &[[f64; C]; C], y_free: &[f64; C], b: &[f64; C])
         C <= 2,
         "the enumeration solver handles at most two contacts"
     );
+    if C == 1 {
+        let (r, y, state) = solve_one(w[0][0], y_free[0], b[0]);
+        return Solution {
+            r: [r; C],
+            y: [y; C],
+            state: [state; C],
+        };
+    }
+    enumerate(w, y_free, b)
+}
+
+/// [`solve`] for one contact, `y = w·r + y_free`: the enumeration of [`enumerate`] written out
+/// — the same patterns in the same order (stick, slide forwards, slide backwards), the same
+/// tests and the same arithmetic, so the same bits — without its loops. Returns `(r, y, state)`.
+#[inline]
+fn solve_one(w: f64, y_free: f64, b: f64) -> (f64, f64, Contact) {
+    let scale_y = 0.0f64.max(y_free.abs()).max(b * w).max(f64::MIN_POSITIVE);
+    let mut best: Option<(f64, (f64, f64, Contact))> = None;
+    // Stuck: 0 = y_free + w·r (refused for w ≤ 0, as in the enumeration).
+    if w > 0.0 || w.is_nan() {
+        let r = -y_free / w;
+        let violation = 0.0f64.max((r.abs() - b) / b.max(f64::MIN_POSITIVE));
+        if violation <= TOL {
+            return (r, 0.0, Contact::Stick);
+        }
+        best = Some((violation, (r, 0.0, Contact::Stick)));
+    }
+    for state in [Contact::SlipPos, Contact::SlipNeg] {
+        let r = -b * state.sign();
+        let y = y_free + w * r;
+        let violation = 0.0f64.max(-(y * state.sign()) / scale_y);
+        if violation <= TOL {
+            return (r, y, state);
+        }
+        if best.is_none_or(|(v, _)| violation < v) {
+            best = Some((violation, (r, y, state)));
+        }
+    }
+    best.expect("a sliding pattern is always solvable").1
+}
+
+/// [`solve`] by enumeration of the stick/slip patterns.
+fn enumerate<const C: usize>(w: &[[f64; C]; C], y_free: &[f64; C], b: &[f64; C]) -> Solution<C> {
     let patterns = 3usize.pow(C as u32);
     // Scale of the accelerations, for a relative test of "sliding the right way".
     let scale_y: f64 = (0..C).fold(0.0f64, |a, i| a.max(y_free[i].abs()).max(b[i] * w[i][i]));
@@ -194,6 +238,42 @@ mod tests {
         assert_eq!((s.r, s.y), ([-5.0], [2.0]));
         let s = solve(&[[1.0]], &[-7.0], &[5.0]);
         assert_eq!((s.state, s.y), ([Contact::SlipNeg], [-2.0]));
+    }
+
+    #[test]
+    fn one_contact_in_closed_form_matches_the_enumeration() {
+        let mut seed = 777u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut cases = vec![
+            (1.0, 0.0, 1.0),
+            (1.0, -0.0, 1.0),
+            (1.0, 2.0, 0.0),
+            (2.0, 0.0, 0.0),
+        ];
+        for _ in 0..20_000 {
+            let b = if rnd() > 0.8 { 0.0 } else { rnd().abs() * 2.0 };
+            // Forces near the bound too, where the tolerances decide.
+            let y = if rnd() > 0.5 {
+                rnd() * 3.0
+            } else {
+                b * (1.0 + 1e-12 * rnd()) * rnd().signum()
+            };
+            cases.push((0.1 + rnd().abs() * 5.0, y, b));
+        }
+        for (w, y, b) in cases {
+            let s = enumerate(&[[w]], &[y], &[b]);
+            let (r1, y1, state) = solve_one(w, y, b);
+            assert_eq!(
+                (s.r[0].to_bits(), s.y[0].to_bits(), s.state[0]),
+                (r1.to_bits(), y1.to_bits(), state),
+                "w = {w}, y = {y}, b = {b}"
+            );
+        }
     }
 
     #[test]
