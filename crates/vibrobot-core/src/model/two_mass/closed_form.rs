@@ -224,6 +224,8 @@ impl ClosedSegment<DIM> for Segment {
                     let (c2, c3) = (m * env[4], m * env[5]);
                     out.set(lo, self.b2 - t2, -dt2, -ddt2, c2, c3);
                     out.set(hi, self.b2 + t2, dt2, ddt2, c2, c3);
+                    out.set_d3(lo, -m * d[5]);
+                    out.set_d3(hi, m * d[5]);
                 }
             }
             g => {
@@ -237,6 +239,7 @@ impl ClosedSegment<DIM> for Segment {
                     self.kappa * env[3],
                     self.kappa * env[4],
                 );
+                out.set_d3(G_GROUND_SLIP, -sg * self.kappa * d[4]);
             }
         }
         match self.mode.body {
@@ -249,16 +252,22 @@ impl ClosedSegment<DIM> for Segment {
                 let [lo, hi] = G_BODY_STICK;
                 out.set(lo, self.b12 - t12, -dt12, -ddt12, c12, c3);
                 out.set(hi, self.b12 + t12, dt12, ddt12, c12, c3);
+                let d3t12 = f * w * w * w * s.cos;
+                out.set_d3(lo, -d3t12);
+                out.set_d3(hi, d3t12);
             }
             b => {
                 let sb = b.sign();
                 out.set(G_BODY_SLIP, sb * d[1], sb * d[2], sb * d[3], env[3], env[4]);
+                out.set_d3(G_BODY_SLIP, sb * d[4]);
             }
         }
         if self.mode.engaged {
             out.set(G_SPRING, d[0] - self.gap, d[1], d[2], env[2], env[3]);
+            out.set_d3(G_SPRING, d[3]);
         } else {
             out.set(G_SPRING, self.gap - d[0], -d[1], -d[2], env[2], env[3]);
+            out.set_d3(G_SPRING, -d[3]);
         }
     }
 }
@@ -361,6 +370,12 @@ mod tests {
                                     d3.abs() <= gb.third[k] * (1.0 + 1e-6) + 1e-6,
                                     "{mode}: third-derivative bound {k}: {d3} vs {}",
                                     gb.third[k]
+                                );
+                                // And the third derivative itself, where given.
+                                let given = gb.d3g[k];
+                                assert!(
+                                    (d3 - given).abs() < 1e-5 * (1.0 + given.abs()),
+                                    "{mode}: third derivative {k}: {d3} vs {given}"
                                 );
                             }
                         }
