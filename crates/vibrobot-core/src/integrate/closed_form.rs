@@ -51,14 +51,11 @@ const ULPS: f64 = 4.0;
 
 /// Guaranteed root-free step of one guard from a point where it is positive: the first root of
 /// the lower parabola.
+///
+/// The formula also covers `K = 0` (the line's root `g/−g'`, bit for bit, or `+∞`); a guard
+/// that is exactly zero and constant gives NaN, which no comparison takes for a step.
 #[inline]
 fn safe_step(g: f64, dg: f64, k: f64) -> f64 {
-    if g.is_infinite() {
-        return f64::INFINITY;
-    }
-    if k <= 0.0 {
-        return if dg >= 0.0 { f64::INFINITY } else { g / -dg };
-    }
     let root = (dg * dg + 2.0 * k * g).sqrt();
     if dg > 0.0 {
         (dg + root) / k
@@ -74,7 +71,7 @@ fn certain_step(g: f64, dg: f64, k: f64) -> f64 {
     if dg >= 0.0 {
         return f64::INFINITY;
     }
-    let disc = dg * dg - 2.0 * k.max(0.0) * g;
+    let disc = dg * dg - 2.0 * k * g;
     if disc < 0.0 {
         return f64::INFINITY;
     }
@@ -120,7 +117,7 @@ fn aim(est: f64, dg: f64, ddg: f64, d3g: f64) -> f64 {
 fn positive_over(gb: &GuardBounds, k: usize, d: f64) -> bool {
     let (g, dg) = (gb.g[k], gb.dg[k]);
     g + d * (dg - 0.5 * gb.curvature[k] * d) > 0.0
-        || g + d * (dg + d * (0.5 * gb.ddg[k].min(0.0) - gb.third[k] * d / 6.0)) > 0.0
+        || g + d * (dg + d * (0.5 * lesser(gb.ddg[k], 0.0) - gb.third[k] * d / 6.0)) > 0.0
 }
 
 /// Lower bound on `−g'` over `[t, t + d]` for a guard with `g' < 0` at `t` (positive: the
@@ -130,8 +127,8 @@ fn positive_over(gb: &GuardBounds, k: usize, d: f64) -> bool {
 #[inline]
 fn least_slope(dg: f64, ddg: f64, k: f64, k3: f64, d: f64) -> f64 {
     let first = -dg - k * d;
-    let second = -(dg + d * (ddg + 0.5 * k3 * d)).max(dg);
-    first.max(second)
+    let second = -greater(dg + d * (ddg + 0.5 * k3 * d), dg);
+    greater(first, second)
 }
 
 /// Bound on the distance from the Taylor root `est` to the guard's root: the remainder of the
@@ -146,10 +143,31 @@ fn third_order_error(est: f64, third: f64, least_slope: f64) -> f64 {
     }
 }
 
+/// The smaller of `a` and `b` (one instruction where `f64::min`'s NaN handling takes
+/// several; the values here are never NaN where it matters).
+#[inline(always)]
+fn lesser(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
+/// The larger of `a` and `b` (see [`lesser`]).
+#[inline(always)]
+fn greater(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
 /// Smallest increment of `t` that changes it.
 #[inline]
 fn ulp(t: f64) -> f64 {
-    f64::EPSILON * t.abs().max(f64::MIN_POSITIVE)
+    f64::EPSILON * greater(t.abs(), f64::MIN_POSITIVE)
 }
 
 /// The first float after `t`.
@@ -164,7 +182,8 @@ fn next_up(t: f64) -> f64 {
 }
 
 /// The first guard crossing of `seg` in `(t0, t_end]`, or `None`. `evals` counts guard
-/// evaluations.
+/// evaluations; `work` holds the guards as the march advances (a workspace kept across
+/// segments: its slots are reset to off here, so that a mode's guards need set only their own).
 ///
 /// A guard that starts at zero without a positive rate, or whose guaranteed clearance is below
 /// `probe`, is a degenerate start — typically a
@@ -178,11 +197,14 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
     t0: f64,
     t_end: f64,
     probe: f64,
+    work: &mut [GuardBounds; 2],
     evals: &mut u64,
 ) -> Option<Crossing> {
-    // Two buffers, swapped by reference as the march advances.
-    let (mut buf_a, mut buf_b) = (GuardBounds::default(), GuardBounds::default());
-    let (mut gb, mut next) = (&mut buf_a, &mut buf_b);
+    // Two buffers, swapped by reference as the march advances. Only the first one's values
+    // decide which slots are on; the second one is read at those slots alone, after each
+    // evaluation has set them.
+    let [mut gb, mut next] = work.each_mut();
+    gb.g = [f64::INFINITY; MAX_GUARDS];
     seg.guards(t0, gb);
     *evals += 1;
     // Slots that are off (+∞) stay off for the whole segment.
@@ -208,7 +230,7 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
         let t_probe = t0 + probe;
         while t < t_probe {
             let (limit, _) = smallest_safe_step(gb, active, &pending);
-            let step = limit.min(t_probe - t).min(t_end - t);
+            let step = lesser(lesser(limit, t_probe - t), t_end - t);
             if step <= 0.0 {
                 return None; // t_end reached while a degenerate start was pending
             }
@@ -302,11 +324,11 @@ fn march<'a, const N: usize, S: ClosedSegment<N>>(
                     let err = third_order_error(est, k3, slope);
                     if err <= tol && est >= lo && est <= hi {
                         return Some(Crossing {
-                            t: next_up(t + (est + err).min(hi)),
+                            t: next_up(t + lesser(est + err, hi)),
                             guard: cand,
                         });
                     }
-                    let step = aim(est, dgc, ddgc, gb.d3g[cand]).clamp(lo, hi);
+                    let step = lesser(greater(aim(est, dgc, ddgc, gb.d3g[cand]), lo), hi);
                     seg.guards(t + step, next);
                     *evals += 1;
                     if next.g[cand] < 0.0 {
@@ -324,8 +346,10 @@ fn march<'a, const N: usize, S: ClosedSegment<N>>(
             }
             // Far from the root (no certain crossing): a curvature-corrected Newton step where
             // it is certified.
-            let step =
-                (if est > 0.0 { est } else { newton } * (1.0 + NEWTON_OVERSHOOT)).min(t_end - t);
+            let step = lesser(
+                if est > 0.0 { est } else { newton } * (1.0 + NEWTON_OVERSHOOT),
+                t_end - t,
+            );
             if least_slope(dgc, ddgc, kc, k3, step) > 0.0
                 && step > safe_step(gc, dgc, kc)
                 && others_clear(step)
@@ -352,7 +376,7 @@ fn march<'a, const N: usize, S: ClosedSegment<N>>(
             return None;
         }
         for factor in [4.0, 2.0] {
-            let longer = (factor * limit).min(t_end - t);
+            let longer = lesser(factor * limit, t_end - t);
             if active.iter().all(|&j| positive_over(gb, j, longer)) {
                 if t + longer >= t_end {
                     return None;
@@ -629,7 +653,7 @@ mod tests {
             }
             let expected = first_root_by_grid(&seg, t_end);
             let mut n = 0;
-            let found = first_crossing(&seg, 0.0, t_end, 1e-9, &mut n);
+            let found = first_crossing(&seg, 0.0, t_end, 1e-9, &mut Default::default(), &mut n);
             match (expected, found) {
                 (None, None) => {}
                 (Some((t, k)), Some(c)) => {
@@ -664,6 +688,7 @@ mod tests {
             0.0,
             10.0,
             1e-9,
+            &mut Default::default(),
             &mut n,
         )
         .unwrap();
@@ -684,7 +709,8 @@ mod tests {
                 omega: 1.0,
                 level: -(1.0 - eps),
             };
-            let c = first_crossing(&seg, 0.0, 4.0, 1e-9, &mut n).expect("graze found");
+            let c = first_crossing(&seg, 0.0, 4.0, 1e-9, &mut Default::default(), &mut n)
+                .expect("graze found");
             let expected = std::f64::consts::PI - (2.0 * eps).sqrt();
             // The root is ill-conditioned (slope √(2ε)): allow round-off of 1e-15 in g.
             let tol = 1e-6 * (2.0 * eps).sqrt() + 1e-15 / (2.0 * eps).sqrt();
@@ -704,6 +730,7 @@ mod tests {
             0.0,
             4.0,
             1e-9,
+            &mut Default::default(),
             &mut n
         )
         .is_none());

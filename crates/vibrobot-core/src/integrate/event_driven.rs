@@ -17,7 +17,7 @@ use crate::event::{first_crossing, Crossing, SUBSTEPS};
 use crate::integrate::closed_form;
 use crate::integrate::dop853::{initial_step, next_step_size, Dop853, Tolerance};
 use crate::integrate::RunStats;
-use crate::model::{ClosedForm, ClosedSegment, Guards, HybridModel};
+use crate::model::{ClosedForm, ClosedSegment, GuardBounds, Guards, HybridModel};
 use crate::observe::{Event, Flow, Observer, Piece, Span};
 
 /// Settings of the event-driven integrator.
@@ -244,6 +244,8 @@ struct Closed<const N: usize, S> {
     numeric: Numeric<N>,
     /// The current segment, rebuilt in place at every mode switch.
     segment: S,
+    /// The root search's guard buffers, kept for the whole run.
+    guards: [GuardBounds; 2],
 }
 
 /// A closed-form segment as a [`Piece`] of trajectory.
@@ -303,8 +305,14 @@ impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N, M::Segment> 
         // Degenerate starts are decided over a millionth of the mode's step bound (an eighth
         // of its shortest period): far below any physical time scale, far above round-off.
         let probe = 1e-6 * model.max_step(mode);
-        let crossing =
-            closed_form::first_crossing(segment, *t, t_end, probe, &mut stats.closed_form_evals);
+        let crossing = closed_form::first_crossing(
+            segment,
+            *t,
+            t_end,
+            probe,
+            &mut self.guards,
+            &mut stats.closed_form_evals,
+        );
         stats.steps += 1;
         let t_cut = crossing.map_or(t_end, |c| c.t);
         let mut x_cut = [0.0; N];
@@ -382,6 +390,7 @@ impl EventDriven {
         let mut closed = Closed {
             numeric: Numeric::new(model, self),
             segment: M::Segment::default(),
+            guards: Default::default(),
         };
         self.drive(&mut closed, model, t0, x0, t_end, observer)
     }

@@ -179,7 +179,8 @@ pub trait ClosedSegment<const N: usize>: Default {
     }
     /// Guards at `t ≥ t0` with their rates and curvature bounds. Only the slots of the guards
     /// of this segment's mode need be set, the same ones at every call: `out` starts each
-    /// segment with every slot off ([`GuardBounds::default`]) and is reused within it.
+    /// segment with every slot off (its values `+∞`; the other fields may hold anything) and is
+    /// reused within it.
     fn guards(&self, t: f64, out: &mut GuardBounds);
 }
 
