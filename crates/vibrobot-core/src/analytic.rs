@@ -177,6 +177,35 @@ pub struct Equation {
     lambda_abs: [f64; 2],
     /// `Q − i·P`.
     z: C64,
+    /// The drive's [`quarter_turns`] in `ω`.
+    drive_turns: [f64; ORDERS],
+    /// The free mode's [`quarter_turns`] in `Ω` where it does not decay (`ζ = 0`), zero
+    /// otherwise.
+    mode_turns: [f64; ORDERS],
+}
+
+/// `Re(Y·(iw)^j·R) = s_j·Re(i^j·Y·R)` with the signed powers `s = [1, −w, −w², w³, w⁴, −w⁵]`:
+/// `i^j·P` has the real part `P.re`, `−P.im`, `−P.re`, `P.im`, … in turn, so every derivative
+/// of a term that only rotates is one product with the real or the imaginary part of `Y·R`.
+fn quarter_turns(w: f64) -> [f64; ORDERS] {
+    let mut s = [0.0; ORDERS];
+    let mut p = 1.0;
+    for (j, sj) in s.iter_mut().enumerate() {
+        *sj = if j % 4 == 1 || j % 4 == 2 { -p } else { p };
+        p *= w;
+    }
+    s
+}
+
+/// `Re(i^j·P)` up to its sign (the sign is in [`quarter_turns`]): `P.re` for even `j`, `P.im`
+/// for odd.
+#[inline(always)]
+fn turned_part(p: C64, j: usize) -> f64 {
+    if j % 2 == 0 {
+        p.re
+    } else {
+        p.im
+    }
 }
 
 impl Equation {
@@ -217,6 +246,11 @@ impl Equation {
                 [r1.abs(), r2.abs()],
             )
         };
+        let mode_turns = if modes == Modes::Complex && zeta == 0.0 {
+            quarter_turns(lambda[0].im)
+        } else {
+            [0.0; ORDERS]
+        };
         Some(Equation {
             zeta,
             omega,
@@ -225,6 +259,8 @@ impl Equation {
             lambda,
             lambda_abs,
             z: C64::new(q, -p),
+            drive_turns: quarter_turns(omega),
+            mode_turns,
         })
     }
 }
@@ -249,6 +285,10 @@ pub struct Oscillator {
     y_env: [[f64; ORDERS]; 2],
     /// `Z·e^{iθ(t0)}·(iω)^j`: the steady response in the rotation `e^{iωτ}`.
     z_pow: [C64; ORDERS],
+    /// [`Equation`]'s `drive_turns` and `mode_turns`: the derivatives of the terms that only
+    /// rotate, from their values alone.
+    drive_turns: [f64; ORDERS],
+    mode_turns: [f64; ORDERS],
     /// `|Z|·ω^j`.
     z_env: [f64; ORDERS],
     /// The derivative bounds `|Z|·ω^j + |Y|·Ω^j` where no mode decays: the same at all times.
@@ -325,6 +365,8 @@ impl Oscillator {
         // envelopes of the decaying modes or, where none decays, summed once into the bounds.
         // Undamped, λ = iΩ: each power is a quarter turn of the last, like the drive's.
         self.undamped = eq.modes == Modes::Complex && lambda[0].re == 0.0;
+        self.drive_turns = eq.drive_turns;
+        self.mode_turns = eq.mode_turns;
         let mut y_env = [[0.0; ORDERS]; 2];
         for k in 0..self.mode_count() {
             let lam = lambda[k];
@@ -379,6 +421,8 @@ impl Oscillator {
         self.y_pow = [[C64::default(); ORDERS]; 2];
         self.y_env = [[0.0; ORDERS]; 2];
         self.z_pow = [C64::default(); ORDERS];
+        self.drive_turns = [0.0; ORDERS];
+        self.mode_turns = [0.0; ORDERS];
         self.z_env = [0.0; ORDERS];
         self.rest_bound = [0.0; ORDERS];
         self.undamped = true;
@@ -479,12 +523,20 @@ impl Oscillator {
     }
 
     /// `u^{(j)}` for `j < J` (J ≤ [`ORDERS`]): the steady part, then each mode's, then the
-    /// constant.
+    /// constant. Of the terms that only rotate (the drive's, an undamped mode's), every order
+    /// comes from the product for `u` ([`quarter_turns`]) — except `u'` where it is the highest
+    /// order asked for ([`Oscillator::motion`]), which takes its own product, as cheap and
+    /// equal to round-off.
     #[inline(always)]
     fn derivatives<const J: usize>(&self, r: &Rotations) -> [f64; J] {
         let mut d = [0.0; J];
+        let p = self.z_pow[0] * r.drive;
         for j in 0..J {
-            d[j] = (self.z_pow[j] * r.drive).re;
+            d[j] = match j {
+                0 => p.re,
+                1 if J <= 2 => (self.z_pow[1] * r.drive).re,
+                _ => self.drive_turns[j] * turned_part(p, j),
+            };
         }
         let mut add_mode = |k: usize| {
             for j in 0..J {
@@ -494,6 +546,16 @@ impl Oscillator {
         // One arm per mode count, so that each is straight-line code.
         match self.modes {
             Modes::None => {}
+            Modes::Complex if self.undamped => {
+                let q = self.y_pow[0][0] * r.modes[0];
+                for j in 0..J {
+                    d[j] += match j {
+                        0 => q.re,
+                        1 if J <= 2 => (self.y_pow[0][1] * r.modes[0]).re,
+                        _ => self.mode_turns[j] * turned_part(q, j),
+                    };
+                }
+            }
             Modes::Complex => add_mode(0),
             Modes::Real => {
                 add_mode(0);
@@ -504,8 +566,8 @@ impl Oscillator {
         d
     }
 
-    /// `u(t)` and `u'(t)` alone (no bounds, no drive phase): the same numbers as
-    /// [`Oscillator::eval`]'s first two.
+    /// `u(t)` and `u'(t)` alone (no bounds, no drive phase): [`Oscillator::eval`]'s first two
+    /// numbers, `u` the same, `u'` equal to round-off.
     #[inline]
     pub fn motion(&self, t: f64) -> [f64; 2] {
         self.derivatives(&self.rotations(t))
