@@ -45,8 +45,25 @@ pub trait Piece<const N: usize> {
     }
 }
 
-/// A piece given by its two ends and an interpolant `interp(t, out)` (the integrators' pieces:
-/// dense output, closed form, linear interpolation).
+/// How a [`Span`] is evaluated inside: any `Fn(t, out)` (dense output, linear interpolation),
+/// or a type that also has a cheaper motion-only evaluation (a closed-form segment).
+pub trait Interpolant<const N: usize> {
+    /// State at `t`.
+    fn at(&self, t: f64, out: &mut [f64; N]);
+    /// State at `t` where only the motion is needed (see [`Piece::eval_motion`]).
+    fn motion_at(&self, t: f64, out: &mut [f64; N]) {
+        self.at(t, out)
+    }
+}
+
+impl<const N: usize, F: Fn(f64, &mut [f64; N])> Interpolant<N> for F {
+    fn at(&self, t: f64, out: &mut [f64; N]) {
+        self(t, out)
+    }
+}
+
+/// A piece given by its two ends and an interpolant (the integrators' pieces: dense output,
+/// closed form, linear interpolation).
 pub struct Span<'a, const N: usize, F> {
     /// Start time, s.
     pub t0: f64,
@@ -60,7 +77,7 @@ pub struct Span<'a, const N: usize, F> {
     pub interp: F,
 }
 
-impl<const N: usize, F: Fn(f64, &mut [f64; N])> Piece<N> for Span<'_, N, F> {
+impl<const N: usize, F: Interpolant<N>> Piece<N> for Span<'_, N, F> {
     fn t0(&self) -> f64 {
         self.t0
     }
@@ -74,7 +91,10 @@ impl<const N: usize, F: Fn(f64, &mut [f64; N])> Piece<N> for Span<'_, N, F> {
         self.x1
     }
     fn eval(&self, t: f64, out: &mut [f64; N]) {
-        (self.interp)(t, out)
+        self.interp.at(t, out)
+    }
+    fn eval_motion(&self, t: f64, out: &mut [f64; N]) {
+        self.interp.motion_at(t, out)
     }
 }
 

@@ -308,52 +308,37 @@ fn march<'a, const N: usize, S: ClosedSegment<N>>(
             let est = taylor_step(gc, dgc, ddgc);
             // Exactly one root of this guard in [t + lo, t + hi], and no other event: aim at
             // the curvature-corrected Newton estimate inside, or stop where the root is known
-            // to a few ulps.
-            if t + hi <= t_end {
-                let slope = least_slope(dgc, ddgc, kc, k3, hi);
-                if slope > 0.0 && others_clear(hi) {
-                    let lo = safe_step(gc, dgc, kc);
-                    let tol = ULPS * ulp(t);
-                    if hi - lo <= tol {
-                        return Some(Crossing {
-                            t: next_up(t + hi),
-                            guard: cand,
-                        });
-                    }
-                    // The Taylor root is within K3·δ³/6 / (least slope) of the root.
-                    let err = third_order_error(est, k3, slope);
-                    if err <= tol && est >= lo && est <= hi {
-                        return Some(Crossing {
-                            t: next_up(t + lesser(est + err, hi)),
-                            guard: cand,
-                        });
-                    }
-                    let step = lesser(greater(aim(est, dgc, ddgc, gb.d3g[cand]), lo), hi);
-                    seg.guards(t + step, next);
-                    *evals += 1;
-                    if next.g[cand] < 0.0 {
-                        let root = polish(seg, cand, t, gc, t + step, next, evals);
-                        return Some(Crossing {
-                            t: root,
-                            guard: cand,
-                        });
-                    }
-                    // Ahead of the root: [t, t + step] is clear for every guard.
-                    t += step;
-                    std::mem::swap(&mut gb, &mut next);
-                    continue;
+            // to a few ulps. Far from the root (no certain crossing): a curvature-corrected
+            // Newton step where it is certified.
+            let slope = least_slope(dgc, ddgc, kc, k3, hi);
+            let step = if t + hi <= t_end && slope > 0.0 && others_clear(hi) {
+                let lo = safe_step(gc, dgc, kc);
+                let tol = ULPS * ulp(t);
+                if hi - lo <= tol {
+                    return Some(Crossing {
+                        t: next_up(t + hi),
+                        guard: cand,
+                    });
                 }
-            }
-            // Far from the root (no certain crossing): a curvature-corrected Newton step where
-            // it is certified.
-            let step = lesser(
-                if est > 0.0 { est } else { newton } * (1.0 + NEWTON_OVERSHOOT),
-                t_end - t,
-            );
-            if least_slope(dgc, ddgc, kc, k3, step) > 0.0
-                && step > safe_step(gc, dgc, kc)
-                && others_clear(step)
-            {
+                // The Taylor root is within K3·δ³/6 / (least slope) of the root.
+                let err = third_order_error(est, k3, slope);
+                if err <= tol && est >= lo && est <= hi {
+                    return Some(Crossing {
+                        t: next_up(t + lesser(est + err, hi)),
+                        guard: cand,
+                    });
+                }
+                Some(lesser(greater(aim(est, dgc, ddgc, gb.d3g[cand]), lo), hi))
+            } else {
+                let far = if est > 0.0 { est } else { newton } * (1.0 + NEWTON_OVERSHOOT);
+                let step = lesser(far, t_end - t);
+                (least_slope(dgc, ddgc, kc, k3, step) > 0.0
+                    && step > safe_step(gc, dgc, kc)
+                    && others_clear(step))
+                .then_some(step)
+            };
+            if let Some(step) = step {
+                // Over [t, t + step] the candidate is monotone and every other guard clear.
                 seg.guards(t + step, next);
                 *evals += 1;
                 if next.g[cand] < 0.0 {
@@ -363,7 +348,7 @@ fn march<'a, const N: usize, S: ClosedSegment<N>>(
                         guard: cand,
                     });
                 }
-                // Monotone and positive at both ends: [t, t + step] is clear for every guard.
+                // Positive at both ends: [t, t + step] is clear for every guard.
                 t += step;
                 std::mem::swap(&mut gb, &mut next);
                 continue;

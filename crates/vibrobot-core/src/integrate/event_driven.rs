@@ -18,7 +18,7 @@ use crate::integrate::closed_form;
 use crate::integrate::dop853::{initial_step, next_step_size, Dop853, Tolerance};
 use crate::integrate::RunStats;
 use crate::model::{ClosedForm, ClosedSegment, GuardBounds, Guards, HybridModel};
-use crate::observe::{Event, Flow, Observer, Piece, Span};
+use crate::observe::{Event, Flow, Interpolant, Observer, Span};
 
 /// Settings of the event-driven integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -248,33 +248,15 @@ struct Closed<const N: usize, S> {
     guards: [GuardBounds; 2],
 }
 
-/// A closed-form segment as a [`Piece`] of trajectory.
-struct ClosedPiece<'a, const N: usize, S> {
-    segment: &'a S,
-    t0: f64,
-    t1: f64,
-    x0: &'a [f64; N],
-    x1: &'a [f64; N],
-}
+/// A closed-form segment as the interpolant of a [`Span`]: its state, or just its motion.
+struct ClosedInterp<'a, S>(&'a S);
 
-impl<const N: usize, S: ClosedSegment<N>> Piece<N> for ClosedPiece<'_, N, S> {
-    fn t0(&self) -> f64 {
-        self.t0
+impl<const N: usize, S: ClosedSegment<N>> Interpolant<N> for ClosedInterp<'_, S> {
+    fn at(&self, t: f64, out: &mut [f64; N]) {
+        self.0.state(t, out)
     }
-    fn t1(&self) -> f64 {
-        self.t1
-    }
-    fn x0(&self) -> &[f64; N] {
-        self.x0
-    }
-    fn x1(&self) -> &[f64; N] {
-        self.x1
-    }
-    fn eval(&self, t: f64, out: &mut [f64; N]) {
-        self.segment.state(t, out)
-    }
-    fn eval_motion(&self, t: f64, out: &mut [f64; N]) {
-        self.segment.motion(t, out)
+    fn motion_at(&self, t: f64, out: &mut [f64; N]) {
+        self.0.motion(t, out)
     }
 }
 
@@ -325,12 +307,12 @@ impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N, M::Segment> 
         }
         let flow = observer.piece(
             mode,
-            &ClosedPiece {
-                segment,
+            &Span {
                 t0: *t,
                 t1: t_cut,
                 x0: x,
                 x1: &x_cut,
+                interp: ClosedInterp(segment),
             },
         );
         *t = t_cut;
