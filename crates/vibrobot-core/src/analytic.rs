@@ -279,12 +279,14 @@ pub struct Oscillator {
     e_theta0: C64,
     modes: Modes,
     lambda: [C64; 2],
-    /// `Y_k·λ_k^j`.
+    /// `Y_k·λ_k^j`; of an undamped mode only `j = 0, 1` (its other orders come from
+    /// `mode_turns`, and the rest of the row is not read).
     y_pow: [[C64; ORDERS]; 2],
     /// `|Y_k|·|λ_k|^j`.
     y_env: [[f64; ORDERS]; 2],
-    /// `Z·e^{iθ(t0)}·(iω)^j`: the steady response in the rotation `e^{iωτ}`.
-    z_pow: [C64; ORDERS],
+    /// `Z·e^{iθ(t0)}·(iω)^j` for `j = 0, 1`: the steady response in the rotation `e^{iωτ}`
+    /// (its other orders come from `drive_turns`).
+    z_pow: [C64; 2],
     /// [`Equation`]'s `drive_turns` and `mode_turns`: the derivatives of the terms that only
     /// rotate, from their values alone.
     drive_turns: [f64; ORDERS],
@@ -363,31 +365,35 @@ impl Oscillator {
         self.w0 = w0;
         // The powers `Y_k·λ_k^j`, `Z·(iω)^j` and their moduli; the moduli are kept as the
         // envelopes of the decaying modes or, where none decays, summed once into the bounds.
-        // Undamped, λ = iΩ: each power is a quarter turn of the last, like the drive's.
+        // Of the terms that only rotate (the drive's; an undamped mode's, λ = iΩ) the powers
+        // beyond the first are quarter turns, which `drive_turns` and `mode_turns` apply.
         self.undamped = eq.modes == Modes::Complex && lambda[0].re == 0.0;
         self.drive_turns = eq.drive_turns;
         self.mode_turns = eq.mode_turns;
         let mut y_env = [[0.0; ORDERS]; 2];
         for k in 0..self.mode_count() {
             let lam = lambda[k];
-            let (mut yp, mut env, lam_abs) = (y[k], y[k].abs(), eq.lambda_abs[k]);
-            for j in 0..ORDERS {
-                self.y_pow[k][j] = yp;
-                y_env[k][j] = env;
-                yp = if self.undamped {
-                    yp.times_i(lam.im)
-                } else {
-                    yp * lam
-                };
+            let (mut env, lam_abs) = (y[k].abs(), eq.lambda_abs[k]);
+            for e in &mut y_env[k] {
+                *e = env;
                 env *= lam_abs;
             }
+            if self.undamped {
+                self.y_pow[k][0] = y[k];
+                self.y_pow[k][1] = y[k].times_i(lam.im);
+            } else {
+                let mut yp = y[k];
+                for p in &mut self.y_pow[k] {
+                    *p = yp;
+                    yp = yp * lam;
+                }
+            }
         }
+        self.z_pow = [z, z.times_i(omega)];
         let mut z_env = [0.0; ORDERS];
-        let (mut zp, mut env) = (z, z.abs());
-        for j in 0..ORDERS {
-            self.z_pow[j] = zp;
-            z_env[j] = env;
-            zp = zp.times_i(omega);
+        let mut env = z.abs();
+        for e in &mut z_env {
+            *e = env;
             env *= omega;
         }
         if self.undamped {
@@ -420,7 +426,7 @@ impl Oscillator {
         self.lambda = [C64::default(); 2];
         self.y_pow = [[C64::default(); ORDERS]; 2];
         self.y_env = [[0.0; ORDERS]; 2];
-        self.z_pow = [C64::default(); ORDERS];
+        self.z_pow = [C64::default(); 2];
         self.drive_turns = [0.0; ORDERS];
         self.mode_turns = [0.0; ORDERS];
         self.z_env = [0.0; ORDERS];

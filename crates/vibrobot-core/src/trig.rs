@@ -2,11 +2,19 @@
 //!
 //! The platform's `sin_cos` is a library call that handles every argument; the closed forms
 //! evaluate it twice per guard evaluation on moderate arguments (drive phase `ω·t`, mode phase
-//! `Ω·τ`). This is fdlibm's algorithm (also in musl and FreeBSD's msun): Cody–Waite reduction by
-//! π/2 in three parts (exact for `|x| < 2^19·π/2`), then the `__kernel_sin` / `__kernel_cos`
-//! minimax polynomials on `[−π/4, π/4]`. Larger or non-finite arguments go to the platform's
-//! `sin_cos`. A test checks it against `f64::sin_cos` to within one ulp-scale on millions of
-//! arguments.
+//! `Ω·τ`). This is fdlibm's algorithm (also in musl and FreeBSD's msun) for `|x| < 2^19·π/2`:
+//! Cody–Waite reduction by π/2, then the `__kernel_sin` / `__kernel_cos` minimax polynomials on
+//! `[−π/4, π/4]`. Larger or non-finite arguments go to the platform's `sin_cos`.
+//!
+//! The reduction is fdlibm's first pass alone, in two parts (`π/2 = PIO2_1 + PIO2_1T`), without
+//! the third part that fdlibm adds where the reduced argument cancels to far below 1. The
+//! missing part and the rounding of `f·PIO2_1T` leave at most about `2^−68` (`≈ 3.4e−21`, for
+//! the largest multiple `f < 2^19`) in the reduced argument, so the absolute error stays that of
+//! the polynomials, about an ulp of 1 (a test checks ≤ 2.3e−16 against `f64::sin_cos` on
+//! millions of arguments), at some 14 fewer instructions per pair of lanes. The trade-off is the
+//! relative error next to a zero of sin or cos at a large argument, where the result is itself
+//! tiny: there it is that absolute `≈ 3.4e−21` rather than an ulp of the result. The closed forms
+//! need only the absolute error: they sum terms far larger than it.
 //!
 //! [`sin_cos2`] does two arguments at once, branch-free up to one range test, in straight-line
 //! code that the compiler packs two lanes to a SIMD register (SSE2 on x86-64: `mulpd`, `addpd`,
@@ -19,9 +27,7 @@
 
 const INV_PIO2: f64 = std::f64::consts::FRAC_2_PI;
 const PIO2_1: f64 = 1.570_796_326_734_125_614_17e+00;
-const PIO2_2: f64 = 6.077_100_506_303_965_976_60e-11;
-const PIO2_3: f64 = 2.022_266_248_711_166_455_80e-21;
-const PIO2_3T: f64 = 8.478_427_660_368_899_569_97e-32;
+const PIO2_1T: f64 = 6.077_100_506_506_192_249_32e-11;
 
 const S1: f64 = -1.666_666_666_666_663_243_48e-01;
 const S2: f64 = 8.333_333_333_322_489_461_24e-03;
@@ -83,20 +89,12 @@ fn sin_cos_lane(x: f64) -> (f64, f64) {
     let k = x * INV_PIO2 + SHIFTER;
     let n = k.to_bits();
     let f = k - SHIFTER;
-    // The same Cody–Waite reduction as `sin_cos`, operation for operation. (Two parts,
-    // `x − f·P1 − f·(π/2 − P1)` with its Fast2Sum tail, would save about 14 of the ~118
-    // instructions per pair, with the same absolute error against `f64::sin_cos`, but would lose
-    // the bit-for-bit agreement and the relative accuracy next to the zeros.)
+    // Cody–Waite reduction in two parts: `f·PIO2_1` is exact (33 bits by at most 20) and so is
+    // `r1`; `hi + lo` is `r1 − f·PIO2_1T` with its Fast2Sum tail.
     let r1 = x - f * PIO2_1;
-    let w2 = f * PIO2_2;
-    let r2 = r1 - w2;
-    let e2 = (r1 - r2) - w2;
-    let w3 = f * PIO2_3;
-    let r3 = r2 - w3;
-    let e3 = (r2 - r3) - w3;
-    let tail = f * PIO2_3T - e3 - e2;
-    let hi = r3 - tail;
-    let lo = (r3 - hi) - tail;
+    let w = f * PIO2_1T;
+    let hi = r1 - w;
+    let lo = (r1 - hi) - w;
     let s = kernel_sin(hi, lo).to_bits();
     let c = kernel_cos(hi, lo).to_bits();
     // Quadrant n: (s, c), (c, −s), (−s, −c), (−c, s). Swap when n is odd; sin changes sign

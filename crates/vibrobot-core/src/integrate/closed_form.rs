@@ -211,20 +211,24 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
     let mut slots = [0usize; MAX_GUARDS];
     let mut n = 0;
     let mut pending = [false; MAX_GUARDS];
+    let mut any_pending = false;
     for k in 0..MAX_GUARDS {
         let (g, dg) = (gb.g[k], gb.dg[k]);
         if g.is_finite() {
             slots[n] = k;
             n += 1;
             // Degenerate, or so close to zero that its clearance is below the probe (its safe
-            // step is shorter than the probe: the lower parabola is negative there).
-            let clearance = g.max(0.0) + probe * (dg - 0.5 * gb.curvature[k] * probe);
-            pending[k] = g <= 0.0 && dg <= 0.0 || clearance < 0.0;
+            // step is shorter than the probe: the lower parabola is negative there). Tested
+            // without short-circuits: the values are at hand, the jumps would not be.
+            let clearance = greater(g, 0.0) + probe * (dg - 0.5 * gb.curvature[k] * probe);
+            let degenerate = (g <= 0.0) & (dg <= 0.0) | (clearance < 0.0);
+            pending[k] = degenerate;
+            any_pending |= degenerate;
         }
     }
     let active = &slots[..n];
     let mut t = t0;
-    if pending.contains(&true) {
+    if any_pending {
         // Safe steps over the other guards up to t0 + probe, then decide the pending ones.
         let start = gb.g;
         let t_probe = t0 + probe;
