@@ -11,7 +11,7 @@
 //! missing part and the rounding of `f·PIO2_1T` leave at most about `2^−68` (`≈ 3.4e−21`, for
 //! the largest multiple `f < 2^19`) in the reduced argument, so the absolute error stays that of
 //! the polynomials, about an ulp of 1 (a test checks ≤ 2.3e−16 against `f64::sin_cos` on
-//! millions of arguments), at some 14 fewer instructions per pair of lanes. The trade-off is the
+//! millions of arguments), at about a dozen fewer instructions per call. The trade-off is the
 //! relative error next to a zero of sin or cos at a large argument, where the result is itself
 //! tiny: there it is that absolute `≈ 3.4e−21` rather than an ulp of the result. The closed forms
 //! need only the absolute error: they sum terms far larger than it.
