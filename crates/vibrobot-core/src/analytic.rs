@@ -298,6 +298,8 @@ pub struct Oscillator {
     rest_bound: [f64; ORDERS],
     /// No mode decays (a frozen coordinate, or the complex mode with `ζ = 0`).
     undamped: bool,
+    /// The fastest rate of the solution's terms, `max(ω, |λ_k|)` (0 when frozen).
+    rate: f64,
     uc: f64,
     /// `Ω²`, `2ζ`, `B` and the initial state, for the energy identity.
     w2: f64,
@@ -368,6 +370,7 @@ impl Oscillator {
         // Of the terms that only rotate (the drive's; an undamped mode's, λ = iΩ) the powers
         // beyond the first are quarter turns, which `drive_turns` and `mode_turns` apply.
         self.undamped = eq.modes == Modes::Complex && lambda[0].re == 0.0;
+        self.rate = greater(omega, greater(eq.lambda_abs[0], eq.lambda_abs[1]));
         self.drive_turns = eq.drive_turns;
         self.mode_turns = eq.mode_turns;
         let mut y_env = [[0.0; ORDERS]; 2];
@@ -432,6 +435,7 @@ impl Oscillator {
         self.z_env = [0.0; ORDERS];
         self.rest_bound = [0.0; ORDERS];
         self.undamped = true;
+        self.rate = 0.0;
         self.uc = u0;
         self.w2 = 0.0;
         self.two_zeta = 0.0;
@@ -443,6 +447,13 @@ impl Oscillator {
     /// Start time.
     pub fn t0(&self) -> f64 {
         self.t0
+    }
+
+    /// The fastest rate of the solution's terms, `max(ω, |λ_k|)` in s⁻¹ (0 for a frozen
+    /// coordinate): `|u^{(j)}| ≤ A·rate^j` with `A` the sum of the terms' amplitudes, the scale
+    /// of Taylor remainders.
+    pub fn rate(&self) -> f64 {
+        self.rate
     }
 
     /// `e^{iωτ}`, `e^{λ_k·τ}` and `|e^{λ_k·τ}|`: the only transcendental functions any
@@ -671,6 +682,16 @@ impl Oscillator {
     /// `∫_{t0}^{t} u'(s)² ds`.
     pub fn velocity_square_integral(&self, t: f64) -> f64 {
         self.eval_with_integrals(t, 0.0, true).2
+    }
+}
+
+/// The larger of `a` and `b` (neither is NaN here).
+#[inline(always)]
+fn greater(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
     }
 }
 

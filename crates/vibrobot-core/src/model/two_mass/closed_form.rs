@@ -17,12 +17,14 @@
 //! guard's curvature bound comes from the oscillator's derivative envelopes.
 
 use super::{Mode, TwoMass, DAMPING_LOSS, DIM, FRICTION_LOSS, U, V2, W, WORK, X2};
-use crate::analytic::{Equation, Oscillator};
+use std::cell::Cell;
+
+use crate::analytic::{Equation, Oscillator, ORDERS};
 use crate::friction::Contact;
 use crate::model::{ClosedForm, ClosedSegment, GuardBounds};
 
 /// One mode interval of the two-mass robot in closed form.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Segment {
     t0: f64,
     x0: [f64; DIM],
@@ -44,6 +46,10 @@ pub struct Segment {
     /// Mass of the relative motion's equation (the drive's work is `m_e ×` the oscillator's
     /// forcing work per unit mass).
     m_e: f64,
+    /// Time and derivatives `u^{(j)}` of the last guard evaluation (NaN before the first):
+    /// the root search ends within a few ulps of one, so the end state follows from them by a
+    /// Taylor polynomial ([`Segment::near_last`]) instead of a fresh evaluation.
+    last: Cell<(f64, [f64; ORDERS])>,
 }
 
 impl Default for Segment {
@@ -68,6 +74,7 @@ impl Default for Segment {
             gap: 0.0,
             damping: 0.0,
             m_e: 0.0,
+            last: Cell::new((f64::NAN, [0.0; ORDERS])),
         }
     }
 }
@@ -149,6 +156,7 @@ impl ClosedForm<DIM> for TwoMass {
         seg.gap = self.gap;
         seg.damping = damping;
         seg.m_e = m_e;
+        seg.last.set((f64::NAN, [0.0; ORDERS]));
         true
     }
 }
@@ -168,6 +176,29 @@ impl Segment {
     }
 }
 
+impl Segment {
+    /// `u` and `u'` at `t` from the last guard evaluation, where `t` is within `1e-4/rate` of
+    /// it: its derivatives to the fifth order in a Taylor polynomial of degree 4 for each,
+    /// whose remainders (`|u^{(5)}|, |u^{(6)}| ≤ A·rate^{5,6}`) are below `1e-22·A` and
+    /// `1e-22·A·rate` for the amplitude sum `A` — far below round-off. `None` farther away.
+    #[inline]
+    fn near_last(&self, t: f64) -> Option<[f64; 2]> {
+        let (tl, d) = self.last.get();
+        let h = t - tl;
+        let taylor = |j: usize| {
+            d[j] + h * (d[j + 1] + h / 2.0 * (d[j + 2] + h / 3.0 * (d[j + 3] + h / 4.0 * d[j + 4])))
+        };
+        // False also for NaN (no evaluation yet).
+        ((h * self.osc.rate()).abs() <= 1e-4).then(|| [taylor(0), taylor(1)])
+    }
+
+    /// `u` and `u'` at `t`: [`Segment::near_last`] or the closed form.
+    #[inline]
+    fn relative(&self, t: f64) -> [f64; 2] {
+        self.near_last(t).unwrap_or_else(|| self.osc.motion(t))
+    }
+}
+
 impl ClosedSegment<DIM> for Segment {
     fn state(&self, t: f64, out: &mut [f64; DIM]) {
         let viscous = self.damping > 0.0 && self.mode.body != Contact::Stick;
@@ -175,7 +206,7 @@ impl ClosedSegment<DIM> for Segment {
         let ([u, w], square) = if viscous {
             self.osc.motion_with_square(t)
         } else {
-            (self.osc.motion(t), 0.0)
+            (self.relative(t), 0.0)
         };
         let tau = t - self.t0;
         // The drive's work ∫Fe·w dt from the energy identity of the relative motion.
@@ -195,7 +226,7 @@ impl ClosedSegment<DIM> for Segment {
     }
 
     fn motion(&self, t: f64, out: &mut [f64; DIM]) {
-        let [u, w] = self.osc.motion(t);
+        let [u, w] = self.relative(t);
         let (v2, x2) = self.platform(t - self.t0, u, w);
         *out = self.x0;
         out[U] = u;
@@ -209,6 +240,7 @@ impl ClosedSegment<DIM> for Segment {
     fn guards(&self, t: f64, out: &mut GuardBounds) {
         use super::{G_BODY_SLIP, G_BODY_STICK, G_GROUND_SLIP, G_GROUND_STICK, G_SPRING};
         let s = self.osc.eval(t);
+        self.last.set((t, s.d));
         let (d, env) = (&s.d, &s.bound);
         match self.mode.ground {
             Contact::Stick => {
@@ -279,6 +311,54 @@ mod tests {
     use crate::params::Params;
 
     /// The closed form must solve the same ODE and produce the same guards as the numeric model.
+    #[test]
+    fn end_state_from_the_last_evaluation_equals_the_closed_form() {
+        // Engaged and open, platform stuck and sliding, undamped and damped: u, u' from the
+        // Taylor polynomial around the last guard evaluation against the closed form, at
+        // offsets up to the 1e-4/rate reach, and none beyond it.
+        for (mu, mu1) in [(0.0, 0.0), (0.3, 0.1)] {
+            let model = TwoMass::new(&Params {
+                mu,
+                mu1,
+                ..Params::default()
+            });
+            for ground in [Contact::Stick, Contact::SlipPos] {
+                for engaged in [false, true] {
+                    let mode = Mode {
+                        ground,
+                        body: Contact::SlipNeg,
+                        engaged,
+                    };
+                    let x0 = [
+                        0.03,
+                        -0.4,
+                        0.0,
+                        if ground == Contact::Stick { 0.0 } else { 0.2 },
+                        0.0,
+                        0.0,
+                        0.0,
+                    ];
+                    let mut seg = Segment::default();
+                    assert!(model.closed_segment(0.1, &x0, mode, &mut seg));
+                    assert!(seg.near_last(0.1).is_none(), "{mode}: no evaluation yet");
+                    let t = 0.13;
+                    seg.guards(t, &mut GuardBounds::default());
+                    let reach = 1e-4 / seg.osc.rate();
+                    for h in [0.0, 1e-12, -3e-9, 0.5 * reach, reach] {
+                        let [u, w] = seg.near_last(t + h).expect("within reach");
+                        let [u0, w0] = seg.osc.motion(t + h);
+                        assert!((u - u0).abs() < 1e-15, "{mode}, h = {h}: u {u} vs {u0}");
+                        assert!(
+                            (w - w0).abs() < 1e-14 * (1.0 + w0.abs()),
+                            "{mode}, h = {h}: w {w} vs {w0}"
+                        );
+                    }
+                    assert!(seg.near_last(t + 2.0 * reach).is_none());
+                }
+            }
+        }
+    }
+
     #[test]
     fn closed_form_agrees_with_the_vector_field_and_guards() {
         let p = Params {
