@@ -19,7 +19,9 @@
 //! guaranteed root isolation of [`crate::integrate::closed_form`] needs.
 //!
 //! Products of two such sums integrate in closed form (`∫₀^τ e^{qs} ds = (e^{qτ} − 1)/q`), which
-//! gives the drive's work `∫ A'·sin θ · u' dt` and the viscous loss `∫ u'^2 dt` exactly.
+//! gives the viscous loss `∫ u'^2 dt` and the drive's work `∫ A'·sin θ · u' dt` exactly. The
+//! runs take the work from the equation's energy identity instead
+//! ([`Oscillator::forcing_work`], a few flops), which a test holds to the product integral.
 //!
 //! Degenerate cases — no stiffness (Ω = 0), damping within 1e-6 of critical, undamped
 //! resonance — are refused (`None`): the caller integrates those segments numerically.
