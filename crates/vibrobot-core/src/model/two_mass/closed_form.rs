@@ -5,7 +5,7 @@
 //! * body sliding: `u'' + (d/m_e)·u' + (k/m_e)·u = (F/m_e)·sin θ + (c1·gap·[engaged] + T12)/m_e
 //!   − [platform sliding]·T2/M`, with `m_e = m` while the platform sticks and the reduced mass
 //!   `m_e = mM/(m + M)` while it slides, `k = c (+ c1)`, `d = μ (+ μ1)` — an
-//!   [`Oscillator`](crate::analytic::Oscillator);
+//!   [`Oscillator`];
 //! * body stuck: `u` frozen, `w = 0`;
 //! * platform sliding: momentum `(m + M)·v2' + m·w' = T2` integrates to
 //!   `v2 = v2₀ + a·τ − κ·(w − w0)`, `x2 = x2₀ + v2₀·τ + a·τ²/2 − κ·(u − u0 − w0·τ)` with
