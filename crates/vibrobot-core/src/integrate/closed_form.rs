@@ -406,12 +406,13 @@ fn polish<const N: usize, S: ClosedSegment<N>>(
     work: &mut GuardBounds,
     evals: &mut u64,
 ) -> f64 {
-    // Start from the end with the smaller |g|.
-    if ga < -work.g[k] {
+    // Start from the end with the smaller |g| (decided before `work` moves to `a`).
+    let from_a = ga < -work.g[k];
+    if from_a {
         seg.guards(a, work);
         *evals += 1;
     }
-    let mut x = if ga < -work.g[k] { a } else { b };
+    let mut x = if from_a { a } else { b };
     let mut dx_old = b - a;
     for _ in 0..100 {
         let (g, dg, ddg, kk) = (work.g[k], work.dg[k], work.ddg[k], work.curvature[k]);
@@ -663,6 +664,28 @@ mod tests {
             events > 30 && grazes > 5,
             "{events} events, {grazes} grazes"
         );
+    }
+
+    #[test]
+    fn polish_starts_from_the_end_nearer_the_root() {
+        // cos t = 0.5 at π/3, bracketed by [1.04, 3.0]: g(1.04) ≈ 0.006 against g(3) ≈ −1.49,
+        // so Newton starts from the left end and converges in a few evaluations.
+        let seg = Cosine {
+            omega: 1.0,
+            level: 0.5,
+        };
+        let (a, b) = (1.04f64, 3.0);
+        let mut work = GuardBounds::default();
+        seg.guards(b, &mut work);
+        let ga = a.cos() - 0.5;
+        let mut n = 0;
+        let root = polish(&seg, 0, a, ga, b, &mut work, &mut n);
+        let exact = std::f64::consts::FRAC_PI_3;
+        assert!(
+            root >= exact && root - exact <= 8.0 * f64::EPSILON,
+            "{root} vs {exact}"
+        );
+        assert!(n <= 4, "{n} evaluations");
     }
 
     #[test]
