@@ -184,6 +184,8 @@ pub struct Equation {
     /// The free mode's [`quarter_turns`] in `Ω` where it does not decay (`ζ = 0`), zero
     /// otherwise.
     mode_turns: [f64; ORDERS],
+    /// The fastest rate of the solution's terms, `max(ω, |λ_k|)`.
+    rate: f64,
 }
 
 /// `Re(Y·(iw)^j·R) = s_j·Re(i^j·Y·R)` with the signed powers `s = [1, −w, −w², w³, w⁴, −w⁵]`:
@@ -263,6 +265,7 @@ impl Equation {
             z: C64::new(q, -p),
             drive_turns: quarter_turns(omega),
             mode_turns,
+            rate: omega.max(lambda_abs[0]).max(lambda_abs[1]),
         })
     }
 }
@@ -372,7 +375,7 @@ impl Oscillator {
         // Of the terms that only rotate (the drive's; an undamped mode's, λ = iΩ) the powers
         // beyond the first are quarter turns, which `drive_turns` and `mode_turns` apply.
         self.undamped = eq.modes == Modes::Complex && lambda[0].re == 0.0;
-        self.rate = greater(omega, greater(eq.lambda_abs[0], eq.lambda_abs[1]));
+        self.rate = eq.rate;
         self.drive_turns = eq.drive_turns;
         self.mode_turns = eq.mode_turns;
         let mut y_env = [[0.0; ORDERS]; 2];
@@ -632,13 +635,6 @@ impl Oscillator {
         (work, sq)
     }
 
-    /// The state at `t` and `∫ u'² dt` since `t0`, sharing one set of rotations.
-    #[inline]
-    pub fn eval_with_square(&self, t: f64) -> (OscState, f64) {
-        let (s, _, sq) = self.eval_with_integrals(t, 0.0, true);
-        (s, sq)
-    }
-
     /// [`Oscillator::motion`] at `t` and `∫ u'² dt` since `t0`, sharing one set of rotations.
     #[inline]
     pub fn motion_with_square(&self, t: f64) -> ([f64; 2], f64) {
@@ -684,16 +680,6 @@ impl Oscillator {
     /// `∫_{t0}^{t} u'(s)² ds`.
     pub fn velocity_square_integral(&self, t: f64) -> f64 {
         self.eval_with_integrals(t, 0.0, true).2
-    }
-}
-
-/// The larger of `a` and `b` (neither is NaN here).
-#[inline(always)]
-fn greater(a: f64, b: f64) -> f64 {
-    if a > b {
-        a
-    } else {
-        b
     }
 }
 
@@ -768,8 +754,8 @@ mod tests {
             let (a, b) = (400.0, -3.0);
             let osc = Oscillator::new(zeta, big, a, 30.0, 0.4, b, 0.1, 0.01, 0.3).unwrap();
             for t in [0.1, 0.1 + 1e-7, 0.13, 0.35, 0.9] {
-                let (s, sq) = osc.eval_with_square(t);
-                let by_identity = osc.forcing_work(s.d[0], s.d[1], sq);
+                let ([u, w], sq) = osc.motion_with_square(t);
+                let by_identity = osc.forcing_work(u, w, sq);
                 let by_integral = osc.drive_work(t, a);
                 assert!(
                     (by_identity - by_integral).abs() < 1e-12 * by_integral.abs().max(1.0),

@@ -16,9 +16,9 @@
 //! `T2 = m·u''`; the body's holding force while it sticks is `Fs(u0) − F·sin θ + κ·T2`. Each
 //! guard's curvature bound comes from the oscillator's derivative envelopes.
 
-use super::{Mode, TwoMass, DAMPING_LOSS, DIM, FRICTION_LOSS, U, V2, W, WORK, X2};
 use std::cell::Cell;
 
+use super::{Mode, TwoMass, DAMPING_LOSS, DIM, FRICTION_LOSS, U, V2, W, WORK, X2};
 use crate::analytic::{Equation, Oscillator, ORDERS};
 use crate::friction::Contact;
 use crate::model::{ClosedForm, ClosedSegment, GuardBounds};
@@ -174,9 +174,7 @@ impl Segment {
             - self.kappa * (u - x0[U] - x0[W] * tau);
         (v2, x2)
     }
-}
 
-impl Segment {
     /// `u` and `u'` at `t` from the last guard evaluation, where `t` is within `1e-4/rate` of
     /// it: its derivatives to the fifth order in a Taylor polynomial of degree 4 for each,
     /// whose remainders (`|u^{(5)}|, |u^{(6)}| ≤ A·rate^{5,6}`) are below `1e-22·A` and

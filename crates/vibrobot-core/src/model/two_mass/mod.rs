@@ -155,9 +155,9 @@ pub struct TwoMass {
     /// and platform state (stuck, sliding), built once for all closed-form segments (`None`
     /// where it has no closed form); see [`closed_form`].
     equations: [[Option<Equation>; 2]; 2],
-    /// `(t, sin θ(t), cos θ(t))` of the drive's phase `θ = ω·t + ξ` at the last instant a
-    /// transition or a closed-form segment asked for it; see [`TwoMass::phase`]. (A `Cell`: a
-    /// model serves one run at a time, on one thread; parallel runs build their own.)
+    /// `(t, sin θ(t), cos θ(t))` of the drive's phase `θ = ω·t + ξ` at the last instant asked
+    /// for; see [`TwoMass::phase`]. (A `Cell`: a model serves one run at a time, on one
+    /// thread; parallel runs build their own.)
     phase_memo: Cell<(f64, f64, f64)>,
 }
 
@@ -248,14 +248,15 @@ impl TwoMass {
     /// Drive force `F·sin(ωt + ξ)` and its rate, N and N/s.
     #[inline]
     fn drive(&self, t: f64) -> (f64, f64) {
-        let (s, c) = crate::trig::sin_cos(self.p.omega * t + self.p.xi);
+        let (s, c) = self.phase(t);
         (self.p.force * s, self.p.force * self.p.omega * c)
     }
 
     /// `(sin θ, cos θ)` of the drive's phase `θ = ω·t + ξ`, remembered for the last `t` asked
-    /// (the same bits): the transition at an event and the closed-form segment that starts
-    /// there need it at the same instant. A remembered value is the one computed for that very
-    /// `t`, so no result depends on what was asked before.
+    /// (the same bits). Every drive evaluation goes through it; the transition at an event and
+    /// the closed-form segment that starts there ask at the same instant and share one. A
+    /// remembered value is the one computed for that very `t`, so no result depends on what
+    /// was asked before.
     #[inline]
     fn phase(&self, t: f64) -> (f64, f64) {
         let (t_memo, s, c) = self.phase_memo.get();
@@ -265,16 +266,6 @@ impl TwoMass {
         let (s, c) = crate::trig::sin_cos(self.p.omega * t + self.p.xi);
         self.phase_memo.set((t, s, c));
         (s, c)
-    }
-
-    /// The drive force at an event, through [`TwoMass::phase`] (the span's where it changes in
-    /// time); the same value as [`TwoMass::excitation`]'s.
-    #[inline]
-    fn event_drive(&self, t: f64) -> f64 {
-        match &self.ramp {
-            Some(span) => span.drive(t).0,
-            None => self.p.force * self.phase(t).0,
-        }
     }
 
     /// The drive in force, the span's where it changes in time.
@@ -353,7 +344,7 @@ impl TwoMass {
                 engaged,
             };
         }
-        let fe = self.event_drive(t);
+        let (fe, _) = self.excitation(t);
         let fs = self.spring_force(x[U], x[W], engaged);
         let (im, ibm) = (self.inv_m, self.inv_big_m);
         // y = (ẇ, ẍ2) = W·(T12, T2) + y_free.
