@@ -242,13 +242,8 @@ mod tests {
 
     #[test]
     fn one_contact_in_closed_form_matches_the_enumeration() {
-        let mut seed = 777u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rng = crate::test_rng::XorShift::new(777);
+        let mut rnd = || rng.unit() * 2.0 - 1.0;
         let mut cases = vec![
             (1.0, 0.0, 1.0),
             (1.0, -0.0, 1.0),
@@ -294,13 +289,8 @@ mod tests {
     #[test]
     fn solution_is_unique_over_random_problems() {
         // Every consistent pattern found by brute force gives the same forces (monotonicity).
-        let mut seed = 12345u64;
-        let mut rnd = || {
-            seed = seed
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (seed >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
-        };
+        let mut rng = crate::test_rng::XorShift::new(12345);
+        let mut rnd = || rng.unit() * 2.0 - 1.0;
         for _ in 0..2000 {
             let (m, big_m) = (0.1 + rnd().abs(), 0.1 + rnd().abs());
             let w = [

@@ -48,6 +48,9 @@ pub mod simulate;
 pub mod sweep;
 pub mod trig;
 
+#[cfg(test)]
+mod test_rng;
+
 pub use analysis::{Summary, Value};
 pub use error::{ParamError, SimError};
 pub use params::Params;

@@ -141,13 +141,10 @@ mod tests {
     #[test]
     fn agrees_with_the_platform_sin_cos() {
         // Arguments spread over the ranges the closed forms use (|x| up to 1e5) and beyond.
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut rng = crate::test_rng::XorShift::new(0x9e37_79b9_7f4a_7c15);
         let mut worst = 0.0f64;
         for i in 0..2_000_000u64 {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            let unit = (seed >> 11) as f64 / (1u64 << 53) as f64;
+            let unit = rng.unit();
             let scale = [1.0, 10.0, 1e3, 1e5, 1e7][(i % 5) as usize];
             let x = (unit * 2.0 - 1.0) * scale;
             let (s, c) = sin_cos(x);
@@ -194,20 +191,14 @@ mod tests {
     fn two_lanes_agree_with_the_platform_and_with_sin_cos() {
         // Each lane draws its own argument and its own scale, so the lanes take different
         // quadrants and one or both may fall outside the reduced range.
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut rng = crate::test_rng::XorShift::new(0x2545_f491_4f6c_dd1d);
         let mut worst = 0.0f64;
         let (mut reduced, mut mixed) = (0u32, 0u32);
         for _ in 0..1_000_000u32 {
             let mut x = [0.0; 2];
             for xi in &mut x {
-                let r = next();
-                let unit = (r >> 11) as f64 / (1u64 << 53) as f64;
+                let r = rng.next_u64();
+                let unit = crate::test_rng::XorShift::to_unit(r);
                 let scale = [1.0, 10.0, 1e3, 1e5, 1e7][(r % 5) as usize];
                 *xi = (unit * 2.0 - 1.0) * scale;
             }

@@ -584,13 +584,8 @@ mod tests {
         // Random guards, some tuned to graze zero within 1e-9 of their minimum (found on a
         // grid), others crossing transversally; the root isolation must report the same first
         // event as the brute-force search.
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut uniform = || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::test_rng::XorShift::new(0x2545_f491_4f6c_dd1d);
+        let mut uniform = || rng.unit();
         let t_end = 1.0;
         let (mut grazes, mut events) = (0, 0);
         for case in 0..60 {
