@@ -301,6 +301,10 @@ pub struct Oscillator {
     /// The derivative bounds `|Z|·ω^j + |Y|·Ω^j` where no mode decays: the same at all times.
     /// (`y_env`, `z_env` are set only where a mode decays, `rest_bound` only where none does.)
     rest_bound: [f64; ORDERS],
+    /// The moduli `|Z|`, `|Y_0|`, `|Y_1|` of the terms at the start and their rates `ω`,
+    /// `|λ_0|`, `|λ_1|`: the high orders' bounds ([`Oscillator::high_bounds`]).
+    moduli: [f64; 3],
+    rates: [f64; 3],
     /// No mode decays (a frozen coordinate, or the complex mode with `ζ = 0`).
     undamped: bool,
     /// The fastest rate of the solution's terms, `max(ω, |λ_k|)` (0 when frozen).
@@ -379,9 +383,12 @@ impl Oscillator {
         self.drive_turns = eq.drive_turns;
         self.mode_turns = eq.mode_turns;
         let mut y_env = [[0.0; ORDERS]; 2];
+        self.moduli = [0.0; 3];
+        self.rates = [omega, eq.lambda_abs[0], eq.lambda_abs[1]];
         for k in 0..self.mode_count() {
             let lam = lambda[k];
             let (mut env, lam_abs) = (y[k].abs(), eq.lambda_abs[k]);
+            self.moduli[1 + k] = env;
             for e in &mut y_env[k] {
                 *e = env;
                 env *= lam_abs;
@@ -400,6 +407,7 @@ impl Oscillator {
         self.z_pow = [z, z.times_i(omega)];
         let mut z_env = [0.0; ORDERS];
         let mut env = z.abs();
+        self.moduli[0] = env;
         for e in &mut z_env {
             *e = env;
             env *= omega;
@@ -439,6 +447,8 @@ impl Oscillator {
         self.mode_turns = [0.0; ORDERS];
         self.z_env = [0.0; ORDERS];
         self.rest_bound = [0.0; ORDERS];
+        self.moduli = [0.0; 3];
+        self.rates = [0.0; 3];
         self.undamped = true;
         self.rate = 0.0;
         self.uc = u0;
@@ -459,6 +469,21 @@ impl Oscillator {
     /// of Taylor remainders.
     pub fn rate(&self) -> f64 {
         self.rate
+    }
+
+    /// Bounds on `|u^{(j)}(t)|` for every `t ≥ t0` and the orders `j = 7..=10`:
+    /// `|Z|·ω^j + Σ_k |Y_k|·|λ_k|^j`, since no mode grows (0 for a frozen coordinate).
+    pub fn high_bounds(&self) -> [f64; 4] {
+        let mut out = [0.0; 4];
+        for (&a, &r) in self.moduli.iter().zip(&self.rates) {
+            let r2 = r * r;
+            let mut term = a * (r2 * r2) * (r2 * r);
+            for o in &mut out {
+                *o += term;
+                term *= r;
+            }
+        }
+        out
     }
 
     /// `e^{iωτ}`, `e^{λ_k·τ}` and `|e^{λ_k·τ}|`: the only transcendental functions any

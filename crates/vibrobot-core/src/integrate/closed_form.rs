@@ -15,9 +15,8 @@
 //!
 //! * The first root of the lower parabola,
 //!   `δ_lo = (g' + √(g'² + 2·K·g)) / K`, is a **safe step**: the guard cannot reach zero before
-//!   it. Marching by the smallest `δ_lo` of all guards (lengthened 4× or 2× where every guard's
-//!   bounds clear the longer step) never skips a root — not even a graze whose excursion below
-//!   zero is far shorter than any sampling grid.
+//!   it. Marching by the smallest `δ_lo` of all guards never skips a root — not even a graze
+//!   whose excursion below zero is far shorter than any sampling grid.
 //! * The first root of the upper parabola, `δ_hi = 2·g / (−g' + √(g'² − 2·K·g))` (when `g' < 0`
 //!   and the root exists), is a **certain crossing**: the guard is `≤ 0` there. If the guard is
 //!   monotone up to it and every other guard is clear beyond it, the first event of the segment
@@ -33,6 +32,17 @@
 //! * Far from any root the upper parabola has no root; a Taylor (or Newton) step, slightly
 //!   lengthened, is still taken where it is certified — the guard monotone over it and every
 //!   other guard clear over it.
+//! * Where neither is certified ahead, a **speculative step** goes further than the safe step
+//!   — to just short of the earliest root the guards' Taylor polynomials predict, at most a few
+//!   times the fastest time scale — and is **certified from its two ends**: with `g … g'''` at
+//!   both ends and a bound `K8 ≥ |g⁽⁸⁾|` over the segment, the guard lies above its septic
+//!   Hermite interpolant less `K8·s⁴(h − s)⁴/8!`, a polynomial whose Bernstein coefficients
+//!   (all positive) prove it positive over the step ([`septic_positive`]); a guard negative at
+//!   the end is a single bracketed root where `−g'` is proved positive the same way from
+//!   `g' … g'''` and `K7` ([`quintic_positive`]). A step its ends do not certify is not taken
+//!   (the safe step is, and later speculative steps are shorter): a graze costs an evaluation,
+//!   never a missed event. The remainder vanishes at both ends, so a step may start at the
+//!   root a guard has just crossed.
 //!
 //! A bracketed root is polished by safeguarded Taylor–Newton iteration with the same certified
 //! stops: past the root (an evaluated point with `g < 0` within a Newton step of it) or ahead of
@@ -40,11 +50,21 @@
 //! event is placed just past the root.
 
 use crate::event::Crossing;
-use crate::model::{ClosedSegment, GuardBounds, MAX_GUARDS};
+use crate::model::{ClosedSegment, GuardBounds, HighBounds, MAX_GUARDS};
 
 /// Lengthening of a Newton step taken far from a root, so that it lands past a convex root
 /// instead of creeping.
 const NEWTON_OVERSHOOT: f64 = 1e-3;
+
+/// A speculative step aims at this fraction of the earliest predicted root (the step after it
+/// is then a certain crossing).
+const SHORT_OF_ROOT: f64 = 0.95;
+
+/// The longest speculative step, in the guards' fastest time scale.
+const REACH: f64 = 2.5;
+
+/// A speculative step is tried where it is at least this many times the safe step.
+const SPECULATE_BEYOND: f64 = 1.2;
 
 /// Root location tolerance, in ulps of the time.
 const ULPS: f64 = 4.0;
@@ -93,6 +113,21 @@ fn taylor_step(g: f64, dg: f64, ddg: f64) -> f64 {
     } else {
         -2.0 * g / q
     }
+}
+
+/// The first positive root of the guard's second-order Taylor polynomial
+/// `g + g'·δ + g''·δ²/2` (past its turning point where it still rises), or `+∞`.
+#[inline]
+fn predicted_root(g: f64, dg: f64, ddg: f64) -> f64 {
+    let disc = dg * dg - 2.0 * g * ddg;
+    if disc.is_nan() || disc < 0.0 {
+        return f64::INFINITY;
+    }
+    // Roots q/(g''/2) and g/q with q = −(g' + sign(g')·√disc)/2, without cancellation.
+    let q = -0.5 * (dg + disc.sqrt().copysign(dg));
+    let (r1, r2) = (2.0 * q / ddg, g / q);
+    let positive = |r: f64| if r > 0.0 { r } else { f64::INFINITY };
+    lesser(positive(r1), positive(r2))
 }
 
 /// The Taylor root `est` (of the second-order polynomial) refined by one Newton step on the
@@ -164,6 +199,114 @@ fn greater(a: f64, b: f64) -> f64 {
     }
 }
 
+/// Whether a function `f` is certainly positive over `(0, h]` given `f, f', f''` at both
+/// ends (`a` at 0, `b` at `h`) and `k ≥ |f⁽⁶⁾|` over the step.
+///
+/// `f` lies above its quintic Hermite interpolant `p` less the remainder
+/// `k·s³·(h − s)³/6!`, and `s³·(h − s)³ = h⁶·B₃⁶(s/h)/C(6, 3)` is a single Bernstein
+/// polynomial of degree 6. So `p − remainder`, written in that basis (`p`'s coefficients
+/// `b_i = Σ_{j ≤ i} C(i, j)/C(5, j) · h^j·f^{(j)}(0)/j!` from the left, mirrored from the
+/// right, raised one degree), differs from `p` in the middle coefficient alone, and it is
+/// positive on `(0, h]` where its coefficients are — the first may be zero: a guard that
+/// starts at the root it has just crossed. The remainder vanishes at both ends, so a step may
+/// start or end close to zero.
+#[inline]
+fn quintic_positive(a: [f64; 3], b: [f64; 3], h: f64, k: f64) -> bool {
+    let (d1, d2) = (h / 5.0, h * h / 20.0);
+    let c = [
+        a[0],
+        a[0] + d1 * a[1],
+        a[0] + 2.0 * d1 * a[1] + d2 * a[2],
+        b[0] - 2.0 * d1 * b[1] + d2 * b[2],
+        b[0] - d1 * b[1],
+        b[0],
+    ];
+    let h3 = h * h * h;
+    raised_positive(&c, k * (h3 * h3) / 14_400.0)
+}
+
+/// [`quintic_positive`] of degree 7: from `f, …, f'''` at both ends and `k ≥ |f⁽⁸⁾|`, with
+/// the remainder `k·s⁴·(h − s)⁴/8! = k·h⁸·B₄⁸(s/h)/(8!·70)`.
+#[inline]
+fn septic_positive(a: [f64; 4], b: [f64; 4], h: f64, k: f64) -> bool {
+    let (d1, d2, d3) = (h / 7.0, h * h / 42.0, h * h * h / 210.0);
+    let c = [
+        a[0],
+        a[0] + d1 * a[1],
+        a[0] + 2.0 * d1 * a[1] + d2 * a[2],
+        a[0] + 3.0 * d1 * a[1] + 3.0 * d2 * a[2] + d3 * a[3],
+        b[0] - 3.0 * d1 * b[1] + 3.0 * d2 * b[2] - d3 * b[3],
+        b[0] - 2.0 * d1 * b[1] + d2 * b[2],
+        b[0] - d1 * b[1],
+        b[0],
+    ];
+    let h4 = (h * h) * (h * h);
+    raised_positive(&c, k * (h4 * h4) / 2_822_400.0)
+}
+
+/// Whether the Bernstein polynomial with coefficients `c` (degree `D − 1`), raised one degree
+/// and less `remainder` times the middle basis polynomial, has positive coefficients — the
+/// first one non-negative.
+#[inline(always)]
+fn raised_positive<const D: usize>(c: &[f64; D], remainder: f64) -> bool {
+    // D·e_i = i·c_{i−1} + (D − i)·c_i for 0 < i < D; e_0 = c_0, e_D = c_{D−1}.
+    let mut ok = c[0] >= 0.0 && c[D - 1] > 0.0;
+    for i in 1..D {
+        let e = i as f64 * c[i - 1] + (D - i) as f64 * c[i];
+        let floor = if 2 * i == D {
+            D as f64 * remainder
+        } else {
+            0.0
+        };
+        ok &= e > floor;
+    }
+    ok
+}
+
+/// What the guards at both ends of a speculative step `[t, t + h]` prove.
+enum Certificate {
+    /// Every guard positive over the step.
+    Clear,
+    /// Guard `k` crosses once in the step (negative at its end, decreasing over it) and every
+    /// other guard is positive over it.
+    Root(usize),
+    /// Nothing: the step is not taken.
+    Unproved,
+}
+
+/// The [`Certificate`] of the step `[t, t + h]` from the guards at its ends, `a` and `b`.
+fn certify<const L: usize>(
+    a: &GuardBounds,
+    b: &GuardBounds,
+    high: &HighBounds,
+    h: f64,
+) -> Certificate {
+    let mut crossing = None;
+    for k in 0..L {
+        if b.g[k] < 0.0 {
+            // Decreasing over the step: −g' positive, from −g', −g'', −g''' at both ends.
+            let slope = quintic_positive(
+                [-a.dg[k], -a.ddg[k], -a.d3g[k]],
+                [-b.dg[k], -b.ddg[k], -b.d3g[k]],
+                h,
+                high.seventh[k],
+            );
+            if !slope || crossing.is_some() {
+                return Certificate::Unproved;
+            }
+            crossing = Some(k);
+        } else if !septic_positive(
+            [a.g[k], a.dg[k], a.ddg[k], a.d3g[k]],
+            [b.g[k], b.dg[k], b.ddg[k], b.d3g[k]],
+            h,
+            high.eighth[k],
+        ) {
+            return Certificate::Unproved;
+        }
+    }
+    crossing.map_or(Certificate::Clear, Certificate::Root)
+}
+
 /// Smallest increment of `t` that changes it.
 #[inline]
 fn ulp(t: f64) -> f64 {
@@ -183,7 +326,7 @@ fn next_up(t: f64) -> f64 {
 
 /// The first guard crossing of `seg` in `(t0, t_end]`, or `None`. `evals` counts guard
 /// evaluations; `work` holds the guards as the march advances (a workspace kept across
-/// segments: its slots are reset to off here, so that a mode's guards need set only their own).
+/// segments).
 ///
 /// A guard that starts at zero without a positive rate, or whose guaranteed clearance is below
 /// `probe`, is a degenerate start — typically a
@@ -200,54 +343,70 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
     work: &mut [GuardBounds; 2],
     evals: &mut u64,
 ) -> Option<Crossing> {
-    // Two buffers, swapped by reference as the march advances. Only the first one's values
-    // decide which slots are on; the second one is read at those slots alone, after each
-    // evaluation has set them.
+    // One monomorphised search per number of lanes, so that every loop over them is
+    // straight-line code on values the compiler keeps at hand.
+    let ids = seg.guard_ids();
+    let lane = match ids.len() {
+        0 => return None,
+        1 => lanes::<1, N, S>(seg, t0, t_end, probe, work, evals),
+        2 => lanes::<2, N, S>(seg, t0, t_end, probe, work, evals),
+        3 => lanes::<3, N, S>(seg, t0, t_end, probe, work, evals),
+        4 => lanes::<4, N, S>(seg, t0, t_end, probe, work, evals),
+        5 => lanes::<5, N, S>(seg, t0, t_end, probe, work, evals),
+        _ => lanes::<MAX_GUARDS, N, S>(seg, t0, t_end, probe, work, evals),
+    };
+    lane.map(|c| Crossing {
+        t: c.t,
+        guard: ids[c.guard],
+    })
+}
+
+/// [`first_crossing`] over `L` lanes; the crossing's `guard` is its lane.
+fn lanes<const L: usize, const N: usize, S: ClosedSegment<N>>(
+    seg: &S,
+    t0: f64,
+    t_end: f64,
+    probe: f64,
+    work: &mut [GuardBounds; 2],
+    evals: &mut u64,
+) -> Option<Crossing> {
+    // Two buffers, swapped by reference as the march advances.
     let [mut gb, mut next] = work.each_mut();
-    gb.g = [f64::INFINITY; MAX_GUARDS];
     seg.guards(t0, gb);
     *evals += 1;
-    // Slots that are off (+∞) stay off for the whole segment.
-    let mut slots = [0usize; MAX_GUARDS];
-    let mut n = 0;
-    let mut pending = [false; MAX_GUARDS];
+    let mut pending = [false; L];
     let mut any_pending = false;
-    for k in 0..MAX_GUARDS {
+    for k in 0..L {
         let (g, dg) = (gb.g[k], gb.dg[k]);
-        if g.is_finite() {
-            slots[n] = k;
-            n += 1;
-            // Degenerate, or so close to zero that its clearance is below the probe (its safe
-            // step is shorter than the probe: the lower parabola is negative there). Tested
-            // without short-circuits: the values are at hand, the jumps would not be.
-            let clearance = greater(g, 0.0) + probe * (dg - 0.5 * gb.curvature[k] * probe);
-            let degenerate = (g <= 0.0) & (dg <= 0.0) | (clearance < 0.0);
-            pending[k] = degenerate;
-            any_pending |= degenerate;
-        }
+        // Degenerate, or so close to zero that its clearance is below the probe (its safe
+        // step is shorter than the probe: the lower parabola is negative there). Tested
+        // without short-circuits: the values are at hand, the jumps would not be.
+        let clearance = greater(g, 0.0) + probe * (dg - 0.5 * gb.curvature[k] * probe);
+        let degenerate = (g <= 0.0) & (dg <= 0.0) | (clearance < 0.0);
+        pending[k] = degenerate;
+        any_pending |= degenerate;
     }
-    let active = &slots[..n];
     let mut t = t0;
     if any_pending {
         // Safe steps over the other guards up to t0 + probe, then decide the pending ones.
         let start = gb.g;
         let t_probe = t0 + probe;
         while t < t_probe {
-            let (limit, _) = smallest_safe_step(gb, active, &pending);
+            let (limit, _) = smallest_safe_step::<L>(gb, &pending);
             let step = lesser(lesser(limit, t_probe - t), t_end - t);
             if step <= 0.0 {
                 return None; // t_end reached while a degenerate start was pending
             }
             seg.guards(t + step, next);
             *evals += 1;
-            if let Some(&k) = active.iter().find(|&&k| !pending[k] && next.g[k] < 0.0) {
+            if let Some(k) = (0..L).find(|&k| !pending[k] && next.g[k] < 0.0) {
                 let root = polish(seg, k, t, gb.g[k], t + step, next, evals);
                 return Some(Crossing { t: root, guard: k });
             }
             t += step;
             std::mem::swap(&mut gb, &mut next);
         }
-        if let Some(&k) = active.iter().find(|&&k| pending[k] && gb.g[k] < 0.0) {
+        if let Some(k) = (0..L).find(|&k| pending[k] && gb.g[k] < 0.0) {
             if start[k] > 0.0 {
                 // A genuine crossing soon after the start: locate it.
                 let root = polish(seg, k, t0, start[k], t, gb, evals);
@@ -257,18 +416,14 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
             return Some(Crossing { t, guard: k });
         }
     }
-    march(seg, t, t_end, active, gb, next, evals)
+    march::<L, N, S>(seg, t, t_end, gb, next, evals)
 }
 
-/// The smallest safe step of the `active` guards not marked `skip`, and its guard.
+/// The smallest safe step of the lanes not marked `skip`, and its lane.
 #[inline]
-fn smallest_safe_step(
-    gb: &GuardBounds,
-    active: &[usize],
-    skip: &[bool; MAX_GUARDS],
-) -> (f64, usize) {
+fn smallest_safe_step<const L: usize>(gb: &GuardBounds, skip: &[bool; L]) -> (f64, usize) {
     let (mut limit, mut limiting) = (f64::INFINITY, usize::MAX);
-    for &k in active {
+    for k in 0..L {
         let s = safe_step(gb.g[k], gb.dg[k], gb.curvature[k]);
         if !skip[k] && s < limit {
             limit = s;
@@ -279,21 +434,25 @@ fn smallest_safe_step(
 }
 
 /// The march from `t`, where every guard is positive (`gb` holds them), to the first crossing
-/// of the `active` guards (the others are off).
-fn march<'a, const N: usize, S: ClosedSegment<N>>(
+/// of the `L` lanes.
+fn march<'a, const L: usize, const N: usize, S: ClosedSegment<N>>(
     seg: &S,
     mut t: f64,
     t_end: f64,
-    active: &[usize],
     mut gb: &'a mut GuardBounds,
     mut next: &'a mut GuardBounds,
     evals: &mut u64,
 ) -> Option<Crossing> {
+    // The high bounds, asked for at the first speculative step, and the longest such step: a
+    // few times the fastest time scale they show (`K7/K8` ≈ 1/rate), shortened after a step
+    // that its two ends do not certify.
+    let mut high = HighBounds::default();
+    let mut reach = f64::NAN;
     loop {
         // Newton candidate: the guard whose linear extrapolation reaches zero first.
         let mut newton = f64::INFINITY;
         let mut cand = usize::MAX;
-        for &k in active {
+        for k in 0..L {
             if gb.dg[k] < 0.0 {
                 let d = gb.g[k] / -gb.dg[k];
                 if d < newton {
@@ -305,8 +464,7 @@ fn march<'a, const N: usize, S: ClosedSegment<N>>(
         if cand != usize::MAX {
             let (gc, dgc, ddgc, kc) = (gb.g[cand], gb.dg[cand], gb.ddg[cand], gb.curvature[cand]);
             // Every other guard positive over [t, t + d].
-            let others_clear =
-                |d: f64| active.iter().all(|&j| j == cand || positive_over(gb, j, d));
+            let others_clear = |d: f64| (0..L).all(|j| j == cand || positive_over(gb, j, d));
             let hi = certain_step(gc, dgc, kc);
             let k3 = gb.third[cand];
             let est = taylor_step(gc, dgc, ddgc);
@@ -358,20 +516,43 @@ fn march<'a, const N: usize, S: ClosedSegment<N>>(
                 continue;
             }
         }
-        // A safe step: the smallest of all guards' parabolic ones, lengthened where every
-        // guard's cubic bound allows.
-        let (mut limit, limiting) = smallest_safe_step(gb, active, &[false; MAX_GUARDS]);
+        // A safe step: the smallest of all guards' parabolic ones.
+        let (limit, limiting) = smallest_safe_step::<L>(gb, &[false; L]);
         if t + limit >= t_end {
             return None;
         }
-        for factor in [4.0, 2.0] {
-            let longer = lesser(factor * limit, t_end - t);
-            if active.iter().all(|&j| positive_over(gb, j, longer)) {
-                if t + longer >= t_end {
-                    return None;
+        // Longer than that where the guards at both ends certify it: up to the earliest root
+        // the guards' Taylor polynomials predict, short of it (the next step is then a certain
+        // crossing), or the reach.
+        if reach.is_nan() {
+            seg.high_bounds(&mut high);
+            reach = REACH
+                * (0..L)
+                    .map(|k| high.seventh[k] / high.eighth[k])
+                    .fold(f64::INFINITY, lesser);
+        }
+        let mut target = lesser(reach, t_end - t);
+        for k in 0..L {
+            let est = predicted_root(gb.g[k], gb.dg[k], gb.ddg[k]);
+            target = lesser(target, SHORT_OF_ROOT * est);
+        }
+        if target > SPECULATE_BEYOND * limit {
+            seg.guards(t + target, next);
+            *evals += 1;
+            match certify::<L>(gb, next, &high, target) {
+                Certificate::Clear => {
+                    if t + target >= t_end {
+                        return None;
+                    }
+                    t += target;
+                    std::mem::swap(&mut gb, &mut next);
+                    continue;
                 }
-                limit = longer;
-                break;
+                Certificate::Root(k) => {
+                    let root = polish(seg, k, t, gb.g[k], t + target, next, evals);
+                    return Some(Crossing { t: root, guard: k });
+                }
+                Certificate::Unproved => reach = 0.25 * target,
             }
         }
         if limit <= ulp(t) {
@@ -384,7 +565,7 @@ fn march<'a, const N: usize, S: ClosedSegment<N>>(
         seg.guards(t + limit, next);
         *evals += 1;
         // Round-off can put a guard a hair below zero at the end of a safe step.
-        if let Some(&k) = active.iter().find(|&&k| next.g[k] < 0.0) {
+        if let Some(k) = (0..L).find(|&k| next.g[k] < 0.0) {
             let root = polish(seg, k, t, gb.g[k], t + limit, next, evals);
             return Some(Crossing { t: root, guard: k });
         }
@@ -479,6 +660,13 @@ mod tests {
         fn state(&self, t: f64, out: &mut [f64; 1]) {
             out[0] = (self.omega * t).cos();
         }
+        fn guard_ids(&self) -> &[usize] {
+            &[0]
+        }
+        fn high_bounds(&self, out: &mut HighBounds) {
+            out.seventh[0] = self.omega.powi(7);
+            out.eighth[0] = self.omega.powi(8);
+        }
         fn guards(&self, t: f64, out: &mut GuardBounds) {
             let (s, c) = (self.omega * t).sin_cos();
             let w2 = self.omega * self.omega;
@@ -520,6 +708,17 @@ mod tests {
     impl ClosedSegment<1> for TwoTone {
         fn state(&self, t: f64, out: &mut [f64; 1]) {
             out[0] = t;
+        }
+        fn guard_ids(&self) -> &[usize] {
+            &[0, 1, 2][..self.guards.len()]
+        }
+        fn high_bounds(&self, out: &mut HighBounds) {
+            let [w1, w2] = self.omega;
+            for (k, guard) in self.guards.iter().enumerate() {
+                let (a, b) = (guard[2].abs(), guard[4].abs());
+                out.seventh[k] = a * w1.powi(7) + b * w2.powi(7);
+                out.eighth[k] = a * w1.powi(8) + b * w2.powi(8);
+            }
         }
         fn guards(&self, t: f64, out: &mut GuardBounds) {
             let [w1, w2] = self.omega;
@@ -659,6 +858,76 @@ mod tests {
             events > 30 && grazes > 5,
             "{events} events, {grazes} grazes"
         );
+    }
+
+    #[test]
+    fn two_point_certificates_are_sound_and_not_vacuous() {
+        // Random two-tone functions on random steps: wherever the septic certificate says
+        // "positive over (0, h]" the function is positive on a fine grid, and wherever the
+        // quintic one says "decreasing", its rate is negative there. Both must pass often where
+        // the margin allows, or the speculative step would never be taken.
+        let mut rng = crate::test_rng::XorShift::new(0x9e37_79b9_7f4a_7c15);
+        let (mut positive, mut decreasing, mut clear_cases) = (0, 0, 0);
+        for case in 0..400 {
+            let omega = [5.0 + 40.0 * rng.unit(), 60.0 + 100.0 * rng.unit()];
+            let guard = [
+                0.0,
+                0.4 * (rng.unit() - 0.5),
+                0.2 + rng.unit(),
+                std::f64::consts::TAU * rng.unit(),
+                0.5 * rng.unit(),
+                std::f64::consts::TAU * rng.unit(),
+            ];
+            let mut seg = TwoTone {
+                guards: vec![guard],
+                omega,
+            };
+            // Level it so that it starts anywhere from zero to well above.
+            let start = seg.derivatives(0, 0.0)[0];
+            seg.guards[0][0] = -start + if case % 4 == 0 { 0.0 } else { rng.unit() };
+            let mut high = HighBounds::default();
+            seg.high_bounds(&mut high);
+            let h = (0.02 + 0.3 * rng.unit()) * 2.0 / omega[1];
+            let a = seg.derivatives(0, 0.0);
+            let b = seg.derivatives(0, h);
+            let grid = (1..=2000).map(|i| seg.derivatives(0, h * i as f64 / 2000.0));
+            let (min_g, max_dg) = grid.fold((f64::INFINITY, f64::NEG_INFINITY), |(m, d), x| {
+                (m.min(x[0]), d.max(x[1]))
+            });
+            if min_g > 0.05 && a[0] > 0.05 {
+                clear_cases += 1;
+            }
+            if septic_positive(a, b, h, high.eighth[0]) {
+                positive += 1;
+                assert!(min_g > 0.0, "case {case}: certified positive, min {min_g}");
+            }
+            let neg = |x: [f64; 4]| [-x[1], -x[2], -x[3]];
+            if quintic_positive(neg(a), neg(b), h, high.seventh[0]) {
+                decreasing += 1;
+                assert!(
+                    max_dg < 0.0,
+                    "case {case}: certified decreasing, max rate {max_dg}"
+                );
+            }
+        }
+        assert!(
+            positive > clear_cases / 2 && decreasing > 20,
+            "{positive} positive of {clear_cases} clear cases, {decreasing} decreasing"
+        );
+    }
+
+    #[test]
+    fn a_guard_starting_at_its_root_is_certified_clear_after_it() {
+        // g(s) = sin(s) on (0, 1]: zero at the start, positive after; the remainder of the
+        // interpolant vanishes at the ends, so the certificate holds.
+        let (a, b) = ([0.0, 1.0, 0.0, -1.0], {
+            let (s, c) = 1.0f64.sin_cos();
+            [s, c, -s, -c]
+        });
+        assert!(septic_positive(a, b, 1.0, 1.0));
+        // And not where it dips below zero inside: −sin on (0, 1].
+        let neg = |x: [f64; 4]| x.map(|v| -v);
+        assert!(!septic_positive(neg(a), neg(b), 1.0, 1.0));
     }
 
     #[test]

@@ -299,6 +299,7 @@ impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N, M::Segment> 
         let t_cut = crossing.map_or(t_end, |c| c.t);
         let mut x_cut = [0.0; N];
         segment.state(t_cut, &mut x_cut);
+        model.segment_ended(segment, t_cut);
         if !x_cut.iter().all(|v| v.is_finite()) {
             return Err(SimError::NonFinite {
                 t: t_cut,

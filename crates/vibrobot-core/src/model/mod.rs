@@ -111,9 +111,8 @@ pub trait MobileRobot<const N: usize>: HybridModel<N> {
 /// Guard values with what guaranteed root isolation needs: rates, second derivatives, and a
 /// bound on the second derivative over the rest of the segment.
 ///
-/// Guards sit in fixed slots (a model's guard index is its slot); a slot whose value is `+∞`
-/// is off, as every slot is by default, so that root isolation can run over all
-/// [`MAX_GUARDS`] slots without a list of the active ones.
+/// A closed-form segment fills the first lanes with the guards of its mode, in the order of
+/// its [`ClosedSegment::guard_ids`]: root isolation runs over exactly those lanes.
 #[derive(Clone, Copy, Debug)]
 pub struct GuardBounds {
     /// Values `g(t)`; the mode is valid while all are ≥ 0.
@@ -163,6 +162,27 @@ impl GuardBounds {
     }
 }
 
+/// Bounds on the seventh and eighth derivatives of each guard over a whole segment,
+/// `max |g⁽⁷⁾|` and `max |g⁽⁸⁾|` over `t ≥ t0`, in the lanes of [`GuardBounds`]: with them the
+/// root search certifies a long step from the guards at its two ends (see
+/// [`crate::integrate::closed_form`]). `+∞` where a segment gives none.
+#[derive(Clone, Copy, Debug)]
+pub struct HighBounds {
+    /// `max |g⁽⁷⁾|` per lane.
+    pub seventh: [f64; MAX_GUARDS],
+    /// `max |g⁽⁸⁾|` per lane.
+    pub eighth: [f64; MAX_GUARDS],
+}
+
+impl Default for HighBounds {
+    fn default() -> Self {
+        HighBounds {
+            seventh: [f64::INFINITY; MAX_GUARDS],
+            eighth: [f64::INFINITY; MAX_GUARDS],
+        }
+    }
+}
+
 /// One mode interval solved in closed form.
 ///
 /// `Default` gives a placeholder that the integrator overwrites in place
@@ -177,11 +197,16 @@ pub trait ClosedSegment<const N: usize>: Default {
     fn motion(&self, t: f64, out: &mut [f64; N]) {
         self.state(t, out)
     }
-    /// Guards at `t ≥ t0` with their rates and curvature bounds. Only the slots of the guards
-    /// of this segment's mode need be set, the same ones at every call: `out` starts each
-    /// segment with every slot off (its values `+∞`; the other fields may hold anything) and is
-    /// reused within it.
+    /// The model's guard indices of this segment's mode, one per lane (at most
+    /// [`MAX_GUARDS`]): lane `i` of [`ClosedSegment::guards`] is guard `guard_ids()[i]`.
+    fn guard_ids(&self) -> &[usize];
+    /// Guards at `t ≥ t0` with their rates and curvature bounds, in the lanes
+    /// `0..guard_ids().len()` (the other lanes are not read).
     fn guards(&self, t: f64, out: &mut GuardBounds);
+    /// Bounds on the guards' seventh and eighth derivatives over the whole segment, in the
+    /// lanes of [`ClosedSegment::guards`]. `out` starts at `+∞` (no bound), which the default
+    /// leaves.
+    fn high_bounds(&self, _out: &mut HighBounds) {}
 }
 
 /// A model whose modes (all or some) have closed-form solutions.
@@ -198,4 +223,7 @@ pub trait ClosedForm<const N: usize>: HybridModel<N> {
         mode: Self::Mode,
         segment: &mut Self::Segment,
     ) -> bool;
+    /// Called when `segment` ends at `t` (before the transition there): the model may keep
+    /// what the segment knows of that instant. Does nothing by default.
+    fn segment_ended(&self, _segment: &Self::Segment, _t: f64) {}
 }

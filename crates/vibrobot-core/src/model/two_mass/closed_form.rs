@@ -21,7 +21,7 @@ use std::cell::Cell;
 use super::{Mode, TwoMass, DAMPING_LOSS, DIM, FRICTION_LOSS, U, V2, W, WORK, X2};
 use crate::analytic::{Equation, Oscillator, ORDERS};
 use crate::friction::Contact;
-use crate::model::{ClosedForm, ClosedSegment, GuardBounds};
+use crate::model::{ClosedForm, ClosedSegment, GuardBounds, HighBounds};
 
 /// One mode interval of the two-mass robot in closed form.
 #[derive(Clone, Debug)]
@@ -46,10 +46,59 @@ pub struct Segment {
     /// Mass of the relative motion's equation (the drive's work is `m_e ×` the oscillator's
     /// forcing work per unit mass).
     m_e: f64,
-    /// Time and derivatives `u^{(j)}` of the last guard evaluation (NaN before the first):
-    /// the root search ends within a few ulps of one, so the end state follows from them by a
-    /// Taylor polynomial ([`Segment::near_last`]) instead of a fresh evaluation.
-    last: Cell<(f64, [f64; ORDERS])>,
+    /// The last guard evaluation (its time NaN before the first): the root search ends within
+    /// a few ulps of one, so the end state follows from it by a Taylor polynomial
+    /// ([`Segment::near_last`]) and the drive's phase there by a small rotation
+    /// ([`Segment::phase_near_last`]), instead of fresh evaluations.
+    last: Cell<Last>,
+    /// The mode's guards, lane by lane: the platform's (one or two), the body's (one or
+    /// two), the stop's.
+    ids: [usize; MAX_LANES],
+    lanes: usize,
+}
+
+/// The most guards of a mode: both contacts stuck (two each) and the stop.
+const MAX_LANES: usize = 5;
+
+/// The lanes of `mode`'s guards: the platform's from lane 0, the body's from the returned
+/// `body` lane, the stop's at the returned `spring` lane; `([ids], count)`.
+fn lanes_of(mode: Mode) -> ([usize; MAX_LANES], usize) {
+    use super::{G_BODY_SLIP, G_BODY_STICK, G_GROUND_SLIP, G_GROUND_STICK, G_SPRING};
+    let mut ids = [0; MAX_LANES];
+    let mut n = 0;
+    let mut push = |id: usize| {
+        ids[n] = id;
+        n += 1;
+    };
+    match mode.ground {
+        Contact::Stick => G_GROUND_STICK.into_iter().for_each(&mut push),
+        _ => push(G_GROUND_SLIP),
+    }
+    match mode.body {
+        Contact::Stick => G_BODY_STICK.into_iter().for_each(&mut push),
+        _ => push(G_BODY_SLIP),
+    }
+    push(G_SPRING);
+    (ids, n)
+}
+
+/// Time, derivatives `u^{(j)}` and drive phase `(sin θ, cos θ)` of a guard evaluation.
+#[derive(Clone, Copy, Debug)]
+struct Last {
+    t: f64,
+    d: [f64; ORDERS],
+    sin: f64,
+    cos: f64,
+}
+
+impl Last {
+    /// Before the first evaluation.
+    const NONE: Last = Last {
+        t: f64::NAN,
+        d: [0.0; ORDERS],
+        sin: 0.0,
+        cos: 1.0,
+    };
 }
 
 impl Default for Segment {
@@ -74,7 +123,9 @@ impl Default for Segment {
             gap: 0.0,
             damping: 0.0,
             m_e: 0.0,
-            last: Cell::new((f64::NAN, [0.0; ORDERS])),
+            last: Cell::new(Last::NONE),
+            ids: [0; MAX_LANES],
+            lanes: 0,
         }
     }
 }
@@ -156,8 +207,19 @@ impl ClosedForm<DIM> for TwoMass {
         seg.gap = self.gap;
         seg.damping = damping;
         seg.m_e = m_e;
-        seg.last.set((f64::NAN, [0.0; ORDERS]));
+        seg.last.set(Last::NONE);
+        (seg.ids, seg.lanes) = lanes_of(mode);
         true
+    }
+
+    /// Remembers the drive's phase at the end of `seg` where its last guard evaluation gives
+    /// it ([`Segment::phase_near_last`]): the transition there and the next segment take it
+    /// from the memo instead of computing it.
+    #[inline]
+    fn segment_ended(&self, seg: &Segment, t: f64) {
+        if let Some((s, c)) = seg.phase_near_last(t) {
+            self.remember_phase(t, s, c);
+        }
     }
 }
 
@@ -181,13 +243,31 @@ impl Segment {
     /// `1e-22·A·rate` for the amplitude sum `A` — far below round-off. `None` farther away.
     #[inline]
     fn near_last(&self, t: f64) -> Option<[f64; 2]> {
-        let (tl, d) = self.last.get();
+        let Last { t: tl, d, .. } = self.last.get();
         let h = t - tl;
         let taylor = |j: usize| {
             d[j] + h * (d[j + 1] + h / 2.0 * (d[j + 2] + h / 3.0 * (d[j + 3] + h / 4.0 * d[j + 4])))
         };
         // False also for NaN (no evaluation yet).
         ((h * self.osc.rate()).abs() <= 1e-4).then(|| [taylor(0), taylor(1)])
+    }
+
+    /// The drive's phase `(sin θ, cos θ)` at `t` from the last guard evaluation, where the
+    /// drive turns by at most 1e-4 rad in between: the rotation by `a = ω·(t − t_last)` with
+    /// `sin a ≈ a − a³/6`, `cos a ≈ 1 − a²/2 + a⁴/24` (truncation below `|a|⁵/120 ≤ 1e-22`).
+    /// `None` farther away (or before the first evaluation).
+    #[inline]
+    pub(super) fn phase_near_last(&self, t: f64) -> Option<(f64, f64)> {
+        let Last {
+            t: tl, sin, cos, ..
+        } = self.last.get();
+        let a = self.omega * (t - tl);
+        // False also for NaN (no evaluation yet).
+        (a.abs() <= 1e-4).then(|| {
+            let a2 = a * a;
+            let (sa, ca) = (a - a * a2 / 6.0, 1.0 - a2 * (0.5 - a2 / 24.0));
+            (sin * ca + cos * sa, cos * ca - sin * sa)
+        })
     }
 
     /// `u` and `u'` at `t`: [`Segment::near_last`] or the closed form.
@@ -233,16 +313,62 @@ impl ClosedSegment<DIM> for Segment {
         out[V2] = v2;
     }
 
-    /// Sets the slots of this mode's guards; the others stay off.
+    /// The guards are `u`, `u'`, `u''` and the platform's velocity (`u'` and a line) up to
+    /// constants and scale, and the drive: their seventh and eighth derivatives are those of
+    /// `u` of orders 7–10 ([`Oscillator::high_bounds`]) and `F·ω^{7,8}`.
+    fn high_bounds(&self, out: &mut HighBounds) {
+        let bounds = self.osc.high_bounds();
+        let b = |j: usize| bounds[j - 7];
+        let mut set = |k: usize, seventh: f64, eighth: f64| {
+            out.seventh[k] = seventh;
+            out.eighth[k] = eighth;
+        };
+        let body = match self.mode.ground {
+            // T2 = m·u'' (zero while the body sticks too: u frozen).
+            Contact::Stick => {
+                let (m7, m8) = (self.m * b(9), self.m * b(10));
+                set(0, m7, m8);
+                set(1, m7, m8);
+                2
+            }
+            _ => {
+                set(0, self.kappa * b(8), self.kappa * b(9));
+                1
+            }
+        };
+        let spring = match self.mode.body {
+            Contact::Stick => {
+                let f7 = self.force * self.omega.powi(7);
+                set(body, f7, f7 * self.omega);
+                set(body + 1, f7, f7 * self.omega);
+                body + 2
+            }
+            _ => {
+                set(body, b(8), b(9));
+                body + 1
+            }
+        };
+        set(spring, b(7), b(8));
+    }
+
+    fn guard_ids(&self) -> &[usize] {
+        &self.ids[..self.lanes]
+    }
+
+    /// Sets the lanes of this mode's guards ([`lanes_of`]).
     #[inline]
     fn guards(&self, t: f64, out: &mut GuardBounds) {
-        use super::{G_BODY_SLIP, G_BODY_STICK, G_GROUND_SLIP, G_GROUND_STICK, G_SPRING};
         let s = self.osc.eval(t);
-        self.last.set((t, s.d));
+        self.last.set(Last {
+            t,
+            d: s.d,
+            sin: s.sin,
+            cos: s.cos,
+        });
         let (d, env) = (&s.d, &s.bound);
-        match self.mode.ground {
+        let body = match self.mode.ground {
             Contact::Stick => {
-                let [lo, hi] = G_GROUND_STICK;
+                let [lo, hi] = [0, 1];
                 if self.mode.body == Contact::Stick {
                     // Only internal forces act: no holding force needed.
                     out.set(lo, self.b2, 0.0, 0.0, 0.0, 0.0);
@@ -257,47 +383,51 @@ impl ClosedSegment<DIM> for Segment {
                     out.set_d3(lo, -m * d[5]);
                     out.set_d3(hi, m * d[5]);
                 }
+                2
             }
             g => {
                 let sg = g.sign();
                 let (v2, _) = self.platform(t - self.t0, d[0], d[1]);
                 out.set(
-                    G_GROUND_SLIP,
+                    0,
                     sg * v2,
                     sg * (self.accel - self.kappa * d[2]),
                     -sg * self.kappa * d[3],
                     self.kappa * env[3],
                     self.kappa * env[4],
                 );
-                out.set_d3(G_GROUND_SLIP, -sg * self.kappa * d[4]);
+                out.set_d3(0, -sg * self.kappa * d[4]);
+                1
             }
-        }
-        match self.mode.body {
+        };
+        let spring = match self.mode.body {
             Contact::Stick => {
                 let (f, w) = (self.force, self.omega);
                 let t12 = self.hold0 - f * s.sin;
                 let dt12 = -f * w * s.cos;
                 let ddt12 = f * w * w * s.sin;
                 let (c12, c3) = (f * w * w, f * w * w * w);
-                let [lo, hi] = G_BODY_STICK;
+                let [lo, hi] = [body, body + 1];
                 out.set(lo, self.b12 - t12, -dt12, -ddt12, c12, c3);
                 out.set(hi, self.b12 + t12, dt12, ddt12, c12, c3);
                 let d3t12 = f * w * w * w * s.cos;
                 out.set_d3(lo, -d3t12);
                 out.set_d3(hi, d3t12);
+                body + 2
             }
             b => {
                 let sb = b.sign();
-                out.set(G_BODY_SLIP, sb * d[1], sb * d[2], sb * d[3], env[3], env[4]);
-                out.set_d3(G_BODY_SLIP, sb * d[4]);
+                out.set(body, sb * d[1], sb * d[2], sb * d[3], env[3], env[4]);
+                out.set_d3(body, sb * d[4]);
+                body + 1
             }
-        }
+        };
         if self.mode.engaged {
-            out.set(G_SPRING, d[0] - self.gap, d[1], d[2], env[2], env[3]);
-            out.set_d3(G_SPRING, d[3]);
+            out.set(spring, d[0] - self.gap, d[1], d[2], env[2], env[3]);
+            out.set_d3(spring, d[3]);
         } else {
-            out.set(G_SPRING, self.gap - d[0], -d[1], -d[2], env[2], env[3]);
-            out.set_d3(G_SPRING, -d[3]);
+            out.set(spring, self.gap - d[0], -d[1], -d[2], env[2], env[3]);
+            out.set_d3(spring, -d[3]);
         }
     }
 }
@@ -305,7 +435,7 @@ impl ClosedSegment<DIM> for Segment {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{Guards, HybridModel};
+    use crate::model::{Guards, HighBounds, HybridModel};
     use crate::params::Params;
 
     /// The closed form must solve the same ODE and produce the same guards as the numeric model.
@@ -412,16 +542,21 @@ mod tests {
                         let mut g = Guards::default();
                         model.guards(t, &xc, &dx, mode, &mut g);
 
-                        for k in 0..g.len {
-                            let (a, b) = (gb.g[k], g.g[k]);
-                            if a.is_infinite() || b.is_infinite() {
-                                assert_eq!(a, b, "{mode}: guard {k}");
-                            } else {
+                        // Lane i holds guard ids[i]; every other guard of the model is off.
+                        let ids = seg.guard_ids();
+                        for k in (0..g.len).filter(|k| !ids.contains(k)) {
+                            assert!(g.g[k].is_infinite(), "{mode}: guard {k} is off");
+                        }
+                        let mut high = HighBounds::default();
+                        seg.high_bounds(&mut high);
+                        for (i, &k) in ids.iter().enumerate() {
+                            let (a, b) = (gb.g[i], g.g[k]);
+                            {
                                 assert!(
                                     (a - b).abs() < 1e-9 * (1.0 + b.abs()),
                                     "{mode}: guard {k}: {a} vs {b}"
                                 );
-                                let (da, db) = (gb.dg[k], g.dg[k]);
+                                let (da, db) = (gb.dg[i], g.dg[k]);
                                 assert!(
                                     (da - db).abs() < 1e-8 * (1.0 + db.abs()),
                                     "{mode}: rate {k}: {da} vs {db}"
@@ -432,28 +567,50 @@ mod tests {
                                     (GuardBounds::default(), GuardBounds::default());
                                 seg.guards(t + h, &mut gp);
                                 seg.guards(t - h, &mut gm);
-                                let fd = (gp.dg[k] - gm.dg[k]) / (2.0 * h);
-                                let dd = gb.ddg[k];
+                                let fd = (gp.dg[i] - gm.dg[i]) / (2.0 * h);
+                                let dd = gb.ddg[i];
                                 assert!(
                                     (fd - dd).abs() < 1e-5 * (1.0 + dd.abs()),
                                     "{mode}: second derivative {k}: {fd} vs {dd}"
                                 );
                                 assert!(
-                                    dd.abs() <= gb.curvature[k] * (1.0 + 1e-12),
+                                    dd.abs() <= gb.curvature[i] * (1.0 + 1e-12),
                                     "{mode}: bound {k}"
                                 );
                                 // Third derivative within its bound.
-                                let d3 = (gp.ddg[k] - gm.ddg[k]) / (2.0 * h);
+                                let d3 = (gp.ddg[i] - gm.ddg[i]) / (2.0 * h);
                                 assert!(
-                                    d3.abs() <= gb.third[k] * (1.0 + 1e-6) + 1e-6,
+                                    d3.abs() <= gb.third[i] * (1.0 + 1e-6) + 1e-6,
                                     "{mode}: third-derivative bound {k}: {d3} vs {}",
-                                    gb.third[k]
+                                    gb.third[i]
                                 );
                                 // And the third derivative itself, where given.
-                                let given = gb.d3g[k];
+                                let given = gb.d3g[i];
                                 assert!(
                                     (d3 - given).abs() < 1e-5 * (1.0 + given.abs()),
                                     "{mode}: third derivative {k}: {d3} vs {given}"
+                                );
+                                // The seventh derivative, a fourth difference of g''', within
+                                // its bound (the difference's error is O(h²) of the eighth).
+                                let h4 = 2e-3;
+                                let d3_at = |s: f64| {
+                                    let mut gs = GuardBounds::default();
+                                    seg.guards(s, &mut gs);
+                                    gs.d3g[i]
+                                };
+                                let d7 = (d3_at(t + 2.0 * h4) - 4.0 * d3_at(t + h4)
+                                    + 6.0 * d3_at(t)
+                                    - 4.0 * d3_at(t - h4)
+                                    + d3_at(t - 2.0 * h4))
+                                    / h4.powi(4);
+                                assert!(
+                                    d7.abs() <= high.seventh[i] * 1.01 + 1e-3,
+                                    "{mode}: seventh-derivative bound {k}: {d7} vs {}",
+                                    high.seventh[i]
+                                );
+                                assert!(
+                                    high.eighth[i] >= 0.0 && high.eighth[i].is_finite(),
+                                    "{mode}: eighth-derivative bound {k}"
                                 );
                             }
                         }

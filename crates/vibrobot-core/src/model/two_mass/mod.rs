@@ -254,9 +254,9 @@ impl TwoMass {
 
     /// `(sin θ, cos θ)` of the drive's phase `θ = ω·t + ξ`, remembered for the last `t` asked
     /// (the same bits). Every drive evaluation goes through it; the transition at an event and
-    /// the closed-form segment that starts there ask at the same instant and share one. A
-    /// remembered value is the one computed for that very `t`, so no result depends on what
-    /// was asked before.
+    /// the closed-form segment that starts there ask at the same instant and share one (a
+    /// closed-form segment that ends there may have left it, [`TwoMass::remember_phase`]). A
+    /// remembered value is the one found for that very `t`.
     #[inline]
     fn phase(&self, t: f64) -> (f64, f64) {
         let (t_memo, s, c) = self.phase_memo.get();
@@ -266,6 +266,13 @@ impl TwoMass {
         let (s, c) = crate::trig::sin_cos(self.p.omega * t + self.p.xi);
         self.phase_memo.set((t, s, c));
         (s, c)
+    }
+
+    /// Remember `(sin θ, cos θ)` at `t`, found without [`TwoMass::phase`] (rotated from a
+    /// nearby evaluation).
+    #[inline]
+    fn remember_phase(&self, t: f64, s: f64, c: f64) {
+        self.phase_memo.set((t, s, c));
     }
 
     /// The drive in force, the span's where it changes in time.
