@@ -186,6 +186,13 @@ pub struct Equation {
     mode_turns: [f64; ORDERS],
     /// The fastest rate of the solution's terms, `max(ω, |λ_k|)`.
     rate: f64,
+    /// `1/Ω²` and, for the complex mode, `1/Im λ`: the start's divisions as products.
+    inv_w2: f64,
+    inv_wd: f64,
+    /// `|Z|·ω^j` (a rotation keeps the modulus) and `|λ_k|^j`: the envelopes but for the
+    /// free modes' moduli, which depend on the start.
+    z_env: [f64; ORDERS],
+    lambda_pows: [[f64; ORDERS]; 2],
 }
 
 /// `Re(Y·(iw)^j·R) = s_j·Re(i^j·Y·R)` with the signed powers `s = [1, −w, −w², w³, w⁴, −w⁵]`:
@@ -199,6 +206,15 @@ fn quarter_turns(w: f64) -> [f64; ORDERS] {
         p *= w;
     }
     s
+}
+
+/// `a·r^j` for `j < ORDERS`.
+fn powers(a: f64, r: f64) -> [f64; ORDERS] {
+    let mut out = [a; ORDERS];
+    for j in 1..ORDERS {
+        out[j] = out[j - 1] * r;
+    }
+    out
 }
 
 /// `Re(i^j·P)` up to its sign (the sign is in [`quarter_turns`]): `P.re` for even `j`, `P.im`
@@ -266,6 +282,14 @@ impl Equation {
             drive_turns: quarter_turns(omega),
             mode_turns,
             rate: omega.max(lambda_abs[0]).max(lambda_abs[1]),
+            inv_w2: 1.0 / w2,
+            inv_wd: if modes == Modes::Complex {
+                1.0 / lambda[0].im
+            } else {
+                0.0
+            },
+            z_env: powers(C64::new(q, -p).abs(), omega),
+            lambda_pows: lambda_abs.map(|r| powers(1.0, r)),
         })
     }
 }
@@ -349,12 +373,12 @@ impl Oscillator {
         let e_theta0 = C64::new(c0, s0);
         // u_p = Re(Z·e^{iθ}) with Z = Q − i·P, here in the rotation e^{iωτ}.
         let z = eq.z * e_theta0;
-        let uc = b / w2;
+        let uc = b * eq.inv_w2;
         let (y0, dy0) = (u0 - z.re - uc, w0 + omega * z.im);
         let lambda = eq.lambda;
         let y = match eq.modes {
             Modes::Complex => [
-                C64::new(y0, -(dy0 + zeta * y0) / lambda[0].im),
+                C64::new(y0, -(dy0 + zeta * y0) * eq.inv_wd),
                 C64::default(),
             ],
             _ => {
@@ -383,15 +407,14 @@ impl Oscillator {
         self.drive_turns = eq.drive_turns;
         self.mode_turns = eq.mode_turns;
         let mut y_env = [[0.0; ORDERS]; 2];
-        self.moduli = [0.0; 3];
+        self.moduli = [eq.z_env[0], 0.0, 0.0];
         self.rates = [omega, eq.lambda_abs[0], eq.lambda_abs[1]];
         for k in 0..self.mode_count() {
             let lam = lambda[k];
-            let (mut env, lam_abs) = (y[k].abs(), eq.lambda_abs[k]);
-            self.moduli[1 + k] = env;
-            for e in &mut y_env[k] {
-                *e = env;
-                env *= lam_abs;
+            let modulus = y[k].abs();
+            self.moduli[1 + k] = modulus;
+            for (e, p) in y_env[k].iter_mut().zip(&eq.lambda_pows[k]) {
+                *e = modulus * p;
             }
             if self.undamped {
                 self.y_pow[k][0] = y[k];
@@ -405,13 +428,7 @@ impl Oscillator {
             }
         }
         self.z_pow = [z, z.times_i(omega)];
-        let mut z_env = [0.0; ORDERS];
-        let mut env = z.abs();
-        self.moduli[0] = env;
-        for e in &mut z_env {
-            *e = env;
-            env *= omega;
-        }
+        let z_env = eq.z_env;
         if self.undamped {
             self.rest_bound = z_env;
             for j in 0..ORDERS {
