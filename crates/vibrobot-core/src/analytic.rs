@@ -377,10 +377,7 @@ impl Oscillator {
         let (y0, dy0) = (u0 - z.re - uc, w0 + omega * z.im);
         let lambda = eq.lambda;
         let y = match eq.modes {
-            Modes::Complex => [
-                C64::new(y0, -(dy0 + zeta * y0) * eq.inv_wd),
-                C64::default(),
-            ],
+            Modes::Complex => [C64::new(y0, -(dy0 + zeta * y0) * eq.inv_wd), C64::default()],
             _ => {
                 let (r1, r2) = (lambda[0].re, lambda[1].re);
                 let c1 = (dy0 - r2 * y0) / (r1 - r2);

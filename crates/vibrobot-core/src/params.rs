@@ -129,6 +129,8 @@ pub struct ParamSpec {
     /// Allowed values.
     pub domain: Domain,
     field: fn(&mut Params) -> &mut f64,
+    /// The same field, read (no copy of the whole set to reach it).
+    read: fn(&Params) -> f64,
 }
 
 macro_rules! spec {
@@ -140,6 +142,7 @@ macro_rules! spec {
             unit: $unit,
             domain: Domain::$domain,
             field: |p| &mut p.$field,
+            read: |p| p.$field,
         }
     };
 }
@@ -266,15 +269,13 @@ impl Params {
 
     /// Read one parameter by key.
     pub fn get(&self, key: &str) -> Option<f64> {
-        let spec = spec(key)?;
-        let mut copy = *self;
-        Some(*(spec.field)(&mut copy))
+        spec(key).map(|spec| (spec.read)(self))
     }
 
     /// Check every field (a struct built by hand bypasses [`Params::set`]).
     pub fn validate(&self) -> Result<(), ParamError> {
         for spec in PARAMS {
-            let v = self.get(spec.key).expect("key from table");
+            let v = (spec.read)(self);
             if !spec.domain.contains(v) {
                 return Err(ParamError::OutOfDomain {
                     key: spec.key,
