@@ -23,10 +23,20 @@
 //! runs take the work from the equation's energy identity instead
 //! ([`Oscillator::forcing_work`], a few flops), which a test holds to the product integral.
 //!
-//! Degenerate cases — no stiffness (Ω = 0), damping within 1e-6 of critical, undamped
-//! resonance — are refused (`None`): the caller integrates those segments numerically.
+//! Degenerate cases — no stiffness (Ω = 0), damping within 1e-6 of critical, a drive within
+//! [`MAX_AMPLIFICATION`] of resonance — are refused (`None`): the caller integrates those
+//! segments numerically.
 
 use std::ops::{Add, Mul, Sub};
+
+/// The largest dynamic amplification `Q = Ω²/|Ω² − ω² + 2iζω|` of the steady response that the
+/// closed form accepts. Near resonance the motion is the difference of a steady response of
+/// amplitude `Q·a/Ω²` and a free oscillation that nearly cancels it, so its round-off is
+/// `≈ ε·Q·a/Ω²`: with `Q ≤ 10³` that is `≈ 2e-13` of the static deflection `a/Ω²`. Beyond it
+/// the sign of a guard that starts at zero (a contact breaking away, decided at the probe time)
+/// becomes round-off, and the run fires events that are not there; such segments are integrated
+/// numerically.
+pub const MAX_AMPLIFICATION: f64 = 1e3;
 
 /// A complex number (just what the closed forms need).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -243,8 +253,8 @@ impl Equation {
         }
         let detune = w2 - omega * omega;
         let d = detune * detune + (2.0 * zeta * omega).powi(2);
-        if d < 1e-12 * w2 * w2 {
-            return None; // undamped resonance: the steady response is unbounded
+        if d * MAX_AMPLIFICATION * MAX_AMPLIFICATION < w2 * w2 {
+            return None; // near resonance: the closed form would cancel huge terms
         }
         let p = a * detune / d;
         let q = -a * 2.0 * zeta * omega / d;
@@ -784,6 +794,22 @@ mod tests {
         assert!(Oscillator::new(0.0, 0.0, 1.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0).is_none());
         assert!(Oscillator::new(20.0, 20.0, 1.0, 3.0, 0.0, 0.0, 0.0, 0.0, 0.0).is_none());
         assert!(Oscillator::new(0.0, 20.0, 1.0, 20.0, 0.0, 0.0, 0.0, 0.0, 0.0).is_none());
+        // Near resonance: refused within an amplification Ω²/|Ω² − ω² + 2iζω| of 10³, that is
+        // |Ω² − ω²| < 10⁻³·Ω² undamped, and accepted beyond it; damping widens the margin.
+        let w2 = 400.0;
+        let drive = |detune: f64| (w2 * (1.0 - detune)).sqrt();
+        for (zeta, detune, accepted) in [
+            (0.0, 1.2e-6, false),
+            (0.0, -9e-4, false),
+            (0.0, 9e-4, false),
+            (0.0, 1.1e-3, true),
+            (0.0, -1.1e-3, true),
+            (0.02, 0.0, true), // 2ζω = 0.8 > 0.4 = 10⁻³·Ω²
+            (0.005, 0.0, false),
+        ] {
+            let eq = Equation::new(zeta, w2.sqrt(), 1.0, drive(detune));
+            assert_eq!(eq.is_some(), accepted, "ζ = {zeta}, detuning {detune}");
+        }
     }
 
     #[test]

@@ -459,6 +459,69 @@ fn closed_form_and_numeric_agree_on_random_parameters() {
         .unwrap();
 }
 
+#[test]
+fn near_resonance_the_closed_form_gives_way_to_numeric_segments() {
+    // The base case's platform-sliding, disengaged mode is undamped with
+    // Ω² = c(m + M)/(mM) = 100·5.75/1.375 = 418.18 rad²/s². Driven within a relative detuning
+    // of 10⁻³ of it, its closed form would cancel terms up to Q = Ω²/|Ω² − ω²| times the motion
+    // (at 10⁻⁶, a million): the sign of a contact breaking away, decided at the probe time,
+    // becomes round-off, and the run fired up to 15 events that are not there (x2 off by up to
+    // 4.5e-7 m over 6.1 s). Those modes are now integrated numerically. Reference: DOP853 at
+    // rtol 1e-14; the event path at rtol 1e-13 must find the same events and x2 within 1e-9 m
+    // (the two numeric tolerances agree to 7e-11 m here). Outside the band the closed form
+    // runs every mode (one step per segment) and agrees as well.
+    let w2 = 100.0 * 5.75 / (0.25 * 5.5);
+    for (detune, numeric_inside) in [
+        (-1.22e-6, true),
+        (1.22e-6, true),
+        (-1e-5, true),
+        (1e-4, true),
+        (-3e-4, true),
+        (3e-3, false),
+        (-3e-3, false),
+    ] {
+        let omega = f64::sqrt(w2 * (1.0 - detune));
+        let p = params(&[("omega", omega), ("t_end", 6.145072804773001)]);
+        let mut tight = event(1e-13);
+        if let Method::EventDriven(e) = &mut tight.method {
+            e.closed_form = true;
+        }
+        let (a, stats) = simulate_with_stats(&p, &tight, &mut ()).unwrap();
+        let b = run(&p, &event(1e-14));
+        assert_eq!(a.segments, b.segments, "detuning {detune}");
+        assert!(
+            (a.x2_end - b.x2_end).abs() < 1e-9,
+            "detuning {detune}: {} vs {}",
+            a.x2_end,
+            b.x2_end
+        );
+        assert_eq!(
+            stats.steps > stats.segments,
+            numeric_inside,
+            "detuning {detune}: {} steps over {} segments",
+            stats.steps,
+            stats.segments
+        );
+    }
+}
+
+#[test]
+fn a_free_body_with_no_drive_and_no_spring_slides_to_rest() {
+    // F = 0, c = 0: the body, started at 1 m/s, slides on the platform, hits the stop and
+    // comes to rest with the platform; the stop is conservative and undamped, so friction
+    // takes all of the initial kinetic energy m·v²/2 = 0.125 J. The energy quadratures once
+    // had a tolerance scale of F + c·Δ = 0, and the numeric path failed at t = 0.
+    let p = params(&[("F", 0.0), ("c", 0.0), ("v1_0", 1.0)]);
+    for (name, o) in both_paths() {
+        let s = run(&p, &o);
+        assert!(
+            (s.friction_loss - 0.125).abs() < 1e-9,
+            "{name}: friction loss {}",
+            s.friction_loss
+        );
+    }
+}
+
 // ---------------------------------------------------------------- failures are reported
 
 /// A ball dropped from height 1 m bouncing with restitution e: impact times form a geometric

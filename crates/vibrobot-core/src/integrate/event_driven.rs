@@ -17,8 +17,12 @@ use crate::event::{first_crossing, Crossing, SUBSTEPS};
 use crate::integrate::closed_form;
 use crate::integrate::dop853::{initial_step, next_step_size, Dop853, Tolerance};
 use crate::integrate::RunStats;
-use crate::model::{ClosedForm, ClosedSegment, GuardBounds, Guards, HybridModel};
+use crate::model::{ClosedForm, ClosedSegment, GuardBounds, Guards, HybridModel, MAX_GUARDS};
 use crate::observe::{Event, Flow, Interpolant, Observer, Span};
+
+/// Degenerate starts of a segment are decided over this fraction of the mode's step bound (an
+/// eighth of its shortest period): far below any physical time scale, far above round-off.
+const PROBE: f64 = 1e-6;
 
 /// Settings of the event-driven integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -132,6 +136,21 @@ impl<const N: usize, M: HybridModel<N>> Segments<N, M> for Numeric<N> {
             g
         };
         samples[0] = guards_at(*t, x, &dx);
+        // A guard that starts at zero or below without rising — a contact just broken away
+        // with its holding force at the bound, whose sliding velocity starts at zero with a
+        // rate that is round-off — is decided at `t0 + probe`, as on closed-form segments: the
+        // first step ends there, with those guards out of the search, and the mode is left
+        // there if one of them is still negative. Without it a round-off dip at the start is
+        // an event, and the contact sticks again at once. (A guard below zero but rising, as
+        // after an impact placed just past its root, is left to the search as before.)
+        let probe = PROBE * h_max;
+        let mut pending = [false; MAX_GUARDS];
+        for k in 0..samples[0].len {
+            pending[k] = samples[0].g[k] <= 0.0 && samples[0].dg[k] <= 0.0;
+        }
+        let mut resume_h = pending
+            .contains(&true)
+            .then(|| std::mem::replace(&mut h, probe));
         while *t < t_end {
             if stats.steps + stats.rejected >= self.max_steps {
                 return Err(SimError::StepLimit {
@@ -195,7 +214,23 @@ impl<const N: usize, M: HybridModel<N>> Segments<N, M> for Numeric<N> {
             for j in 1..SUBSTEPS {
                 samples[j] = eval(times[j]);
             }
-            let crossing = first_crossing(&times, &samples, eval);
+            let crossing = if let Some(h_resume) = resume_h.take() {
+                // The probe step: the pending guards out of the search, then decided at its end.
+                let mut masked = samples;
+                for sample in &mut masked {
+                    for k in (0..sample.len).filter(|&k| pending[k]) {
+                        sample.g[k] = f64::INFINITY;
+                    }
+                }
+                h = h_resume;
+                first_crossing(&times, &masked, eval).or_else(|| {
+                    (0..samples[SUBSTEPS].len)
+                        .find(|&k| pending[k] && samples[SUBSTEPS].g[k] < 0.0)
+                        .map(|guard| Crossing { t: t_new, guard })
+                })
+            } else {
+                first_crossing(&times, &samples, eval)
+            };
             let (t_cut, x_cut) = match crossing {
                 Some(c) => {
                     let mut xe = [0.0; N];
@@ -284,9 +319,7 @@ impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N, M::Segment> 
                 mode: mode.to_string(),
             });
         }
-        // Degenerate starts are decided over a millionth of the mode's step bound (an eighth
-        // of its shortest period): far below any physical time scale, far above round-off.
-        let probe = 1e-6 * model.max_step(mode);
+        let probe = PROBE * model.max_step(mode);
         let crossing = closed_form::first_crossing(
             segment,
             *t,

@@ -527,7 +527,10 @@ impl HybridModel<DIM> for TwoMass {
         let p = &self.p;
         let len = p.delta;
         let vel = p.delta * p.omega;
-        let energy = (p.force + p.c * p.delta).max(f64::MIN_POSITIVE) * p.delta;
+        // The work of the drive and the main spring over the gap, or, where both are zero
+        // (a free body, moving from its initial state), the kinetic energy of the body at the
+        // velocity scale: never zero, or the energy quadratures would get no tolerance.
+        let energy = ((p.force + p.c * p.delta) * p.delta).max(p.m * vel * vel);
         [len, vel, len, vel, energy, energy, energy]
     }
 }
