@@ -22,7 +22,7 @@ use vibrobot_core::params::Params;
 use vibrobot_core::{ParamError, RunOptions};
 
 use crate::plot::HeatMap;
-use crate::scenario::ScenarioArgs;
+use crate::scenario::{self, ScenarioArgs};
 use crate::Failure;
 
 /// Arguments of `vibrobot control`.
@@ -38,13 +38,23 @@ pub struct ControlArgs {
     #[arg(long = "vary", value_name = "KEY=LO:HI")]
     vary: Vec<String>,
     /// Grid points per axis of the speed map.
-    #[arg(long, value_name = "N", default_value_t = 41)]
+    #[arg(
+        long,
+        value_name = "N",
+        allow_hyphen_values = true,
+        default_value_t = 41
+    )]
     points: usize,
     /// Which drive to choose among those that reach the target.
     #[arg(long, value_enum, default_value = "min-force")]
     prefer: PreferArg,
     /// Largest accepted miss of the verifying run, relative to the target.
-    #[arg(long, value_name = "R", default_value_t = 0.05)]
+    #[arg(
+        long,
+        value_name = "R",
+        allow_hyphen_values = true,
+        default_value_t = 0.05
+    )]
     tolerance: f64,
     /// Directory of the speed-map cache [default: $XDG_CACHE_HOME/vibrobot or ~/.cache/vibrobot].
     #[arg(long, value_name = "DIR")]
@@ -106,6 +116,12 @@ fn grid(args: &ControlArgs) -> Result<Grid, Failure> {
         };
         (axis.lo, axis.hi) = (r.lo, r.hi);
     }
+    scenario::refuse_set_of_varied(
+        &args.scenario.sets(),
+        &["F", "omega"],
+        "control, which chooses `F` and `omega` (give their ranges with `--vary KEY=LO:HI`)",
+    )
+    .map_err(input)?;
     if !(2..=1000).contains(&n) {
         return Err(input(ParamError::BadOption {
             name: "points",

@@ -86,10 +86,10 @@ struct SimulateArgs {
     #[arg(long, value_name = "R", allow_hyphen_values = true)]
     rtol: Option<f64>,
     /// Most integration steps before the run is abandoned (exit code 1) [default: 1e8].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     max_steps: Option<u64>,
     /// Whole excitation periods at the end of the run for the steady speed [default: last half].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     steady_periods: Option<u32>,
     /// Print one JSON object instead of the human summary.
     #[arg(long)]

@@ -16,7 +16,7 @@ use vibrobot_core::{simulate_with_stats, RunOptions};
 
 use crate::output;
 use crate::plot::{LinePlot, Series, Style};
-use crate::scenario::ScenarioArgs;
+use crate::scenario::{self, ScenarioArgs};
 use crate::Failure;
 
 /// Arguments of `vibrobot optimize`.
@@ -42,10 +42,10 @@ pub struct OptimizeArgs {
     #[arg(long = "constraint", value_name = "EXPR", allow_hyphen_values = true)]
     constraint: Vec<String>,
     /// Most simulations the search may use.
-    #[arg(long, value_name = "N", default_value_t = Settings::default().budget)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, default_value_t = Settings::default().budget)]
     budget: usize,
     /// Seed of the starting design (the same seed gives the same search).
-    #[arg(long, value_name = "S", default_value_t = Settings::default().seed)]
+    #[arg(long, value_name = "S", allow_hyphen_values = true, default_value_t = Settings::default().seed)]
     seed: u64,
     /// Print one JSON object instead of the human report.
     #[arg(long)]
@@ -68,6 +68,8 @@ fn problem(args: &OptimizeArgs) -> Result<(Problem, Settings), Failure> {
         .map(|s| Range::parse(s))
         .collect::<Result<Vec<_>, _>>()
         .map_err(input)?;
+    let varied: Vec<&str> = ranges.iter().map(|r| r.key).collect();
+    scenario::refuse_set_of_varied(&args.scenario.sets(), &varied, "`--vary`").map_err(input)?;
     let sense = match (args.maximize, args.minimize) {
         (true, _) => Some(Sense::Maximize),
         (_, true) => Some(Sense::Minimize),

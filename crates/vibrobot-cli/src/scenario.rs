@@ -136,18 +136,39 @@ pub struct ScenarioArgs {
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     pub t_end: Option<f64>,
     /// Whole excitation periods at the end of each run for the steady speed [default: last half].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub steady_periods: Option<u32>,
 }
 
 impl ScenarioArgs {
     /// The base parameters (defaults < file < `--set` < `--t-end`).
     pub fn params(&self) -> Result<Params, ScenarioError> {
+        assemble(self.scenario.as_deref(), &self.sets())
+    }
+}
+
+/// Refuses a `--set` (or `--t-end`, given as `t_end=S`) of a key the command varies itself:
+/// a key is either varied or set, never silently both. `how` names the varying option.
+pub fn refuse_set_of_varied(sets: &[String], varied: &[&str], how: &str) -> anyhow::Result<()> {
+    for s in sets {
+        let key = parse_set(s)?.0;
+        if varied.contains(&key) {
+            anyhow::bail!(
+                "`--set {s}` (or --t-end): `{key}` is varied by {how}; a key is either varied or set"
+            );
+        }
+    }
+    Ok(())
+}
+
+impl ScenarioArgs {
+    /// The `--set` overrides with `--t-end` as `t_end=S`.
+    pub fn sets(&self) -> Vec<String> {
         let mut sets = self.set.clone();
         if let Some(t) = self.t_end {
             sets.push(format!("t_end={t}"));
         }
-        assemble(self.scenario.as_deref(), &sets)
+        sets
     }
 }
 

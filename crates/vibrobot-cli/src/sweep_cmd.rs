@@ -51,10 +51,10 @@ pub struct SweepArgs {
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     t_end: Option<f64>,
     /// Whole excitation periods at the end of each run for the steady speed [default: last half].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     steady_periods: Option<u32>,
     /// Worker threads [default: one per core].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     threads: Option<usize>,
     /// Compute only the I-th of N slices of the grid (0 <= I < N), for `merge` to join.
     #[arg(long, value_name = "I/N")]
@@ -122,14 +122,8 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
     if let Some(t) = args.t_end {
         sets.push(format!("t_end={t}"));
     }
-    for s in &sets {
-        let key = scenario::parse_set(s).map_err(input)?.0;
-        if grid.axes().iter().any(|a| a.key == key) {
-            return Err(input(anyhow!(
-                "`--set {s}` (or --t-end) conflicts with `--grid {key}=...`: a key is either swept or set"
-            )));
-        }
-    }
+    let swept: Vec<&str> = grid.axes().iter().map(|a| a.key).collect();
+    scenario::refuse_set_of_varied(&sets, &swept, "`--grid`").map_err(input)?;
     let base = scenario::assemble(args.scenario.as_deref(), &sets).map_err(input)?;
     let shard = args
         .shard
@@ -138,6 +132,11 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         .transpose()
         .map_err(input)?;
     let threads = threads(args.threads)?;
+    if args.steady_periods == Some(0) {
+        return Err(input(anyhow!(
+            "`--steady-periods 0`: the steady window holds at least 1 excitation period"
+        )));
+    }
     check_out(&args.out)?;
     let info = RunInfo {
         grid,
@@ -253,6 +252,14 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         if threads == 1 { "" } else { "s" },
         args.out.display()
     );
+    if let Some(first) = table.rows.first().filter(|_| failed == table.rows.len()) {
+        // Nothing to plot or use: say so with the status of the first point.
+        return Err(run_err(anyhow!(
+            "every point failed (the rows are in `{}`); the first: {}",
+            args.out.display(),
+            first.status
+        )));
+    }
     if let Some(p) = &args.plot.plot {
         plot_table(&table, p, &args.plot.plot_field).map_err(run_err)?;
         eprintln!("wrote {}", p.display());
@@ -399,9 +406,14 @@ fn layout(l: LayoutArg) -> Layout {
     }
 }
 
+/// The most worker threads a sweep starts (each is an operating-system thread with its stack).
+const MAX_THREADS: usize = 1024;
+
 fn threads(requested: Option<usize>) -> Result<usize, Failure> {
     match requested {
-        Some(0) => Err(input(anyhow!("`--threads 0`: use at least 1 thread"))),
+        Some(n) if n == 0 || n > MAX_THREADS => Err(input(anyhow!(
+            "`--threads {n}`: use 1 to {MAX_THREADS} worker threads"
+        ))),
         Some(n) => Ok(n),
         None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
     }

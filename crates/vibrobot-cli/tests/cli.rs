@@ -199,6 +199,25 @@ fn bad_input_exits_2_and_names_the_key() {
             "`dt`",
         ),
         (vec!["--rtol".into(), "0".into()], "`rtol`"),
+        // Runs that cannot fit their step budget are refused up front, not after minutes:
+        // 1e300 s holds 4.8e300 excitation periods against 10⁸ steps; 5 s at dt = 1e-12 s is
+        // 5e12 time steps against at most 1e10.
+        (vec!["--t-end".into(), "1e300".into()], "`max-steps`"),
+        (vec!["--max-steps".into(), "0".into()], "`max-steps`"),
+        (vec!["--max-steps".into(), "-1".into()], "--max-steps"),
+        (
+            vec!["--steady-periods".into(), "-1".into()],
+            "--steady-periods",
+        ),
+        (
+            vec![
+                "--method".into(),
+                "timestep".into(),
+                "--dt".into(),
+                "1e-12".into(),
+            ],
+            "`dt`",
+        ),
         (vec![bad_toml.display().to_string()], "not valid TOML"),
         (vec![string_value.display().to_string()], "omega"),
         (vec![missing.display().to_string()], "cannot read"),
@@ -577,6 +596,23 @@ fn a_failed_point_is_a_row_not_the_end_of_the_sweep() {
         lines[2]
     );
     assert!(lines[3].ends_with(",ok"));
+    // A sweep whose every point fails writes its rows and exits 1, saying why.
+    let out = vibrobot()
+        .current_dir(dir.path())
+        .args([
+            "sweep",
+            "--grid",
+            "t_end=0.1:0.2:2",
+            "--steady-periods",
+            "1",
+        ])
+        .args(["--out", "all.csv"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("every point failed") && stderr.contains("steady-periods"));
+    assert_eq!(csv_rows(&dir.path().join("all.csv")).len(), 3); // header and two rows
 }
 
 #[test]
@@ -612,7 +648,7 @@ fn sweeps_plot_lines_for_one_key_and_heat_maps_for_two() {
 #[test]
 fn bad_sweeps_exit_2_and_name_the_flag() {
     let dir = tempfile::tempdir().unwrap();
-    let cases: [(&[&str], &str); 13] = [
+    let cases: [(&[&str], &str); 16] = [
         (&["--grid", "mass=1:2:3"], "unknown parameter `mass`"),
         (&["--grid", "omega=10:60:0"], "COUNT `0`"),
         (
@@ -636,9 +672,19 @@ fn bad_sweeps_exit_2_and_name_the_flag() {
         ),
         (
             &["--grid", "omega=10:60:5", "--set", "omega=3"],
-            "conflicts with `--grid omega",
+            "`omega` is varied by `--grid`",
         ),
         (&["--grid", "omega=10:60:5", "--threads", "0"], "--threads"),
+        // Each worker is an operating-system thread: a runaway count is refused, not started.
+        (
+            &["--grid", "omega=10:60:5", "--threads", "100000"],
+            "1 to 1024",
+        ),
+        (&["--grid", "omega=10:60:5", "--threads", "-2"], "--threads"),
+        (
+            &["--grid", "omega=10:60:5", "--steady-periods", "0"],
+            "--steady-periods 0",
+        ),
         (
             &[
                 "--grid",
@@ -962,6 +1008,11 @@ fn optimize_bad_input_exits_2_and_names_the_part() {
             "steady-periods",
         ),
         (vec!["--vary", "F=1:2", "--set", "m=0"], "`m`"),
+        (
+            vec!["--vary", "F=1:2", "--set", "F=5"],
+            "`F` is varied by `--vary`",
+        ),
+        (vec!["--vary", "F=1:2", "--budget", "-5"], "--budget"),
         (vec![], "--vary"),
     ] {
         let mut args: Vec<&str> = base.to_vec();
@@ -1049,6 +1100,10 @@ fn control_bad_input_exits_2() {
         (vec!["--vary", "omega=-1:5"], "`omega`"),
         (vec!["--points", "1"], "points"),
         (vec!["--tolerance", "0"], "tolerance"),
+        (vec!["--tolerance", "-1"], "tolerance"),
+        // Control chooses the drive: a fixed F or omega would be silently ignored.
+        (vec!["--set", "F=50"], "`F` is varied by control"),
+        (vec!["--set", "omega=50"], "`omega` is varied by control"),
     ] {
         let mut args = vec!["control", "--t-end", "1", "--target-speed", "0.01"];
         args.extend(&extra);

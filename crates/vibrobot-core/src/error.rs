@@ -3,6 +3,22 @@
 
 use thiserror::Error;
 
+/// A number as a message shows it: plainly (`100`, `0.05`), or in scientific notation where
+/// plain digits would run long (`1e308`, `1e-20`).
+#[derive(Clone, Copy, Debug)]
+pub struct Num(pub f64);
+
+impl std::fmt::Display for Num {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let a = self.0.abs();
+        if a != 0.0 && a.is_finite() && !(1e-6..1e16).contains(&a) {
+            write!(f, "{:e}", self.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
+    }
+}
+
 /// A parameter or option that cannot be used.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ParamError {
@@ -13,7 +29,7 @@ pub enum ParamError {
         key: String,
     },
     /// The value is outside what the parameter allows.
-    #[error("parameter `{key}` = {value} is not allowed: expected {expected}")]
+    #[error("parameter `{key}` = {} is not allowed: expected {expected}", Num(*.value))]
     OutOfDomain {
         /// The parameter's key.
         key: &'static str,
@@ -23,7 +39,7 @@ pub enum ParamError {
         expected: &'static str,
     },
     /// A run option (not a model parameter) is invalid.
-    #[error("option `{name}` = {value} is not allowed: expected {expected}")]
+    #[error("option `{name}` = {} is not allowed: expected {expected}", Num(*.value))]
     BadOption {
         /// The option's name (as spelled on the command line).
         name: &'static str,

@@ -8,7 +8,7 @@
 //! ```
 
 use crate::analysis::{steady_window, Measure, Summary};
-use crate::error::{ParamError, SimError};
+use crate::error::{Num, ParamError, SimError};
 use crate::integrate::{EventDriven, MoreauJean, RunStats};
 use crate::model::two_mass::{Mode, TwoMass, DIM};
 use crate::observe::Observer;
@@ -39,6 +39,18 @@ pub struct RunOptions {
     pub steady_periods: Option<u32>,
 }
 
+/// A count for a message: whole below a billion, in scientific notation above.
+fn count(x: f64) -> String {
+    if x < 1e9 {
+        format!("{}", x.ceil())
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// The most steps a time-stepping run may take (`t_end/dt`).
+pub const MAX_TIME_STEPS: f64 = 1e10;
+
 /// Smallest and largest relative tolerance accepted.
 pub const RTOL_RANGE: (f64, f64) = (1e-14, 1e-3);
 
@@ -54,6 +66,22 @@ impl RunOptions {
                         expected: format!("a number in [{:e}, {:e}]", RTOL_RANGE.0, RTOL_RANGE.1),
                     });
                 }
+                // Every excitation period takes at least one step (a mode switch, or the step
+                // bound of an eighth of a period): a run that cannot fit is refused up front
+                // instead of failing at its step limit after minutes.
+                let periods = p.t_end / p.period();
+                if ed.max_steps == 0 || periods > ed.max_steps as f64 {
+                    return Err(ParamError::BadOption {
+                        name: "max-steps",
+                        value: ed.max_steps as f64,
+                        expected: format!(
+                            "at least 1, and at least the {} excitation periods of \
+                             t_end = {} s (one step each at the very least)",
+                            count(periods),
+                            Num(p.t_end)
+                        ),
+                    });
+                }
             }
             Method::TimeStep(ts) => {
                 if !(ts.dt > 0.0 && ts.dt <= p.t_end) {
@@ -63,13 +91,36 @@ impl RunOptions {
                         expected: format!("a step size in (0, t_end = {}] s", p.t_end),
                     });
                 }
+                let steps = p.t_end / ts.dt;
+                if steps > MAX_TIME_STEPS {
+                    return Err(ParamError::BadOption {
+                        name: "dt",
+                        value: ts.dt,
+                        expected: format!(
+                            "a step size of at least t_end/{MAX_TIME_STEPS:e} = {} s \
+                             (this one takes {} steps)",
+                            Num(p.t_end / MAX_TIME_STEPS),
+                            count(steps)
+                        ),
+                    });
+                }
             }
         }
         if let Err(available) = steady_window(0.0, p.t_end, p.period(), self.steady_periods) {
+            let expected = if available == 0 {
+                format!(
+                    "none: the run (t_end = {} s) holds no whole excitation period ({:.6} s); \
+                     lengthen t_end or leave it out",
+                    p.t_end,
+                    p.period()
+                )
+            } else {
+                format!("a whole number of periods in 1..={available} (the run holds {available} excitation periods)")
+            };
             return Err(ParamError::BadOption {
                 name: "steady-periods",
                 value: self.steady_periods.unwrap_or(0) as f64,
-                expected: format!("a whole number of periods in 1..={available} (the run holds {available} excitation periods)"),
+                expected,
             });
         }
         Ok(())
