@@ -108,7 +108,11 @@ def test_invalid_input_raises_naming_the_field(kwargs, field):
 
 
 def test_a_run_that_cannot_finish_raises_simulation_error():
-    with pytest.raises(vibrobot.SimulationError, match="step limit of 10"):
+    # 50 steps cover the 24 excitation periods of 5 s but not the run's 167 segments.
+    with pytest.raises(vibrobot.SimulationError, match="step limit of 50"):
+        vibrobot.simulate(max_steps=50, record=False)
+    # Fewer steps than periods cannot fit at all: refused before the run.
+    with pytest.raises(vibrobot.ParameterError, match="max-steps"):
         vibrobot.simulate(max_steps=10, record=False)
 
 
