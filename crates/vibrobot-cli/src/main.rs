@@ -236,6 +236,12 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
         method,
         steady_periods: args.steady_periods,
     };
+    if let Some(dir) = args.out.as_deref().filter(|d| d.exists() && !d.is_dir()) {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "`--out {}`: a file of that name exists; --out names a folder for the trajectory and plots",
+            dir.display()
+        )));
+    }
     let method_name = match args.method {
         MethodArg::Event => "event",
         MethodArg::Adaptive => "adaptive",

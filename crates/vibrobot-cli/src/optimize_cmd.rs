@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 use rayon::prelude::*;
+use vibrobot_core::error::Num;
 use vibrobot_core::optimise::{
     self, Assessment, Constraint, Objective, Outcome, Problem, Range, Sense, Settings, Stage,
 };
@@ -121,7 +122,7 @@ fn point_text(problem: &Problem, x: &[f64]) -> String {
         .ranges
         .iter()
         .zip(x)
-        .map(|(r, v)| format!("{} = {v}", r.key))
+        .map(|(r, v)| format!("{} = {}", r.key, Num(*v)))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -155,11 +156,11 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
     // The report's measurements come from simulating the best point again (with the
     // integrator's statistics, as `simulate --json` prints them); runs are deterministic, so
     // the objective is reproduced exactly.
-    let (summary, stats, params) = {
+    let (summary, stats, params, run_error) = {
         let p = problem.params_at(&best.x).map_err(input)?;
         match simulate_with_stats(&p, &problem.options, &mut ()) {
-            Ok((s, st)) => (Some(s), Some(st), p),
-            Err(_) => (None, None, p),
+            Ok((s, st)) => (Some(s), Some(st), p, None),
+            Err(e) => (None, None, p, Some(e)),
         }
     };
     if let Some(s) = &summary {
@@ -183,6 +184,14 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
         .iter()
         .filter(|t| t.assessment.violation == f64::INFINITY)
         .count();
+    if let Some(e) = run_error.filter(|_| failed == outcome.trials.len()) {
+        // Not a matter of constraints: no run of the box could be simulated.
+        return Err(Failure::Run(anyhow::anyhow!(
+            "every one of the {} simulations failed; at {}: {e}",
+            outcome.trials.len(),
+            point_text(&problem, &best.x)
+        )));
+    }
     if args.json {
         let mut obj = serde_json::Map::new();
         let mut point = serde_json::Map::new();

@@ -221,6 +221,11 @@ fn bad_input_exits_2_and_names_the_key() {
         (vec![bad_toml.display().to_string()], "not valid TOML"),
         (vec![string_value.display().to_string()], "omega"),
         (vec![missing.display().to_string()], "cannot read"),
+        // --out names a folder: an existing file is refused before the run.
+        (
+            vec!["--out".into(), bad_toml.display().to_string()],
+            "a file of that name exists",
+        ),
     ];
     for (args, needle) in cases {
         let out = vibrobot().arg("simulate").args(&args).output().unwrap();
@@ -983,6 +988,27 @@ fn an_infeasible_optimization_says_so_with_the_least_violating_point() {
     let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(v["feasible"], false);
     assert_eq!(v["best"]["F"], 300.0);
+}
+
+#[test]
+fn an_optimization_whose_every_run_fails_says_why_not_infeasible() {
+    // Forces of 1e300 N and more overflow the state within the first step: the error is the
+    // simulations', not the (absent) constraints'.
+    let (code, stdout, stderr) = outcome(&[
+        "optimize",
+        "--vary",
+        "F=1e300:1e308",
+        "--budget",
+        "20",
+        "--t-end",
+        "0.5",
+    ]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("every one of the") && stderr.contains("non-finite"),
+        "{stderr}"
+    );
+    assert!(!stdout.contains("NaN"), "{stdout}");
 }
 
 #[test]
