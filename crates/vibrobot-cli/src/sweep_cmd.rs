@@ -518,13 +518,34 @@ fn evaluate_point(grid: &Grid, base: &Params, options: &RunOptions, index: u64) 
 }
 
 /// SIGINT and SIGTERM (Ctrl-C, `kill`, a cluster's time limit) set `stop`: the sweep finishes
-/// the points in flight, writes them, and exits. A second signal exits at once.
+/// the points in flight, writes them, and exits. A second signal at least
+/// [`SECOND_SIGNAL_AFTER`] later exits at once; one sooner is the same request delivered twice
+/// (GNU `timeout` signals the command and then its whole process group) and is ignored.
 fn watch_signals(stop: &Arc<AtomicBool>) -> Result<()> {
     use signal_hook::consts::{SIGINT, SIGTERM};
+    use std::sync::atomic::AtomicU64;
+    use std::sync::OnceLock;
+    use std::time::Duration;
+    static START: OnceLock<Instant> = OnceLock::new();
+    // Nanoseconds from START to the first signal, plus one (0: none yet).
+    static FIRST: AtomicU64 = AtomicU64::new(0);
+    const SECOND_SIGNAL_AFTER: Duration = Duration::from_millis(500);
+    let start = *START.get_or_init(Instant::now);
     for sig in [SIGINT, SIGTERM] {
-        // The shutdown must be registered first: it fires only once the flag is already set.
-        signal_hook::flag::register_conditional_shutdown(sig, 130, Arc::clone(stop))?;
-        signal_hook::flag::register(sig, Arc::clone(stop))?;
+        let stop = Arc::clone(stop);
+        let action = move || {
+            // Async-signal-safe: atomics, and the monotonic clock (clock_gettime).
+            let now = start.elapsed().as_nanos() as u64 + 1;
+            match FIRST.compare_exchange(0, now, Ordering::SeqCst, Ordering::SeqCst) {
+                Ok(_) => stop.store(true, Ordering::SeqCst),
+                Err(first) if now - first >= SECOND_SIGNAL_AFTER.as_nanos() as u64 => {
+                    signal_hook::low_level::exit(130)
+                }
+                Err(_) => {}
+            }
+        };
+        // SAFETY: the action only touches atomics and reads the monotonic clock.
+        unsafe { signal_hook::low_level::register(sig, action) }?;
     }
     Ok(())
 }

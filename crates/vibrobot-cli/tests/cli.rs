@@ -463,7 +463,7 @@ fn start_and_wait_for_rows(
         .current_dir(dir)
         .args(args)
         .args(["--threads", "1"])
-        .stderr(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped()) // a few lines: never fills the pipe
         .spawn()
         .unwrap();
     let start = std::time::Instant::now();
@@ -541,14 +541,23 @@ fn ctrl_c_stops_cleanly_and_resumes() {
     let d = dir.path();
     let args = long_sweep("map.parquet");
     let child = start_and_wait_for_rows(d, &args, "map.parquet.journal", 20);
-    let status = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    // Twice at once, as GNU timeout delivers it (to the command, then to its process group):
+    // one request, so the sweep still stops cleanly and says how to resume.
+    for _ in 0..2 {
+        let status = std::process::Command::new("kill")
+            .args(["-INT", &child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(status.success());
+    }
     let out = child.wait_with_output().unwrap();
     // 130 = 128 + SIGINT: stopped on request, finished points kept.
     assert_eq!(out.status.code(), Some(130));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("interrupted") && stderr.contains("--resume"),
+        "{stderr}"
+    );
     let kept = journal_rows(&d.join("map.parquet.journal"));
     assert!((20..1500).contains(&kept), "{kept} rows kept");
     let resumed: Vec<&str> = args
