@@ -506,6 +506,41 @@ fn near_resonance_the_closed_form_gives_way_to_numeric_segments() {
 }
 
 #[test]
+fn without_ground_friction_the_centre_of_mass_stays_put() {
+    // f1 = 0: no external horizontal force, so from rest m·x1 + M·x2 = 0 for all time. The
+    // platform's and the body's sliding velocities are then proportional and reach zero at the
+    // same instant; the closed form once took the second as a degenerate start, left the mode
+    // a probe later and snapped a velocity that had drifted, losing momentum at every
+    // reversal (m·x1 + M·x2 = 4e-9 kg·m after 0.62 s here, 1.7e-6 m of x2 after 3 s
+    // elsewhere). Required: the invariant to 1e-12 kg·m on both paths, and x2 to 1e-9 m.
+    let p = params(&[
+        ("m", 0.3072344338447921),
+        ("M", 1.0627096610032445),
+        ("c", 1578.9913721525281),
+        ("c1", 0.0),
+        ("delta", 0.18265868277346442),
+        ("ratio", 0.33610430779496325),
+        ("F", 95.03499197136887),
+        ("omega", 3.070983462995235),
+        ("f1", 0.0),
+        ("f2", 0.038501921176264935),
+        ("t_end", 0.6230200340058571),
+    ]);
+    let runs = both_paths().map(|(name, o)| (name, run(&p, &o)));
+    for (name, s) in &runs {
+        let centre = p.m * s.x1_end + p.big_m * s.x2_end;
+        assert!(centre.abs() < 1e-12, "{name}: m·x1 + M·x2 = {centre:e}");
+    }
+    let (a, b) = (&runs[0].1, &runs[1].1);
+    assert!(
+        (a.x2_end - b.x2_end).abs() < 1e-9,
+        "{} vs {}",
+        a.x2_end,
+        b.x2_end
+    );
+}
+
+#[test]
 fn a_free_body_with_no_drive_and_no_spring_slides_to_rest() {
     // F = 0, c = 0: the body, started at 1 m/s, slides on the platform, hits the stop and
     // comes to rest with the platform; the stop is conservative and undamped, so friction

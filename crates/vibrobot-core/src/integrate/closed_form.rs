@@ -334,7 +334,10 @@ fn next_up(t: f64) -> f64 {
 /// velocity grows from zero with zero acceleration, or a start at rest under a drive that is
 /// exactly zero. Its sign is then decided by round-off or by higher derivatives; it is left out
 /// of the march over the first `probe` seconds (far below any physical time scale) and must be
-/// positive at `t0 + probe`, or the mode is left there, where the direction is clear.
+/// positive at `t0 + probe`, or the mode is left there, where the direction is clear. A guard
+/// that is not positive and whose rate stays negative over the whole probe (`g' + K·probe < 0`)
+/// is no such case: it is crossing at `t0` itself (two contacts' velocities reaching zero at
+/// the same instant), and the mode ends at `t0`.
 pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
     seg: &S,
     t0: f64,
@@ -388,6 +391,15 @@ fn lanes<const L: usize, const N: usize, S: ClosedSegment<N>>(
     }
     let mut t = t0;
     if any_pending {
+        // Not positive and certainly falling over the whole probe (its rate stays below
+        // g' + K·probe < 0): not a degenerate start but a guard crossing at the start itself —
+        // another contact's velocity reaching zero at the same instant as the event that began
+        // the segment. The mode ends here, with no probe over which the state would drift in
+        // the wrong mode.
+        let falling = |k: usize| gb.g[k] <= 0.0 && gb.dg[k] + gb.curvature[k] * probe < 0.0;
+        if let Some(guard) = (0..L).find(|&k| falling(k)) {
+            return Some(Crossing { t: t0, guard });
+        }
         // Safe steps over the other guards up to t0 + probe, then decide the pending ones.
         let start = gb.g;
         let t_probe = t0 + probe;
