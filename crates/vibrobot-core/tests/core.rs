@@ -526,18 +526,37 @@ fn without_ground_friction_the_centre_of_mass_stays_put() {
         ("f2", 0.038501921176264935),
         ("t_end", 0.6230200340058571),
     ]);
-    let runs = both_paths().map(|(name, o)| (name, run(&p, &o)));
-    for (name, s) in &runs {
-        let centre = p.m * s.x1_end + p.big_m * s.x2_end;
-        assert!(centre.abs() < 1e-12, "{name}: m·x1 + M·x2 = {centre:e}");
+    // Both contacts frictionless too (f2 = 0), over 48.6 s: a contact whose transition leaves
+    // the mode as it was must not end segment after segment at the same instant (it once
+    // stopped at t = 0 with "Zeno behaviour").
+    let frictionless = params(&[
+        ("m", 1.3823034250566313),
+        ("M", 0.7209163479475816),
+        ("c", 7.681371459496018),
+        ("c1", 140.95135400020905),
+        ("mu1", 0.005994678012194162),
+        ("delta", 0.0195804041905712),
+        ("ratio", 0.8344452246611238),
+        ("F", 0.06772718230151785),
+        ("omega", 16.004052786252682),
+        ("f1", 0.0),
+        ("f2", 0.0),
+        ("t_end", 48.59428914896923),
+    ]);
+    for p in [p, frictionless] {
+        let runs = both_paths().map(|(name, o)| (name, run(&p, &o)));
+        for (name, s) in &runs {
+            let centre = p.m * s.x1_end + p.big_m * s.x2_end;
+            assert!(centre.abs() < 1e-12, "{name}: m·x1 + M·x2 = {centre:e}");
+        }
+        let (a, b) = (&runs[0].1, &runs[1].1);
+        assert!(
+            (a.x2_end - b.x2_end).abs() < 1e-9,
+            "{} vs {}",
+            a.x2_end,
+            b.x2_end
+        );
     }
-    let (a, b) = (&runs[0].1, &runs[1].1);
-    assert!(
-        (a.x2_end - b.x2_end).abs() < 1e-9,
-        "{} vs {}",
-        a.x2_end,
-        b.x2_end
-    );
 }
 
 #[test]

@@ -324,6 +324,26 @@ fn next_up(t: f64) -> f64 {
     }
 }
 
+/// How a segment's start is decided (see [`first_crossing`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Start {
+    /// The probe time over which degenerate starts are decided, s.
+    pub probe: f64,
+    /// Whether a guard crossing at the start may end the segment there (false where the
+    /// previous segment already did so at this instant).
+    pub may_end_at_start: bool,
+}
+
+impl Start {
+    /// Degenerate starts decided over `probe`; a crossing at the start may end the segment.
+    pub fn probe(probe: f64) -> Self {
+        Start {
+            probe,
+            may_end_at_start: true,
+        }
+    }
+}
+
 /// The first guard crossing of `seg` in `(t0, t_end]`, or `None`. `evals` counts guard
 /// evaluations; `work` holds the guards as the march advances (a workspace kept across
 /// segments).
@@ -342,7 +362,7 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
     seg: &S,
     t0: f64,
     t_end: f64,
-    probe: f64,
+    start: Start,
     work: &mut [GuardBounds; 2],
     evals: &mut u64,
 ) -> Option<Crossing> {
@@ -351,12 +371,12 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
     let ids = seg.guard_ids();
     let lane = match ids.len() {
         0 => return None,
-        1 => lanes::<1, N, S>(seg, t0, t_end, probe, work, evals),
-        2 => lanes::<2, N, S>(seg, t0, t_end, probe, work, evals),
-        3 => lanes::<3, N, S>(seg, t0, t_end, probe, work, evals),
-        4 => lanes::<4, N, S>(seg, t0, t_end, probe, work, evals),
-        5 => lanes::<5, N, S>(seg, t0, t_end, probe, work, evals),
-        _ => lanes::<MAX_GUARDS, N, S>(seg, t0, t_end, probe, work, evals),
+        1 => lanes::<1, N, S>(seg, t0, t_end, start, work, evals),
+        2 => lanes::<2, N, S>(seg, t0, t_end, start, work, evals),
+        3 => lanes::<3, N, S>(seg, t0, t_end, start, work, evals),
+        4 => lanes::<4, N, S>(seg, t0, t_end, start, work, evals),
+        5 => lanes::<5, N, S>(seg, t0, t_end, start, work, evals),
+        _ => lanes::<MAX_GUARDS, N, S>(seg, t0, t_end, start, work, evals),
     };
     lane.map(|c| Crossing {
         t: c.t,
@@ -369,10 +389,11 @@ fn lanes<const L: usize, const N: usize, S: ClosedSegment<N>>(
     seg: &S,
     t0: f64,
     t_end: f64,
-    probe: f64,
+    start: Start,
     work: &mut [GuardBounds; 2],
     evals: &mut u64,
 ) -> Option<Crossing> {
+    let probe = start.probe;
     // Two buffers, swapped by reference as the march advances.
     let [mut gb, mut next] = work.each_mut();
     seg.guards(t0, gb);
@@ -396,8 +417,10 @@ fn lanes<const L: usize, const N: usize, S: ClosedSegment<N>>(
         // another contact's velocity reaching zero at the same instant as the event that began
         // the segment. The mode ends here, with no probe over which the state would drift in
         // the wrong mode.
+        // Once per instant: a segment that begins where the last one ended at its own start
+        // takes the probe, so that a transition that leaves the mode as it was cannot loop.
         let falling = |k: usize| gb.g[k] <= 0.0 && gb.dg[k] + gb.curvature[k] * probe < 0.0;
-        if let Some(guard) = (0..L).find(|&k| falling(k)) {
+        if let Some(guard) = (0..L).find(|&k| start.may_end_at_start && falling(k)) {
             return Some(Crossing { t: t0, guard });
         }
         // Safe steps over the other guards up to t0 + probe, then decide the pending ones.
@@ -849,7 +872,14 @@ mod tests {
             }
             let expected = first_root_by_grid(&seg, t_end);
             let mut n = 0;
-            let found = first_crossing(&seg, 0.0, t_end, 1e-9, &mut Default::default(), &mut n);
+            let found = first_crossing(
+                &seg,
+                0.0,
+                t_end,
+                Start::probe(1e-9),
+                &mut Default::default(),
+                &mut n,
+            );
             match (expected, found) {
                 (None, None) => {}
                 (Some((t, k)), Some(c)) => {
@@ -975,7 +1005,7 @@ mod tests {
             },
             0.0,
             10.0,
-            1e-9,
+            Start::probe(1e-9),
             &mut Default::default(),
             &mut n,
         )
@@ -997,8 +1027,15 @@ mod tests {
                 omega: 1.0,
                 level: -(1.0 - eps),
             };
-            let c = first_crossing(&seg, 0.0, 4.0, 1e-9, &mut Default::default(), &mut n)
-                .expect("graze found");
+            let c = first_crossing(
+                &seg,
+                0.0,
+                4.0,
+                Start::probe(1e-9),
+                &mut Default::default(),
+                &mut n,
+            )
+            .expect("graze found");
             let expected = std::f64::consts::PI - (2.0 * eps).sqrt();
             // The root is ill-conditioned (slope √(2ε)): allow round-off of 1e-15 in g.
             let tol = 1e-6 * (2.0 * eps).sqrt() + 1e-15 / (2.0 * eps).sqrt();
@@ -1017,7 +1054,7 @@ mod tests {
             },
             0.0,
             4.0,
-            1e-9,
+            Start::probe(1e-9),
             &mut Default::default(),
             &mut n
         )

@@ -281,6 +281,8 @@ struct Closed<const N: usize, S> {
     segment: S,
     /// The root search's guard buffers, kept for the whole run.
     guards: [GuardBounds; 2],
+    /// The instant at which the last closed-form segment ended at its own start, if it did.
+    ended_at_start: Option<f64>,
 }
 
 /// A closed-form segment as the interpolant of a [`Span`]: its state, or just its motion.
@@ -319,15 +321,19 @@ impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N, M::Segment> 
                 mode: mode.to_string(),
             });
         }
-        let probe = PROBE * model.max_step(mode);
+        let start = closed_form::Start {
+            probe: PROBE * model.max_step(mode),
+            may_end_at_start: self.ended_at_start != Some(*t),
+        };
         let crossing = closed_form::first_crossing(
             segment,
             *t,
             t_end,
-            probe,
+            start,
             &mut self.guards,
             &mut stats.closed_form_evals,
         );
+        self.ended_at_start = crossing.filter(|c| c.t == *t).map(|c| c.t);
         stats.steps += 1;
         let t_cut = crossing.map_or(t_end, |c| c.t);
         let mut x_cut = [0.0; N];
@@ -407,6 +413,7 @@ impl EventDriven {
             numeric: Numeric::new(model, self),
             segment: M::Segment::default(),
             guards: Default::default(),
+            ended_at_start: None,
         };
         self.drive(&mut closed, model, t0, x0, t_end, observer)
     }
