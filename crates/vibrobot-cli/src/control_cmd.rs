@@ -207,6 +207,12 @@ fn read_map(text: &str, key: u64, grid: &Grid) -> Option<SpeedMap> {
         if v.len() != 4 || v[0] != f || v[1] != w {
             return None;
         }
+        // A failed run is NaN in both columns, a finished one finite in both: anything else is
+        // a damaged file.
+        let (speed, power) = (v[2], v[3]);
+        if speed.is_nan() != power.is_nan() || speed.is_infinite() || power.is_infinite() {
+            return None;
+        }
         points.push(MapPoint {
             speed: v[2],
             power: v[3],
@@ -241,7 +247,7 @@ fn speed_map(
                     return (map, source);
                 }
                 None => eprintln!(
-                    "warning: the cached speed map `{}` does not match; computing it again",
+                    "warning: the cached speed map `{}` does not match or is damaged; computing it again",
                     path.display()
                 ),
             }

@@ -1117,6 +1117,23 @@ fn control_reaches_three_targets_within_5_percent_and_refuses_one_out_of_reach()
         ]);
         assert_eq!(plain["steady_speed"], v["achieved_speed"]);
     }
+    // A damaged cache (a finite speed with a NaN power) is not trusted: computed again.
+    let file = std::fs::read_dir(cache.path())
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| p.extension().is_some_and(|x| x == "csv"))
+        .unwrap();
+    let text = std::fs::read_to_string(&file).unwrap();
+    let (head, last) = text.trim_end().rsplit_once('\n').unwrap();
+    let (row, _) = last.rsplit_once(',').unwrap();
+    std::fs::write(&file, format!("{head}\n{row},nan\n")).unwrap();
+    let a = args("0.05", "min-force");
+    let a: Vec<&str> = a.iter().map(String::as_str).collect();
+    let (code, stdout, stderr) = outcome(&a);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(stderr.contains("damaged"), "{stderr}");
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["map"]["cached"], false, "{v}");
     let a = args("1.5", "min-force");
     let a: Vec<&str> = a.iter().map(String::as_str).collect();
     let (code, _, stderr) = outcome(&a);
