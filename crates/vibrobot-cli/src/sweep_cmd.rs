@@ -191,6 +191,14 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
             Vec::new(),
         )
     };
+    if info.len() == 0 {
+        // A job array larger than the grid: legitimate, but worth saying.
+        eprintln!(
+            "warning: shard {} holds none of the grid's {} points; its part is empty",
+            args.shard.as_deref().unwrap_or(""),
+            info.grid.len()
+        );
+    }
     let finished: HashSet<u64> = done.iter().map(|r| r.index).collect();
     let todo: Vec<u64> = info.indices().filter(|i| !finished.contains(i)).collect();
     if !done.is_empty() {

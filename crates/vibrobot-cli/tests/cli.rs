@@ -377,6 +377,25 @@ fn threads_and_shards_do_not_change_the_file() {
 }
 
 #[test]
+fn a_shard_beyond_the_grid_writes_an_empty_part_and_says_so() {
+    // A 10-task job array over 3 points: tasks past the grid have nothing to do.
+    let dir = tempfile::tempdir().unwrap();
+    let out = vibrobot()
+        .current_dir(dir.path())
+        .args(["sweep", "--grid", "omega=10:20:3", "--shard", "5/10"])
+        .args(["--out", "part.csv"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("holds none of the grid's 3 points"),
+        "{stderr}"
+    );
+    assert_eq!(csv_rows(&dir.path().join("part.csv")).len(), 2); // the metadata and header lines only
+}
+
+#[test]
 fn merge_refuses_overlapping_missing_and_foreign_parts() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
