@@ -213,10 +213,7 @@ fn read_map(text: &str, key: u64, grid: &Grid) -> Option<SpeedMap> {
         if speed.is_nan() != power.is_nan() || speed.is_infinite() || power.is_infinite() {
             return None;
         }
-        points.push(MapPoint {
-            speed: v[2],
-            power: v[3],
-        });
+        points.push(MapPoint { speed, power });
     }
     (points.len() == grid.len()).then_some(SpeedMap {
         grid: *grid,

@@ -189,10 +189,7 @@ fn bad_option(name: &'static str, value: f64, expected: &str) -> Failure {
 }
 
 fn simulate(args: SimulateArgs) -> Result<(), Failure> {
-    let mut sets = args.set.clone();
-    if let Some(t) = args.t_end {
-        sets.push(format!("t_end={t}"));
-    }
+    let sets = scenario::overrides(&args.set, args.t_end);
     let params = scenario::assemble(args.scenario.as_deref(), &sets)
         .map_err(|e| Failure::Input(e.into()))?;
     let method = match args.method {

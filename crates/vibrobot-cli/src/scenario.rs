@@ -145,6 +145,20 @@ impl ScenarioArgs {
     pub fn params(&self) -> Result<Params, ScenarioError> {
         assemble(self.scenario.as_deref(), &self.sets())
     }
+
+    /// The `--set` overrides with `--t-end` as `t_end=S`.
+    pub fn sets(&self) -> Vec<String> {
+        overrides(&self.set, self.t_end)
+    }
+}
+
+/// `--set` overrides followed by `--t-end S` as `t_end=S` (which therefore wins).
+pub fn overrides(set: &[String], t_end: Option<f64>) -> Vec<String> {
+    let mut sets = set.to_vec();
+    if let Some(t) = t_end {
+        sets.push(format!("t_end={t}"));
+    }
+    sets
 }
 
 /// Refuses a `--set` (or `--t-end`, given as `t_end=S`) of a key the command varies itself:
@@ -159,17 +173,6 @@ pub fn refuse_set_of_varied(sets: &[String], varied: &[&str], how: &str) -> anyh
         }
     }
     Ok(())
-}
-
-impl ScenarioArgs {
-    /// The `--set` overrides with `--t-end` as `t_end=S`.
-    pub fn sets(&self) -> Vec<String> {
-        let mut sets = self.set.clone();
-        if let Some(t) = self.t_end {
-            sets.push(format!("t_end={t}"));
-        }
-        sets
-    }
 }
 
 #[cfg(test)]

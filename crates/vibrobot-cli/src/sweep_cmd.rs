@@ -118,10 +118,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         .map_err(input)?;
     let limit = if args.force { u64::MAX } else { MAX_POINTS };
     let grid = Grid::new(axes, limit).map_err(input)?;
-    let mut sets = args.set.clone();
-    if let Some(t) = args.t_end {
-        sets.push(format!("t_end={t}"));
-    }
+    let sets = scenario::overrides(&args.set, args.t_end);
     let swept: Vec<&str> = grid.axes().iter().map(|a| a.key).collect();
     scenario::refuse_set_of_varied(&sets, &swept, "`--grid`").map_err(input)?;
     let base = scenario::assemble(args.scenario.as_deref(), &sets).map_err(input)?;

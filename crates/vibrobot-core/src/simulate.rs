@@ -111,7 +111,7 @@ impl RunOptions {
                 format!(
                     "none: the run (t_end = {} s) holds no whole excitation period ({:.6} s); \
                      lengthen t_end or leave it out",
-                    p.t_end,
+                    Num(p.t_end),
                     p.period()
                 )
             } else {

@@ -416,15 +416,17 @@ fn lanes<const L: usize, const N: usize, S: ClosedSegment<N>>(
         // g' + K·probe < 0): not a degenerate start but a guard crossing at the start itself —
         // another contact's velocity reaching zero at the same instant as the event that began
         // the segment. The mode ends here, with no probe over which the state would drift in
-        // the wrong mode.
-        // Once per instant: a segment that begins where the last one ended at its own start
-        // takes the probe, so that a transition that leaves the mode as it was cannot loop.
-        let falling = |k: usize| gb.g[k] <= 0.0 && gb.dg[k] + gb.curvature[k] * probe < 0.0;
-        if let Some(guard) = (0..L).find(|&k| start.may_end_at_start && falling(k)) {
-            return Some(Crossing { t: t0, guard });
+        // the wrong mode. Once per instant: a segment that begins where the last one ended at
+        // its own start takes the probe, so that a transition that leaves the mode as it was
+        // cannot loop.
+        if start.may_end_at_start {
+            let falling = |k: usize| gb.g[k] <= 0.0 && gb.dg[k] + gb.curvature[k] * probe < 0.0;
+            if let Some(guard) = (0..L).find(|&k| falling(k)) {
+                return Some(Crossing { t: t0, guard });
+            }
         }
         // Safe steps over the other guards up to t0 + probe, then decide the pending ones.
-        let start = gb.g;
+        let g_start = gb.g;
         let t_probe = t0 + probe;
         while t < t_probe {
             let (limit, _) = smallest_safe_step::<L>(gb, &pending);
@@ -442,9 +444,9 @@ fn lanes<const L: usize, const N: usize, S: ClosedSegment<N>>(
             std::mem::swap(&mut gb, &mut next);
         }
         if let Some(k) = (0..L).find(|&k| pending[k] && gb.g[k] < 0.0) {
-            if start[k] > 0.0 {
+            if g_start[k] > 0.0 {
                 // A genuine crossing soon after the start: locate it.
-                let root = polish(seg, k, t0, start[k], t, gb, evals);
+                let root = polish(seg, k, t0, g_start[k], t, gb, evals);
                 return Some(Crossing { t: root, guard: k });
             }
             // Leave the mode where the guard's sign is no longer a matter of round-off.
