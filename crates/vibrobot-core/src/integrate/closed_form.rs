@@ -98,6 +98,23 @@ fn certain_step(g: f64, dg: f64, k: f64) -> f64 {
     2.0 * g / (disc.sqrt() - dg)
 }
 
+/// [`certain_step`] and [`safe_step`] of a guard with `g ≥ 0 > g'`, bit for bit: both are
+/// `2g/(√D − g')` with `D = g'² ∓ 2·K·g`, computed as a pair (one packed square root and one
+/// packed division where the target has them, instead of two of each on the divider).
+#[inline(always)]
+fn certain_and_safe_steps(g: f64, dg: f64, k: f64) -> (f64, f64) {
+    let (two_g, dg2, two_kg) = (2.0 * g, dg * dg, 2.0 * k * g);
+    let disc = [dg2 - two_kg, dg2 + two_kg];
+    let root = [disc[0].sqrt(), disc[1].sqrt()];
+    let steps = [two_g / (root[0] - dg), two_g / (root[1] - dg)];
+    let certain = if disc[0] < 0.0 {
+        f64::INFINITY
+    } else {
+        steps[0]
+    };
+    (certain, steps[1])
+}
+
 /// Step to the root nearest to the point of the guard's second-order Taylor polynomial
 /// `g + g'·δ + g''·δ²/2` (a Newton step corrected for curvature: the error is third order in
 /// the distance), or the plain Newton step `−g/g'` where the polynomial has no real root.
@@ -143,6 +160,25 @@ fn aim(est: f64, dg: f64, ddg: f64, d3g: f64) -> f64 {
     } else {
         est
     }
+}
+
+/// Householder's third-order step from `g … g'''`: `−g·(6g'² − 3g·g'')/(6g'³ − 6g·g'·g'' +
+/// g²·g''')`, error `O(δ⁴)` like [`aim`], with one division and no square root (a shorter
+/// chain to the next evaluation).
+#[inline]
+fn householder(g: f64, dg: f64, ddg: f64, d3g: f64) -> f64 {
+    let dg2 = dg * dg;
+    let num = g * (6.0 * dg2 - 3.0 * g * ddg);
+    let den = 6.0 * dg2 * dg - 6.0 * g * dg * ddg + g * g * d3g;
+    -num / den
+}
+
+/// `x` clamped to `[lo, hi]` (`lo` where `x` is NaN): out of line, for the rare aim outside
+/// its bracket.
+#[cold]
+#[inline(never)]
+fn clamp_cold(x: f64, lo: f64, hi: f64) -> f64 {
+    lesser(greater(x, lo), hi)
 }
 
 /// Whether guard `k` is certainly positive over `(t, t + d]`: one of its two lower bounds,
@@ -199,6 +235,11 @@ fn greater(a: f64, b: f64) -> f64 {
     }
 }
 
+/// The remainders' constants `1/(6!·20)` and `1/(8!·70)` of [`quintic_positive`] and
+/// [`septic_positive`], rounded up (products where a division would take the divider).
+const REMAINDER_6: f64 = (1.0 / 14_400.0) * (1.0 + f64::EPSILON);
+const REMAINDER_8: f64 = (1.0 / 2_822_400.0) * (1.0 + f64::EPSILON);
+
 /// Whether a function `f` is certainly positive over `(0, h]` given `f, f', f''` at both
 /// ends (`a` at 0, `b` at `h`) and `k ≥ |f⁽⁶⁾|` over the step.
 ///
@@ -212,7 +253,7 @@ fn greater(a: f64, b: f64) -> f64 {
 /// start or end close to zero.
 #[inline]
 fn quintic_positive(a: [f64; 3], b: [f64; 3], h: f64, k: f64) -> bool {
-    let (d1, d2) = (h / 5.0, h * h / 20.0);
+    let (d1, d2) = (h * (1.0 / 5.0), h * h * (1.0 / 20.0));
     let c = [
         a[0],
         a[0] + d1 * a[1],
@@ -222,14 +263,18 @@ fn quintic_positive(a: [f64; 3], b: [f64; 3], h: f64, k: f64) -> bool {
         b[0],
     ];
     let h3 = h * h * h;
-    raised_positive(&c, k * (h3 * h3) / 14_400.0)
+    raised_positive(&c, k * (h3 * h3) * REMAINDER_6)
 }
 
 /// [`quintic_positive`] of degree 7: from `f, …, f'''` at both ends and `k ≥ |f⁽⁸⁾|`, with
 /// the remainder `k·s⁴·(h − s)⁴/8! = k·h⁸·B₄⁸(s/h)/(8!·70)`.
 #[inline]
 fn septic_positive(a: [f64; 4], b: [f64; 4], h: f64, k: f64) -> bool {
-    let (d1, d2, d3) = (h / 7.0, h * h / 42.0, h * h * h / 210.0);
+    let (d1, d2, d3) = (
+        h * (1.0 / 7.0),
+        h * h * (1.0 / 42.0),
+        h * h * h * (1.0 / 210.0),
+    );
     let c = [
         a[0],
         a[0] + d1 * a[1],
@@ -241,7 +286,7 @@ fn septic_positive(a: [f64; 4], b: [f64; 4], h: f64, k: f64) -> bool {
         b[0],
     ];
     let h4 = (h * h) * (h * h);
-    raised_positive(&c, k * (h4 * h4) / 2_822_400.0)
+    raised_positive(&c, k * (h4 * h4) * REMAINDER_8)
 }
 
 /// Whether the Bernstein polynomial with coefficients `c` (degree `D − 1`), raised one degree
@@ -486,23 +531,23 @@ fn march<'a, const L: usize, const N: usize, S: ClosedSegment<N>>(
     let mut high = HighBounds::default();
     let mut reach = f64::NAN;
     loop {
-        // Newton candidate: the guard whose linear extrapolation reaches zero first.
-        let mut newton = f64::INFINITY;
+        // Newton candidate: the guard whose linear extrapolation reaches zero first, its step
+        // `g/(−g')` compared as a fraction (`g_k·s < g·s_k` with the positive rates `s`), so
+        // that only the one taken is divided out, and only where it is used.
+        let (mut g_best, mut s_best) = (1.0, 0.0); // the fraction 1/0 = +∞
         let mut cand = usize::MAX;
         for k in 0..L {
-            if gb.dg[k] < 0.0 {
-                let d = gb.g[k] / -gb.dg[k];
-                if d < newton {
-                    newton = d;
-                    cand = k;
-                }
+            let s_k = -gb.dg[k];
+            if s_k > 0.0 && gb.g[k] * s_best < g_best * s_k {
+                (g_best, s_best) = (gb.g[k], s_k);
+                cand = k;
             }
         }
         if cand != usize::MAX {
             let (gc, dgc, ddgc, kc) = (gb.g[cand], gb.dg[cand], gb.ddg[cand], gb.curvature[cand]);
             // Every other guard positive over [t, t + d].
             let others_clear = |d: f64| (0..L).all(|j| j == cand || positive_over(gb, j, d));
-            let hi = certain_step(gc, dgc, kc);
+            let (hi, lo) = certain_and_safe_steps(gc, dgc, kc);
             let k3 = gb.third[cand];
             let est = taylor_step(gc, dgc, ddgc);
             // Exactly one root of this guard in [t + lo, t + hi], and no other event: aim at
@@ -511,7 +556,6 @@ fn march<'a, const L: usize, const N: usize, S: ClosedSegment<N>>(
             // Newton step where it is certified.
             let slope = least_slope(dgc, ddgc, kc, k3, hi);
             let step = if t + hi <= t_end && slope > 0.0 && others_clear(hi) {
-                let lo = safe_step(gc, dgc, kc);
                 let tol = ULPS * ulp(t);
                 if hi - lo <= tol {
                     return Some(Crossing {
@@ -527,14 +571,19 @@ fn march<'a, const L: usize, const N: usize, S: ClosedSegment<N>>(
                         guard: cand,
                     });
                 }
-                Some(lesser(greater(aim(est, dgc, ddgc, gb.d3g[cand]), lo), hi))
+                // Inside the bracket as a rule: a branch (predicted) rather than a clamp, so
+                // that the next evaluation need not wait for the bracket's ends.
+                let aimed = householder(gc, dgc, ddgc, gb.d3g[cand]);
+                Some(if aimed >= lo && aimed <= hi {
+                    aimed
+                } else {
+                    clamp_cold(aimed, lo, hi)
+                })
             } else {
-                let far = if est > 0.0 { est } else { newton } * (1.0 + NEWTON_OVERSHOOT);
+                let far = if est > 0.0 { est } else { g_best / s_best } * (1.0 + NEWTON_OVERSHOOT);
                 let step = lesser(far, t_end - t);
-                (least_slope(dgc, ddgc, kc, k3, step) > 0.0
-                    && step > safe_step(gc, dgc, kc)
-                    && others_clear(step))
-                .then_some(step)
+                (least_slope(dgc, ddgc, kc, k3, step) > 0.0 && step > lo && others_clear(step))
+                    .then_some(step)
             };
             if let Some(step) = step {
                 // Over [t, t + step] the candidate is monotone and every other guard clear.

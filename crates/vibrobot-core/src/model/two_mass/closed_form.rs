@@ -135,11 +135,10 @@ impl TwoMass {
     /// platform slides, `m` while it sticks.
     #[inline]
     fn relative_mass(&self, ground_slides: bool) -> f64 {
-        let p = &self.p;
         if ground_slides {
-            p.m * p.big_m / (p.m + p.big_m)
+            self.reduced_mass
         } else {
-            p.m
+            self.p.m
         }
     }
 
@@ -171,7 +170,6 @@ impl ClosedForm<DIM> for TwoMass {
         let ground_slides = mode.ground != Contact::Stick;
         let t2 = -self.b2 * mode.ground.sign();
         let t12 = -self.b12 * mode.body.sign();
-        let total = p.m + p.big_m;
         let m_e = self.relative_mass(ground_slides);
         let phase = self.phase(t0);
         match mode.body {
@@ -192,11 +190,15 @@ impl ClosedForm<DIM> for TwoMass {
                 seg.osc.start(eq, phase, b, t0, x0[U], x0[W]);
             }
         }
-        let kappa = if ground_slides { p.m / total } else { 0.0 };
+        let kappa = if ground_slides { self.kappa } else { 0.0 };
         seg.t0 = t0;
         seg.x0 = *x0;
         seg.mode = mode;
-        seg.accel = if ground_slides { t2 / total } else { 0.0 };
+        seg.accel = if ground_slides {
+            t2 * self.inv_total
+        } else {
+            0.0
+        };
         seg.kappa = kappa;
         seg.hold0 = self.spring_force(x0[U], 0.0, mode.engaged) + kappa * t2;
         seg.force = p.force;
@@ -245,9 +247,9 @@ impl Segment {
     fn near_last(&self, t: f64) -> Option<[f64; 2]> {
         let Last { t: tl, d, .. } = self.last.get();
         let h = t - tl;
-        let taylor = |j: usize| {
-            d[j] + h * (d[j + 1] + h / 2.0 * (d[j + 2] + h / 3.0 * (d[j + 3] + h / 4.0 * d[j + 4])))
-        };
+        let (h2, h3, h4) = (0.5 * h, h * (1.0 / 3.0), 0.25 * h);
+        let taylor =
+            |j: usize| d[j] + h * (d[j + 1] + h2 * (d[j + 2] + h3 * (d[j + 3] + h4 * d[j + 4])));
         // False also for NaN (no evaluation yet).
         ((h * self.osc.rate()).abs() <= 1e-4).then(|| [taylor(0), taylor(1)])
     }
@@ -265,7 +267,10 @@ impl Segment {
         // False also for NaN (no evaluation yet).
         (a.abs() <= 1e-4).then(|| {
             let a2 = a * a;
-            let (sa, ca) = (a - a * a2 / 6.0, 1.0 - a2 * (0.5 - a2 / 24.0));
+            let (sa, ca) = (
+                a - a * a2 * (1.0 / 6.0),
+                1.0 - a2 * (0.5 - a2 * (1.0 / 24.0)),
+            );
             (sin * ca + cos * sa, cos * ca - sin * sa)
         })
     }

@@ -146,6 +146,11 @@ pub struct TwoMass {
     b2: f64,
     inv_m: f64,
     inv_big_m: f64,
+    /// `1/(m + M)`, `κ = m/(m + M)` and the reduced mass `mM/(m + M)`: the platform's share of
+    /// a sliding segment's forces, taken by every segment (products, not divisions).
+    inv_total: f64,
+    kappa: f64,
+    reduced_mass: f64,
     /// Largest step with the restricting spring open / engaged, s.
     h_max: [f64; 2],
     /// A drive whose amplitude or frequency changes (a ramp of a schedule), instead of
@@ -187,6 +192,9 @@ impl TwoMass {
             b2: p.f1 * (p.big_m + p.m) * p.g,
             inv_m,
             inv_big_m,
+            inv_total: 1.0 / (p.m + p.big_m),
+            kappa: p.m / (p.m + p.big_m),
+            reduced_mass: p.m * p.big_m / (p.m + p.big_m),
             h_max: [h_max(p.c), h_max(p.c + p.c1)],
             ramp: None,
             equations: [[None; 2]; 2],
@@ -326,10 +334,7 @@ impl TwoMass {
         match (mode.ground, mode.body) {
             (Contact::Stick, Contact::Stick) => (fs - fe, 0.0),
             (Contact::Stick, _) => (t12_slip, fe - fs + t12_slip),
-            (_, Contact::Stick) => (
-                fs - fe + t2_slip * self.p.m / (self.p.m + self.p.big_m),
-                t2_slip,
-            ),
+            (_, Contact::Stick) => (fs - fe + t2_slip * self.kappa, t2_slip),
             _ => (t12_slip, t2_slip),
         }
     }
@@ -425,7 +430,7 @@ impl HybridModel<DIM> for TwoMass {
         let (dw, dv2) = match (mode.ground, mode.body) {
             (Contact::Stick, Contact::Stick) => (0.0, 0.0),
             (Contact::Stick, _) => ((fe - fs + t12) * self.inv_m, 0.0),
-            (_, Contact::Stick) => (0.0, t2 / (self.p.m + self.p.big_m)),
+            (_, Contact::Stick) => (0.0, t2 * self.inv_total),
             _ => {
                 let a1 = (fe - fs + t12) * self.inv_m;
                 let a2 = (-fe + fs - t12 + t2) * self.inv_big_m;
