@@ -72,6 +72,22 @@ const VIRIDIS: [(u8, u8, u8); 9] = [
     (253, 231, 37),
 ];
 
+/// Diverging colour map for values of both signs: ColorBrewer's RdBu, reversed (blue below
+/// zero, near-white at zero, red above), sampled at eleven evenly spaced points.
+const DIVERGING: [(u8, u8, u8); 11] = [
+    (5, 48, 97),
+    (33, 102, 172),
+    (67, 147, 195),
+    (146, 197, 222),
+    (209, 229, 240),
+    (247, 247, 247),
+    (253, 219, 199),
+    (244, 165, 130),
+    (214, 96, 77),
+    (178, 24, 43),
+    (103, 0, 31),
+];
+
 /// Series with more points than this get markers at evenly spaced points only.
 const MAX_MARKERS: usize = 60;
 /// Number of markers drawn on a long series.
@@ -304,8 +320,10 @@ impl HeatMap<'_> {
     /// path.
     ///
     /// Each value fills a cell that reaches halfway to its neighbours; the
-    /// colour bar spans the finite values' range (viridis colours), and a
-    /// grey swatch labelled "NaN" is added when some values are not finite.
+    /// colour bar spans the finite values' range (viridis colours) or, for
+    /// values of both signs, a range symmetric about zero in a diverging map
+    /// (blue below zero, white at it, red above); a grey swatch labelled
+    /// "NaN" is added when some values are not finite.
     ///
     /// # Errors
     ///
@@ -1275,17 +1293,58 @@ impl LinePlot<'_> {
     }
 }
 
-/// Viridis colour for `t` in `[0, 1]`.
-fn viridis(t: f64) -> RGBColor {
+/// How a heat map's values become colours: the range the colour bar spans and the colour map
+/// over it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ColourScale {
+    range: (f64, f64),
+    map: &'static [(u8, u8, u8)],
+}
+
+impl ColourScale {
+    /// The scale of values whose finite ones span `(lo, hi)` (`lo > hi`: none). Values of both
+    /// signs (a speed that reverses) get the diverging map over a range symmetric about zero,
+    /// so that zero is its middle colour and equal speeds either way are equally strong;
+    /// otherwise viridis spans the values' range (padded where they are all equal).
+    fn of((lo, hi): (f64, f64)) -> Self {
+        if lo < 0.0 && hi > 0.0 {
+            let a = lo.abs().max(hi);
+            return ColourScale {
+                range: (-a, a),
+                map: &DIVERGING,
+            };
+        }
+        let range = if lo > hi {
+            (0.0, 1.0)
+        } else if hi - lo > lo.abs().max(hi.abs()) * 1e-12 {
+            (lo, hi)
+        } else {
+            padded_range((lo, hi), 0.0)
+        };
+        ColourScale {
+            range,
+            map: &VIRIDIS,
+        }
+    }
+
+    /// The colour of `z` (clamped to the range).
+    fn colour(&self, z: f64) -> RGBColor {
+        let (lo, hi) = self.range;
+        sample(self.map, (z - lo) / (hi - lo))
+    }
+}
+
+/// The colour map `map` (evenly spaced samples) at `t` in `[0, 1]`, linearly interpolated.
+fn sample(map: &[(u8, u8, u8)], t: f64) -> RGBColor {
     let t = if t.is_finite() {
         t.clamp(0.0, 1.0)
     } else {
         0.0
     };
-    let pos = t * (VIRIDIS.len() - 1) as f64;
-    let i = (pos.floor() as usize).min(VIRIDIS.len() - 2);
+    let pos = t * (map.len() - 1) as f64;
+    let i = (pos.floor() as usize).min(map.len() - 2);
     let f = pos - i as f64;
-    let (a, b) = (VIRIDIS[i], VIRIDIS[i + 1]);
+    let (a, b) = (map[i], map[i + 1]);
     let mix = |p: u8, q: u8| (f64::from(p) + (f64::from(q) - f64::from(p)) * f).round() as u8;
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
@@ -1325,15 +1384,9 @@ impl Figure for HeatMap<'_> {
         let ye = cell_edges(self.y);
         let xr = min_max(&xe);
         let yr = min_max(&ye);
-        let zd = min_max(self.z);
+        let scale = ColourScale::of(min_max(self.z));
         let has_nan = self.z.iter().any(|z| !z.is_finite());
-        let zr = if zd.0 > zd.1 {
-            (0.0, 1.0)
-        } else if zd.1 - zd.0 > zd.0.abs().max(zd.1.abs()) * 1e-12 {
-            zd
-        } else {
-            padded_range(zd, 0.0)
-        };
+        let zr = scale.range;
 
         // Colour bar geometry, right of the plotting area.
         let z_axis = Axis::new(zr, 9);
@@ -1379,7 +1432,7 @@ impl Figure for HeatMap<'_> {
                 let (xa, xb) = (xe[i], xe[i + 1]);
                 let z = self.z[j * nx + i];
                 let color = if z.is_finite() {
-                    viridis((z - zr.0) / zspan)
+                    scale.colour(z)
                 } else {
                     NAN_COLOR
                 };
@@ -1406,7 +1459,7 @@ impl Figure for HeatMap<'_> {
             let t = f64::from(by1 - 1 - row) / f64::from((bh - 1).max(1));
             root.draw(&Rectangle::new(
                 [(bx0, row), (bx1, row + 1)],
-                viridis(t).filled(),
+                sample(scale.map, t).filled(),
             ))?;
         }
         root.draw(&Rectangle::new(
@@ -1592,6 +1645,31 @@ mod tests {
             &svg,
             &["frequency f, Hz", "amplitude A, mm", "speed v, m/s", "NaN"],
         );
+    }
+
+    #[test]
+    fn signed_values_get_a_diverging_scale_centred_on_zero() {
+        // Speeds from −1 to 3 m/s: the bar spans ±3, zero is its middle (near-white) colour,
+        // and −3 and +3 are the two ends (blue, red).
+        let signed = ColourScale::of((-1.0, 3.0));
+        assert_eq!(signed.range, (-3.0, 3.0));
+        assert_eq!(signed.colour(0.0), RGBColor(247, 247, 247));
+        assert_eq!(signed.colour(-3.0), RGBColor(5, 48, 97));
+        assert_eq!(signed.colour(3.0), RGBColor(103, 0, 31));
+        // One sign only (and zero at an end): viridis over the values' own range.
+        for range in [(0.5, 2.0), (0.0, 2.0), (-2.0, 0.0)] {
+            let s = ColourScale::of(range);
+            assert_eq!(s.range, range);
+            assert_eq!(s.colour(range.0), RGBColor(68, 1, 84));
+            assert_eq!(s.colour(range.1), RGBColor(253, 231, 37));
+        }
+        // No finite value, and all equal: a range that still draws.
+        assert_eq!(
+            ColourScale::of((f64::INFINITY, f64::NEG_INFINITY)).range,
+            (0.0, 1.0)
+        );
+        let flat = ColourScale::of((2.0, 2.0)).range;
+        assert!(flat.0 < 2.0 && flat.1 > 2.0, "{flat:?}");
     }
 
     #[test]
