@@ -16,12 +16,12 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::ValueEnum;
 use rayon::prelude::*;
-use vibrobot_core::control::{Axis, Grid, MapPoint, Prefer, SpeedMap};
+use vibrobot_core::control::{Axis, Grid, MapPoint, Prefer, Solution, SpeedMap};
 use vibrobot_core::optimise::Range;
 use vibrobot_core::params::Params;
 use vibrobot_core::{ParamError, RunOptions};
 
-use crate::plot::HeatMap;
+use crate::plot::{HeatMap, Level, Mark};
 use crate::scenario::{self, ScenarioArgs};
 use crate::Failure;
 
@@ -320,28 +320,34 @@ pub fn control(args: ControlArgs) -> Result<(), Failure> {
         }));
     }
     let (map, source) = speed_map(&args, &base, grid, &options);
-    if let Some(dir) = &args.out {
-        for f in draw_map(dir, &map, base.t_end)
-            .context("drawing the speed map")
-            .map_err(Failure::Run)?
-        {
-            eprintln!("wrote {f}");
-        }
-    }
     let prefer = match args.prefer {
         PreferArg::MinForce => Prefer::MinForce,
         PreferArg::MinPower => Prefer::MinPower,
     };
-    let solution = map
-        .control(
-            &base,
-            &options,
+    let solution = map.control(
+        &base,
+        &options,
+        args.target_speed,
+        prefer,
+        args.tolerance,
+        TRIES,
+    );
+    // The map, with the target's iso-line and the chosen drive, also where none was found.
+    if let Some(dir) = &args.out {
+        for f in draw_map(
+            dir,
+            &map,
+            base.t_end,
             args.target_speed,
-            prefer,
-            args.tolerance,
-            TRIES,
+            solution.as_ref().ok(),
         )
-        .map_err(|e| Failure::Run(e.into()))?;
+        .context("drawing the speed map")
+        .map_err(Failure::Run)?
+        {
+            eprintln!("wrote {f}");
+        }
+    }
+    let solution = solution.map_err(|e| Failure::Run(e.into()))?;
     let (min, max) = map.range().expect("a solution comes from a map with runs");
     let relative_error = if solution.target == 0.0 {
         f64::NAN
@@ -425,24 +431,53 @@ fn finite(v: f64) -> serde_json::Value {
     serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, serde_json::Value::Number)
 }
 
-/// Draw the map's steady speed as a heat map into `dir`.
-fn draw_map(dir: &Path, map: &SpeedMap, t_end: f64) -> anyhow::Result<Vec<String>> {
+/// Draw the map's steady speed as a heat map into `dir`, over ω (across) and F (up) as a
+/// sweep over `omega` then `F` draws it, with the target speed's iso-line and the chosen drive.
+fn draw_map(
+    dir: &Path,
+    map: &SpeedMap,
+    t_end: f64,
+    target: f64,
+    chosen: Option<&Solution>,
+) -> anyhow::Result<Vec<String>> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create output directory `{}`", dir.display()))?;
     let g = &map.grid;
-    let x: Vec<f64> = (0..g.force.points).map(|i| g.force.value(i)).collect();
-    let y: Vec<f64> = (0..g.omega.points).map(|j| g.omega.value(j)).collect();
-    let z: Vec<f64> = map.points.iter().map(|p| p.speed).collect();
+    let (nf, nw) = (g.force.points, g.omega.points);
+    let x: Vec<f64> = (0..nw).map(|i| g.omega.value(i)).collect();
+    let y: Vec<f64> = (0..nf).map(|j| g.force.value(j)).collect();
+    // The map's points run F fastest (Grid::point); the heat map wants z[j·nx + i] at
+    // (ω_i, F_j).
+    let z: Vec<f64> = (0..nf)
+        .flat_map(|j| (0..nw).map(move |i| map.points[i * nf + j].speed))
+        .collect();
     let title =
-        format!("Steady platform speed over the drive amplitude and frequency ({t_end} s runs)");
+        format!("Steady platform speed over the drive frequency and amplitude ({t_end} s runs)");
+    let level_label = format!("target {target:+} m/s");
+    let mark_label =
+        chosen.map(|s| format!("chosen: omega = {:.3} rad/s, F = {:.3} N", s.omega, s.force));
+    let marks: Vec<Mark> = chosen
+        .iter()
+        .zip(&mark_label)
+        .map(|(s, label)| Mark {
+            x: s.omega,
+            y: s.force,
+            label,
+        })
+        .collect();
     let plot = HeatMap {
         title: &title,
-        x_label: "drive amplitude F, N",
-        y_label: "drive frequency omega, rad/s",
+        x_label: "drive frequency omega, rad/s",
+        y_label: "drive amplitude F, N",
         z_label: "steady speed, m/s",
         x: &x,
         y: &y,
         z: &z,
+        level: Some(Level {
+            value: target,
+            label: &level_label,
+        }),
+        marks: &marks,
     };
     crate::output::save_figure(dir, "speed_map", |path| plot.write(path))
 }

@@ -154,6 +154,31 @@ pub struct HeatMap<'a> {
     /// Values, `nx * ny` of them, row by row: `z[j*nx + i]` is at `(x[i], y[j])`.
     /// Non-finite values are drawn grey.
     pub z: &'a [f64],
+    /// A level of `z` drawn as its iso-line (interpolated between the grid's points), with
+    /// its label in the map's key; `None` for none.
+    pub level: Option<Level<'a>>,
+    /// Points marked on the map, each with its label in the map's key.
+    pub marks: &'a [Mark<'a>],
+}
+
+/// An iso-line of a [`HeatMap`]: where `z` equals `value`.
+#[derive(Debug, Clone, Copy)]
+pub struct Level<'a> {
+    /// The level, in the units of `z`.
+    pub value: f64,
+    /// Its entry in the map's key.
+    pub label: &'a str,
+}
+
+/// A point marked on a [`HeatMap`].
+#[derive(Debug, Clone, Copy)]
+pub struct Mark<'a> {
+    /// Abscissa.
+    pub x: f64,
+    /// Ordinate.
+    pub y: f64,
+    /// Its entry in the map's key.
+    pub label: &'a str,
 }
 
 /// Errors: the file could not be written, or the data is empty / not finite
@@ -1293,6 +1318,148 @@ impl LinePlot<'_> {
     }
 }
 
+/// Colour of a heat map's iso-line and marks (drawn over a white halo).
+const OVERLAY_COLOR: RGBColor = RGBColor(0, 0, 0);
+
+impl HeatMap<'_> {
+    /// The iso-line, the marks and their key (top left inside the plotting area, at `corner`).
+    fn draw_overlays<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        chart: &ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+        corner: (i32, i32),
+        sc: Scale,
+    ) -> DrawResult<DB> {
+        let halo = WHITE.stroke_width(sc.px(5));
+        let line = OVERLAY_COLOR.stroke_width(sc.px(2));
+        if let Some(level) = &self.level {
+            let segments = iso_segments(self.x, self.y, self.z, level.value);
+            let pixels: Vec<_> = segments
+                .iter()
+                .map(|[a, b]| vec![chart.backend_coord(a), chart.backend_coord(b)])
+                .collect();
+            for style in [halo, line] {
+                for p in &pixels {
+                    root.draw(&PathElement::new(p.clone(), style))?;
+                }
+            }
+        }
+        let r = sc.pxi(8);
+        for m in self.marks {
+            let p = chart.backend_coord(&(m.x, m.y));
+            draw_marker(root, p, Marker::Circle, WHITE, r + sc.pxi(2), sc)?;
+            draw_marker(root, p, Marker::Cross, OVERLAY_COLOR, r, sc)?;
+        }
+        // The key: one row per entry, a line sample for the level, the marker for a mark.
+        let font = sc.font(LEGEND_FONT);
+        let entries: Vec<(bool, &str)> = self
+            .level
+            .iter()
+            .map(|l| (true, l.label))
+            .chain(self.marks.iter().map(|m| (false, m.label)))
+            .filter(|(_, label)| !label.is_empty())
+            .collect();
+        if entries.is_empty() {
+            return Ok(());
+        }
+        let (pad, sample_w) = (sc.px(8), sc.px(28));
+        let row_h = text_size(root, "Ag", &font).1 + sc.px(8);
+        let text_w = entries
+            .iter()
+            .map(|(_, t)| text_size(root, t, &font).0)
+            .max()
+            .unwrap_or(0);
+        let (x0, y0) = (corner.0 + sc.pxi(10), corner.1 + sc.pxi(10));
+        let (w, h) = (
+            (2 * pad + sample_w + sc.px(8) + text_w) as i32,
+            (pad + row_h * entries.len() as u32) as i32,
+        );
+        root.draw(&Rectangle::new(
+            [(x0, y0), (x0 + w, y0 + h)],
+            WHITE.filled(),
+        ))?;
+        root.draw(&Rectangle::new(
+            [(x0, y0), (x0 + w, y0 + h)],
+            LEGEND_BORDER.stroke_width(sc.px(1)),
+        ))?;
+        for (row, (is_level, text)) in entries.iter().enumerate() {
+            let cy = y0 + (pad / 2 + row_h * row as u32 + row_h / 2) as i32;
+            let sx = x0 + pad as i32;
+            if *is_level {
+                root.draw(&PathElement::new(
+                    vec![(sx, cy), (sx + sample_w as i32, cy)],
+                    line,
+                ))?;
+            } else {
+                draw_marker(
+                    root,
+                    (sx + sample_w as i32 / 2, cy),
+                    Marker::Cross,
+                    OVERLAY_COLOR,
+                    r,
+                    sc,
+                )?;
+            }
+            root.draw_text(
+                text,
+                &font.pos(Pos::new(HPos::Left, VPos::Center)),
+                (sx + (sample_w + sc.px(8)) as i32, cy + sc.dy(LEGEND_FONT)),
+            )?;
+        }
+        Ok(())
+    }
+}
+
+/// The iso-line `z = level` of values `z[j*nx + i]` at `(x[i], y[j])`, as line segments:
+/// marching squares over the cells between four neighbouring points, the crossings on each
+/// cell's edges placed by linear interpolation, a saddle's two pairs chosen by the cell's
+/// mean. Cells with a value that is not finite have no line.
+fn iso_segments(x: &[f64], y: &[f64], z: &[f64], level: f64) -> Vec<[(f64, f64); 2]> {
+    let nx = x.len();
+    let mut out = Vec::new();
+    for j in 0..y.len().saturating_sub(1) {
+        for i in 0..nx.saturating_sub(1) {
+            // Corners counter-clockwise from (i, j).
+            let c = [(i, j), (i + 1, j), (i + 1, j + 1), (i, j + 1)];
+            let v = c.map(|(a, b)| z[b * nx + a] - level);
+            if !v.iter().all(|d| d.is_finite()) {
+                continue;
+            }
+            // The crossing on the edge from corner k to k + 1, where the sign changes.
+            let crossing = |k: usize| {
+                let (a, b) = (k, (k + 1) % 4);
+                if (v[a] >= 0.0) == (v[b] >= 0.0) {
+                    return None;
+                }
+                let f = v[a] / (v[a] - v[b]);
+                let (pa, pb) = ((x[c[a].0], y[c[a].1]), (x[c[b].0], y[c[b].1]));
+                Some((pa.0 + f * (pb.0 - pa.0), pa.1 + f * (pb.1 - pa.1)))
+            };
+            let hits: Vec<(usize, (f64, f64))> =
+                (0..4).filter_map(|k| crossing(k).map(|p| (k, p))).collect();
+            match hits.len() {
+                2 => out.push([hits[0].1, hits[1].1]),
+                4 => {
+                    // A saddle: the centre's side decides which edges pair up.
+                    let centre_above = v.iter().sum::<f64>() >= 0.0;
+                    let p = |k: usize| hits[k].1;
+                    // Corner 1 lies between edges 0 and 1, corner 3 between 2 and 3: where
+                    // the centre sides with corners 0 and 2, those two are cut off alone.
+                    if centre_above == (v[0] >= 0.0) {
+                        out.push([p(0), p(1)]);
+                        out.push([p(2), p(3)]);
+                    } else {
+                        out.push([p(3), p(0)]);
+                        out.push([p(1), p(2)]);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    out
+}
+
 /// How a heat map's values become colours: the range the colour bar spans and the colour map
 /// over it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1448,6 +1615,7 @@ impl Figure for HeatMap<'_> {
             root.draw(cell)?;
         }
         let (px, py) = chart.plotting_area().get_pixel_range();
+        self.draw_overlays(root, &chart, (px.start, py.start), sc)?;
         draw_frame(root, (px.clone(), py.clone()), sc)?;
 
         // Colour bar: one stripe per pixel row.
@@ -1635,6 +1803,15 @@ mod tests {
             x: &x,
             y: &y,
             z: &z,
+            level: Some(Level {
+                value: 0.002,
+                label: "v = 0.002 m/s",
+            }),
+            marks: &[Mark {
+                x: 60.0,
+                y: 1.0,
+                label: "chosen",
+            }],
         };
         let png = dir.join("heat.png");
         let svg = dir.join("heat.SVG");
@@ -1673,6 +1850,39 @@ mod tests {
     }
 
     #[test]
+    fn iso_lines_follow_the_level() {
+        // z = x + y on a 4 x 3 grid: every segment of the level 2.5 lies on x + y = 2.5, and
+        // they join into one line across the grid (one segment per cell it crosses).
+        let (x, y) = ([0.0, 1.0, 2.0, 3.0], [0.0, 1.0, 2.0]);
+        let z: Vec<f64> = (0..3)
+            .flat_map(|j| (0..4).map(move |i| x[i] + y[j]))
+            .collect();
+        let segments = iso_segments(&x, &y, &z, 2.5);
+        assert_eq!(segments.len(), 4, "{segments:?}");
+        for [a, b] in &segments {
+            for p in [a, b] {
+                assert!((p.0 + p.1 - 2.5).abs() < 1e-12, "{p:?}");
+            }
+        }
+        // A saddle, z = x·y on [−1, 1]²: the level 0.5 leaves the two corners above it
+        // (−1, −1) and (1, 1) cut off on their own, each by one segment.
+        let (x, y) = ([-1.0, 1.0], [-1.0, 1.0]);
+        let z = [1.0, -1.0, -1.0, 1.0];
+        let segments = iso_segments(&x, &y, &z, 0.5);
+        assert_eq!(segments.len(), 2);
+        for [a, b] in &segments {
+            let corner = ((a.0 + b.0).signum(), (a.1 + b.1).signum());
+            assert!(
+                corner == (1.0, 1.0) || corner == (-1.0, -1.0),
+                "{a:?} {b:?}"
+            );
+        }
+        // No line through cells with a missing value, and none where the level is not reached.
+        assert!(iso_segments(&x, &y, &[1.0, f64::NAN, -1.0, 1.0], 0.5).is_empty());
+        assert!(iso_segments(&x, &y, &z, 5.0).is_empty());
+    }
+
+    #[test]
     fn degenerate_data_still_plots() {
         let dir = temp_dir("degenerate");
         let x = [0.0, 1.0, 2.0];
@@ -1707,6 +1917,11 @@ mod tests {
             x: &[1.0],
             y: &[2.0, 1.0],
             z: &[f64::NAN, f64::NAN],
+            level: Some(Level {
+                value: 0.0,
+                label: "zero",
+            }),
+            marks: &[],
         };
         map.write(&dir.join("flat.png")).unwrap();
     }
@@ -1891,6 +2106,8 @@ mod tests {
             x: &[1.0, 2.0],
             y,
             z,
+            level: None,
+            marks: &[],
         };
         let err = map(&[1.0, 2.0, 3.0], &[1.0, 2.0])
             .write(&dir.join("m.png"))

@@ -675,6 +675,8 @@ pub fn plot_table(table: &Table, path: &Path, field: &str) -> Result<()> {
                 x: &x,
                 y: &y,
                 z: &z,
+                level: None,
+                marks: &[],
             }
             .write(path)?;
         }
