@@ -1189,20 +1189,9 @@ impl LinePlot<'_> {
             .filter(|(_, s)| !s.label.is_empty())
             .map(|(i, s)| (i, fit_text(root, s.label, &legend_font, sc.px(300))))
             .collect();
-        let pad = sc.px(10);
-        let sample_w = sc.px(36);
-        let row_h = sc.px(26);
-        let legend_w = if entries.is_empty() {
-            0
-        } else {
-            let text_w = entries
-                .iter()
-                .map(|(_, t)| text_size(root, t, &legend_font).0)
-                .max()
-                .unwrap_or(0);
-            pad + sample_w + sc.px(8) + text_w + pad
-        };
-        let legend_h = pad * 3 / 2 + row_h * entries.len() as u32;
+        let key = KeyLayout::new(sc);
+        let texts: Vec<&str> = entries.iter().map(|(_, t)| t.as_str()).collect();
+        let (legend_w, _) = key.size(root, &texts, &legend_font, sc);
         let gap = sc.px(18);
         let margin_right = if legend_w > 0 {
             legend_w + 2 * gap
@@ -1274,45 +1263,131 @@ impl LinePlot<'_> {
         }
         draw_frame(root, (px.clone(), py.clone()), sc)?;
 
-        if !entries.is_empty() {
-            let x0 = px.end + gap as i32;
-            let y0 = py.start;
-            root.draw(&Rectangle::new(
-                [(x0, y0), (x0 + legend_w as i32, y0 + legend_h as i32)],
-                WHITE.filled(),
-            ))?;
-            root.draw(&Rectangle::new(
-                [(x0, y0), (x0 + legend_w as i32, y0 + legend_h as i32)],
-                LEGEND_BORDER.stroke_width(sc.px(1)),
-            ))?;
-            for (row, (i, text)) in entries.iter().enumerate() {
+        let rows: Vec<KeyRow> = entries
+            .iter()
+            .map(|(i, text)| {
                 let color = PALETTE[i % PALETTE.len()];
-                let cy = y0 + (pad + row_h * row as u32 + row_h / 2) as i32;
-                let sx = x0 + pad as i32;
                 let is_point = *i >= self.series.len();
-                if !is_point {
-                    root.draw(&PathElement::new(
-                        vec![(sx, cy), (sx + sample_w as i32, cy)],
-                        color.stroke_width(line_w),
-                    ))?;
-                }
-                if is_point || self.style == Style::LinesAndMarkers || self.series[*i].x.len() == 1
-                {
-                    draw_marker(
-                        root,
-                        (sx + sample_w as i32 / 2, cy),
-                        MARKERS[i % MARKERS.len()],
-                        color,
-                        if is_point { r_point } else { r },
-                        sc,
-                    )?;
-                }
-                root.draw_text(
+                let with_marker = is_point
+                    || self.style == Style::LinesAndMarkers
+                    || self.series[*i].x.len() == 1;
+                KeyRow {
+                    line: (!is_point).then(|| color.stroke_width(line_w)),
+                    marker: with_marker.then(|| {
+                        (
+                            MARKERS[i % MARKERS.len()],
+                            color,
+                            if is_point { r_point } else { r },
+                        )
+                    }),
                     text,
-                    &legend_font.pos(Pos::new(HPos::Left, VPos::Center)),
-                    (sx + (sample_w + sc.px(8)) as i32, cy + sc.dy(LEGEND_FONT)),
+                }
+            })
+            .collect();
+        key.draw(
+            root,
+            (px.end + gap as i32, py.start),
+            &rows,
+            &legend_font,
+            sc,
+        )?;
+        Ok(())
+    }
+}
+
+/// One row of a plot's key: a line sample, a marker (shape, colour, radius) or both, and the
+/// text.
+struct KeyRow<'t> {
+    line: Option<ShapeStyle>,
+    marker: Option<(Marker, RGBColor, i32)>,
+    text: &'t str,
+}
+
+/// The geometry of a plot's key: a white box with a border, one row per entry.
+struct KeyLayout {
+    pad: u32,
+    sample_w: u32,
+    row_h: u32,
+}
+
+impl KeyLayout {
+    fn new(sc: Scale) -> Self {
+        KeyLayout {
+            pad: sc.px(10),
+            sample_w: sc.px(36),
+            row_h: sc.px(26),
+        }
+    }
+
+    /// Width and height of the key of `texts` (zero wide for none).
+    fn size<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        texts: &[&str],
+        font: &TextStyle<'_>,
+        sc: Scale,
+    ) -> (u32, u32) {
+        if texts.is_empty() {
+            return (0, 0);
+        }
+        let text_w = texts
+            .iter()
+            .map(|t| text_size(root, t, font).0)
+            .max()
+            .unwrap_or(0);
+        (
+            self.pad + self.sample_w + sc.px(8) + text_w + self.pad,
+            self.pad * 3 / 2 + self.row_h * texts.len() as u32,
+        )
+    }
+
+    /// Draw the key of `rows` with its top left corner at `(x0, y0)` (nothing for no rows).
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        (x0, y0): (i32, i32),
+        rows: &[KeyRow<'_>],
+        font: &TextStyle<'_>,
+        sc: Scale,
+    ) -> DrawResult<DB> {
+        let texts: Vec<&str> = rows.iter().map(|r| r.text).collect();
+        let (w, h) = self.size(root, &texts, font, sc);
+        if rows.is_empty() {
+            return Ok(());
+        }
+        let corners = [(x0, y0), (x0 + w as i32, y0 + h as i32)];
+        root.draw(&Rectangle::new(corners, WHITE.filled()))?;
+        root.draw(&Rectangle::new(
+            corners,
+            LEGEND_BORDER.stroke_width(sc.px(1)),
+        ))?;
+        for (i, row) in rows.iter().enumerate() {
+            let cy = y0 + (self.pad + self.row_h * i as u32 + self.row_h / 2) as i32;
+            let sx = x0 + self.pad as i32;
+            if let Some(style) = row.line {
+                root.draw(&PathElement::new(
+                    vec![(sx, cy), (sx + self.sample_w as i32, cy)],
+                    style,
+                ))?;
+            }
+            if let Some((marker, color, r)) = row.marker {
+                draw_marker(
+                    root,
+                    (sx + self.sample_w as i32 / 2, cy),
+                    marker,
+                    color,
+                    r,
+                    sc,
                 )?;
             }
+            root.draw_text(
+                row.text,
+                &font.pos(Pos::new(HPos::Left, VPos::Center)),
+                (
+                    sx + (self.sample_w + sc.px(8)) as i32,
+                    cy + sc.dy(LEGEND_FONT),
+                ),
+            )?;
         }
         Ok(())
     }
@@ -1350,62 +1425,24 @@ impl HeatMap<'_> {
             draw_marker(root, p, Marker::Circle, WHITE, r + sc.pxi(2), sc)?;
             draw_marker(root, p, Marker::Cross, OVERLAY_COLOR, r, sc)?;
         }
-        // The key: one row per entry, a line sample for the level, the marker for a mark.
-        let font = sc.font(LEGEND_FONT);
-        let entries: Vec<(bool, &str)> = self
+        // The key: a line sample for the level, the marker for each mark.
+        let rows: Vec<KeyRow> = self
             .level
             .iter()
-            .map(|l| (true, l.label))
-            .chain(self.marks.iter().map(|m| (false, m.label)))
-            .filter(|(_, label)| !label.is_empty())
+            .map(|l| KeyRow {
+                line: Some(line),
+                marker: None,
+                text: l.label,
+            })
+            .chain(self.marks.iter().map(|m| KeyRow {
+                line: None,
+                marker: Some((Marker::Cross, OVERLAY_COLOR, r)),
+                text: m.label,
+            }))
+            .filter(|row| !row.text.is_empty())
             .collect();
-        if entries.is_empty() {
-            return Ok(());
-        }
-        let (pad, sample_w) = (sc.px(8), sc.px(28));
-        let row_h = text_size(root, "Ag", &font).1 + sc.px(8);
-        let text_w = entries
-            .iter()
-            .map(|(_, t)| text_size(root, t, &font).0)
-            .max()
-            .unwrap_or(0);
-        let (x0, y0) = (corner.0 + sc.pxi(10), corner.1 + sc.pxi(10));
-        let (w, h) = (
-            (2 * pad + sample_w + sc.px(8) + text_w) as i32,
-            (pad + row_h * entries.len() as u32) as i32,
-        );
-        root.draw(&Rectangle::new(
-            [(x0, y0), (x0 + w, y0 + h)],
-            WHITE.filled(),
-        ))?;
-        root.draw(&Rectangle::new(
-            [(x0, y0), (x0 + w, y0 + h)],
-            LEGEND_BORDER.stroke_width(sc.px(1)),
-        ))?;
-        for (row, (is_level, text)) in entries.iter().enumerate() {
-            let cy = y0 + (pad / 2 + row_h * row as u32 + row_h / 2) as i32;
-            let sx = x0 + pad as i32;
-            if *is_level {
-                root.draw(&PathElement::new(
-                    vec![(sx, cy), (sx + sample_w as i32, cy)],
-                    line,
-                ))?;
-            } else {
-                draw_marker(
-                    root,
-                    (sx + sample_w as i32 / 2, cy),
-                    Marker::Cross,
-                    OVERLAY_COLOR,
-                    r,
-                    sc,
-                )?;
-            }
-            root.draw_text(
-                text,
-                &font.pos(Pos::new(HPos::Left, VPos::Center)),
-                (sx + (sample_w + sc.px(8)) as i32, cy + sc.dy(LEGEND_FONT)),
-            )?;
-        }
+        let corner = (corner.0 + sc.pxi(10), corner.1 + sc.pxi(10));
+        KeyLayout::new(sc).draw(root, corner, &rows, &sc.font(LEGEND_FONT), sc)?;
         Ok(())
     }
 }
