@@ -23,9 +23,12 @@
 //!   is this guard's single root in `[t + δ_lo, t + δ_hi]`. Monotone means a positive least
 //!   slope over the step: `−g' − K·d`, or `−(g' + g''·d + K3·d²/2)` (the upper bound of `g'`, a
 //!   convex parabola in the step, largest at an end).
-//! * Inside the bracket the next evaluation is at the **Taylor root** `δ_T` of
-//!   `g + g'·δ + g''·δ²/2` (a curvature-corrected Newton step, error `O(δ³)`): from one side it
-//!   stays ahead of the root, from the other it lands past it and brackets it.
+//! * Inside the bracket the next evaluation is at **Householder's third-order step**
+//!   `−g·(6g'² − 3g·g'')/(6g'³ − 6g·g'·g'' + g²·g''')` (error `O(δ⁴)`, one division and no
+//!   square root), taken where it lies in the bracket on a predicted branch rather than clamped
+//!   to it, so that the next evaluation need not wait for the bracket's ends: from one side it
+//!   stays ahead of the root, from the other it lands past it and brackets it. The **Taylor
+//!   root** `δ_T` of `g + g'·δ + g''·δ²/2` (error `O(δ³)`) serves the stops below.
 //! * The march **stops without evaluating again** once the root is certified within a few
 //!   ulps of `t`: the bracket is that narrow (its width is `≈ K·g²/|g'|³`), or the Taylor root's
 //!   error, at most the remainder `K3·δ_T³/6` over the least slope, is.
