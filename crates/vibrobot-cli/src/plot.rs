@@ -1857,7 +1857,14 @@ mod tests {
         check_png(&png);
         check_svg(
             &svg,
-            &["frequency f, Hz", "amplitude A, mm", "speed v, m/s", "NaN"],
+            &[
+                "frequency f, Hz",
+                "amplitude A, mm",
+                "speed v, m/s",
+                "NaN",
+                "v = 0.002 m/s",
+                "chosen",
+            ],
         );
     }
 
