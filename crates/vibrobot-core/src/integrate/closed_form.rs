@@ -101,23 +101,6 @@ fn certain_step(g: f64, dg: f64, k: f64) -> f64 {
     2.0 * g / (disc.sqrt() - dg)
 }
 
-/// [`certain_step`] and [`safe_step`] of a guard with `g ≥ 0 > g'`, bit for bit: both are
-/// `2g/(√D − g')` with `D = g'² ∓ 2·K·g`, computed as a pair (one packed square root and one
-/// packed division where the target has them, instead of two of each on the divider).
-#[inline(always)]
-fn certain_and_safe_steps(g: f64, dg: f64, k: f64) -> (f64, f64) {
-    let (two_g, dg2, two_kg) = (2.0 * g, dg * dg, 2.0 * k * g);
-    let disc = [dg2 - two_kg, dg2 + two_kg];
-    let root = [disc[0].sqrt(), disc[1].sqrt()];
-    let steps = [two_g / (root[0] - dg), two_g / (root[1] - dg)];
-    let certain = if disc[0] < 0.0 {
-        f64::INFINITY
-    } else {
-        steps[0]
-    };
-    (certain, steps[1])
-}
-
 /// Step to the root nearest to the point of the guard's second-order Taylor polynomial
 /// `g + g'·δ + g''·δ²/2` (a Newton step corrected for curvature: the error is third order in
 /// the distance), or the plain Newton step `−g/g'` where the polynomial has no real root.
@@ -534,23 +517,23 @@ fn march<'a, const L: usize, const N: usize, S: ClosedSegment<N>>(
     let mut high = HighBounds::default();
     let mut reach = f64::NAN;
     loop {
-        // Newton candidate: the guard whose linear extrapolation reaches zero first, its step
-        // `g/(−g')` compared as a fraction (`g_k·s < g·s_k` with the positive rates `s`), so
-        // that only the one taken is divided out, and only where it is used.
-        let (mut g_best, mut s_best) = (1.0, 0.0); // the fraction 1/0 = +∞
+        // Newton candidate: the guard whose linear extrapolation reaches zero first.
+        let mut newton = f64::INFINITY;
         let mut cand = usize::MAX;
         for k in 0..L {
-            let s_k = -gb.dg[k];
-            if s_k > 0.0 && gb.g[k] * s_best < g_best * s_k {
-                (g_best, s_best) = (gb.g[k], s_k);
-                cand = k;
+            if gb.dg[k] < 0.0 {
+                let d = gb.g[k] / -gb.dg[k];
+                if d < newton {
+                    newton = d;
+                    cand = k;
+                }
             }
         }
         if cand != usize::MAX {
             let (gc, dgc, ddgc, kc) = (gb.g[cand], gb.dg[cand], gb.ddg[cand], gb.curvature[cand]);
             // Every other guard positive over [t, t + d].
             let others_clear = |d: f64| (0..L).all(|j| j == cand || positive_over(gb, j, d));
-            let (hi, lo) = certain_and_safe_steps(gc, dgc, kc);
+            let (hi, lo) = (certain_step(gc, dgc, kc), safe_step(gc, dgc, kc));
             let k3 = gb.third[cand];
             let est = taylor_step(gc, dgc, ddgc);
             // Exactly one root of this guard in [t + lo, t + hi], and no other event: aim at
@@ -583,7 +566,7 @@ fn march<'a, const L: usize, const N: usize, S: ClosedSegment<N>>(
                     clamp_cold(aimed, lo, hi)
                 })
             } else {
-                let far = if est > 0.0 { est } else { g_best / s_best } * (1.0 + NEWTON_OVERSHOOT);
+                let far = if est > 0.0 { est } else { newton } * (1.0 + NEWTON_OVERSHOOT);
                 let step = lesser(far, t_end - t);
                 (least_slope(dgc, ddgc, kc, k3, step) > 0.0 && step > lo && others_clear(step))
                     .then_some(step)
