@@ -1481,7 +1481,8 @@ fn iso_segments(x: &[f64], y: &[f64], z: &[f64], level: f64) -> Vec<[(f64, f64);
                     let centre_above = v.iter().sum::<f64>() >= 0.0;
                     let p = |k: usize| hits[k].1;
                     // Corner 1 lies between edges 0 and 1, corner 3 between 2 and 3: where
-                    // the centre sides with corners 0 and 2, those two are cut off alone.
+                    // the centre sides with corners 0 and 2, corners 1 and 3 are cut off
+                    // alone; otherwise corners 0 and 2 are.
                     if centre_above == (v[0] >= 0.0) {
                         out.push([p(0), p(1)]);
                         out.push([p(2), p(3)]);
