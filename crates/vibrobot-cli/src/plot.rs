@@ -1190,8 +1190,12 @@ impl LinePlot<'_> {
             .map(|(i, s)| (i, fit_text(root, s.label, &legend_font, sc.px(300))))
             .collect();
         let key = KeyLayout::new(sc);
-        let texts: Vec<&str> = entries.iter().map(|(_, t)| t.as_str()).collect();
-        let (legend_w, _) = key.size(root, &texts, &legend_font, sc);
+        let (legend_w, _) = key.size(
+            root,
+            entries.iter().map(|(_, t)| t.as_str()),
+            &legend_font,
+            sc,
+        );
         let gap = sc.px(18);
         let margin_right = if legend_w > 0 {
             legend_w + 2 * gap
@@ -1320,24 +1324,24 @@ impl KeyLayout {
     }
 
     /// Width and height of the key of `texts` (zero wide for none).
-    fn size<DB: DrawingBackend>(
+    fn size<'t, DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
-        texts: &[&str],
+        texts: impl Iterator<Item = &'t str>,
         font: &TextStyle<'_>,
         sc: Scale,
     ) -> (u32, u32) {
-        if texts.is_empty() {
+        let (mut n, mut text_w) = (0, 0);
+        for t in texts {
+            n += 1;
+            text_w = text_w.max(text_size(root, t, font).0);
+        }
+        if n == 0 {
             return (0, 0);
         }
-        let text_w = texts
-            .iter()
-            .map(|t| text_size(root, t, font).0)
-            .max()
-            .unwrap_or(0);
         (
             self.pad + self.sample_w + sc.px(8) + text_w + self.pad,
-            self.pad * 3 / 2 + self.row_h * texts.len() as u32,
+            self.pad * 3 / 2 + self.row_h * n,
         )
     }
 
@@ -1350,8 +1354,7 @@ impl KeyLayout {
         font: &TextStyle<'_>,
         sc: Scale,
     ) -> DrawResult<DB> {
-        let texts: Vec<&str> = rows.iter().map(|r| r.text).collect();
-        let (w, h) = self.size(root, &texts, font, sc);
+        let (w, h) = self.size(root, rows.iter().map(|r| r.text), font, sc);
         if rows.is_empty() {
             return Ok(());
         }
