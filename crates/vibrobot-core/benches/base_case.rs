@@ -1,9 +1,15 @@
 //! Base case of the paper (5 s simulated, recording off, one thread): closed-form segments
 //! against numeric (adaptive DOP853) segments and Moreau–Jean, measured in the same run, plus a
-//! long steady run (1000 excitation periods) to show the cost per period.
+//! long steady run (1000 excitation periods) to show the cost per period, and the floor of the
+//! closed-form path: its segments built and their guards evaluated with no search at all.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use vibrobot_core::integrate::closed_form::{first_crossing, Start};
+use vibrobot_core::integrate::event_driven::PROBE;
 use vibrobot_core::integrate::{EventDriven, MoreauJean};
+use vibrobot_core::model::two_mass::{Mode, TwoMass, DIM};
+use vibrobot_core::model::{ClosedForm, ClosedSegment, GuardBounds, HybridModel};
+use vibrobot_core::observe::{Flow, Observer, Piece};
 use vibrobot_core::{simulate, Method, Params, RunOptions};
 
 fn options(method: Method) -> RunOptions {
@@ -53,9 +59,93 @@ fn periods(c: &mut Criterion) {
     group.finish();
 }
 
+/// The base case's segments as the run produced them: start, end, start state and mode.
+#[derive(Default)]
+struct Segments(Vec<(f64, f64, [f64; DIM], Mode)>);
+
+impl Observer<DIM, Mode> for Segments {
+    fn piece<P: Piece<DIM>>(&mut self, mode: Mode, piece: &P) -> Flow {
+        self.0.push((piece.t0(), piece.t1(), *piece.x0(), mode));
+        Flow::Continue
+    }
+}
+
+/// Where a closed-form run's time goes, in tiers measured side by side on the base case's own
+/// 167 segments (recorded once from a run):
+///
+/// * `whole run`: [`simulate`];
+/// * `segments built and searched`: each segment built from its recorded start state and its
+///   first crossing found, as the run does (the same 514 evaluations, the same crossing times)
+///   but without the transitions, end states and measurements;
+/// * `segments built, evaluations past the start/k`: each segment built and its guards
+///   evaluated at its start, then `k` more times inside it — the last at its end, which keeps
+///   the drive's phase for the next segment as the run does — each evaluation after the last
+///   one's values, as in a search, but with no search between them. A certified search needs at
+///   least one evaluation past a segment's start (the run makes 2.08 on the mean): `k = 1, 2`
+///   are the floor of any search on these closed forms.
+fn floor(c: &mut Criterion) {
+    let p = Params::default();
+    let model = TwoMass::new(&p);
+    let mut recorded = Segments::default();
+    simulate(&p, &RunOptions::default(), &mut recorded).unwrap();
+    let pieces = recorded.0;
+    let mut group = c.benchmark_group("floor");
+    let closed = options(Method::EventDriven(EventDriven::default()));
+    group.bench_function("whole run", |b| {
+        b.iter(|| simulate(black_box(&p), &closed, &mut ()).unwrap())
+    });
+    let mut seg = <TwoMass as ClosedForm<DIM>>::Segment::default();
+    let mut work: [GuardBounds; 2] = Default::default();
+    group.bench_function("segments built and searched", |b| {
+        b.iter(|| {
+            let (mut evals, mut ended) = (0, f64::NAN);
+            for (t0, _, x0, mode) in &pieces {
+                let t0 = black_box(*t0);
+                assert!(model.closed_segment(t0, x0, *mode, &mut seg));
+                let start = Start {
+                    probe: PROBE * model.max_step(*mode),
+                    may_end_at_start: ended != t0,
+                };
+                let crossing = first_crossing(&seg, t0, p.t_end, start, &mut work, &mut evals);
+                ended = crossing.map_or(p.t_end, |c| c.t);
+                model.segment_ended(&seg, ended);
+            }
+            evals
+        })
+    });
+    for evals in [0usize, 1, 2] {
+        let mut gb = GuardBounds::default();
+        group.bench_function(
+            BenchmarkId::new("segments built, evaluations past the start", evals),
+            |b| {
+                b.iter(|| {
+                    let mut acc = 0.0;
+                    for (t0, t1, x0, mode) in &pieces {
+                        // Each segment after the last one's values, as in a run.
+                        let t0 = *t0 + acc * 1e-300;
+                        assert!(model.closed_segment(t0, x0, *mode, &mut seg));
+                        seg.guards(t0, &mut gb);
+                        acc += gb.g[0];
+                        for e in (0..evals).rev() {
+                            let t = t1 - (t1 - t0) * 0.3 * e as f64 + acc * 1e-300;
+                            seg.guards(t, &mut gb);
+                            acc += gb.g[0];
+                        }
+                        if evals > 0 {
+                            model.segment_ended(&seg, *t1);
+                        }
+                    }
+                    acc
+                })
+            },
+        );
+    }
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(3));
-    targets = base_case, periods
+    targets = base_case, periods, floor
 }
 criterion_main!(benches);

@@ -22,7 +22,7 @@ use crate::observe::{Event, Flow, Interpolant, Observer, Span};
 
 /// Degenerate starts of a segment are decided over this fraction of the mode's step bound (an
 /// eighth of its shortest period): far below any physical time scale, far above round-off.
-const PROBE: f64 = 1e-6;
+pub const PROBE: f64 = 1e-6;
 
 /// Settings of the event-driven integrator.
 #[derive(Clone, Copy, Debug, PartialEq)]
