@@ -242,6 +242,35 @@ fn stuck_platform_under_a_drive_below_the_friction_bound_stays_at_zero() {
 }
 
 #[test]
+fn a_drive_below_the_body_breakaway_force_moves_nothing_and_costs_one_evaluation() {
+    // The body is held by friction up to b12 = f2·m·g = 0.17·0.25·9.81 = 0.416925 N; at rest
+    // with u = 0 its holding force is the drive alone, F·sin θ. Below that bound nothing ever
+    // moves, on both paths. The stuck body's guards b12 ∓ F·sin θ never come closer to zero
+    // than b12 − F, which the closed form sees from the start: its one segment ends at t_end
+    // after the single evaluation at its start, however close F is to the bound.
+    for f in [0.1, 0.41, 0.4169] {
+        let p = params(&[("F", f)]);
+        for (path, o) in both_paths() {
+            let (s, stats) = simulate_with_stats(&p, &o, &mut ()).unwrap();
+            assert_eq!(
+                (s.x1_end, s.x2_end, s.segments, s.max_rel_disp),
+                (0.0, 0.0, 1, 0.0),
+                "{path}, F = {f}"
+            );
+            if path == "closed form" {
+                assert_eq!(stats.closed_form_evals, 1, "F = {f}");
+            }
+        }
+    }
+    // Just above the bound the body breaks away once per period: 97 segments, the same on
+    // both paths.
+    let p = params(&[("F", 0.416926)]);
+    let [closed, numeric] = both_paths().map(|(_, o)| run(&p, &o));
+    assert_eq!((closed.segments, numeric.segments), (97, 97));
+    assert!((closed.max_rel_disp - numeric.max_rel_disp).abs() < 1e-12);
+}
+
+#[test]
 fn block_slides_to_rest_exactly() {
     for (path, o) in both_paths() {
         // Platform and body launched together at v0 = 1 m/s, no drive, the body held by f2 = 0.5:

@@ -36,6 +36,9 @@ pub struct Segment {
     kappa: f64,
     /// Body holding force without the drive, `Fs(u0) + κ·T2` (body stuck).
     hold0: f64,
+    /// Whether each of the stuck body's guards `b12 ∓ T12` stays positive for all time
+    /// ([`body_guards_clear`]): such a lane is reported as a guard that never crosses.
+    body_clear: [bool; 2],
     force: f64,
     omega: f64,
     m: f64,
@@ -115,6 +118,7 @@ impl Default for Segment {
             accel: 0.0,
             kappa: 0.0,
             hold0: 0.0,
+            body_clear: [false; 2],
             force: 0.0,
             omega: 0.0,
             m: 0.0,
@@ -201,6 +205,9 @@ impl ClosedForm<DIM> for TwoMass {
         };
         seg.kappa = kappa;
         seg.hold0 = self.spring_force(x0[U], 0.0, mode.engaged) + kappa * t2;
+        if mode.body == Contact::Stick {
+            seg.body_clear = body_guards_clear(self.b12, seg.hold0, p.force);
+        }
         seg.force = p.force;
         seg.omega = p.omega;
         seg.m = p.m;
@@ -223,6 +230,21 @@ impl ClosedForm<DIM> for TwoMass {
             self.remember_phase(t, s, c);
         }
     }
+}
+
+/// Whether the stuck body's guards `b12 − T12` and `b12 + T12`, `T12 = hold0 − F·sin θ`, are
+/// positive for all time: each is a constant plus one tone, so its least value over every
+/// phase is `b12 ∓ hold0 − |F|`. Where that is positive by more than the round-off of the
+/// guard's evaluation (a few ulps of its terms), the guard's computed values are positive too
+/// and it cannot end the segment. This spares the root search from following a guard that
+/// comes close to zero once per period (a drive just below the body's breakaway force): it
+/// would approach each near-touch with short steps, certified but many.
+fn body_guards_clear(b12: f64, hold0: f64, force: f64) -> [bool; 2] {
+    let margin = 8.0 * f64::EPSILON * (b12.abs() + hold0.abs() + force.abs());
+    [
+        b12 - hold0 - force.abs() > margin,
+        b12 + hold0 - force.abs() > margin,
+    ]
 }
 
 impl Segment {
@@ -418,6 +440,14 @@ impl ClosedSegment<DIM> for Segment {
                 let d3t12 = f * w * w * w * s.cos;
                 out.set_d3(lo, -d3t12);
                 out.set_d3(hi, d3t12);
+                // A guard positive for all time: one that never crosses (no root ahead, no
+                // rate, no curvature).
+                for (lane, clear) in [lo, hi].into_iter().zip(self.body_clear) {
+                    if clear {
+                        out.set(lane, f64::INFINITY, 0.0, 0.0, 0.0, 0.0);
+                        out.set_d3(lane, 0.0);
+                    }
+                }
                 body + 2
             }
             b => {
@@ -442,6 +472,26 @@ mod tests {
     use super::*;
     use crate::model::{Guards, HighBounds, HybridModel};
     use crate::params::Params;
+
+    /// A stuck body's guard is clear for all time only where its least value `b12 ∓ hold0 −
+    /// |F|` is positive by more than round-off: not at the bound itself.
+    #[test]
+    fn stuck_body_guards_are_clear_only_with_a_margin() {
+        let b12 = 0.416925;
+        assert_eq!(body_guards_clear(b12, 0.0, b12), [false, false]);
+        assert_eq!(
+            body_guards_clear(b12, 0.0, b12 * (1.0 + 1e-15)),
+            [false, false]
+        );
+        assert_eq!(
+            body_guards_clear(b12, 0.0, b12 * (1.0 - 1e-12)),
+            [true, true]
+        );
+        assert_eq!(body_guards_clear(b12, 0.0, -0.3), [true, true]);
+        // A preload from the spring shifts the two guards apart: b12 − 0.2 − 0.3 < 0 < b12 + 0.2 − 0.3.
+        assert_eq!(body_guards_clear(b12, 0.2, 0.3), [false, true]);
+        assert_eq!(body_guards_clear(b12, -0.2, 0.3), [true, false]);
+    }
 
     /// The closed form must solve the same ODE and produce the same guards as the numeric model.
     #[test]
