@@ -12,6 +12,10 @@ The same simulator as the ``vibrobot`` command line, called from Python::
     table = vibrobot.sweep(grid={"omega": np.linspace(10, 60, 51)}, F=100)
     # a pandas DataFrame with the columns of ``vibrobot sweep``'s CSV
 
+    best = vibrobot.optimize({"F": (50, 300), "omega": (10, 60)},
+                             constraints=["max_rel_disp<=0.05"], budget=400)
+    best.best, best.objective, best.history   # as ``vibrobot optimize --json`` and history.csv
+
 Parameters are keyword arguments with the keys of ``vibrobot params`` (``m M c c1 mu mu1 delta
 ratio F omega xi f1 f2 g x1_0 v1_0 x2_0 v2_0 t_end``), in SI units; :class:`Params` lists them
 with their defaults and units. Bad input raises :class:`ParameterError` (a ``ValueError``) whose
@@ -32,12 +36,14 @@ from ._core import ParameterError, SimulationError
 __version__ = _core.__version__
 
 __all__ = [
+    "Optimum",
     "Params",
     "ParameterError",
     "Run",
     "SimulationError",
     "simulate",
     "sweep",
+    "optimize",
     "MEASUREMENTS",
     "grid_size",
 ]
@@ -370,3 +376,154 @@ def _sweep_chunk(
     """The rows ``indices`` of a sweep, as a DataFrame (one task of :mod:`vibrobot.dask`)."""
     names, columns, statuses = _sweep_columns(axes, base, steady_periods, threads, list(indices))
     return _frame(names, columns, statuses, len(axes))
+
+
+class Optimum:
+    """The outcome of :func:`optimize`: the best point found and how the search got there.
+
+    Attributes, as the fields of ``vibrobot optimize --json``: ``best`` (``{key: value}`` of the
+    varied parameters), ``objective`` (its value there), ``objective_name``, ``sense``
+    (``"maximize"`` or ``"minimize"``), ``feasible`` (every constraint holds), ``violation``
+    (the total relative violation, 0 when feasible), ``measurements`` (every measurement of
+    :func:`simulate` at the best point, with ``method``, ``steps`` and ``rejected_steps``;
+    ``None`` where that run fails), ``constraints`` (one ``{"constraint", "value",
+    "satisfied"}`` per constraint, at the best point), ``simulations``,
+    ``failed_simulations``, ``local_runs`` (Nelder–Mead runs) and ``seed``. ``params`` holds
+    every parameter at the best point; ``history`` every simulation in order, as a pandas
+    DataFrame with the columns of ``history.csv`` (``vibrobot optimize --out DIR``).
+    """
+
+    def __init__(self, fields: Dict[str, Any], keys: List[str], params: Params):
+        stages, columns = fields.pop("history")
+        self._fields = fields
+        self._keys = keys
+        self._stages = stages
+        self._columns = [np.frombuffer(c, dtype=np.float64) for c in columns]
+        self.params = params
+        self.constraints = [
+            {"constraint": c, "value": v, "satisfied": ok} for c, v, ok in fields["constraints"]
+        ]
+        for k, v in fields.items():
+            if k != "constraints":
+                setattr(self, k, v)
+
+    def summary(self) -> Dict[str, Any]:
+        """The object ``vibrobot optimize --json`` prints, field for field (non-finite numbers
+        as ``None``, as JSON has no such numbers)."""
+
+        def number(v: Any) -> Any:
+            return v if not isinstance(v, float) or math.isfinite(v) else None
+
+        out: Dict[str, Any] = {}
+        for k, v in self._fields.items():
+            if k == "constraints":
+                v = [dict(c, value=None if c["value"] is None else number(c["value"]))
+                     for c in self.constraints]
+            elif isinstance(v, dict):
+                v = {kk: number(vv) for kk, vv in v.items()}
+            out[k] = number(v)
+        return out
+
+    @property
+    def history(self):
+        """Every simulation of the search, in order (needs pandas): ``simulation`` (from 1),
+        ``stage`` (``initial`` or ``local<k>``), the varied parameters, the objective, the
+        ``violation``, ``feasible`` (0 or 1) and ``best_<objective>``, the best feasible value
+        so far (NaN before the first feasible point)."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("Optimum.history needs pandas: pip install pandas") from e
+        *xs, objective, violation, best = self._columns
+        name = self.objective_name
+        data: Dict[str, Any] = {
+            "simulation": np.arange(1, len(self._stages) + 1, dtype=np.int64),
+            "stage": np.asarray(self._stages, dtype=object),
+        }
+        data.update(zip(self._keys, xs))
+        data[name] = objective
+        data["violation"] = violation
+        data["feasible"] = (violation == 0.0).astype(np.int64)
+        data[f"best_{name}"] = best
+        return pd.DataFrame(data)
+
+    def __repr__(self) -> str:
+        point = ", ".join(f"{k}={v!r}" for k, v in self.best.items())
+        state = "feasible" if self.feasible else f"infeasible, violation {self.violation}"
+        return (
+            f"Optimum({point}: {self.objective_name} = {self.objective} ({self.sense}d), "
+            f"{state}, {self.simulations} simulations)"
+        )
+
+
+def _ranges(vary: Mapping[str, Any], fixed: Mapping[str, Any]) -> List[str]:
+    """``{key: (lo, hi)}`` as the core's ``KEY=LO:HI`` ranges (shortest round-trip numbers)."""
+    if not isinstance(vary, Mapping) or len(vary) == 0:
+        raise _error("vary", "vary must be a non-empty dict {key: (lo, hi)}")
+    specs = []
+    for key, bounds in vary.items():
+        if key in fixed:
+            raise _error(key, f"`{key}` is both varied and a fixed parameter: a key is either varied or set")
+        try:
+            lo, hi = bounds
+        except (TypeError, ValueError):
+            raise _error("vary", f"vary[{key!r}] = {bounds!r} must be a pair (lo, hi)") from None
+        lo, hi = _number(key, lo), _number(key, hi)
+        specs.append(f"{key}={lo!r}:{hi!r}")
+    return specs
+
+
+def optimize(
+    vary: Mapping[str, Tuple[float, float]],
+    params: Optional[Params] = None,
+    *,
+    objective: str = "steady_speed",
+    sense: Optional[str] = None,
+    constraints: Union[str, Sequence[str]] = (),
+    budget: int = 1000,
+    seed: int = 1,
+    steady_periods: Optional[int] = None,
+    threads: Optional[int] = None,
+    **fixed: float,
+) -> Optimum:
+    """Search a box of parameters for the best run under constraints, as ``vibrobot optimize``.
+
+    ``vary`` maps each varied parameter to its range (``{"F": (50, 300), "omega": (10, 60)}``);
+    ``params`` and the keyword parameters ``fixed`` set the others (a key is either varied or
+    fixed). ``objective`` is any measurement of :func:`simulate`, ``efficiency``,
+    ``cost_of_transport``, ``mean_power`` or a parameter; ``sense`` is ``"maximize"`` (the
+    default, except for ``cost_of_transport``) or ``"minimize"``. ``constraints`` are
+    ``"KEY<=VALUE"`` or ``"KEY>=VALUE"`` over the same names (``"max_rel_disp<=0.05"``,
+    ``"F<=150"``). The search — a Latin hypercube of half the ``budget``, then Nelder–Mead runs
+    from its best points, feasibility first — uses at most ``budget`` simulations, is the same
+    for the same ``seed``, and runs its batches on ``threads`` worker threads (default one per
+    core) with the GIL released.
+
+    Returns an :class:`Optimum`, also where no point satisfies the constraints (then
+    ``feasible`` is false and ``best`` is the least-violating point); bad input raises
+    :class:`ParameterError` naming the argument, and a box where every simulation fails raises
+    :class:`SimulationError`.
+    """
+    specs = _ranges(vary, fixed)
+    base = _merge_params(params, fixed)
+    if isinstance(constraints, str):
+        constraints = [constraints]
+    if not all(isinstance(c, str) for c in constraints):
+        raise _error("constraints", f"constraints must be strings KEY<=VALUE or KEY>=VALUE, not {constraints!r}")
+    if sense is not None and not isinstance(sense, str):
+        raise _error("sense", f"option `sense` = {sense!r} is not allowed: expected \"maximize\" or \"minimize\"")
+    if not isinstance(objective, str):
+        raise _error("objective", f"option `objective` = {objective!r} is not allowed: expected a name")
+    fields = _core.optimize_run(
+        base,
+        specs,
+        objective,
+        sense,
+        list(constraints),
+        _option("budget", budget, int),
+        _option("seed", seed, int),
+        _option("steady_periods", steady_periods, int),
+        _option("threads", threads, int),
+    )
+    best = Params(**dict(base)).replace(**fields["best"])
+    return Optimum(fields, list(fields["best"].keys()), best)

@@ -1,6 +1,6 @@
 """Type stubs of the vibrobot package (see ``vibrobot/__init__.py`` for the documentation)."""
 
-from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -124,3 +124,38 @@ def sweep(
     """A pandas DataFrame with the columns of ``vibrobot sweep``'s CSV."""
 
 def grid_size(grid: GridSpec) -> int: ...
+
+class Optimum:
+    """The outcome of :func:`optimize`: the best point found and how the search got there."""
+
+    best: Dict[str, float]
+    objective: float
+    objective_name: str
+    sense: str
+    feasible: bool
+    violation: float
+    measurements: Optional[Dict[str, Any]]
+    constraints: List[Dict[str, Any]]
+    simulations: int
+    failed_simulations: int
+    local_runs: int
+    seed: int
+    params: Params
+    @property
+    def history(self) -> Any:
+        """A pandas DataFrame with the columns of ``history.csv``."""
+    def summary(self) -> Dict[str, Any]: ...
+
+def optimize(
+    vary: Mapping[str, Tuple[float, float]],
+    params: Optional[Params] = None,
+    *,
+    objective: str = "steady_speed",
+    sense: Optional[str] = None,
+    constraints: Union[str, Sequence[str]] = (),
+    budget: int = 1000,
+    seed: int = 1,
+    steady_periods: Optional[int] = None,
+    threads: Optional[int] = None,
+    **fixed: float,
+) -> Optimum: ...

@@ -8,7 +8,6 @@ use std::time::Instant;
 
 use anyhow::Context;
 use rayon::prelude::*;
-use vibrobot_core::error::Num;
 use vibrobot_core::optimise::{
     self, Assessment, Constraint, Objective, Outcome, Problem, Range, Sense, Settings, Stage,
 };
@@ -90,23 +89,11 @@ fn problem(args: &OptimizeArgs) -> Result<(Problem, Settings), Failure> {
     let problem = Problem::new(base, ranges, objective, constraints, options).map_err(input)?;
     // Every corner of the box must be a valid run (for example, enough periods for
     // --steady-periods at the lowest frequency and the shortest run).
-    let d = problem.ranges.len();
-    if d <= 12 {
-        for corner in 0..1u32 << d {
-            let x: Vec<f64> = problem
-                .ranges
-                .iter()
-                .enumerate()
-                .map(|(k, r)| if corner >> k & 1 == 0 { r.lo } else { r.hi })
-                .collect();
-            let p = problem.params_at(&x).map_err(input)?;
-            options.validate(&p).map_err(|e| {
-                input(anyhow::Error::new(e).context(format!(
-                    "at the corner {} of the search box",
-                    point_text(&problem, &x)
-                )))
-            })?;
-        }
+    if let Some((x, e)) = problem.invalid_corner() {
+        return Err(input(anyhow::Error::new(e).context(format!(
+            "at the corner {} of the search box",
+            problem.point_text(&x)
+        ))));
     }
     let settings = Settings {
         budget: args.budget,
@@ -114,17 +101,6 @@ fn problem(args: &OptimizeArgs) -> Result<(Problem, Settings), Failure> {
         ..Settings::default()
     };
     Ok((problem, settings))
-}
-
-/// `KEY = value, …` for a point.
-fn point_text(problem: &Problem, x: &[f64]) -> String {
-    problem
-        .ranges
-        .iter()
-        .zip(x)
-        .map(|(r, v)| format!("{} = {}", r.key, Num(*v)))
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 /// Run `vibrobot optimize`.
@@ -189,7 +165,7 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
         return Err(Failure::Run(anyhow::anyhow!(
             "every one of the {} simulations failed; at {}: {e}",
             outcome.trials.len(),
-            point_text(&problem, &best.x)
+            problem.point_text(&best.x)
         )));
     }
     if args.json {
@@ -251,7 +227,7 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
             "no point of the box satisfies the constraints in {} simulations; the least-violating \
              point found is {} (total violation {:.4})",
             outcome.trials.len(),
-            point_text(&problem, &best.x),
+            problem.point_text(&best.x),
             best.assessment.violation
         )));
     }

@@ -987,6 +987,10 @@ impl Constraint {
     }
 }
 
+/// Most varied parameters whose box [`Problem::invalid_corner`] checks corner by corner
+/// (4,096 corners).
+pub const MAX_CHECKED_CORNERS: usize = 12;
+
 /// The robot as an optimisation problem: base parameters, the varied ranges, the objective,
 /// the constraints and how each point is simulated.
 #[derive(Clone, Debug, PartialEq)]
@@ -1033,6 +1037,41 @@ impl Problem {
     /// The box of the ranges.
     pub fn bounds(&self) -> Vec<(f64, f64)> {
         self.ranges.iter().map(|r| (r.lo, r.hi)).collect()
+    }
+
+    /// `KEY = value, …` for point `x` (one value per range), values in their shortest
+    /// round-trip form.
+    pub fn point_text(&self, x: &[f64]) -> String {
+        self.ranges
+            .iter()
+            .zip(x)
+            .map(|(r, v)| format!("{} = {}", r.key, crate::error::Num(*v)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
+    /// The first corner of the box (for up to [`MAX_CHECKED_CORNERS`] varied parameters)
+    /// whose run the parameters or the run options refuse, with the reason: for example too few
+    /// excitation periods for the steady-speed window at the lowest frequency and the shortest
+    /// run. A front end refuses such a box up front instead of finding out point by point.
+    pub fn invalid_corner(&self) -> Option<(Vec<f64>, ParamError)> {
+        let d = self.ranges.len();
+        if d > MAX_CHECKED_CORNERS {
+            return None;
+        }
+        (0..1u32 << d).find_map(|corner| {
+            let x: Vec<f64> = self
+                .ranges
+                .iter()
+                .enumerate()
+                .map(|(k, r)| if corner >> k & 1 == 0 { r.lo } else { r.hi })
+                .collect();
+            let refused = self
+                .params_at(&x)
+                .and_then(|p| self.options.validate(&p))
+                .err()?;
+            Some((x, refused))
+        })
     }
 
     /// The parameters at point `x` (one value per range).
@@ -1480,5 +1519,43 @@ mod tests {
         )
         .unwrap_err();
         assert_eq!(e, OptimiseError::DuplicateRange { key: "F" });
+    }
+
+    #[test]
+    fn a_box_whose_corner_cannot_run_is_found_before_the_search() {
+        // A 5 s run at ω = 1 rad/s holds no whole period (6.28 s): 4 steady periods are
+        // impossible there, at the corner ω = 1 (whatever F), and possible everywhere at
+        // ω ≥ 6 rad/s (23.9 periods at 30 rad/s, 4.8 at 6).
+        let problem = |omega: &str| {
+            Problem::new(
+                Params::default(),
+                vec![
+                    Range::parse("F=50:300").unwrap(),
+                    Range::parse(omega).unwrap(),
+                ],
+                Objective::parse("steady_speed", None).unwrap(),
+                vec![],
+                RunOptions {
+                    steady_periods: Some(4),
+                    ..RunOptions::default()
+                },
+            )
+            .unwrap()
+        };
+        let bad = problem("omega=1:30");
+        let (x, e) = bad.invalid_corner().unwrap();
+        assert_eq!(x, [50.0, 1.0]);
+        assert!(
+            matches!(
+                e,
+                ParamError::BadOption {
+                    name: "steady-periods",
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert_eq!(bad.point_text(&x), "F = 50, omega = 1");
+        assert_eq!(problem("omega=6:30").invalid_corner(), None);
     }
 }

@@ -1,8 +1,9 @@
 //! `vibrobot._core`: the Python extension module behind the `vibrobot` package.
 //!
 //! Thin on purpose: keyword arguments become [`Params`] through [`Params::set`] (whose errors
-//! name the key), runs go to [`vibrobot_core::simulate_with_stats`] and sweep points to
-//! [`vibrobot_core::simulate`], and the results come back as plain Python objects: dicts of
+//! name the key), runs go to [`vibrobot_core::simulate_with_stats`], sweep points to
+//! [`vibrobot_core::simulate`] and searches to [`vibrobot_core::optimise::search`] over an
+//! [`vibrobot_core::optimise::Problem`], and the results come back as plain Python objects: dicts of
 //! measurements and columns of native-endian `float64` bytes that the pure-Python layer
 //! (`python/vibrobot/__init__.py`) wraps in numpy arrays and pandas DataFrames without a copy
 //! per element. The GIL is released while the core computes.
@@ -18,6 +19,9 @@ use pyo3::types::{PyBytes, PyDict};
 use rayon::prelude::*;
 use vibrobot_core::integrate::{EventDriven, MoreauJean};
 use vibrobot_core::model::two_mass::{Mode, DIM, U, V2, W, X2};
+use vibrobot_core::optimise::{
+    self, Constraint, Objective, OptimiseError, Problem, Range, Sense, Settings, Stage,
+};
 use vibrobot_core::params::{self, PARAMS};
 use vibrobot_core::record::Recorder;
 use vibrobot_core::sweep::{column_names, panic_status, status};
@@ -47,15 +51,19 @@ fn param_error(py: Python<'_>, field: &str, message: String) -> PyErr {
     err
 }
 
-fn from_param_error(py: Python<'_>, e: &ParamError) -> PyErr {
-    let field = match e {
+/// The parameter key or keyword argument a [`ParamError`] is about.
+fn param_field(e: &ParamError) -> String {
+    match e {
         ParamError::UnknownKey { key } => key.clone(),
         ParamError::OutOfDomain { key, .. } => key.to_string(),
         // Options are spelled as on the command line (`steady-periods`); Python spells them
         // as keyword arguments.
         ParamError::BadOption { name, .. } => name.replace('-', "_"),
-    };
-    param_error(py, &field, e.to_string())
+    }
+}
+
+fn from_param_error(py: Python<'_>, e: &ParamError) -> PyErr {
+    param_error(py, &param_field(e), e.to_string())
 }
 
 fn from_sim_error(py: Python<'_>, e: &SimError) -> PyErr {
@@ -218,6 +226,35 @@ fn simulate_run<'py>(
     Ok((d, trajectory))
 }
 
+/// `threads` as a worker count: at least one (`None`: rayon's global pool, one per core).
+fn check_threads(py: Python<'_>, threads: Option<usize>) -> PyResult<()> {
+    if threads == Some(0) {
+        return Err(param_error(
+            py,
+            "threads",
+            "option `threads` = 0 is not allowed: use at least 1 thread".to_string(),
+        ));
+    }
+    Ok(())
+}
+
+/// `work` with the GIL released, its parallel loops on `threads` worker threads (a pool of its
+/// own) or on rayon's global pool (`None`).
+fn on_threads<T: Send>(
+    py: Python<'_>,
+    threads: Option<usize>,
+    work: impl FnOnce() -> T + Send,
+) -> PyResult<T> {
+    py.detach(|| match threads {
+        None => Ok(work()),
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map(|pool| pool.install(work)),
+    })
+    .map_err(|e| SimulationError::new_err(format!("cannot start the worker threads: {e}")))
+}
+
 /// The outcome of one sweep point: its measurements, or the reason it has none.
 fn evaluate_point(
     axes: &[(&'static str, Vec<f64>)],
@@ -311,13 +348,7 @@ fn sweep_points<'py>(
         }
         None => (0..total).collect(),
     };
-    if threads == Some(0) {
-        return Err(param_error(
-            py,
-            "threads",
-            "option `threads` = 0 is not allowed: use at least 1 thread".to_string(),
-        ));
-    }
+    check_threads(py, threads)?;
     let options = RunOptions {
         steady_periods,
         ..RunOptions::default()
@@ -328,15 +359,7 @@ fn sweep_points<'py>(
             .map(|&i| evaluate_point(&checked, &base, &options, i))
             .collect()
     };
-    let outcomes = py
-        .detach(|| match threads {
-            None => Ok(run()),
-            Some(n) => rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map(|pool| pool.install(run)),
-        })
-        .map_err(|e| SimulationError::new_err(format!("cannot start the worker threads: {e}")))?;
+    let outcomes = on_threads(py, threads, run)?;
 
     let names = column_names(checked.iter().map(|(k, _)| *k));
     let n_fields = names.len() - checked.len() - 1;
@@ -368,6 +391,209 @@ fn sweep_points<'py>(
     Ok((names, columns, statuses))
 }
 
+/// The keyword argument an [`OptimiseError`] is about.
+fn optimise_field(e: &OptimiseError) -> &'static str {
+    match e {
+        OptimiseError::RangeSyntax { .. }
+        | OptimiseError::EmptyRange { .. }
+        | OptimiseError::RangeDomain { .. }
+        | OptimiseError::RangeKey { .. }
+        | OptimiseError::DuplicateRange { .. }
+        | OptimiseError::NoRange => "vary",
+        OptimiseError::UnknownQuantity { context, .. } if context.is_empty() => "objective",
+        OptimiseError::UnknownQuantity { .. }
+        | OptimiseError::ConstraintSyntax { .. }
+        | OptimiseError::ConstraintBound { .. } => "constraints",
+        OptimiseError::Budget { .. } | OptimiseError::Initial { .. } => "budget",
+    }
+}
+
+fn from_optimise_error(py: Python<'_>, e: &OptimiseError) -> PyErr {
+    param_error(py, optimise_field(e), e.to_string())
+}
+
+/// Search the box `vary` (`KEY=LO:HI` ranges) over `base` for the best `objective` under
+/// `constraints` (`KEY<=VALUE`, `KEY>=VALUE`), as `vibrobot optimize --json`, the batches
+/// simulated on `threads` worker threads with the GIL released. Returns a dict: the best
+/// point, its objective, sense, feasibility and violation, the measurements of the best point
+/// (`None` where its run fails), each constraint's value there, the counts of simulations,
+/// failures and Nelder–Mead runs, and the history (stages, then one float64 column each for
+/// the varied parameters, the objective, the violation and the best feasible objective so far,
+/// NaN before the first feasible point).
+#[pyfunction]
+#[pyo3(signature = (base, vary, objective, sense, constraints, budget, seed, steady_periods, threads))]
+#[allow(clippy::too_many_arguments)]
+fn optimize_run<'py>(
+    py: Python<'py>,
+    base: Vec<(String, f64)>,
+    vary: Vec<String>,
+    objective: &str,
+    sense: Option<&str>,
+    constraints: Vec<String>,
+    budget: usize,
+    seed: u64,
+    steady_periods: Option<u32>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let base = params_from(py, &base)?;
+    let optimise_err = |e: OptimiseError| from_optimise_error(py, &e);
+    let ranges = vary
+        .iter()
+        .map(|s| Range::parse(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(optimise_err)?;
+    let sense = match sense {
+        None => None,
+        Some("maximize") => Some(Sense::Maximize),
+        Some("minimize") => Some(Sense::Minimize),
+        Some(other) => {
+            return Err(param_error(
+                py,
+                "sense",
+                format!(
+                "option `sense` = {other:?} is not allowed: expected \"maximize\" or \"minimize\""
+            ),
+            ))
+        }
+    };
+    let objective = Objective::parse(objective, sense).map_err(optimise_err)?;
+    let constraints = constraints
+        .iter()
+        .map(|c| c.parse::<Constraint>())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(optimise_err)?;
+    check_threads(py, threads)?;
+    let options = RunOptions {
+        steady_periods,
+        ..RunOptions::default()
+    };
+    let problem =
+        Problem::new(base, ranges, objective, constraints, options).map_err(optimise_err)?;
+    if let Some((x, e)) = problem.invalid_corner() {
+        let message = format!(
+            "at the corner {} of the search box: {e}",
+            problem.point_text(&x)
+        );
+        return Err(param_error(py, &param_field(&e), message));
+    }
+    let settings = Settings {
+        budget,
+        seed,
+        ..Settings::default()
+    };
+    let solve = || {
+        optimise::search(
+            &problem.bounds(),
+            problem.objective.sense,
+            &settings,
+            |xs| xs.par_iter().map(|x| problem.evaluate(x)).collect(),
+        )
+    };
+    let outcome = on_threads(py, threads, solve)?.map_err(optimise_err)?;
+    let best = outcome.best();
+    // The best point's measurements from running it again (runs are deterministic), with the
+    // integrator's statistics, as `vibrobot optimize --json` reports them.
+    let best_params = problem
+        .params_at(&best.x)
+        .map_err(|e| from_param_error(py, &e))?;
+    let rerun = py.detach(|| simulate_with_stats(&best_params, &problem.options, &mut ()));
+    let failed = outcome
+        .trials
+        .iter()
+        .filter(|t| t.assessment.violation == f64::INFINITY)
+        .count();
+    if let Err(e) = &rerun {
+        if failed == outcome.trials.len() {
+            return Err(SimulationError::new_err(format!(
+                "every one of the {} simulations failed; at {}: {e}",
+                failed,
+                problem.point_text(&best.x)
+            )));
+        }
+    }
+    let d = PyDict::new(py);
+    let point = PyDict::new(py);
+    for (r, v) in problem.ranges.iter().zip(&best.x) {
+        point.set_item(r.key, v)?;
+    }
+    d.set_item("best", point)?;
+    d.set_item("objective", best.assessment.objective)?;
+    d.set_item("objective_name", problem.objective.quantity.name())?;
+    d.set_item(
+        "sense",
+        match problem.objective.sense {
+            Sense::Maximize => "maximize",
+            Sense::Minimize => "minimize",
+        },
+    )?;
+    d.set_item("feasible", best.assessment.feasible())?;
+    d.set_item("violation", best.assessment.violation)?;
+    let summary = rerun.ok();
+    match &summary {
+        Some((s, stats)) => {
+            let m = measurements(py, s)?;
+            m.set_item("method", "event")?;
+            m.set_item("steps", stats.steps)?;
+            m.set_item("rejected_steps", stats.rejected)?;
+            d.set_item("measurements", m)?;
+        }
+        None => d.set_item("measurements", py.None())?,
+    }
+    let constraint_rows: Vec<(String, Option<f64>, bool)> = problem
+        .constraints
+        .iter()
+        .map(|c| {
+            let value = summary
+                .as_ref()
+                .map(|(s, _)| c.quantity.value(&best_params, s));
+            let satisfied = value.is_some_and(|v| c.violation(v) == 0.0);
+            (c.to_string(), value, satisfied)
+        })
+        .collect();
+    d.set_item("constraints", constraint_rows)?;
+    d.set_item("simulations", outcome.trials.len())?;
+    d.set_item("failed_simulations", failed)?;
+    d.set_item("local_runs", outcome.local_runs)?;
+    d.set_item("seed", seed)?;
+    let stages: Vec<String> = outcome
+        .trials
+        .iter()
+        .map(|t| match t.stage {
+            Stage::Initial => "initial".to_string(),
+            Stage::Local(k) => format!("local{k}"),
+        })
+        .collect();
+    let mut columns: Vec<Bound<'py, PyBytes>> = (0..problem.ranges.len())
+        .map(|k| {
+            let xs: Vec<f64> = outcome.trials.iter().map(|t| t.x[k]).collect();
+            f64_bytes(py, &xs)
+        })
+        .collect();
+    let trials = &outcome.trials;
+    columns.push(f64_bytes(
+        py,
+        &trials
+            .iter()
+            .map(|t| t.assessment.objective)
+            .collect::<Vec<_>>(),
+    ));
+    columns.push(f64_bytes(
+        py,
+        &trials
+            .iter()
+            .map(|t| t.assessment.violation)
+            .collect::<Vec<_>>(),
+    ));
+    let best_so_far: Vec<f64> = outcome
+        .best_so_far()
+        .iter()
+        .map(|b| b.unwrap_or(f64::NAN))
+        .collect();
+    columns.push(f64_bytes(py, &best_so_far));
+    d.set_item("history", (stages, columns))?;
+    Ok(d)
+}
+
 /// Names of the measurements that are counts (integers), in column order.
 #[pyfunction]
 fn count_fields() -> Vec<&'static str> {
@@ -391,5 +617,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_points, m)?)?;
     m.add_function(wrap_pyfunction!(count_fields, m)?)?;
+    m.add_function(wrap_pyfunction!(optimize_run, m)?)?;
     Ok(())
 }
