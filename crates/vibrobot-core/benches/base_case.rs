@@ -10,7 +10,7 @@ use vibrobot_core::integrate::{EventDriven, MoreauJean};
 use vibrobot_core::model::two_mass::{Mode, TwoMass, DIM};
 use vibrobot_core::model::{ClosedForm, ClosedSegment, GuardBounds, HybridModel};
 use vibrobot_core::observe::{Flow, Observer, Piece};
-use vibrobot_core::{simulate, Method, Params, RunOptions};
+use vibrobot_core::{simulate, simulate_with_stats, Method, Params, RunOptions};
 
 fn options(method: Method) -> RunOptions {
     RunOptions {
@@ -70,50 +70,80 @@ impl Observer<DIM, Mode> for Segments {
     }
 }
 
+/// Replays `pieces` (recorded from a run of `p`): each segment built from its recorded start
+/// state and its first crossing found, as the run does; returns the number of guard
+/// evaluations and each segment's end.
+fn search_segments(
+    model: &TwoMass,
+    p: &Params,
+    pieces: &[(f64, f64, [f64; DIM], Mode)],
+    seg: &mut <TwoMass as ClosedForm<DIM>>::Segment,
+    work: &mut [GuardBounds; 2],
+    ends: &mut Vec<f64>,
+) -> u64 {
+    ends.clear();
+    // As the run: a segment may end at its own start unless the last one did so at that
+    // instant.
+    let (mut evals, mut ended_at_start) = (0, None);
+    for (t0, _, x0, mode) in pieces {
+        let t0 = black_box(*t0);
+        assert!(model.closed_segment(t0, x0, *mode, seg));
+        let start = Start {
+            probe: PROBE * model.max_step(*mode),
+            may_end_at_start: ended_at_start != Some(t0),
+        };
+        let crossing = first_crossing(&*seg, t0, p.t_end, start, work, &mut evals);
+        ended_at_start = crossing.filter(|c| c.t == t0).map(|c| c.t);
+        let end = crossing.map_or(p.t_end, |c| c.t);
+        model.segment_ended(seg, end);
+        ends.push(end);
+    }
+    evals
+}
+
 /// Where a closed-form run's time goes, in tiers measured side by side on the base case's own
 /// 167 segments (recorded once from a run):
 ///
 /// * `whole run`: [`simulate`];
-/// * `segments built and searched`: each segment built from its recorded start state and its
-///   first crossing found, as the run does (the same 514 evaluations, the same crossing times)
-///   but without the transitions, end states and measurements;
+/// * `segments built and searched`: [`search_segments`], checked to make the run's 514
+///   evaluations and to end every segment where the run did, but without the transitions, end
+///   states and measurements;
 /// * `segments built, evaluations past the start/k`: each segment built and its guards
 ///   evaluated at its start, then `k` more times inside it — the last at its end, which keeps
 ///   the drive's phase for the next segment as the run does — each evaluation after the last
 ///   one's values, as in a search, but with no search between them. A certified search needs at
-///   least one evaluation past a segment's start (the run makes 2.08 on the mean): `k = 1, 2`
-///   are the floor of any search on these closed forms.
+///   least one evaluation past a segment's start (`k = 1`, the floor of any search on these
+///   closed forms); the run makes 2.08 on the mean.
 fn floor(c: &mut Criterion) {
     let p = Params::default();
     let model = TwoMass::new(&p);
     let mut recorded = Segments::default();
-    simulate(&p, &RunOptions::default(), &mut recorded).unwrap();
+    let (_, stats) = simulate_with_stats(&p, &RunOptions::default(), &mut recorded).unwrap();
     let pieces = recorded.0;
+    let mut seg = <TwoMass as ClosedForm<DIM>>::Segment::default();
+    let mut work: [GuardBounds; 2] = Default::default();
+    let mut ends = Vec::with_capacity(pieces.len());
+    let evals = search_segments(&model, &p, &pieces, &mut seg, &mut work, &mut ends);
+    assert_eq!(
+        evals, stats.closed_form_evals,
+        "the replay makes the run's evaluations"
+    );
+    for ((_, t1, _, _), end) in pieces.iter().zip(&ends) {
+        assert_eq!(
+            t1.to_bits(),
+            end.to_bits(),
+            "the replay ends each segment where the run did"
+        );
+    }
     let mut group = c.benchmark_group("floor");
     let closed = options(Method::EventDriven(EventDriven::default()));
     group.bench_function("whole run", |b| {
         b.iter(|| simulate(black_box(&p), &closed, &mut ()).unwrap())
     });
-    let mut seg = <TwoMass as ClosedForm<DIM>>::Segment::default();
-    let mut work: [GuardBounds; 2] = Default::default();
     group.bench_function("segments built and searched", |b| {
-        b.iter(|| {
-            let (mut evals, mut ended) = (0, f64::NAN);
-            for (t0, _, x0, mode) in &pieces {
-                let t0 = black_box(*t0);
-                assert!(model.closed_segment(t0, x0, *mode, &mut seg));
-                let start = Start {
-                    probe: PROBE * model.max_step(*mode),
-                    may_end_at_start: ended != t0,
-                };
-                let crossing = first_crossing(&seg, t0, p.t_end, start, &mut work, &mut evals);
-                ended = crossing.map_or(p.t_end, |c| c.t);
-                model.segment_ended(&seg, ended);
-            }
-            evals
-        })
+        b.iter(|| search_segments(&model, &p, &pieces, &mut seg, &mut work, &mut ends))
     });
-    for evals in [0usize, 1, 2] {
+    for evals in [1usize, 2] {
         let mut gb = GuardBounds::default();
         group.bench_function(
             BenchmarkId::new("segments built, evaluations past the start", evals),
@@ -131,9 +161,7 @@ fn floor(c: &mut Criterion) {
                             seg.guards(t, &mut gb);
                             acc += gb.g[0];
                         }
-                        if evals > 0 {
-                            model.segment_ended(&seg, *t1);
-                        }
+                        model.segment_ended(&seg, *t1);
                     }
                     acc
                 })

@@ -265,9 +265,28 @@ fn a_drive_below_the_body_breakaway_force_moves_nothing_and_costs_one_evaluation
     // Just above the bound the body breaks away once per period: 97 segments, the same on
     // both paths.
     let p = params(&[("F", 0.416926)]);
-    let [closed, numeric] = both_paths().map(|(_, o)| run(&p, &o));
-    assert_eq!((closed.segments, numeric.segments), (97, 97));
-    assert!((closed.max_rel_disp - numeric.max_rel_disp).abs() < 1e-12);
+    let [on_closed, on_numeric] = both_paths().map(|(_, o)| run(&p, &o));
+    assert_eq!((on_closed.segments, on_numeric.segments), (97, 97));
+    assert!((on_closed.max_rel_disp - on_numeric.max_rel_disp).abs() < 1e-12);
+    // With the spring preloaded (u0 = x1_0 = 2 mm, c·u0 = 0.2 N) the holding force
+    // T12 = 0.2 − F·sin θ is no longer centred on zero. For F = 0.1 N it stays inside ±b12:
+    // nothing moves, one evaluation. For F = 0.3 N it reaches +b12 = 0.417 N where
+    // sin θ = −0.72, in the first period, and the body breaks away, while the other guard,
+    // b12 + T12 ≥ b12 + 0.2 − 0.3 > 0, is never followed. Both paths agree on all that follows.
+    let held = params(&[("F", 0.1), ("x1_0", 0.002)]);
+    let (s, stats) = simulate_with_stats(&held, &closed(), &mut ()).unwrap();
+    assert_eq!((s.x1_end, s.x2_end, s.segments), (0.002, 0.0, 1));
+    assert_eq!(stats.closed_form_evals, 1);
+    let p = params(&[("F", 0.3), ("x1_0", 0.002)]);
+    let [on_closed, on_numeric] = both_paths().map(|(_, o)| run(&p, &o));
+    assert!(
+        on_closed.segments > 10,
+        "the body moves: {}",
+        on_closed.segments
+    );
+    assert_eq!(on_closed.segments, on_numeric.segments);
+    assert!((on_closed.x1_end - on_numeric.x1_end).abs() < 1e-9);
+    assert!((on_closed.x2_end - on_numeric.x2_end).abs() < 1e-9);
 }
 
 #[test]

@@ -76,7 +76,8 @@ const ULPS: f64 = 4.0;
 /// the lower parabola.
 ///
 /// The formula also covers `K = 0` (the line's root `g/−g'`, bit for bit, or `+∞`); a guard
-/// that is exactly zero and constant gives NaN, which no comparison takes for a step.
+/// that is exactly zero and constant, or one the model reports as never crossing (`g = +∞`,
+/// no rate, no curvature: `0·∞`), gives NaN, which no comparison takes for a step.
 #[inline]
 fn safe_step(g: f64, dg: f64, k: f64) -> f64 {
     let root = (dg * dg + 2.0 * k * g).sqrt();

@@ -233,14 +233,18 @@ impl ClosedForm<DIM> for TwoMass {
 }
 
 /// Whether the stuck body's guards `b12 − T12` and `b12 + T12`, `T12 = hold0 − F·sin θ`, are
-/// positive for all time: each is a constant plus one tone, so its least value over every
+/// positive for all time: each is a constant plus one tone (`hold0` is constant while the body
+/// sticks: `u` frozen, `w = 0`, the ground's force constant), so its least value over every
 /// phase is `b12 ∓ hold0 − |F|`. Where that is positive by more than the round-off of the
-/// guard's evaluation (a few ulps of its terms), the guard's computed values are positive too
-/// and it cannot end the segment. This spares the root search from following a guard that
-/// comes close to zero once per period (a drive just below the body's breakaway force): it
-/// would approach each near-touch with short steps, certified but many.
+/// guard's evaluation, the guard's computed values are positive too and it cannot end the
+/// segment. That round-off is below `8ε·(|b12| + |hold0| + |F|)`: three roundings of the
+/// guard's terms, and `|sin θ|` within a few ulps of 1 (the drive's phase is kept on the unit
+/// circle from segment to segment, [`TwoMass::remember_phase`]); the margin is eight times it.
+/// This spares the root search from following a guard that comes close to zero once per
+/// period (a drive just below the body's breakaway force): it would approach each near-touch
+/// with short steps, certified but many.
 fn body_guards_clear(b12: f64, hold0: f64, force: f64) -> [bool; 2] {
-    let margin = 8.0 * f64::EPSILON * (b12.abs() + hold0.abs() + force.abs());
+    let margin = 64.0 * f64::EPSILON * (b12.abs() + hold0.abs() + force.abs());
     [
         b12 - hold0 - force.abs() > margin,
         b12 + hold0 - force.abs() > margin,
@@ -473,6 +477,44 @@ mod tests {
     use crate::model::{Guards, HighBounds, HybridModel};
     use crate::params::Params;
 
+    /// With the spring preloaded, `hold0 = c·u0 = 0.2 N`, and `F = 0.3 N`, the stuck body's
+    /// guard `b12 + T12` never falls below `b12 + 0.2 − 0.3 = 0.317 N` and is reported clear;
+    /// `b12 − T12` reaches `b12 − 0.2 − 0.3 < 0` and is evaluated as the model's guard is.
+    #[test]
+    fn a_clear_lane_hides_only_a_guard_that_stays_positive() {
+        use super::super::G_BODY_STICK;
+        let model = TwoMass::new(&Params {
+            force: 0.3,
+            ..Params::default()
+        });
+        let mode = Mode {
+            ground: Contact::Stick,
+            body: Contact::Stick,
+            engaged: false,
+        };
+        let x0 = [0.002, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let mut seg = Segment::default();
+        assert!(model.closed_segment(0.0, &x0, mode, &mut seg));
+        let lane = |id: usize| seg.guard_ids().iter().position(|&k| k == id).unwrap();
+        let [lo, hi] = G_BODY_STICK.map(lane);
+        let period = 2.0 * std::f64::consts::PI / model.p.omega;
+        let mut least_hi = f64::INFINITY;
+        for i in 0..=1000 {
+            let t = period * i as f64 / 1000.0;
+            let (mut gb, mut g) = (GuardBounds::default(), Guards::default());
+            seg.guards(t, &mut gb);
+            let (mut x, mut dx) = ([0.0; DIM], [0.0; DIM]);
+            seg.state(t, &mut x);
+            model.rhs(t, &x, mode, &mut dx);
+            model.guards(t, &x, &dx, mode, &mut g);
+            assert_eq!(gb.g[hi], f64::INFINITY);
+            assert!((gb.g[lo] - g.g[G_BODY_STICK[0]]).abs() < 1e-15, "{t}");
+            least_hi = least_hi.min(g.g[G_BODY_STICK[1]]);
+        }
+        let b12 = model.b12;
+        assert!((least_hi - (b12 + 0.2 - 0.3)).abs() < 1e-6, "{least_hi}");
+    }
+
     /// A stuck body's guard is clear for all time only where its least value `b12 ∓ hold0 −
     /// |F|` is positive by more than round-off: not at the bound itself.
     #[test]
@@ -606,6 +648,11 @@ mod tests {
                         seg.high_bounds(&mut high);
                         for (i, &k) in ids.iter().enumerate() {
                             let (a, b) = (gb.g[i], g.g[k]);
+                            if a == f64::INFINITY {
+                                // A lane reported clear for the whole segment.
+                                assert!(b > 0.0, "{mode}: guard {k} reported clear: {b}");
+                                continue;
+                            }
                             {
                                 assert!(
                                     (a - b).abs() < 1e-9 * (1.0 + b.abs()),

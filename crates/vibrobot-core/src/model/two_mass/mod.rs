@@ -277,10 +277,17 @@ impl TwoMass {
     }
 
     /// Remember `(sin θ, cos θ)` at `t`, found without [`TwoMass::phase`] (rotated from a
-    /// nearby evaluation).
+    /// nearby evaluation), brought back to the unit circle.
+    ///
+    /// Each segment starts from the phase its predecessor ended with, so without a correction
+    /// the rounding of the rotations would accumulate in the modulus from segment to segment
+    /// (measured: `|s² + c² − 1|` up to 2,900 ε after 2,000 s). One Newton step for
+    /// `1/√(s² + c²)`, `k = (3 − s² − c²)/2`, leaves an error of `3δ²/2` for a modulus
+    /// error `δ` — round-off — and keeps `|sin θ| ≤ 1` to a few ulps over any run.
     #[inline]
     fn remember_phase(&self, t: f64, s: f64, c: f64) {
-        self.phase_memo.set((t, s, c));
+        let k = 1.5 - 0.5 * (s * s + c * c);
+        self.phase_memo.set((t, s * k, c * k));
     }
 
     /// The drive in force, the span's where it changes in time.
