@@ -16,6 +16,9 @@ The same simulator as the ``vibrobot`` command line, called from Python::
                              constraints=["max_rel_disp<=0.05"], budget=400)
     best.best, best.objective, best.history   # as ``vibrobot optimize --json`` and history.csv
 
+    drive = vibrobot.control(0.05)            # the (F, omega) for 0.05 m/s, as ``vibrobot control``
+    drive.F, drive.omega, drive.achieved_speed, drive.speed_map
+
 Parameters are keyword arguments with the keys of ``vibrobot params`` (``m M c c1 mu mu1 delta
 ratio F omega xi f1 f2 g x1_0 v1_0 x2_0 v2_0 t_end``), in SI units; :class:`Params` lists them
 with their defaults and units. Bad input raises :class:`ParameterError` (a ``ValueError``) whose
@@ -36,6 +39,7 @@ from ._core import ParameterError, SimulationError
 __version__ = _core.__version__
 
 __all__ = [
+    "Drive",
     "Optimum",
     "Params",
     "ParameterError",
@@ -44,6 +48,7 @@ __all__ = [
     "simulate",
     "sweep",
     "optimize",
+    "control",
     "MEASUREMENTS",
     "grid_size",
 ]
@@ -173,6 +178,11 @@ def _option(name: str, value: Any, kind: type) -> Any:
         return int(value)
     v = _number(name, value)
     return v
+
+
+def _number_or_none(v: Any) -> Any:
+    """``v``, or ``None`` where it is a non-finite float (JSON has no such numbers)."""
+    return None if isinstance(v, float) and not math.isfinite(v) else v
 
 
 class Run:
@@ -411,14 +421,11 @@ class Optimum:
         """The object ``vibrobot optimize --json`` prints, field for field (non-finite numbers
         as ``None``, as JSON has no such numbers)."""
 
-        def number(v: Any) -> Any:
-            return v if not isinstance(v, float) or math.isfinite(v) else None
-
+        number = _number_or_none
         out: Dict[str, Any] = {}
         for k, v in self._fields.items():
             if k == "constraints":
-                v = [dict(c, value=None if c["value"] is None else number(c["value"]))
-                     for c in self.constraints]
+                v = [dict(c, value=number(c["value"])) for c in self.constraints]
             elif isinstance(v, dict):
                 v = {kk: number(vv) for kk, vv in v.items()}
             out[k] = number(v)
@@ -527,3 +534,100 @@ def optimize(
     )
     best = Params(**dict(base)).replace(**fields["best"])
     return Optimum(fields, list(fields["best"].keys()), best)
+
+
+class Drive:
+    """The outcome of :func:`control`: the drive ``(F, omega)`` chosen for the target speed.
+
+    Attributes, as the fields of ``vibrobot control --json``: ``F`` (N), ``omega`` (rad/s),
+    ``target_speed``, ``predicted_speed`` (the map's, interpolated), ``achieved_speed`` (the
+    steady speed of the verifying run), ``relative_error`` (of the achieved speed; NaN for a
+    zero target), ``mean_power`` (W), ``prefer``, ``verifying_simulations`` and ``map`` (its
+    axes ``F`` and ``omega`` as ``(lo, hi, points)``, the ``reachable`` speeds and its
+    ``simulations``; not cached: ``cached`` false, ``cache_file`` None). ``params`` holds every
+    parameter with the chosen drive; ``speed_map`` the map as a pandas DataFrame.
+    """
+
+    def __init__(self, fields: Dict[str, Any], params: Params):
+        columns = fields.pop("speed_map")
+        self._fields = fields
+        self._columns = [np.frombuffer(c, dtype=np.float64) for c in columns]
+        self.params = params
+        for k, v in fields.items():
+            setattr(self, k, v)
+
+    def summary(self) -> Dict[str, Any]:
+        """The object ``vibrobot control --json`` prints (non-finite numbers as ``None``;
+        tuples as lists)."""
+        out = {k: _number_or_none(v) for k, v in self._fields.items()}
+        out["map"] = {
+            k: list(v) if isinstance(v, tuple) else v for k, v in self._fields["map"].items()
+        }
+        return out
+
+    @property
+    def speed_map(self):
+        """The speed map (needs pandas): one row per grid point, ``F`` varying fastest, with
+        columns ``F, omega, steady_speed, mean_power`` (NaN where a run failed) — the columns
+        of the CLI's cached map."""
+        try:
+            import pandas as pd
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("Drive.speed_map needs pandas: pip install pandas") from e
+        names = ("F", "omega", "steady_speed", "mean_power")
+        return pd.DataFrame(dict(zip(names, self._columns)))
+
+    def __repr__(self) -> str:
+        return (
+            f"Drive(F={self.F!r} N, omega={self.omega!r} rad/s: {self.achieved_speed} m/s "
+            f"for the target {self.target_speed} m/s)"
+        )
+
+
+def control(
+    target_speed: float,
+    params: Optional[Params] = None,
+    *,
+    vary: Optional[Mapping[str, Tuple[float, float]]] = None,
+    points: int = 41,
+    prefer: str = "min-force",
+    tolerance: float = 0.05,
+    steady_periods: Optional[int] = None,
+    threads: Optional[int] = None,
+    **fixed: float,
+) -> Drive:
+    """The drive ``(F, omega)`` that moves the robot at ``target_speed`` (steady speed, m/s), as
+    ``vibrobot control``.
+
+    A speed map of ``points`` per axis over the drive's ranges ``vary`` (``{"F": (lo, hi),
+    "omega": (lo, hi)}``; default F = 0..300 N, omega = 10..60 rad/s) is computed on
+    ``threads`` worker threads (default one per core) with the GIL released; the target's
+    contour is interpolated on it, the crossing ``prefer``\ red (``"min-force"`` or
+    ``"min-power"``) is verified by simulating it and refined where the run misses by more than
+    ``tolerance`` (relative). ``params`` and ``fixed`` set the other parameters; the drive's
+    ``F`` and ``omega`` are chosen, not fixed. The map is computed on every call (the CLI
+    caches it on disk): keep the :class:`Drive`, whose ``speed_map`` holds it.
+
+    Bad input, and a target outside the speeds the map reaches, raise :class:`ParameterError`
+    naming the argument; a target that no verified run reaches raises
+    :class:`SimulationError`.
+    """
+    for key in ("F", "omega"):
+        if key in fixed:
+            raise _error(key, f"`{key}` is varied by control, which chooses F and omega: give its range in vary")
+    specs = [] if vary is None else _ranges(vary, fixed)
+    base = _merge_params(params, fixed)
+    if not isinstance(prefer, str):
+        raise _error("prefer", f"option `prefer` = {prefer!r} is not allowed: expected \"min-force\" or \"min-power\"")
+    fields = _core.control_run(
+        base,
+        specs,
+        _option("points", points, int),
+        _number("target_speed", target_speed),
+        prefer,
+        _number("tolerance", tolerance),
+        _option("steady_periods", steady_periods, int),
+        _option("threads", threads, int),
+    )
+    chosen = Params(**dict(base)).replace(F=fields["F"], omega=fields["omega"])
+    return Drive(fields, chosen)

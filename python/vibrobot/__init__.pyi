@@ -159,3 +159,35 @@ def optimize(
     threads: Optional[int] = None,
     **fixed: float,
 ) -> Optimum: ...
+
+class Drive:
+    """The outcome of :func:`control`: the drive ``(F, omega)`` chosen for the target speed."""
+
+    F: float
+    omega: float
+    target_speed: float
+    predicted_speed: float
+    achieved_speed: float
+    relative_error: float
+    mean_power: float
+    prefer: str
+    verifying_simulations: int
+    map: Dict[str, Any]
+    params: Params
+    @property
+    def speed_map(self) -> Any:
+        """A pandas DataFrame: F, omega, steady_speed, mean_power."""
+    def summary(self) -> Dict[str, Any]: ...
+
+def control(
+    target_speed: float,
+    params: Optional[Params] = None,
+    *,
+    vary: Optional[Mapping[str, Tuple[float, float]]] = None,
+    points: int = 41,
+    prefer: str = "min-force",
+    tolerance: float = 0.05,
+    steady_periods: Optional[int] = None,
+    threads: Optional[int] = None,
+    **fixed: float,
+) -> Drive: ...

@@ -16,10 +16,12 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::ValueEnum;
 use rayon::prelude::*;
-use vibrobot_core::control::{Axis, Grid, MapPoint, Prefer, Solution, SpeedMap};
+use vibrobot_core::control::{
+    check_inputs, Axis, Grid, MapPoint, Prefer, Solution, SpeedMap, TRIES,
+};
 use vibrobot_core::optimise::Range;
 use vibrobot_core::params::Params;
-use vibrobot_core::{ParamError, RunOptions};
+use vibrobot_core::RunOptions;
 
 use crate::plot::{HeatMap, Level, Mark};
 use crate::scenario::{self, ScenarioArgs};
@@ -75,61 +77,25 @@ enum PreferArg {
     MinPower,
 }
 
-/// Candidates tried (each verified, and refined along its edge) before giving up.
-const TRIES: usize = 5;
-
 fn input(e: impl Into<anyhow::Error>) -> Failure {
     Failure::Input(e.into())
 }
 
 /// The grid from the `--vary` ranges (only F and omega) and `--points`.
 fn grid(args: &ControlArgs) -> Result<Grid, Failure> {
-    let n = args.points;
-    let mut force = Axis {
-        lo: 0.0,
-        hi: 300.0,
-        points: n,
-    };
-    let mut omega = Axis {
-        lo: 10.0,
-        hi: 60.0,
-        points: n,
-    };
-    let mut seen: Vec<&str> = Vec::new();
-    for spec in &args.vary {
-        let r = Range::parse(spec).map_err(input)?;
-        if seen.contains(&r.key) {
-            return Err(input(anyhow::anyhow!(
-                "parameter `{}` is varied twice",
-                r.key
-            )));
-        }
-        seen.push(r.key);
-        let axis = match r.key {
-            "F" => &mut force,
-            "omega" => &mut omega,
-            other => {
-                return Err(input(anyhow::anyhow!(
-                "`--vary {spec}`: control varies only the drive, `F` and `omega` (not `{other}`)"
-            )))
-            }
-        };
-        (axis.lo, axis.hi) = (r.lo, r.hi);
-    }
+    let ranges = args
+        .vary
+        .iter()
+        .map(|spec| Range::parse(spec))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(input)?;
     scenario::refuse_set_of_varied(
         &args.scenario.sets(),
         &["F", "omega"],
         "control, which chooses `F` and `omega` (give their ranges with `--vary KEY=LO:HI`)",
     )
     .map_err(input)?;
-    if !(2..=1000).contains(&n) {
-        return Err(input(ParamError::BadOption {
-            name: "points",
-            value: n as f64,
-            expected: "2 to 1000 grid points per axis".to_string(),
-        }));
-    }
-    Grid::new(force, omega).map_err(input)
+    Grid::of_ranges(&ranges, args.points).map_err(input)
 }
 
 /// Where the cache lives, if anywhere.
@@ -301,24 +267,7 @@ pub fn control(args: ControlArgs) -> Result<(), Failure> {
         steady_periods: args.scenario.steady_periods,
         ..RunOptions::default()
     };
-    // The steady-speed window must fit the lowest frequency.
-    options
-        .validate(&grid.params(&base, 0))
-        .map_err(|e| input(anyhow::Error::new(e).context("at the lowest frequency of the map")))?;
-    if !(args.tolerance > 0.0 && args.tolerance < 1.0) {
-        return Err(input(ParamError::BadOption {
-            name: "tolerance",
-            value: args.tolerance,
-            expected: "a relative tolerance in (0, 1)".to_string(),
-        }));
-    }
-    if !args.target_speed.is_finite() {
-        return Err(input(ParamError::BadOption {
-            name: "target-speed",
-            value: args.target_speed,
-            expected: "a finite speed in m/s".to_string(),
-        }));
-    }
+    check_inputs(&base, &grid, &options, args.target_speed, args.tolerance).map_err(input)?;
     let (map, source) = speed_map(&args, &base, grid, &options);
     let prefer = match args.prefer {
         PreferArg::MinForce => Prefer::MinForce,

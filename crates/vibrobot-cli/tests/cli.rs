@@ -1172,6 +1172,9 @@ fn control_bad_input_exits_2() {
         (vec!["--points", "1"], "points"),
         (vec!["--tolerance", "0"], "tolerance"),
         (vec!["--tolerance", "-1"], "tolerance"),
+        (vec!["--vary", "F=1:2", "--vary", "F=3:4"], "varied twice"),
+        // 1 s at the lowest frequency, 10 rad/s, holds one whole period.
+        (vec!["--steady-periods", "4"], "lowest frequency"),
         // Control chooses the drive: a fixed F or omega would be silently ignored.
         (vec!["--set", "F=50"], "`F` is varied by control"),
         (vec!["--set", "omega=50"], "`omega` is varied by control"),

@@ -23,6 +23,7 @@
 use thiserror::Error;
 
 use crate::error::{ParamError, SimError};
+use crate::optimise::Range;
 use crate::params::Params;
 use crate::simulate::{simulate, RunOptions};
 
@@ -71,12 +72,69 @@ pub enum ControlError {
         /// What is allowed.
         expected: &'static str,
     },
+    /// A range of the map names a parameter other than the drive's.
+    #[error("range `{spec}`: control varies only the drive, `F` and `omega` (not `{key}`)")]
+    NotADrive {
+        /// The range as given.
+        spec: String,
+        /// The parameter it names.
+        key: &'static str,
+    },
+    /// The same drive parameter is given two ranges.
+    #[error("parameter `{key}` is varied twice")]
+    RangeTwice {
+        /// The key.
+        key: &'static str,
+    },
+    /// A grid that cannot be used (a range outside the domain, too few or too many points).
+    #[error(transparent)]
+    Grid(ParamError),
+    /// The run options do not fit the map's lowest frequency.
+    #[error("at the lowest frequency of the map: {0}")]
+    LowestFrequency(ParamError),
     /// The map holds no finished run that reaches the target's neighbourhood.
     #[error("the speed map holds no finished runs around the target speed")]
     EmptyMap,
     /// A verifying run failed.
     #[error(transparent)]
     Sim(#[from] SimError),
+}
+
+/// The target speed and the tolerance of its verification, checked: a finite speed, a
+/// relative tolerance in `(0, 1)`.
+fn check_target(target: f64, tolerance: f64) -> Result<(), ControlError> {
+    if !target.is_finite() {
+        return Err(ControlError::BadInput {
+            name: "target-speed",
+            value: target,
+            expected: "a finite speed in m/s",
+        });
+    }
+    if !(tolerance > 0.0 && tolerance < 1.0) {
+        return Err(ControlError::BadInput {
+            name: "tolerance",
+            value: tolerance,
+            expected: "a relative tolerance in (0, 1)",
+        });
+    }
+    Ok(())
+}
+
+/// The inputs of [`SpeedMap::control`] checked before the map is computed: the target and the
+/// tolerance, and the run options at the map's lowest frequency (where the steady-speed window
+/// holds the fewest periods), so that a front end refuses them at once rather than after the
+/// map's runs.
+pub fn check_inputs(
+    base: &Params,
+    grid: &Grid,
+    options: &RunOptions,
+    target: f64,
+    tolerance: f64,
+) -> Result<(), ControlError> {
+    options
+        .validate(&grid.params(base, 0))
+        .map_err(ControlError::LowestFrequency)?;
+    check_target(target, tolerance)
 }
 
 /// One axis of the grid, values by index.
@@ -100,6 +158,17 @@ impl Axis {
         }
     }
 }
+
+/// The drive's ranges of a map where none is given: `F` from 0 to 300 N, `ω` from 10 to
+/// 60 rad/s (the paper's Fig. 8 and Tables 1–2 lie inside).
+pub const DEFAULT_RANGES: [(&str, f64, f64); 2] = [("F", 0.0, 300.0), ("omega", 10.0, 60.0)];
+
+/// Candidates a front end tries (each verified, and refined along its edge) before giving up
+/// ([`SpeedMap::control`]'s `tries`).
+pub const TRIES: usize = 5;
+
+/// The grid points per axis a map may have: at least 2, at most 1,000 (a million runs).
+pub const POINTS: std::ops::RangeInclusive<usize> = 2..=1000;
 
 /// A grid over the drive amplitude `F` (N) and frequency `ω` (rad/s).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -137,6 +206,51 @@ impl Grid {
             }
         }
         Ok(Grid { force, omega })
+    }
+
+    /// The grid of `points` per axis over the drive's `ranges` (each of `F` and `omega` at
+    /// most once; an axis without one keeps its [`DEFAULT_RANGES`] entry), checked as
+    /// [`Grid::new`] checks, with `points` in [`POINTS`].
+    pub fn of_ranges(ranges: &[Range], points: usize) -> Result<Grid, ControlError> {
+        let [(_, f_lo, f_hi), (_, w_lo, w_hi)] = DEFAULT_RANGES;
+        let mut force = Axis {
+            lo: f_lo,
+            hi: f_hi,
+            points,
+        };
+        let mut omega = Axis {
+            lo: w_lo,
+            hi: w_hi,
+            points,
+        };
+        for (i, r) in ranges.iter().enumerate() {
+            if ranges[..i].iter().any(|o| o.key == r.key) {
+                return Err(ControlError::RangeTwice { key: r.key });
+            }
+            let axis = match r.key {
+                "F" => &mut force,
+                "omega" => &mut omega,
+                other => {
+                    return Err(ControlError::NotADrive {
+                        spec: r.to_string(),
+                        key: other,
+                    })
+                }
+            };
+            (axis.lo, axis.hi) = (r.lo, r.hi);
+        }
+        if !POINTS.contains(&points) {
+            return Err(ControlError::Grid(ParamError::BadOption {
+                name: "points",
+                value: points as f64,
+                expected: format!(
+                    "{} to {} grid points per axis",
+                    POINTS.start(),
+                    POINTS.end()
+                ),
+            }));
+        }
+        Grid::new(force, omega).map_err(ControlError::Grid)
     }
 
     /// Number of points.
@@ -387,20 +501,7 @@ impl SpeedMap {
         tolerance: f64,
         tries: usize,
     ) -> Result<Solution, ControlError> {
-        if !target.is_finite() {
-            return Err(ControlError::BadInput {
-                name: "target-speed",
-                value: target,
-                expected: "a finite speed in m/s",
-            });
-        }
-        if !(tolerance > 0.0 && tolerance < 1.0) {
-            return Err(ControlError::BadInput {
-                name: "tolerance",
-                value: tolerance,
-                expected: "a relative tolerance in (0, 1)",
-            });
-        }
+        check_target(target, tolerance)?;
         let (min, max) = self.range().ok_or(ControlError::EmptyMap)?;
         if target < min || target > max {
             let g = &self.grid;
@@ -715,5 +816,47 @@ mod tests {
             .control(&base, &options, 1.5, Prefer::MinForce, 0.05, 5)
             .unwrap_err();
         assert!(matches!(e, ControlError::OutOfReach { .. }), "{e}");
+    }
+
+    #[test]
+    fn a_grid_of_ranges_keeps_the_defaults_it_is_not_given_and_refuses_the_rest() {
+        let range = |s: &str| Range::parse(s).unwrap();
+        let g = Grid::of_ranges(&[range("omega=20:40")], 5).unwrap();
+        assert_eq!((g.force.lo, g.force.hi, g.force.points), (0.0, 300.0, 5));
+        assert_eq!((g.omega.lo, g.omega.hi, g.omega.points), (20.0, 40.0, 5));
+        let twice = Grid::of_ranges(&[range("F=1:2"), range("F=3:4")], 5).unwrap_err();
+        assert_eq!(twice, ControlError::RangeTwice { key: "F" });
+        let other = Grid::of_ranges(&[range("m=1:2")], 5).unwrap_err();
+        assert!(
+            matches!(other, ControlError::NotADrive { key: "m", .. }),
+            "{other}"
+        );
+        for points in [1, 1001] {
+            let e = Grid::of_ranges(&[], points).unwrap_err();
+            assert!(e.to_string().contains("2 to 1000 grid points"), "{e}");
+        }
+        // The run options must fit the lowest frequency: 1 s at 10 rad/s holds one period.
+        let base = Params {
+            t_end: 1.0,
+            ..Params::default()
+        };
+        let options = RunOptions {
+            steady_periods: Some(4),
+            ..RunOptions::default()
+        };
+        let g = Grid::of_ranges(&[], 5).unwrap();
+        let e = check_inputs(&base, &g, &options, 0.05, 0.05).unwrap_err();
+        assert!(matches!(e, ControlError::LowestFrequency(_)), "{e}");
+        let e = check_inputs(&base, &g, &RunOptions::default(), f64::NAN, 0.05).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ControlError::BadInput {
+                    name: "target-speed",
+                    ..
+                }
+            ),
+            "{e}"
+        );
     }
 }

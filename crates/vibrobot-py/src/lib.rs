@@ -2,8 +2,10 @@
 //!
 //! Thin on purpose: keyword arguments become [`Params`] through [`Params::set`] (whose errors
 //! name the key), runs go to [`vibrobot_core::simulate_with_stats`], sweep points to
-//! [`vibrobot_core::simulate`] and searches to [`vibrobot_core::optimise::search`] over an
-//! [`vibrobot_core::optimise::Problem`], and the results come back as plain Python objects: dicts of
+//! [`vibrobot_core::simulate`], searches to [`vibrobot_core::optimise::search`] over an
+//! [`vibrobot_core::optimise::Problem`] and speed maps to
+//! [`vibrobot_core::control::SpeedMap::control`], and the results come back as plain Python
+//! objects: dicts of
 //! measurements and columns of native-endian `float64` bytes that the pure-Python layer
 //! (`python/vibrobot/__init__.py`) wraps in numpy arrays and pandas DataFrames without a copy
 //! per element. The GIL is released while the core computes.
@@ -17,6 +19,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use rayon::prelude::*;
+use vibrobot_core::control::{self, ControlError, Grid, MapPoint, Prefer, SpeedMap};
 use vibrobot_core::integrate::{EventDriven, MoreauJean};
 use vibrobot_core::model::two_mass::{Mode, DIM, U, V2, W, X2};
 use vibrobot_core::optimise::{
@@ -594,6 +597,131 @@ fn optimize_run<'py>(
     Ok(d)
 }
 
+/// A [`ControlError`] as the exception `vibrobot.control` raises: bad input and a target out
+/// of the map's reach are a `ParameterError` naming the keyword; a target that no verified run
+/// reaches, or a failed verifying run, a `SimulationError`.
+fn from_control_error(py: Python<'_>, e: &ControlError) -> PyErr {
+    let field = match e {
+        ControlError::BadInput { name, .. } => name.replace('-', "_"),
+        ControlError::OutOfReach { .. } => "target_speed".to_string(),
+        ControlError::NotADrive { .. } | ControlError::RangeTwice { .. } => "vary".to_string(),
+        // The grid's own checks name an axis as `vary F` / `vary omega`.
+        ControlError::Grid(p) => param_field(p)
+            .split_whitespace()
+            .next()
+            .unwrap_or("vary")
+            .to_string(),
+        ControlError::LowestFrequency(p) => param_field(p),
+        ControlError::Sim(SimError::Param(p)) => param_field(p),
+        ControlError::NotAchieved { .. } | ControlError::EmptyMap | ControlError::Sim(_) => {
+            return SimulationError::new_err(e.to_string())
+        }
+    };
+    param_error(py, &field, e.to_string())
+}
+
+/// The drive `(F, ω)` for the steady speed `target`, as `vibrobot control --json`: a speed map
+/// of `points` per axis over the drive's `vary` ranges (`F=LO:HI`, `omega=LO:HI`; the CLI's
+/// defaults for those not given) computed on `threads` worker threads with the GIL released,
+/// inverted, and the chosen drive verified by simulation. Returns the fields of `--json` (no
+/// cache: `map.cached` false, `map.cache_file` None) and the map itself as float64 columns
+/// `F, omega, steady_speed, mean_power` (NaN where a run failed).
+#[pyfunction]
+#[pyo3(signature = (base, vary, points, target, prefer, tolerance, steady_periods, threads))]
+#[allow(clippy::too_many_arguments)]
+fn control_run<'py>(
+    py: Python<'py>,
+    base: Vec<(String, f64)>,
+    vary: Vec<String>,
+    points: usize,
+    target: f64,
+    prefer: &str,
+    tolerance: f64,
+    steady_periods: Option<u32>,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let base = params_from(py, &base)?;
+    let control_err = |e: ControlError| from_control_error(py, &e);
+    let ranges = vary
+        .iter()
+        .map(|s| Range::parse(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| from_optimise_error(py, &e))?;
+    let grid = Grid::of_ranges(&ranges, points).map_err(control_err)?;
+    let prefer_value = match prefer {
+        "min-force" => Prefer::MinForce,
+        "min-power" => Prefer::MinPower,
+        other => {
+            return Err(param_error(
+                py,
+                "prefer",
+                format!("option `prefer` = {other:?} is not allowed: expected \"min-force\" or \"min-power\""),
+            ))
+        }
+    };
+    let options = RunOptions {
+        steady_periods,
+        ..RunOptions::default()
+    };
+    control::check_inputs(&base, &grid, &options, target, tolerance).map_err(control_err)?;
+    check_threads(py, threads)?;
+    let compute = || -> Vec<MapPoint> {
+        (0..grid.len())
+            .into_par_iter()
+            .map(|i| MapPoint::run(&grid.params(&base, i), &options))
+            .collect()
+    };
+    let map = SpeedMap {
+        grid,
+        points: on_threads(py, threads, compute)?,
+    };
+    let solution = py
+        .detach(|| {
+            map.control(
+                &base,
+                &options,
+                target,
+                prefer_value,
+                tolerance,
+                control::TRIES,
+            )
+        })
+        .map_err(control_err)?;
+    let (min, max) = map.range().expect("a solution comes from a map with runs");
+    let d = PyDict::new(py);
+    d.set_item("F", solution.force)?;
+    d.set_item("omega", solution.omega)?;
+    d.set_item("target_speed", solution.target)?;
+    d.set_item("predicted_speed", solution.predicted_speed)?;
+    d.set_item("achieved_speed", solution.achieved_speed)?;
+    let relative_error = if solution.target == 0.0 {
+        f64::NAN
+    } else {
+        (solution.achieved_speed - solution.target) / solution.target.abs()
+    };
+    d.set_item("relative_error", relative_error)?;
+    d.set_item("mean_power", solution.power)?;
+    d.set_item("prefer", prefer)?;
+    d.set_item("verifying_simulations", solution.simulations)?;
+    let m = PyDict::new(py);
+    let axis = |a: &control::Axis| (a.lo, a.hi, a.points);
+    m.set_item("F", axis(&map.grid.force))?;
+    m.set_item("omega", axis(&map.grid.omega))?;
+    m.set_item("reachable", (min, max))?;
+    m.set_item("cached", false)?;
+    m.set_item("cache_file", py.None())?;
+    m.set_item("simulations", map.grid.len())?;
+    d.set_item("map", m)?;
+    let (fs, ws): (Vec<f64>, Vec<f64>) = (0..map.grid.len()).map(|i| map.grid.point(i)).unzip();
+    let speeds: Vec<f64> = map.points.iter().map(|p| p.speed).collect();
+    let powers: Vec<f64> = map.points.iter().map(|p| p.power).collect();
+    d.set_item(
+        "speed_map",
+        [&fs, &ws, &speeds, &powers].map(|c| f64_bytes(py, c)),
+    )?;
+    Ok(d)
+}
+
 /// Names of the measurements that are counts (integers), in column order.
 #[pyfunction]
 fn count_fields() -> Vec<&'static str> {
@@ -618,5 +746,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_points, m)?)?;
     m.add_function(wrap_pyfunction!(count_fields, m)?)?;
     m.add_function(wrap_pyfunction!(optimize_run, m)?)?;
+    m.add_function(wrap_pyfunction!(control_run, m)?)?;
     Ok(())
 }
