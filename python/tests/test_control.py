@@ -35,6 +35,10 @@ def test_control_equals_the_cli_json_and_its_map(cli, tmp_path):
     assert len(ours.speed_map) == 121 and ours.map["simulations"] == 121
 
 
+def test_an_empty_vary_keeps_the_default_ranges():
+    assert vibrobot.control(0.05, vary={}, **KWARGS).summary() == vibrobot.control(0.05, **KWARGS).summary()
+
+
 def test_ranges_preference_and_fixed_parameters():
     fast = vibrobot.control(0.05, vary={"F": (50, 250), "omega": (20, 50)}, prefer="min-power",
                             **KWARGS)
@@ -61,6 +65,10 @@ def test_ranges_preference_and_fixed_parameters():
         (0.05, dict(steady_periods=4), "steady_periods"),  # 1 s at 10 rad/s: one period
         (0.05, dict(threads=0), "threads"),
         (0.05, dict(m=-1), "m"),
+        (0.05, dict(points=None), "points"),
+        (0.05, dict(points=2**70), "points"),
+        (0.05, dict(threads=5000), "threads"),
+        ("fast", {}, "target_speed"),
     ],
 )
 def test_bad_input_names_the_argument(target, kwargs, field):

@@ -45,6 +45,13 @@ def test_threads_and_sense_and_a_fixed_params():
     assert small.constraints[0]["constraint"] == "impacts>=1"
 
 
+def test_constraints_from_any_iterable():
+    listed = vibrobot.optimize(**KWARGS, constraints=["F<=150"])
+    generated = vibrobot.optimize(**KWARGS, constraints=(c for c in ["F<=150"]))
+    assert generated.summary() == listed.summary()
+    assert generated.constraints[0]["constraint"] == "F<=150" and generated.best["F"] <= 150
+
+
 def test_no_feasible_point_is_reported_not_raised():
     out = vibrobot.optimize(**KWARGS, constraints=["max_rel_disp<=-1"])
     assert not out.feasible and out.violation > 0
@@ -69,6 +76,18 @@ def test_no_feasible_point_is_reported_not_raised():
         (dict(vary={"F": (50, 300)}, threads=0), "threads"),
         (dict(vary={"omega": (1, 30)}, steady_periods=4), "steady_periods"),
         (dict(vary={"F": (50, 300)}, m=-1), "m"),
+        (dict(vary={" F ": (50, 300)}, F=100), "F"),  # a key is a key, spaces or not
+        (dict(vary={"F": (50, 10**400)}), "F"),
+        (dict(vary={"F": (50, 300)}, budget=None), "budget"),
+        (dict(vary={"F": (50, 300)}, budget="20"), "budget"),
+        (dict(vary={"F": (50, 300)}, budget=True), "budget"),
+        (dict(vary={"F": (50, 300)}, budget=np.True_), "budget"),
+        (dict(vary={"F": (50, 300)}, budget=10**30), "budget"),
+        (dict(vary={"F": (50, 300)}, seed=2**64), "seed"),
+        (dict(vary={"F": (50, 300)}, threads=2000), "threads"),
+        (dict(vary={"F": (50, 300)}, steady_periods=2**40), "steady_periods"),
+        (dict(vary={"F": (50, 300)}, constraints=None), "constraints"),
+        (dict(vary={"F": (50, 300)}, constraints=5), "constraints"),
     ],
 )
 def test_bad_input_names_the_argument(kwargs, field):

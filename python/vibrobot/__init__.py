@@ -84,14 +84,16 @@ def _error(field: str, message: str) -> ParameterError:
     return e
 
 
-def _number(key: str, value: Any) -> float:
-    """``value`` as a float, or a ParameterError naming ``key``."""
+def _number(key: str, value: Any, what: str = "parameter") -> float:
+    """``value`` as a float, or a ParameterError naming ``key`` (a ``what``: parameter or
+    option)."""
+    bad = _error(key, f"{what} `{key}` = {value!r} is not a number")
     if isinstance(value, (bool, np.bool_)) or isinstance(value, (str, bytes)):
-        raise _error(key, f"parameter `{key}` = {value!r} is not a number")
+        raise bad
     try:
         return float(value)
-    except (TypeError, ValueError):
-        raise _error(key, f"parameter `{key}` = {value!r} is not a number") from None
+    except (TypeError, ValueError, OverflowError):
+        raise bad from None
 
 
 def _checked(key: str, value: Any) -> float:
@@ -161,23 +163,39 @@ class Params:
 def _merge_params(params: Optional[Params], values: Mapping[str, Any]) -> List[Tuple[str, float]]:
     """``params`` (or the defaults) overridden by ``values``, as ``(key, value)`` pairs; each
     value checked and named."""
-    out: Dict[str, float] = {} if params is None else params.to_dict()
     if params is not None and not isinstance(params, Params):
         raise TypeError(f"params must be a vibrobot.Params, not {type(params).__name__}")
+    out: Dict[str, float] = {} if params is None else params.to_dict()
     for k, v in values.items():
         out[k] = _checked(k, v)
     return list(out.items())
 
 
-def _option(name: str, value: Any, kind: type) -> Any:
+#: The largest count an option of the extension takes (a 64-bit size).
+_MAX_COUNT = 2**63 - 1
+
+
+def _count(name: str, value: Any, limit: int = _MAX_COUNT) -> int:
+    """``value`` as a whole number in ``0..=limit``, or a ParameterError naming the option."""
+    bad = _error(name, f"option `{name}` = {value!r} is not allowed: expected a whole number from 0 to {limit}")
+    if value is None or isinstance(value, (bool, np.bool_, str, bytes)):
+        raise bad
+    try:
+        v = float(value)
+    except (TypeError, ValueError, OverflowError):
+        raise bad from None
+    if not v.is_integer() or v < 0 or v > limit:
+        raise bad
+    return int(v) if v < 2**53 else int(value)
+
+
+def _option(name: str, value: Any, kind: type, limit: int = _MAX_COUNT) -> Any:
+    """An optional option: ``None``, a count (``kind`` int, at most ``limit``) or a number."""
     if value is None:
         return None
     if kind is int:
-        if isinstance(value, bool) or not float(value).is_integer() or value < 0:
-            raise _error(name, f"option `{name}` = {value!r} is not allowed: expected a whole number >= 0")
-        return int(value)
-    v = _number(name, value)
-    return v
+        return _count(name, value, limit)
+    return _number(name, value, "option")
 
 
 def _number_or_none(v: Any) -> Any:
@@ -282,8 +300,8 @@ def simulate(
         str(method),
         _option("rtol", rtol, float),
         _option("dt", dt, float),
-        _option("max_steps", max_steps, int),
-        _option("steady_periods", steady_periods, int),
+        _option("max_steps", max_steps, int, 2**64 - 1),
+        _option("steady_periods", steady_periods, int, 2**32 - 1),
         bool(record),
         _option("spacing", spacing, float),
     )
@@ -335,7 +353,7 @@ def _sweep_columns(
     return _core.sweep_points(
         axes,
         base,
-        _option("steady_periods", steady_periods, int),
+        _option("steady_periods", steady_periods, int, 2**32 - 1),
         _option("threads", threads, int),
         None if indices is None else [int(i) for i in indices],
     )
@@ -463,12 +481,16 @@ class Optimum:
         )
 
 
-def _ranges(vary: Mapping[str, Any], fixed: Mapping[str, Any]) -> List[str]:
-    """``{key: (lo, hi)}`` as the core's ``KEY=LO:HI`` ranges (shortest round-trip numbers)."""
-    if not isinstance(vary, Mapping) or len(vary) == 0:
+def _ranges(vary: Mapping[str, Any], fixed: Mapping[str, Any], empty: bool = False) -> List[str]:
+    """``{key: (lo, hi)}`` as the core's ``KEY=LO:HI`` ranges (shortest round-trip numbers);
+    an empty dict only where ``empty``."""
+    if not isinstance(vary, Mapping) or (len(vary) == 0 and not empty):
         raise _error("vary", "vary must be a non-empty dict {key: (lo, hi)}")
     specs = []
     for key, bounds in vary.items():
+        if not isinstance(key, str):
+            raise _error("vary", f"vary's keys must be parameter keys, not {key!r}")
+        key = key.strip()
         if key in fixed:
             raise _error(key, f"`{key}` is both varied and a fixed parameter: a key is either varied or set")
         try:
@@ -515,6 +537,10 @@ def optimize(
     base = _merge_params(params, fixed)
     if isinstance(constraints, str):
         constraints = [constraints]
+    try:
+        constraints = list(constraints)
+    except TypeError:
+        constraints = [constraints]
     if not all(isinstance(c, str) for c in constraints):
         raise _error("constraints", f"constraints must be strings KEY<=VALUE or KEY>=VALUE, not {constraints!r}")
     if sense is not None and not isinstance(sense, str):
@@ -526,10 +552,10 @@ def optimize(
         specs,
         objective,
         sense,
-        list(constraints),
-        _option("budget", budget, int),
-        _option("seed", seed, int),
-        _option("steady_periods", steady_periods, int),
+        constraints,
+        _count("budget", budget),
+        _count("seed", seed, 2**64 - 1),
+        _option("steady_periods", steady_periods, int, 2**32 - 1),
         _option("threads", threads, int),
     )
     best = Params(**dict(base)).replace(**fields["best"])
@@ -615,18 +641,18 @@ def control(
     for key in ("F", "omega"):
         if key in fixed:
             raise _error(key, f"`{key}` is varied by control, which chooses F and omega: give its range in vary")
-    specs = [] if vary is None else _ranges(vary, fixed)
+    specs = [] if vary is None else _ranges(vary, fixed, empty=True)
     base = _merge_params(params, fixed)
     if not isinstance(prefer, str):
         raise _error("prefer", f"option `prefer` = {prefer!r} is not allowed: expected \"min-force\" or \"min-power\"")
     fields = _core.control_run(
         base,
         specs,
-        _option("points", points, int),
-        _number("target_speed", target_speed),
+        _count("points", points),
+        _number("target_speed", target_speed, "option"),
         prefer,
-        _number("tolerance", tolerance),
-        _option("steady_periods", steady_periods, int),
+        _number("tolerance", tolerance, "option"),
+        _option("steady_periods", steady_periods, int, 2**32 - 1),
         _option("threads", threads, int),
     )
     chosen = Params(**dict(base)).replace(F=fields["F"], omega=fields["omega"])

@@ -46,7 +46,7 @@ def sweep(
 
     axes = _axes(grid, fixed)
     base = _merge_params(params, fixed)
-    steady = _option("steady_periods", steady_periods, int)
+    steady = _option("steady_periods", steady_periods, int, 2**32 - 1)
     total = grid_size(grid)
     if chunks is None:
         slots = sum(client.nthreads().values()) or 1

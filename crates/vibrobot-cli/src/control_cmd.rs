@@ -298,11 +298,7 @@ pub fn control(args: ControlArgs) -> Result<(), Failure> {
     }
     let solution = solution.map_err(|e| Failure::Run(e.into()))?;
     let (min, max) = map.range().expect("a solution comes from a map with runs");
-    let relative_error = if solution.target == 0.0 {
-        f64::NAN
-    } else {
-        (solution.achieved_speed - solution.target) / solution.target.abs()
-    };
+    let relative_error = solution.relative_error();
     let g = &map.grid;
     if args.json {
         let axis = |a: &Axis| serde_json::json!([a.lo, a.hi, a.points]);
@@ -314,7 +310,7 @@ pub fn control(args: ControlArgs) -> Result<(), Failure> {
             "achieved_speed": solution.achieved_speed,
             "relative_error": finite(relative_error),
             "mean_power": finite(solution.power),
-            "prefer": match prefer { Prefer::MinForce => "min-force", Prefer::MinPower => "min-power" },
+            "prefer": prefer.name(),
             "verifying_simulations": solution.simulations,
             "map": {
                 "F": axis(&g.force),

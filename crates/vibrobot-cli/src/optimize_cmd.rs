@@ -155,11 +155,7 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
             eprintln!("wrote {f}");
         }
     }
-    let failed = outcome
-        .trials
-        .iter()
-        .filter(|t| t.assessment.violation == f64::INFINITY)
-        .count();
+    let failed = outcome.failed();
     if let Some(e) = run_error.filter(|_| failed == outcome.trials.len()) {
         // Not a matter of constraints: no run of the box could be simulated.
         return Err(Failure::Run(anyhow::anyhow!(
@@ -180,7 +176,7 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
             "objective_name".into(),
             problem.objective.quantity.name().into(),
         );
-        obj.insert("sense".into(), sense_name(problem.objective.sense).into());
+        obj.insert("sense".into(), problem.objective.sense.name().into());
         obj.insert("feasible".into(), best.assessment.feasible().into());
         obj.insert("violation".into(), number(best.assessment.violation));
         let measurements = match (&summary, &stats) {
@@ -238,13 +234,6 @@ fn number(v: f64) -> serde_json::Value {
     serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, serde_json::Value::Number)
 }
 
-fn sense_name(sense: Sense) -> &'static str {
-    match sense {
-        Sense::Maximize => "maximize",
-        Sense::Minimize => "minimize",
-    }
-}
-
 fn human(
     problem: &Problem,
     outcome: &Outcome,
@@ -289,7 +278,7 @@ fn human(
         out,
         "{} ({}d) = {}",
         problem.objective.quantity.name(),
-        sense_name(problem.objective.sense),
+        problem.objective.sense.name(),
         best.assessment.objective
     );
     if let Some(s) = summary {
@@ -323,11 +312,7 @@ fn write_history(dir: &Path, problem: &Problem, outcome: &Outcome) -> anyhow::Re
     let _ = writeln!(csv, ",{name},violation,feasible,best_{name}");
     let best_so_far = outcome.best_so_far();
     for (i, (t, b)) in outcome.trials.iter().zip(&best_so_far).enumerate() {
-        let stage = match t.stage {
-            Stage::Initial => "initial".to_string(),
-            Stage::Local(k) => format!("local{k}"),
-        };
-        let _ = write!(csv, "{},{stage}", i + 1);
+        let _ = write!(csv, "{},{}", i + 1, t.stage);
         for v in &t.x {
             let _ = write!(csv, ",{v}");
         }
@@ -365,7 +350,7 @@ fn write_history(dir: &Path, problem: &Problem, outcome: &Outcome) -> anyhow::Re
     let split_y = [lo, hi];
     let title = format!(
         "Convergence of the search: best feasible {name} ({}d)",
-        sense_name(problem.objective.sense)
+        problem.objective.sense.name()
     );
     let y_label = format!("best {name} so far, {}", problem.objective.quantity.unit());
     let mut series = vec![Series {

@@ -63,7 +63,7 @@ pub enum ControlError {
         achieved: f64,
     },
     /// The target or the tolerance is not a usable number.
-    #[error("{name} = {value} is not allowed: expected {expected}")]
+    #[error("option `{name}` = {} is not allowed: expected {expected}", crate::error::Num(*.value))]
     BadInput {
         /// What it is (as spelled on the command line).
         name: &'static str,
@@ -323,6 +323,16 @@ pub enum Prefer {
     MinPower,
 }
 
+impl Prefer {
+    /// The preference as a front end spells it: `min-force` or `min-power`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Prefer::MinForce => "min-force",
+            Prefer::MinPower => "min-power",
+        }
+    }
+}
+
 /// A drive that the map predicts to reach the target.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Candidate {
@@ -355,6 +365,17 @@ pub struct Solution {
     pub power: f64,
     /// Verifying simulations made.
     pub simulations: usize,
+}
+
+impl Solution {
+    /// The verifying run's miss, `(achieved − target)/|target|`; NaN for a zero target.
+    pub fn relative_error(&self) -> f64 {
+        if self.target == 0.0 {
+            f64::NAN
+        } else {
+            (self.achieved_speed - self.target) / self.target.abs()
+        }
+    }
 }
 
 /// 64-bit FNV-1a over a sequence of numbers' bits: a stable key on every platform.

@@ -259,6 +259,16 @@ impl Assessment {
     }
 }
 
+impl Sense {
+    /// The direction as a front end spells it: `maximize` or `minimize`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Sense::Maximize => "maximize",
+            Sense::Minimize => "minimize",
+        }
+    }
+}
+
 /// Settings of a search.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {
@@ -297,6 +307,16 @@ pub enum Stage {
     Local(u32),
 }
 
+impl fmt::Display for Stage {
+    /// `initial`, or `local<k>` for Nelder–Mead run `k` (the `stage` column of a history).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Stage::Initial => write!(f, "initial"),
+            Stage::Local(k) => write!(f, "local{k}"),
+        }
+    }
+}
+
 /// One evaluated point.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trial {
@@ -325,6 +345,14 @@ impl Outcome {
     /// The best trial.
     pub fn best(&self) -> &Trial {
         &self.trials[self.best]
+    }
+
+    /// Number of evaluations whose simulation failed.
+    pub fn failed(&self) -> usize {
+        self.trials
+            .iter()
+            .filter(|t| t.assessment.violation == f64::INFINITY)
+            .count()
     }
 
     /// After each evaluation, the best objective found so far among feasible points (`None`

@@ -5,10 +5,9 @@
 //! [`vibrobot_core::simulate`], searches to [`vibrobot_core::optimise::search`] over an
 //! [`vibrobot_core::optimise::Problem`] and speed maps to
 //! [`vibrobot_core::control::SpeedMap::control`], and the results come back as plain Python
-//! objects: dicts of
-//! measurements and columns of native-endian `float64` bytes that the pure-Python layer
-//! (`python/vibrobot/__init__.py`) wraps in numpy arrays and pandas DataFrames without a copy
-//! per element. The GIL is released while the core computes.
+//! objects: dicts of measurements and columns of native-endian `float64` bytes that the
+//! pure-Python layer (`python/vibrobot/__init__.py`) wraps in numpy arrays and pandas
+//! DataFrames without a copy per element. The GIL is released while the core computes.
 //!
 //! Errors: bad input raises `vibrobot.ParameterError` (a `ValueError`) whose `field`
 //! attribute names the parameter or option; a run that cannot finish (Zeno behaviour, step-size
@@ -23,7 +22,7 @@ use vibrobot_core::control::{self, ControlError, Grid, MapPoint, Prefer, SpeedMa
 use vibrobot_core::integrate::{EventDriven, MoreauJean};
 use vibrobot_core::model::two_mass::{Mode, DIM, U, V2, W, X2};
 use vibrobot_core::optimise::{
-    self, Constraint, Objective, OptimiseError, Problem, Range, Sense, Settings, Stage,
+    self, Constraint, Objective, OptimiseError, Problem, Range, Sense, Settings,
 };
 use vibrobot_core::params::{self, PARAMS};
 use vibrobot_core::record::Recorder;
@@ -229,16 +228,22 @@ fn simulate_run<'py>(
     Ok((d, trajectory))
 }
 
-/// `threads` as a worker count: at least one (`None`: rayon's global pool, one per core).
+/// The most worker threads a call may ask for, as `vibrobot sweep --threads`.
+const MAX_THREADS: usize = 1024;
+
+/// `threads` as a worker count: 1 to [`MAX_THREADS`] (`None`: rayon's global pool, one per
+/// core).
 fn check_threads(py: Python<'_>, threads: Option<usize>) -> PyResult<()> {
-    if threads == Some(0) {
-        return Err(param_error(
+    match threads {
+        Some(n) if n == 0 || n > MAX_THREADS => Err(param_error(
             py,
             "threads",
-            "option `threads` = 0 is not allowed: use at least 1 thread".to_string(),
-        ));
+            format!(
+                "option `threads` = {n} is not allowed: expected 1 to {MAX_THREADS} worker threads"
+            ),
+        )),
+        _ => Ok(()),
     }
-    Ok(())
 }
 
 /// `work` with the GIL released, its parallel loops on `threads` worker threads (a pool of its
@@ -500,11 +505,7 @@ fn optimize_run<'py>(
         .params_at(&best.x)
         .map_err(|e| from_param_error(py, &e))?;
     let rerun = py.detach(|| simulate_with_stats(&best_params, &problem.options, &mut ()));
-    let failed = outcome
-        .trials
-        .iter()
-        .filter(|t| t.assessment.violation == f64::INFINITY)
-        .count();
+    let failed = outcome.failed();
     if let Err(e) = &rerun {
         if failed == outcome.trials.len() {
             return Err(SimulationError::new_err(format!(
@@ -522,13 +523,7 @@ fn optimize_run<'py>(
     d.set_item("best", point)?;
     d.set_item("objective", best.assessment.objective)?;
     d.set_item("objective_name", problem.objective.quantity.name())?;
-    d.set_item(
-        "sense",
-        match problem.objective.sense {
-            Sense::Maximize => "maximize",
-            Sense::Minimize => "minimize",
-        },
-    )?;
+    d.set_item("sense", problem.objective.sense.name())?;
     d.set_item("feasible", best.assessment.feasible())?;
     d.set_item("violation", best.assessment.violation)?;
     let summary = rerun.ok();
@@ -558,14 +553,7 @@ fn optimize_run<'py>(
     d.set_item("failed_simulations", failed)?;
     d.set_item("local_runs", outcome.local_runs)?;
     d.set_item("seed", seed)?;
-    let stages: Vec<String> = outcome
-        .trials
-        .iter()
-        .map(|t| match t.stage {
-            Stage::Initial => "initial".to_string(),
-            Stage::Local(k) => format!("local{k}"),
-        })
-        .collect();
+    let stages: Vec<String> = outcome.trials.iter().map(|t| t.stage.to_string()).collect();
     let mut columns: Vec<Bound<'py, PyBytes>> = (0..problem.ranges.len())
         .map(|k| {
             let xs: Vec<f64> = outcome.trials.iter().map(|t| t.x[k]).collect();
@@ -605,12 +593,12 @@ fn from_control_error(py: Python<'_>, e: &ControlError) -> PyErr {
         ControlError::BadInput { name, .. } => name.replace('-', "_"),
         ControlError::OutOfReach { .. } => "target_speed".to_string(),
         ControlError::NotADrive { .. } | ControlError::RangeTwice { .. } => "vary".to_string(),
-        // The grid's own checks name an axis as `vary F` / `vary omega`.
-        ControlError::Grid(p) => param_field(p)
-            .split_whitespace()
-            .next()
-            .unwrap_or("vary")
-            .to_string(),
+        // `points`; the grid's checks of an axis (`vary F`, `vary omega`) are those of the
+        // ranges, which `Range::parse` has made already.
+        ControlError::Grid(p) => match param_field(p) {
+            f if f.starts_with("vary") => "vary".to_string(),
+            f => f,
+        },
         ControlError::LowestFrequency(p) => param_field(p),
         ControlError::Sim(SimError::Param(p)) => param_field(p),
         ControlError::NotAchieved { .. } | ControlError::EmptyMap | ControlError::Sim(_) => {
@@ -694,14 +682,9 @@ fn control_run<'py>(
     d.set_item("target_speed", solution.target)?;
     d.set_item("predicted_speed", solution.predicted_speed)?;
     d.set_item("achieved_speed", solution.achieved_speed)?;
-    let relative_error = if solution.target == 0.0 {
-        f64::NAN
-    } else {
-        (solution.achieved_speed - solution.target) / solution.target.abs()
-    };
-    d.set_item("relative_error", relative_error)?;
+    d.set_item("relative_error", solution.relative_error())?;
     d.set_item("mean_power", solution.power)?;
-    d.set_item("prefer", prefer)?;
+    d.set_item("prefer", prefer_value.name())?;
     d.set_item("verifying_simulations", solution.simulations)?;
     let m = PyDict::new(py);
     let axis = |a: &control::Axis| (a.lo, a.hi, a.points);
