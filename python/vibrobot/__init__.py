@@ -628,7 +628,7 @@ def control(
     A speed map of ``points`` per axis over the drive's ranges ``vary`` (``{"F": (lo, hi),
     "omega": (lo, hi)}``; default F = 0..300 N, omega = 10..60 rad/s) is computed on
     ``threads`` worker threads (default one per core) with the GIL released; the target's
-    contour is interpolated on it, the crossing ``prefer``\ red (``"min-force"`` or
+    contour is interpolated on it, the crossing that ``prefer`` picks (``"min-force"`` or
     ``"min-power"``) is verified by simulating it and refined where the run misses by more than
     ``tolerance`` (relative). ``params`` and ``fixed`` set the other parameters; the drive's
     ``F`` and ``omega`` are chosen, not fixed. The map is computed on every call (the CLI
