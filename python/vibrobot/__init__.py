@@ -12,8 +12,8 @@ The same simulator as the ``vibrobot`` command line, called from Python::
     table = vibrobot.sweep(grid={"omega": np.linspace(10, 60, 51)}, F=100)
     # a pandas DataFrame with the columns of ``vibrobot sweep``'s CSV
 
-    best = vibrobot.optimize({"F": (50, 300), "omega": (10, 60)},
-                             constraints=["max_rel_disp<=0.05"], budget=400)
+    best = vibrobot.optimize({"F": (0, 300), "omega": (1, 120)},
+                             constraints=["max_rel_disp<=0.1"], budget=400)
     best.best, best.objective, best.history   # as ``vibrobot optimize --json`` and history.csv
 
     drive = vibrobot.control(0.05)            # the (F, omega) for 0.05 m/s, as ``vibrobot control``
