@@ -281,9 +281,10 @@ def simulate(
     steady_periods: Optional[int] = None,
     record: bool = True,
     spacing: Optional[float] = None,
+    schedule: Optional[Sequence[Mapping[str, Any]]] = None,
     **values: float,
 ) -> Run:
-    """Simulate one run, as ``vibrobot simulate``.
+    """Simulate one run, as ``vibrobot simulate`` (with ``schedule``, as ``--schedule``).
 
     ``params`` (default: the paper's input data) overridden by keyword parameters (``omega=50,
     F=300, t_end=10``, any key of :class:`Params`). ``method`` is ``"event"`` (closed-form
@@ -293,8 +294,15 @@ def simulate(
     periods (default: the last half of the run). With ``record=True`` the trajectory is sampled
     every ``spacing`` seconds (default: 200 samples per period, at least 2000 in all, as
     ``vibrobot simulate --out``) and at every mode switch. The GIL is released during the run.
+
+    ``schedule`` changes the drive in time: a list of stages, each a dict with ``until`` (the
+    stage's end, s) and any of ``F``, ``omega`` and ``ramp`` — the ``[[stage]]`` tables of
+    ``--schedule``'s TOML file. A stage steps to its values and holds them, or with
+    ``ramp=True`` goes linearly from the values before to its own; a key left out keeps its
+    value, and the phase stays continuous. Each change is a mode switch of the trajectory.
     """
     merged = _merge_params(params, values)
+    stages = None if schedule is None else _stages(schedule)
     fields, trajectory = _core.simulate_run(
         merged,
         str(method),
@@ -304,8 +312,43 @@ def simulate(
         _option("steady_periods", steady_periods, int, 2**32 - 1),
         bool(record),
         _option("spacing", spacing, float),
+        stages,
     )
     return Run(fields, trajectory, Params(**dict(merged)))
+
+
+_STAGE_KEYS = ("until", "F", "omega", "ramp")
+
+
+def _stages(schedule: Any) -> List[Tuple[float, Optional[float], Optional[float], bool]]:
+    """A schedule's stages as ``(until, F, omega, ramp)``; anything else is a ParameterError on
+    ``schedule`` that names the stage (from 1) and the key."""
+    if isinstance(schedule, (str, bytes, Mapping)) or not isinstance(schedule, Iterable):
+        raise _error("schedule", f"schedule must be a list of stages (dicts with {', '.join(_STAGE_KEYS)}), not {schedule!r}")
+    out = []
+    for n, stage in enumerate(schedule, 1):
+        if not isinstance(stage, Mapping):
+            raise _error("schedule", f"stage {n} must be a dict with {', '.join(_STAGE_KEYS)}, not {stage!r}")
+        unknown = [k for k in stage if k not in _STAGE_KEYS]
+        if unknown:
+            raise _error("schedule", f"stage {n}: unknown key `{unknown[0]}`; known: {', '.join(_STAGE_KEYS)}")
+        if "until" not in stage:
+            raise _error("schedule", f"stage {n}: `until` (the time the stage ends, s) is missing")
+
+        def value(key: str) -> Optional[float]:
+            v = stage.get(key)
+            if v is None:
+                return None
+            try:
+                return _number(key, v, "stage key")
+            except ParameterError as e:
+                raise _error("schedule", f"stage {n}: {e}") from None
+
+        ramp = stage.get("ramp", False)
+        if not isinstance(ramp, (bool, np.bool_)):
+            raise _error("schedule", f"stage {n}: `ramp` = {ramp!r} must be True or False")
+        out.append((value("until"), value("F"), value("omega"), bool(ramp)))
+    return out
 
 
 GridSpec = Mapping[str, Union[Sequence[float], np.ndarray, float]]

@@ -111,6 +111,7 @@ def simulate(
     steady_periods: Optional[int] = None,
     record: bool = True,
     spacing: Optional[float] = None,
+    schedule: Optional[Sequence[Mapping[str, Any]]] = None,
     **values: float,
 ) -> Run: ...
 def sweep(

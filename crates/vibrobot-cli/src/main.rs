@@ -22,7 +22,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use vibrobot_core::integrate::{EventDriven, MoreauJean};
 use vibrobot_core::model::two_mass::TwoMass;
 use vibrobot_core::params::PARAMS;
-use vibrobot_core::record::Recorder;
+use vibrobot_core::record::{default_spacing, Recorder};
 use vibrobot_core::{simulate_with_stats, Method, ParamError, RunOptions, SimError};
 
 #[derive(Parser)]
@@ -250,7 +250,7 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
     }
     let (summary, stats) = if let Some(dir) = &args.out {
         // Dense enough to draw: 200 samples per excitation period, at least 2000 in all.
-        let spacing = (params.period() / 200.0).min(params.t_end / 2000.0);
+        let spacing = default_spacing(params.period(), params.t_end);
         let mut recorder = Recorder::new(spacing);
         let result = simulate_with_stats(&params, &options, &mut recorder)?;
         let files = output::write_trajectory(dir, &TwoMass::new(&params), &recorder.rows)

@@ -13,7 +13,7 @@ use std::sync::atomic::AtomicBool;
 use anyhow::{Context, Result};
 use vibrobot_core::model::two_mass::{U, V2, X2};
 use vibrobot_core::params::Params;
-use vibrobot_core::record::Recorder;
+use vibrobot_core::record::{default_spacing, Recorder};
 use vibrobot_core::sweep::{measurement_fields, Axis, Grid, MAX_POINTS, STATUS_OK};
 use vibrobot_core::{simulate, RunOptions};
 
@@ -395,7 +395,7 @@ fn trajectory_plots(
     what: &str,
     (fig_x, fig_v): (&str, &str),
 ) -> Result<Vec<String>> {
-    let mut rec = Recorder::new((p.period() / 200.0).min(p.t_end / 2000.0));
+    let mut rec = Recorder::new(default_spacing(p.period(), p.t_end));
     simulate(p, &RunOptions::default(), &mut rec)?;
     let t: Vec<f64> = rec.rows.iter().map(|r| r.t).collect();
     let x2: Vec<f64> = rec.rows.iter().map(|r| r.x[X2]).collect();

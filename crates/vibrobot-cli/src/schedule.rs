@@ -27,8 +27,10 @@ use anyhow::Context;
 use vibrobot_core::model::two_mass::{Mode, TwoMass, DIM, X2};
 use vibrobot_core::observe::{Flow, Observer, Piece};
 use vibrobot_core::params::Params;
-use vibrobot_core::record::Recorder;
-use vibrobot_core::schedule::{cycle_starts, simulate_schedule, Change, Schedule, Span, Stage};
+use vibrobot_core::record::{default_spacing, Recorder};
+use vibrobot_core::schedule::{
+    cycle_starts, shortest_period, simulate_schedule, Change, Schedule, Span, Stage,
+};
 use vibrobot_core::RunOptions;
 
 use crate::output;
@@ -208,12 +210,8 @@ pub fn simulate(
     let (summary, stats) = match out {
         None => simulate_schedule(params, &schedule, options, &mut ())?,
         Some(dir) => {
-            // Dense enough to draw: 200 samples per period of the fastest drive, at least 2000.
-            let fastest = spans
-                .iter()
-                .map(|s| s.omega.0.max(s.omega.1))
-                .fold(0.0, f64::max);
-            let spacing = (std::f64::consts::TAU / fastest / 200.0).min(params.t_end / 2000.0);
+            // Dense enough to draw the fastest drive.
+            let spacing = default_spacing(shortest_period(&spans), params.t_end);
             let starts = cycle_starts(&spans);
             let mut recorder = Recorder::new(spacing);
             let mut cycles = AtTimes {

@@ -2,6 +2,12 @@
 
 use crate::observe::{Event, Flow, Observer, Piece};
 
+/// The spacing of a trajectory drawn from a run of `t_end` seconds whose fastest drive has the
+/// period `period`: 200 samples per period, and at least 2,000 in all.
+pub fn default_spacing(period: f64, t_end: f64) -> f64 {
+    (period / 200.0).min(t_end / 2000.0)
+}
+
 /// One recorded instant.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample<const N: usize, Mo> {

@@ -314,6 +314,15 @@ impl<O: Observer<DIM, Mode>> Observer<DIM, Mode> for Link<'_, O> {
     }
 }
 
+/// The shortest drive period over `spans` (that of the fastest frequency reached), s.
+pub fn shortest_period(spans: &[Span]) -> f64 {
+    let fastest = spans
+        .iter()
+        .map(|s| s.omega.0.max(s.omega.1))
+        .fold(0.0, f64::max);
+    std::f64::consts::TAU / fastest
+}
+
 /// Simulate the robot with `params`, its drive following `schedule`, measuring the run and
 /// reporting it to `observer`. The steady speed is measured over whole periods of the drive's
 /// frequency at `t_end`.

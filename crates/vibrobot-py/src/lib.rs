@@ -19,13 +19,15 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use rayon::prelude::*;
 use vibrobot_core::control::{self, ControlError, Grid, MapPoint, Prefer, SpeedMap};
-use vibrobot_core::integrate::{EventDriven, MoreauJean};
+use vibrobot_core::integrate::{EventDriven, MoreauJean, RunStats};
 use vibrobot_core::model::two_mass::{Mode, DIM, U, V2, W, X2};
+use vibrobot_core::observe::Observer;
 use vibrobot_core::optimise::{
     self, Constraint, Objective, OptimiseError, Problem, Range, Sense, Settings,
 };
 use vibrobot_core::params::{self, PARAMS};
-use vibrobot_core::record::Recorder;
+use vibrobot_core::record::{default_spacing, Recorder};
+use vibrobot_core::schedule::{shortest_period, simulate_schedule, Change, Schedule, Stage};
 use vibrobot_core::sweep::{column_names, panic_status, status};
 use vibrobot_core::{
     simulate, simulate_with_stats, Method, ParamError, Params, RunOptions, SimError, Summary, Value,
@@ -124,8 +126,39 @@ fn f64_bytes<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyBytes> {
 type Trajectory<'py> = ([Bound<'py, PyBytes>; 5], Vec<String>, Bound<'py, PyBytes>);
 
 /// One run. Returns `(measurements and statistics, trajectory or None)`.
+/// One run of `p`, its drive following `schedule` where there is one (the core checks the
+/// schedule against the run), reported to `observer`.
+fn run_with<O: Observer<DIM, Mode>>(
+    p: &Params,
+    schedule: Option<&Schedule>,
+    options: &RunOptions,
+    observer: &mut O,
+) -> Result<(Summary, RunStats), SimError> {
+    match schedule {
+        Some(s) => simulate_schedule(p, s, options, observer),
+        None => simulate_with_stats(p, options, observer),
+    }
+}
+
+/// One stage of a drive schedule as it crosses from Python: `(until, F, omega, ramp)`.
+type StageTuple = (f64, Option<f64>, Option<f64>, bool);
+
+/// The schedule of `stages`, or a `ParameterError` on `schedule` saying which stage is wrong.
+fn schedule_from(py: Python<'_>, stages: Vec<StageTuple>) -> PyResult<Schedule> {
+    let stages = stages
+        .into_iter()
+        .map(|(until, force, omega, ramp)| Stage {
+            until,
+            force,
+            omega,
+            change: if ramp { Change::Ramp } else { Change::Hold },
+        })
+        .collect();
+    Schedule::new(stages).map_err(|e| param_error(py, "schedule", e.to_string()))
+}
+
 #[pyfunction]
-#[pyo3(signature = (params, method, rtol, dt, max_steps, steady_periods, record, spacing))]
+#[pyo3(signature = (params, method, rtol, dt, max_steps, steady_periods, record, spacing, schedule=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_run<'py>(
     py: Python<'py>,
@@ -137,8 +170,10 @@ fn simulate_run<'py>(
     steady_periods: Option<u32>,
     record: bool,
     spacing: Option<f64>,
+    schedule: Option<Vec<StageTuple>>,
 ) -> PyResult<(Bound<'py, PyDict>, Option<Trajectory<'py>>)> {
     let p = params_from(py, &params)?;
+    let schedule = schedule.map(|s| schedule_from(py, s)).transpose()?;
     let bad = |field: &str, message: &str| Err(param_error(py, field, message.to_string()));
     let method_value = match method {
         "event" | "adaptive" => {
@@ -184,20 +219,27 @@ fn simulate_run<'py>(
         method: method_value,
         steady_periods,
     };
-    // As `vibrobot simulate --out`: 200 samples per excitation period, at least 2000 in all.
-    let spacing = spacing.unwrap_or_else(|| (p.period() / 200.0).min(p.t_end / 2000.0));
+    // As `vibrobot simulate --out`: 200 samples per period of the fastest drive, at least
+    // 2000 in all.
+    let spacing = spacing.unwrap_or_else(|| {
+        let period = schedule
+            .as_ref()
+            .map_or(p.period(), |s| shortest_period(&s.spans(&p)));
+        default_spacing(period, p.t_end)
+    });
     if record && !(spacing.is_finite() && spacing > 0.0) {
         return bad(
             "spacing",
             &format!("option `spacing` = {spacing} is not allowed: expected a finite number > 0"),
         );
     }
+    let schedule = schedule.as_ref();
     let outcome = py.detach(|| {
         if record {
             let mut recorder = Recorder::<DIM, Mode>::new(spacing);
-            simulate_with_stats(&p, &options, &mut recorder).map(|r| (r, Some(recorder.rows)))
+            run_with(&p, schedule, &options, &mut recorder).map(|r| (r, Some(recorder.rows)))
         } else {
-            simulate_with_stats(&p, &options, &mut ()).map(|r| (r, None))
+            run_with(&p, schedule, &options, &mut ()).map(|r| (r, None))
         }
     });
     let ((summary, stats), rows) = outcome.map_err(|e| from_sim_error(py, &e))?;
