@@ -22,7 +22,7 @@
 
 use thiserror::Error;
 
-use crate::error::{ParamError, SimError};
+use crate::error::{Num, ParamError, SimError};
 use crate::optimise::Range;
 use crate::params::Params;
 use crate::simulate::{simulate, RunOptions};
@@ -31,7 +31,7 @@ use crate::simulate::{simulate, RunOptions};
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ControlError {
     /// The target lies outside the speeds the map reaches.
-    #[error("target speed {target} m/s is out of reach: over F in [{f_lo}, {f_hi}] N and omega in [{w_lo}, {w_hi}] rad/s the steady speed ranges from {min:.4} to {max:.4} m/s")]
+    #[error("target speed {} m/s is out of reach: over F in [{}, {}] N and omega in [{}, {}] rad/s the steady speed ranges from {min:.4} to {max:.4} m/s", Num(*.target), Num(*.f_lo), Num(*.f_hi), Num(*.w_lo), Num(*.w_hi))]
     OutOfReach {
         /// The target, m/s.
         target: f64,
@@ -63,7 +63,7 @@ pub enum ControlError {
         achieved: f64,
     },
     /// The target or the tolerance is not a usable number.
-    #[error("option `{name}` = {} is not allowed: expected {expected}", crate::error::Num(*.value))]
+    #[error("option `{name}` = {} is not allowed: expected {expected}", Num(*.value))]
     BadInput {
         /// What it is (as spelled on the command line).
         name: &'static str,
