@@ -198,6 +198,16 @@ def _option(name: str, value: Any, kind: type, limit: int = _MAX_COUNT) -> Any:
     return _number(name, value, "option")
 
 
+def _pandas(why: str):
+    """The pandas module, or an ImportError saying ``why`` it is needed and how to get it
+    (pandas is needed only for DataFrames)."""
+    try:
+        import pandas
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError(f"{why}: pip install pandas") from e
+    return pandas
+
+
 def _number_or_none(v: Any) -> Any:
     """``v``, or ``None`` where it is a non-finite float (JSON has no such numbers)."""
     return None if isinstance(v, float) and not math.isfinite(v) else v
@@ -247,10 +257,7 @@ class Run:
     def to_pandas(self):
         """The trajectory as a pandas DataFrame with columns ``t, x1, v1, x2, v2, mode, event``
         (needs pandas)."""
-        try:
-            import pandas as pd
-        except ImportError as e:  # pragma: no cover - depends on the environment
-            raise ImportError("Run.to_pandas() needs pandas: pip install pandas") from e
+        pd = _pandas("Run.to_pandas() needs pandas")
         return pd.DataFrame(
             {
                 "t": self.t,
@@ -371,10 +378,7 @@ def _axes(grid: GridSpec, fixed: Mapping[str, Any]) -> List[Tuple[str, List[floa
 
 
 def _frame(names: List[str], columns: List[bytes], statuses: List[str], n_grid: int):
-    try:
-        import pandas as pd
-    except ImportError as e:  # pragma: no cover - depends on the environment
-        raise ImportError("vibrobot.sweep returns a pandas DataFrame: pip install pandas") from e
+    pd = _pandas("vibrobot.sweep returns a pandas DataFrame")
     data: Dict[str, Any] = {}
     for k, (name, col) in enumerate(zip(names, columns)):
         arr = np.frombuffer(col, dtype=np.float64)
@@ -464,10 +468,9 @@ class Optimum:
     DataFrame with the columns of ``history.csv`` (``vibrobot optimize --out DIR``).
     """
 
-    def __init__(self, fields: Dict[str, Any], keys: List[str], params: Params):
+    def __init__(self, fields: Dict[str, Any], params: Params):
         stages, columns = fields.pop("history")
         self._fields = fields
-        self._keys = keys
         self._stages = stages
         self._columns = [np.frombuffer(c, dtype=np.float64) for c in columns]
         self.params = params
@@ -498,17 +501,14 @@ class Optimum:
         ``stage`` (``initial`` or ``local<k>``), the varied parameters, the objective, the
         ``violation``, ``feasible`` (0 or 1) and ``best_<objective>``, the best feasible value
         so far (NaN before the first feasible point)."""
-        try:
-            import pandas as pd
-        except ImportError as e:  # pragma: no cover - depends on the environment
-            raise ImportError("Optimum.history needs pandas: pip install pandas") from e
+        pd = _pandas("Optimum.history needs pandas")
         *xs, objective, violation, best = self._columns
         name = self.objective_name
         data: Dict[str, Any] = {
             "simulation": np.arange(1, len(self._stages) + 1, dtype=np.int64),
             "stage": np.asarray(self._stages, dtype=object),
         }
-        data.update(zip(self._keys, xs))
+        data.update(zip(self.best, xs))
         data[name] = objective
         data["violation"] = violation
         data["feasible"] = (violation == 0.0).astype(np.int64)
@@ -602,7 +602,7 @@ def optimize(
         _option("threads", threads, int),
     )
     best = Params(**dict(base)).replace(**fields["best"])
-    return Optimum(fields, list(fields["best"].keys()), best)
+    return Optimum(fields, best)
 
 
 class Drive:
@@ -639,10 +639,7 @@ class Drive:
         """The speed map (needs pandas): one row per grid point, ``F`` varying fastest, with
         columns ``F, omega, steady_speed, mean_power`` (NaN where a run failed) — the columns
         of the CLI's cached map."""
-        try:
-            import pandas as pd
-        except ImportError as e:  # pragma: no cover - depends on the environment
-            raise ImportError("Drive.speed_map needs pandas: pip install pandas") from e
+        pd = _pandas("Drive.speed_map needs pandas")
         names = ("F", "omega", "steady_speed", "mean_power")
         return pd.DataFrame(dict(zip(names, self._columns)))
 

@@ -190,12 +190,11 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
             .constraints
             .iter()
             .map(|c| {
-                let value = summary.as_ref().map(|s| c.quantity.value(&params, s));
-                let satisfied = value.is_some_and(|v| c.violation(v) == 0.0);
+                let checked = summary.as_ref().map(|s| c.check(&params, s));
                 serde_json::json!({
                     "constraint": c.to_string(),
-                    "value": value.map(number),
-                    "satisfied": satisfied,
+                    "value": checked.map(|(v, _)| number(v)),
+                    "satisfied": checked.is_some_and(|(_, holds)| holds),
                 })
             })
             .collect();
@@ -283,12 +282,8 @@ fn human(
     );
     if let Some(s) = summary {
         for c in &problem.constraints {
-            let v = c.quantity.value(params, s);
-            let ok = if c.violation(v) == 0.0 {
-                "holds"
-            } else {
-                "VIOLATED"
-            };
+            let (v, holds) = c.check(params, s);
+            let ok = if holds { "holds" } else { "VIOLATED" };
             let _ = writeln!(out, "constraint {c}: {} = {v} ({ok})", c.quantity.name());
         }
         let _ = writeln!(out, "measurements at the best point:");

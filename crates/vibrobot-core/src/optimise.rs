@@ -993,6 +993,13 @@ impl fmt::Display for Constraint {
 }
 
 impl Constraint {
+    /// The constrained quantity's value in the run `s` of `p`, and whether the constraint
+    /// holds there (no violation).
+    pub fn check(&self, p: &Params, s: &Summary) -> (f64, bool) {
+        let value = self.quantity.value(p, s);
+        (value, self.violation(value) == 0.0)
+    }
+
     /// How far `value` is on the wrong side of the bound, relative to the bound's size
     /// (`|bound|`, or 1 for a zero bound); `0` when the constraint holds, `+∞` for NaN.
     pub fn violation(&self, value: f64) -> f64 {

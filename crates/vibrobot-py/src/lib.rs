@@ -116,6 +116,21 @@ fn measurements<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict
     Ok(d)
 }
 
+/// A run's measurements with the integrator's `method`, `steps` and `rejected_steps`: the
+/// object `vibrobot simulate --json` prints.
+fn report<'py>(
+    py: Python<'py>,
+    s: &Summary,
+    stats: &RunStats,
+    method: &str,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = measurements(py, s)?;
+    d.set_item("method", method)?;
+    d.set_item("steps", stats.steps)?;
+    d.set_item("rejected_steps", stats.rejected)?;
+    Ok(d)
+}
+
 fn f64_bytes<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyBytes> {
     let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_ne_bytes()).collect();
     PyBytes::new(py, &bytes)
@@ -125,7 +140,6 @@ fn f64_bytes<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyBytes> {
 /// (`ground/body/stop`, as in `trajectory.csv`) and the event flags as bytes of 0/1.
 type Trajectory<'py> = ([Bound<'py, PyBytes>; 5], Vec<String>, Bound<'py, PyBytes>);
 
-/// One run. Returns `(measurements and statistics, trajectory or None)`.
 /// One run of `p`, its drive following `schedule` where there is one (the core checks the
 /// schedule against the run), reported to `observer`.
 fn run_with<O: Observer<DIM, Mode>>(
@@ -157,6 +171,7 @@ fn schedule_from(py: Python<'_>, stages: Vec<StageTuple>) -> PyResult<Schedule> 
     Schedule::new(stages).map_err(|e| param_error(py, "schedule", e.to_string()))
 }
 
+/// One run. Returns `(measurements and statistics, trajectory or None)`.
 #[pyfunction]
 #[pyo3(signature = (params, method, rtol, dt, max_steps, steady_periods, record, spacing, schedule=None))]
 #[allow(clippy::too_many_arguments)]
@@ -243,10 +258,7 @@ fn simulate_run<'py>(
         }
     });
     let ((summary, stats), rows) = outcome.map_err(|e| from_sim_error(py, &e))?;
-    let d = measurements(py, &summary)?;
-    d.set_item("method", method)?;
-    d.set_item("steps", stats.steps)?;
-    d.set_item("rejected_steps", stats.rejected)?;
+    let d = report(py, &summary, &stats, method)?;
     let trajectory = rows.map(|rows| {
         let n = rows.len();
         let mut cols: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(n));
@@ -441,6 +453,15 @@ fn sweep_points<'py>(
     Ok((names, columns, statuses))
 }
 
+/// The `KEY=LO:HI` ranges `specs`, parsed; a bad one is a `ParameterError` on `vary`.
+fn ranges_from(py: Python<'_>, specs: &[String]) -> PyResult<Vec<Range>> {
+    specs
+        .iter()
+        .map(|s| Range::parse(s))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| from_optimise_error(py, &e))
+}
+
 /// The keyword argument an [`OptimiseError`] is about.
 fn optimise_field(e: &OptimiseError) -> &'static str {
     match e {
@@ -487,24 +508,21 @@ fn optimize_run<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let base = params_from(py, &base)?;
     let optimise_err = |e: OptimiseError| from_optimise_error(py, &e);
-    let ranges = vary
-        .iter()
-        .map(|s| Range::parse(s))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(optimise_err)?;
+    let ranges = ranges_from(py, &vary)?;
     let sense = match sense {
         None => None,
-        Some("maximize") => Some(Sense::Maximize),
-        Some("minimize") => Some(Sense::Minimize),
-        Some(other) => {
-            return Err(param_error(
-                py,
-                "sense",
-                format!(
-                "option `sense` = {other:?} is not allowed: expected \"maximize\" or \"minimize\""
-            ),
-            ))
-        }
+        Some(name) => Some(
+            [Sense::Maximize, Sense::Minimize]
+                .into_iter()
+                .find(|s| s.name() == name)
+                .ok_or_else(|| {
+                    param_error(
+                        py,
+                        "sense",
+                        format!("option `sense` = {name:?} is not allowed: expected \"maximize\" or \"minimize\""),
+                    )
+                })?,
+        ),
     };
     let objective = Objective::parse(objective, sense).map_err(optimise_err)?;
     let constraints = constraints
@@ -570,24 +588,19 @@ fn optimize_run<'py>(
     d.set_item("violation", best.assessment.violation)?;
     let summary = rerun.ok();
     match &summary {
-        Some((s, stats)) => {
-            let m = measurements(py, s)?;
-            m.set_item("method", "event")?;
-            m.set_item("steps", stats.steps)?;
-            m.set_item("rejected_steps", stats.rejected)?;
-            d.set_item("measurements", m)?;
-        }
+        Some((s, stats)) => d.set_item("measurements", report(py, s, stats, "event")?)?,
         None => d.set_item("measurements", py.None())?,
     }
     let constraint_rows: Vec<(String, Option<f64>, bool)> = problem
         .constraints
         .iter()
         .map(|c| {
-            let value = summary
-                .as_ref()
-                .map(|(s, _)| c.quantity.value(&best_params, s));
-            let satisfied = value.is_some_and(|v| c.violation(v) == 0.0);
-            (c.to_string(), value, satisfied)
+            let checked = summary.as_ref().map(|(s, _)| c.check(&best_params, s));
+            (
+                c.to_string(),
+                checked.map(|(v, _)| v),
+                checked.is_some_and(|(_, holds)| holds),
+            )
         })
         .collect();
     d.set_item("constraints", constraint_rows)?;
@@ -672,23 +685,18 @@ fn control_run<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let base = params_from(py, &base)?;
     let control_err = |e: ControlError| from_control_error(py, &e);
-    let ranges = vary
-        .iter()
-        .map(|s| Range::parse(s))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| from_optimise_error(py, &e))?;
+    let ranges = ranges_from(py, &vary)?;
     let grid = Grid::of_ranges(&ranges, points).map_err(control_err)?;
-    let prefer_value = match prefer {
-        "min-force" => Prefer::MinForce,
-        "min-power" => Prefer::MinPower,
-        other => {
-            return Err(param_error(
+    let prefer_value = [Prefer::MinForce, Prefer::MinPower]
+        .into_iter()
+        .find(|p| p.name() == prefer)
+        .ok_or_else(|| {
+            param_error(
                 py,
                 "prefer",
-                format!("option `prefer` = {other:?} is not allowed: expected \"min-force\" or \"min-power\""),
-            ))
-        }
-    };
+                format!("option `prefer` = {prefer:?} is not allowed: expected \"min-force\" or \"min-power\""),
+            )
+        })?;
     let options = RunOptions {
         steady_periods,
         ..RunOptions::default()
