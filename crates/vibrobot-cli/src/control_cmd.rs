@@ -219,21 +219,22 @@ fn speed_map(
     let show = std::io::stderr().is_terminal();
     let done = AtomicUsize::new(0);
     let total = grid.len();
-    let points: Vec<MapPoint> = (0..total)
-        .into_par_iter()
-        .map(|i| {
-            let p = MapPoint::run(&grid.params(base, i), options);
-            let k = done.fetch_add(1, Ordering::Relaxed) + 1;
-            if show && (k % 64 == 0 || k == total) {
-                eprint!("\rspeed map: {k}/{total} runs");
-            }
-            p
-        })
-        .collect();
+    let map = SpeedMap::compute_with(base, grid, options, |n, run| {
+        (0..n)
+            .into_par_iter()
+            .map(|i| {
+                let p = run(i);
+                let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+                if show && (k % 64 == 0 || k == n) {
+                    eprint!("\rspeed map: {k}/{n} runs");
+                }
+                p
+            })
+            .collect()
+    });
     if show {
         eprintln!();
     }
-    let map = SpeedMap { grid, points };
     let mut source = MapSource {
         file: None,
         cached: false,

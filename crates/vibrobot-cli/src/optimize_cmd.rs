@@ -155,15 +155,10 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
             eprintln!("wrote {f}");
         }
     }
-    let failed = outcome.failed();
-    if let Some(e) = run_error.filter(|_| failed == outcome.trials.len()) {
-        // Not a matter of constraints: no run of the box could be simulated.
-        return Err(Failure::Run(anyhow::anyhow!(
-            "every one of the {} simulations failed; at {}: {e}",
-            outcome.trials.len(),
-            problem.point_text(&best.x)
-        )));
+    if let Some(message) = run_error.and_then(|e| problem.all_failed(&outcome, &e)) {
+        return Err(Failure::Run(anyhow::anyhow!(message)));
     }
+    let failed = outcome.failed();
     if args.json {
         let mut obj = serde_json::Map::new();
         let mut point = serde_json::Map::new();

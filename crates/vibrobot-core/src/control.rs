@@ -397,9 +397,23 @@ const MAP_VERSION: u64 = 1;
 impl SpeedMap {
     /// Compute the map, one run after another.
     pub fn compute(base: &Params, grid: Grid, options: &RunOptions) -> SpeedMap {
-        let points = (0..grid.len())
-            .map(|i| MapPoint::run(&grid.params(base, i), options))
-            .collect();
+        SpeedMap::compute_with(base, grid, options, |n, run| (0..n).map(run).collect())
+    }
+
+    /// Compute the map with `evaluate`, which is given the number of points and the run of
+    /// one point by its index, and returns the points in index order: a front end passes a
+    /// parallel evaluator, and may count the points as they finish. The map is the same for
+    /// every evaluator (each point is a function of its index).
+    ///
+    /// # Panics
+    /// If `evaluate` returns other than one point per index.
+    pub fn compute_with<E>(base: &Params, grid: Grid, options: &RunOptions, evaluate: E) -> SpeedMap
+    where
+        E: FnOnce(usize, &(dyn Fn(usize) -> MapPoint + Sync)) -> Vec<MapPoint>,
+    {
+        let run = |i: usize| MapPoint::run(&grid.params(base, i), options);
+        let points = evaluate(grid.len(), &run);
+        assert_eq!(points.len(), grid.len(), "one map point per grid index");
         SpeedMap { grid, points }
     }
 
@@ -704,6 +718,38 @@ mod tests {
         let g = plane().grid;
         assert_eq!(g.point(0), (0.0, 10.0));
         assert_eq!(g.point(12), (10.0, 20.0));
+    }
+
+    #[test]
+    fn a_map_is_the_same_for_any_order_of_evaluation() {
+        // Short runs (0.3 s) of a 3 × 2 grid: the points computed last to first, as a parallel
+        // evaluator may finish them, make the same map as one run after another.
+        let base = Params {
+            t_end: 0.3,
+            ..Params::default()
+        };
+        let grid = Grid::new(
+            Axis {
+                lo: 50.0,
+                hi: 150.0,
+                points: 3,
+            },
+            Axis {
+                lo: 20.0,
+                hi: 40.0,
+                points: 2,
+            },
+        )
+        .unwrap();
+        let options = RunOptions::default();
+        let plain = SpeedMap::compute(&base, grid, &options);
+        let reversed = SpeedMap::compute_with(&base, grid, &options, |n, run| {
+            let mut points: Vec<MapPoint> = (0..n).rev().map(run).collect();
+            points.reverse();
+            points
+        });
+        assert_eq!(plain, reversed);
+        assert!(plain.points.iter().all(|p| p.speed.is_finite()));
     }
 
     #[test]

@@ -1145,6 +1145,19 @@ impl Problem {
         }
     }
 
+    /// Where no simulation of a search succeeded, what to report instead of an optimum: every
+    /// trial failed, and the best point's run failed with `error`. `None` where some run
+    /// succeeded (then a failed best point is a matter of constraints, not of the box).
+    pub fn all_failed(&self, outcome: &Outcome, error: &SimError) -> Option<String> {
+        (outcome.failed() == outcome.trials.len()).then(|| {
+            format!(
+                "every one of the {} simulations failed; at {}: {error}",
+                outcome.trials.len(),
+                self.point_text(&outcome.best().x)
+            )
+        })
+    }
+
     /// Search the box, one simulation after another (a front end may pass its own parallel
     /// evaluator to [`search`] instead; the outcome is the same).
     pub fn solve(&self, settings: &Settings) -> Result<Outcome, OptimiseError> {

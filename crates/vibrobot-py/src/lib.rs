@@ -18,7 +18,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use rayon::prelude::*;
-use vibrobot_core::control::{self, ControlError, Grid, MapPoint, Prefer, SpeedMap};
+use vibrobot_core::control::{self, ControlError, Grid, Prefer, SpeedMap};
 use vibrobot_core::integrate::{EventDriven, MoreauJean, RunStats};
 use vibrobot_core::model::two_mass::{Mode, DIM, U, V2, W, X2};
 use vibrobot_core::observe::Observer;
@@ -565,16 +565,14 @@ fn optimize_run<'py>(
         .params_at(&best.x)
         .map_err(|e| from_param_error(py, &e))?;
     let rerun = py.detach(|| simulate_with_stats(&best_params, &problem.options, &mut ()));
-    let failed = outcome.failed();
-    if let Err(e) = &rerun {
-        if failed == outcome.trials.len() {
-            return Err(SimulationError::new_err(format!(
-                "every one of the {} simulations failed; at {}: {e}",
-                failed,
-                problem.point_text(&best.x)
-            )));
-        }
+    if let Some(message) = rerun
+        .as_ref()
+        .err()
+        .and_then(|e| problem.all_failed(&outcome, e))
+    {
+        return Err(SimulationError::new_err(message));
     }
+    let failed = outcome.failed();
     let d = PyDict::new(py);
     let point = PyDict::new(py);
     for (r, v) in problem.ranges.iter().zip(&best.x) {
@@ -703,16 +701,12 @@ fn control_run<'py>(
     };
     control::check_inputs(&base, &grid, &options, target, tolerance).map_err(control_err)?;
     check_threads(py, threads)?;
-    let compute = || -> Vec<MapPoint> {
-        (0..grid.len())
-            .into_par_iter()
-            .map(|i| MapPoint::run(&grid.params(&base, i), &options))
-            .collect()
+    let compute = || {
+        SpeedMap::compute_with(&base, grid, &options, |n, run| {
+            (0..n).into_par_iter().map(run).collect()
+        })
     };
-    let map = SpeedMap {
-        grid,
-        points: on_threads(py, threads, compute)?,
-    };
+    let map = on_threads(py, threads, compute)?;
     let solution = py
         .detach(|| {
             map.control(

@@ -438,18 +438,26 @@ impl ClosedSegment<DIM> for Segment {
                 let dt12 = -f * w * s.cos;
                 let ddt12 = f * w * w * s.sin;
                 let (c12, c3) = (f * w * w, f * w * w * w);
-                let [lo, hi] = [body, body + 1];
-                out.set(lo, self.b12 - t12, -dt12, -ddt12, c12, c3);
-                out.set(hi, self.b12 + t12, dt12, ddt12, c12, c3);
                 let d3t12 = f * w * w * w * s.cos;
-                out.set_d3(lo, -d3t12);
-                out.set_d3(hi, d3t12);
-                // A guard positive for all time: one that never crosses (no root ahead, no
-                // rate, no curvature).
-                for (lane, clear) in [lo, hi].into_iter().zip(self.body_clear) {
+                // `b12 ∓ T12` in lanes `body`, `body + 1`; a guard positive for all time is
+                // one that never crosses (no root ahead, no rate, no curvature).
+                for (lane, sign, clear) in [
+                    (body, -1.0, self.body_clear[0]),
+                    (body + 1, 1.0, self.body_clear[1]),
+                ] {
                     if clear {
                         out.set(lane, f64::INFINITY, 0.0, 0.0, 0.0, 0.0);
                         out.set_d3(lane, 0.0);
+                    } else {
+                        out.set(
+                            lane,
+                            self.b12 + sign * t12,
+                            sign * dt12,
+                            sign * ddt12,
+                            c12,
+                            c3,
+                        );
+                        out.set_d3(lane, sign * d3t12);
                     }
                 }
                 body + 2
