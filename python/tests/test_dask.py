@@ -50,3 +50,22 @@ def test_bad_input_raises_before_any_task(client):
     with pytest.raises(vibrobot.ParameterError) as info:
         vibrobot.dask.sweep(client, GRID, chunks=0)
     assert info.value.field == "chunks"
+
+
+@pytest.mark.parametrize(
+    "options, field",
+    [
+        ({"threads_per_task": 0}, "threads_per_task"),
+        ({"threads_per_task": "x"}, "threads_per_task"),
+        ({"steady_periods": 0}, "steady_periods"),
+    ],
+)
+def test_the_sweeps_checks_run_on_the_client(options, field):
+    # No client is needed to refuse: every check of vibrobot.sweep runs before any task.
+    with pytest.raises(vibrobot.ParameterError) as info:
+        vibrobot.dask.sweep(None, GRID, **options)
+    assert info.value.field == field
+    huge = {"omega": np.linspace(10, 60, 10**4), "F": np.linspace(1, 300, 10**4)}
+    with pytest.raises(vibrobot.ParameterError) as info:
+        vibrobot.dask.sweep(None, {**huge, "m": np.linspace(0.1, 1, 1000)})
+    assert info.value.field == "grid"

@@ -94,3 +94,10 @@ def test_bad_input_names_the_argument(kwargs, field):
     with pytest.raises(vibrobot.ParameterError) as e:
         vibrobot.optimize(**kwargs)
     assert e.value.field == field, str(e.value)
+
+
+def test_a_budget_beyond_what_a_search_keeps_is_refused():
+    with pytest.raises(vibrobot.ParameterError) as info:
+        vibrobot.optimize({"F": (0, 300), "omega": (1, 120)}, budget=10**12)
+    assert info.value.field == "budget"
+    assert "10000000" in str(info.value)

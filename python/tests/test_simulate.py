@@ -141,3 +141,21 @@ def test_params_defaults_validation_and_units():
 
 def test_simulate_releases_the_gil():
     assert ticks_while(lambda: vibrobot.simulate(t_end=20, record=False)) > 1000
+
+
+@pytest.mark.parametrize(
+    "kwargs, field, words",
+    [
+        # 5e8 samples of 5 s: more than the 10^7 a recording takes.
+        ({"spacing": 1e-8}, "spacing", "5e-7 s"),
+        ({"record": False, "spacing": 0.01}, "spacing", "record=False"),
+        ({"record": "no"}, "record", "True or False"),
+        # A contact shorter than 10^4 steps of the clock at t_end = 5 s.
+        ({"c1": 1e30}, "c1", "at most 3.031e21 N/m"),
+    ],
+)
+def test_what_a_run_cannot_hold_or_resolve_is_refused(kwargs, field, words):
+    with pytest.raises(vibrobot.ParameterError) as info:
+        vibrobot.simulate(**kwargs)
+    assert info.value.field == field
+    assert words in str(info.value)

@@ -86,3 +86,21 @@ def test_bad_grids_raise_naming_the_field(grid, fixed, field):
 
 def test_sweep_releases_the_gil():
     assert ticks_while(lambda: vibrobot.sweep({"omega": np.linspace(10, 60, 40)}, threads=1)) > 1000
+
+
+def test_a_grid_too_large_to_hold_is_refused_before_anything_runs():
+    # 10^4 x 10^4 x 10^3 points would need terabytes for the table.
+    grid = {"omega": np.linspace(10, 60, 10**4), "F": np.linspace(1, 300, 10**4), "m": np.linspace(0.1, 1, 10**3)}
+    with pytest.raises(vibrobot.ParameterError) as info:
+        vibrobot.sweep(grid)
+    assert info.value.field == "grid"
+    assert "100000000000 points" in str(info.value) and "force=True" in str(info.value)
+
+
+def test_sweep_options_are_checked_before_the_points_run():
+    with pytest.raises(vibrobot.ParameterError) as info:
+        vibrobot.sweep({"omega": [20, 30]}, steady_periods=0)
+    assert info.value.field == "steady_periods"
+    with pytest.raises(vibrobot.ParameterError) as info:
+        vibrobot.sweep({"omega": [20, 30]}, force="yes")
+    assert info.value.field == "force"

@@ -189,6 +189,14 @@ def _count(name: str, value: Any, limit: int = _MAX_COUNT) -> int:
     return int(v) if v < 2**53 else int(value)
 
 
+def _flag(name: str, value: Any) -> bool:
+    """``value`` as a flag: ``True`` or ``False`` (numpy's too), or a ParameterError naming
+    the option (a string such as ``"no"`` would otherwise count as true)."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    raise _error(name, f"option `{name}` = {value!r} is not allowed: expected True or False")
+
+
 def _option(name: str, value: Any, kind: type, limit: int = _MAX_COUNT) -> Any:
     """An optional option: ``None``, a count (``kind`` int, at most ``limit``) or a number."""
     if value is None:
@@ -300,7 +308,8 @@ def simulate(
     event-driven integrators; ``steady_periods`` is the steady-speed window in excitation
     periods (default: the last half of the run). With ``record=True`` the trajectory is sampled
     every ``spacing`` seconds (default: 200 samples per period, at least 2000 in all, as
-    ``vibrobot simulate --out``) and at every mode switch. The GIL is released during the run.
+    ``vibrobot simulate --out``; at most 10 million samples) and at every mode switch. The GIL
+    is released during the run, and Ctrl-C stops it (``KeyboardInterrupt``).
 
     ``schedule`` changes the drive in time: a list of stages, each a dict with ``until`` (the
     stage's end, s) and any of ``F``, ``omega`` and ``ramp`` — the ``[[stage]]`` tables of
@@ -317,7 +326,7 @@ def simulate(
         _option("dt", dt, float),
         _option("max_steps", max_steps, int, 2**64 - 1),
         _option("steady_periods", steady_periods, int, 2**32 - 1),
-        bool(record),
+        _flag("record", record),
         _option("spacing", spacing, float),
         stages,
     )
@@ -396,6 +405,7 @@ def _sweep_columns(
     steady_periods: Optional[int],
     threads: Optional[int],
     indices: Optional[Sequence[int]],
+    force: bool = False,
 ):
     return _core.sweep_points(
         axes,
@@ -403,6 +413,7 @@ def _sweep_columns(
         _option("steady_periods", steady_periods, int, 2**32 - 1),
         _option("threads", threads, int),
         None if indices is None else [int(i) for i in indices],
+        _flag("force", force),
     )
 
 
@@ -412,6 +423,7 @@ def sweep(
     *,
     steady_periods: Optional[int] = None,
     threads: Optional[int] = None,
+    force: bool = False,
     **fixed: float,
 ):
     """Simulate every point of a grid, in parallel, as ``vibrobot sweep``.
@@ -421,7 +433,9 @@ def sweep(
     ``params`` and the keyword parameters ``fixed`` apply to every point (a key is either swept
     or fixed). Points run on ``threads`` worker threads (default one per core) with the GIL
     released; a point that cannot finish does not stop the sweep: its ``status`` holds the
-    error and its measurements are NaN.
+    error and its measurements are NaN. A grid of more than 10 million points is refused
+    unless ``force=True`` (as ``vibrobot sweep --force``). Ctrl-C stops the sweep within about
+    a run and raises ``KeyboardInterrupt``.
 
     Returns a pandas DataFrame with the columns of ``vibrobot sweep``'s CSV, in the same order
     and with the same values: the grid keys (``grid_t_end`` for a swept ``t_end``), every
@@ -432,7 +446,7 @@ def sweep(
     """
     axes = _axes(grid, fixed)
     base = _merge_params(params, fixed)
-    names, columns, statuses = _sweep_columns(axes, base, steady_periods, threads, None)
+    names, columns, statuses = _sweep_columns(axes, base, steady_periods, threads, None, force)
     return _frame(names, columns, statuses, len(axes))
 
 
@@ -447,9 +461,10 @@ def _sweep_chunk(
     steady_periods: Optional[int],
     threads: Optional[int],
     indices: Iterable[int],
+    force: bool = False,
 ):
     """The rows ``indices`` of a sweep, as a DataFrame (one task of :mod:`vibrobot.dask`)."""
-    names, columns, statuses = _sweep_columns(axes, base, steady_periods, threads, list(indices))
+    names, columns, statuses = _sweep_columns(axes, base, steady_periods, threads, list(indices), force)
     return _frame(names, columns, statuses, len(axes))
 
 
@@ -569,7 +584,8 @@ def optimize(
     ``"F<=150"``). The search — a Latin hypercube of half the ``budget``, then Nelder–Mead runs
     from its best points, feasibility first — uses at most ``budget`` simulations, is the same
     for the same ``seed``, and runs its batches on ``threads`` worker threads (default one per
-    core) with the GIL released.
+    core) with the GIL released; Ctrl-C stops it (``KeyboardInterrupt``). The budget is at most
+    10 million simulations.
 
     Returns an :class:`Optimum`, also where no point satisfies the constraints (then
     ``feasible`` is false and ``best`` is the least-violating point); bad input raises
@@ -667,7 +683,8 @@ def control(
 
     A speed map of ``points`` per axis over the drive's ranges ``vary`` (``{"F": (lo, hi),
     "omega": (lo, hi)}``; default F = 0..300 N, omega = 10..60 rad/s) is computed on
-    ``threads`` worker threads (default one per core) with the GIL released; the target's
+    ``threads`` worker threads (default one per core) with the GIL released (Ctrl-C stops it:
+    ``KeyboardInterrupt``); the target's
     contour is interpolated on it, the crossing that ``prefer`` picks (``"min-force"`` or
     ``"min-power"``) is verified by simulating it and refined where the run misses by more than
     ``tolerance`` (relative). ``params`` and ``fixed`` set the other parameters; the drive's

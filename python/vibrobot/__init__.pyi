@@ -120,6 +120,7 @@ def sweep(
     *,
     steady_periods: Optional[int] = None,
     threads: Optional[int] = None,
+    force: bool = False,
     **fixed: float,
 ) -> Any:
     """A pandas DataFrame with the columns of ``vibrobot sweep``'s CSV."""

@@ -19,7 +19,18 @@ from __future__ import annotations
 import math
 from typing import Any, Optional
 
-from . import GridSpec, Params, _axes, _merge_params, _option, _sweep_chunk, grid_size
+from . import (
+    GridSpec,
+    Params,
+    _axes,
+    _count,
+    _error,
+    _merge_params,
+    _option,
+    _sweep_chunk,
+    _sweep_columns,
+    grid_size,
+)
 
 __all__ = ["sweep"]
 
@@ -32,6 +43,7 @@ def sweep(
     chunks: Optional[int] = None,
     threads_per_task: int = 1,
     steady_periods: Optional[int] = None,
+    force: bool = False,
     **fixed: float,
 ):
     """Evaluate ``grid`` (as :func:`vibrobot.sweep`) on the workers of ``client``, a
@@ -40,27 +52,32 @@ def sweep(
     ``chunks`` is the number of points per task (default: about four tasks per worker thread,
     so that a slow chunk does not leave the other workers idle); each task runs its points on
     ``threads_per_task`` threads (default 1: Dask's worker threads are the parallelism).
-    Returns the same DataFrame as ``vibrobot.sweep(grid, params, **fixed)``.
+    Returns the same DataFrame as ``vibrobot.sweep(grid, params, **fixed)``, and refuses what it
+    refuses (a grid of more than 10 million points without ``force=True`` among it), here,
+    before any task is submitted.
     """
     import pandas as pd
 
     axes = _axes(grid, fixed)
     base = _merge_params(params, fixed)
     steady = _option("steady_periods", steady_periods, int, 2**32 - 1)
+    threads = _count("threads_per_task", threads_per_task, 1024)
+    if threads < 1:
+        raise _error("threads_per_task", f"option `threads_per_task` = {threads_per_task!r} is not allowed: expected 1 to 1024 threads")
+    # Every check of a sweep, on the client: the same call with no point to run.
+    _sweep_columns(axes, base, steady, threads, [], force)
     total = grid_size(grid)
     if chunks is None:
         slots = sum(client.nthreads().values()) or 1
         chunks = max(1, math.ceil(total / (4 * slots)))
     chunks = _option("chunks", chunks, int)
     if chunks < 1:
-        from . import _error
-
         raise _error("chunks", f"option `chunks` = {chunks} is not allowed: use at least 1 point per task")
     ranges = [range(s, min(s + chunks, total)) for s in range(0, total, chunks)]
     # Scatter the grid once instead of pickling it into every task.
     axes_f, base_f = client.scatter([axes, base], broadcast=True, hash=False)
     futures = [
-        client.submit(_sweep_chunk, axes_f, base_f, steady, threads_per_task, r, pure=False)
+        client.submit(_sweep_chunk, axes_f, base_f, steady, threads, r, force, pure=False)
         for r in ranges
     ]
     parts = client.gather(futures)

@@ -10,6 +10,7 @@ def sweep(
     chunks: Optional[int] = None,
     threads_per_task: int = 1,
     steady_periods: Optional[int] = None,
+    force: bool = False,
     **fixed: float,
 ) -> Any:
     """The DataFrame of ``vibrobot.sweep(grid, params, **fixed)``, computed on ``client``'s workers."""

@@ -199,6 +199,8 @@ fn bad_input_exits_2_and_names_the_key() {
             "`dt`",
         ),
         (vec!["--rtol".into(), "0".into()], "`rtol`"),
+        // A stop so stiff that its contact lasts less than a clock step at t_end = 5 s.
+        (vec!["--set".into(), "c1=1e30".into()], "`c1` = 1e30"),
         // Runs that cannot fit their step budget are refused up front, not after minutes:
         // 1e300 s holds 4.8e300 excitation periods against 10⁸ steps; 5 s at dt = 1e-12 s is
         // 5e12 time steps against at most 1e10.

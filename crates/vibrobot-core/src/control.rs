@@ -290,6 +290,12 @@ pub struct MapPoint {
 }
 
 impl MapPoint {
+    /// A point whose run failed (or was not made).
+    pub const FAILED: MapPoint = MapPoint {
+        speed: f64::NAN,
+        power: f64::NAN,
+    };
+
     /// Simulate one point.
     pub fn run(params: &Params, options: &RunOptions) -> MapPoint {
         match simulate(params, options, &mut ()) {
@@ -297,10 +303,7 @@ impl MapPoint {
                 speed: s.steady_speed,
                 power: s.drive_work / s.t_end,
             },
-            Err(_) => MapPoint {
-                speed: f64::NAN,
-                power: f64::NAN,
-            },
+            Err(_) => MapPoint::FAILED,
         }
     }
 }

@@ -19,6 +19,31 @@ impl std::fmt::Display for Num {
     }
 }
 
+/// A number a message derives (not one the user gave), to four significant digits: `0.2391`,
+/// `3.031e21`, `8.882e-16`.
+#[derive(Clone, Copy, Debug)]
+pub struct Sig(pub f64);
+
+impl std::fmt::Display for Sig {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || !a.is_finite() {
+            return write!(f, "{}", self.0);
+        }
+        if !(1e-3..1e6).contains(&a) {
+            return write!(f, "{:.3e}", self.0);
+        }
+        let decimals = (3 - a.log10().floor() as i32).max(0) as usize;
+        let text = format!("{:.*}", decimals, self.0);
+        let text = if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.')
+        } else {
+            &text
+        };
+        f.write_str(text)
+    }
+}
+
 /// A parameter or option that cannot be used.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ParamError {
@@ -37,6 +62,16 @@ pub enum ParamError {
         value: f64,
         /// What is allowed.
         expected: &'static str,
+    },
+    /// The value is allowed alone but not with the others (the message says why).
+    #[error("parameter `{key}` = {} is not allowed: expected {expected}", Num(*.value))]
+    Combination {
+        /// The parameter's key.
+        key: &'static str,
+        /// The offending value.
+        value: f64,
+        /// What is allowed with the other parameters, and why.
+        expected: String,
     },
     /// A run option (not a model parameter) is invalid.
     #[error("option `{name}` = {} is not allowed: expected {expected}", Num(*.value))]
@@ -96,4 +131,24 @@ pub enum SimError {
         /// Mode the system was in.
         mode: String,
     },
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn derived_numbers_show_four_significant_digits() {
+        for (v, text) in [
+            (0.2391304347826087, "0.2391"),
+            (5.0, "5"),
+            (3.031338391850114e21, "3.031e21"),
+            (8.881784197001252e-16, "8.882e-16"),
+            (-123.456, "-123.5"),
+            (1234.5678, "1235"),
+            (0.0, "0"),
+        ] {
+            assert_eq!(Sig(v).to_string(), text, "{v}");
+        }
+    }
 }

@@ -138,6 +138,18 @@ pub enum OptimiseError {
         /// Number of varied parameters.
         dim: usize,
     },
+    /// The budget is more than a search keeps.
+    #[error("budget of {budget} evaluations is more than the {most} a search keeps (every evaluation is held in its history)")]
+    BudgetTooLarge {
+        /// The budget asked for.
+        budget: usize,
+        /// [`MAX_BUDGET`].
+        most: usize,
+    },
+    /// The evaluator stopped the search before its first evaluation (not an input error: a
+    /// front end's interruption, see [`search`]).
+    #[error("the search was interrupted before any simulation finished")]
+    Interrupted,
     /// The size of the starting design is not usable.
     #[error("starting design of {initial} points is not usable with a budget of {budget}: expected 2..={budget}")]
     Initial {
@@ -269,6 +281,10 @@ impl Sense {
     }
 }
 
+/// The largest budget a search takes: ten million evaluations, each kept in its history
+/// (with its point, some hundred bytes).
+pub const MAX_BUDGET: usize = 10_000_000;
+
 /// Settings of a search.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {
@@ -339,6 +355,9 @@ pub struct Outcome {
     pub sense: Sense,
     /// Number of Nelder–Mead runs started.
     pub local_runs: u32,
+    /// Whether the evaluator stopped the search before its end (see [`search`]): the trials
+    /// are those made until then.
+    pub interrupted: bool,
 }
 
 impl Outcome {
@@ -376,7 +395,11 @@ impl Outcome {
 ///
 /// `evaluate` receives a batch of points and returns one [`Assessment`] per point, in order;
 /// the search is deterministic for a given [`Settings::seed`] whatever order or thread the
-/// evaluator uses inside a batch.
+/// evaluator uses inside a batch. An evaluator that returns fewer (the first ones of the batch)
+/// stops the search there, as if its budget were spent: the outcome holds the trials made and
+/// is marked [`Outcome::interrupted`] — how a front end ends a search on Ctrl-C without losing
+/// what it found. Stopped before the first trial, the search returns
+/// [`OptimiseError::Interrupted`].
 pub fn search<E>(
     bounds: &[(f64, f64)],
     sense: Sense,
@@ -399,6 +422,12 @@ where
             dim,
         });
     }
+    if settings.budget > MAX_BUDGET {
+        return Err(OptimiseError::BudgetTooLarge {
+            budget: settings.budget,
+            most: MAX_BUDGET,
+        });
+    }
     let initial = settings
         .initial
         .unwrap_or((settings.budget / 2).max(dim + 1));
@@ -412,13 +441,17 @@ where
         bounds,
         sense,
         budget: settings.budget,
-        trials: Vec::with_capacity(settings.budget),
-        unit: Vec::with_capacity(settings.budget),
+        trials: Vec::new(),
+        unit: Vec::new(),
         evaluate: &mut evaluate,
+        interrupted: false,
     };
     let mut rng = SplitMix64::new(settings.seed);
     let design = latin_hypercube(initial, dim, &mut rng);
     s.evaluate_unit(&design, Stage::Initial);
+    if s.trials.is_empty() {
+        return Err(OptimiseError::Interrupted);
+    }
 
     // Starting points (after multi-level single linkage, Rinnooy Kan & Timmer 1987): the
     // design points that no other design point within two spacings beats in both objective and
@@ -490,6 +523,7 @@ where
         trials: s.trials,
         sense,
         local_runs: runs,
+        interrupted: s.interrupted,
     })
 }
 
@@ -510,6 +544,8 @@ struct Search<'a, E> {
     /// The trials' points in the unit cube.
     unit: Vec<Vec<f64>>,
     evaluate: &'a mut E,
+    /// The evaluator returned a short batch: the budget ends at the trials made.
+    interrupted: bool,
 }
 
 impl<E: FnMut(&[Vec<f64>]) -> Vec<Assessment>> Search<'_, E> {
@@ -533,12 +569,19 @@ impl<E: FnMut(&[Vec<f64>]) -> Vec<Assessment>> Search<'_, E> {
     }
 
     /// Evaluate points of the unit cube (as many as the budget allows); returns the indices
-    /// of their trials.
+    /// of their trials. A short batch from the evaluator ends the budget there.
     fn evaluate_unit(&mut self, zs: &[Vec<f64>], stage: Stage) -> Vec<usize> {
         let zs = &zs[..zs.len().min(self.remaining())];
         let xs: Vec<Vec<f64>> = zs.iter().map(|z| self.to_problem(z)).collect();
         let assessed = (self.evaluate)(&xs);
-        assert_eq!(assessed.len(), xs.len(), "one assessment per point");
+        assert!(
+            assessed.len() <= xs.len(),
+            "at most one assessment per point"
+        );
+        if assessed.len() < xs.len() {
+            self.interrupted = true;
+            self.budget = self.trials.len() + assessed.len();
+        }
         let first = self.trials.len();
         for ((x, z), assessment) in xs.into_iter().zip(zs).zip(assessed) {
             self.trials.push(Trial {
@@ -1359,6 +1402,60 @@ mod tests {
         )
         .unwrap_err();
         assert!(matches!(e, OptimiseError::Budget { least: 4, .. }), "{e}");
+    }
+
+    #[test]
+    fn a_budget_beyond_the_most_a_search_keeps_is_refused() {
+        let e = search(
+            &[(0.0, 1.0)],
+            Sense::Minimize,
+            &Settings {
+                budget: MAX_BUDGET + 1,
+                ..Settings::default()
+            },
+            |_| unreachable!("refused before any evaluation"),
+        )
+        .unwrap_err();
+        assert!(matches!(e, OptimiseError::BudgetTooLarge { .. }), "{e}");
+        assert!(e.to_string().contains("10000001"), "{e}");
+    }
+
+    /// An evaluator that stops after `stop_after` evaluations (a front end's Ctrl-C): the
+    /// search ends there with the trials made, which are those of the uninterrupted search.
+    #[test]
+    fn a_short_batch_ends_the_search_with_the_trials_made() {
+        let f = |x: &[f64]| (x[0] - 0.3).powi(2) + (x[1] + 0.2).powi(2);
+        let settings = Settings {
+            budget: 200,
+            ..Settings::default()
+        };
+        let bounds = [(-1.0, 1.0), (-1.0, 1.0)];
+        let whole = search(&bounds, Sense::Minimize, &settings, unconstrained(f)).unwrap();
+        assert!(!whole.interrupted);
+        // 100 points of starting design, then batches of Nelder–Mead: stopped inside the
+        // design (at 37) and inside a local run (at 130).
+        for stop_after in [37, 130] {
+            let mut done = 0;
+            let mut plain = unconstrained(f);
+            let out = search(&bounds, Sense::Minimize, &settings, |xs: &[Vec<f64>]| {
+                let take = xs.len().min(stop_after - done);
+                done += take;
+                plain(&xs[..take])
+            })
+            .unwrap();
+            assert!(out.interrupted);
+            assert_eq!(out.trials.len(), stop_after);
+            assert_eq!(out.trials[..], whole.trials[..stop_after]);
+            let best = (0..stop_after)
+                .min_by(|&a, &b| {
+                    let (a, b) = (&out.trials[a].assessment, &out.trials[b].assessment);
+                    a.objective.total_cmp(&b.objective)
+                })
+                .unwrap();
+            assert_eq!(out.best().assessment, out.trials[best].assessment);
+        }
+        let e = search(&bounds, Sense::Minimize, &settings, |_| vec![]).unwrap_err();
+        assert_eq!(e, OptimiseError::Interrupted);
     }
 
     #[test]

@@ -5,7 +5,14 @@
 //! and unit, so that front ends never repeat it. Defaults are the paper's input data (Korendiy
 //! 2018, "Numerical solving…" section), which is the embedded default scenario.
 
-use crate::error::ParamError;
+use crate::error::{Num, ParamError, Sig};
+
+/// The least length of a run's fastest natural time scale, in steps of its clock: the time
+/// between two neighbouring doubles at `t_end`. Finer motion than `1/RESOLUTION` of a clock
+/// step cannot be followed — an engagement of a stop stiff enough to last a few clock steps
+/// turns to round-off (the energy balance fails by 1e-3 at a contact of ≈ 170 steps, and a
+/// contact shorter than a step stalls the run), so such parameters are refused.
+pub const RESOLUTION: f64 = 1e4;
 
 /// Physical and run parameters of the two-mass vibro-impact robot (equation (8) of the paper).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -272,8 +279,15 @@ impl Params {
         spec(key).map(|spec| (spec.read)(self))
     }
 
-    /// Check every field (a struct built by hand bypasses [`Params::set`]).
+    /// Check every field ([`Params::validate_fields`]), then that a run can resolve the
+    /// fastest motion they make ([`Params::check_resolution`]).
     pub fn validate(&self) -> Result<(), ParamError> {
+        self.validate_fields()?;
+        self.check_resolution()
+    }
+
+    /// Check every field's domain (a struct built by hand bypasses [`Params::set`]).
+    pub fn validate_fields(&self) -> Result<(), ParamError> {
         for spec in PARAMS {
             let v = (spec.read)(self);
             if !spec.domain.contains(v) {
@@ -285,6 +299,57 @@ impl Params {
             }
         }
         Ok(())
+    }
+
+    /// The reduced mass `mM/(m + M)` of the relative motion, kg: the least mass any mode's
+    /// relative motion has (the body on a sliding platform).
+    pub fn reduced_mass(&self) -> f64 {
+        self.m * self.big_m / (self.m + self.big_m)
+    }
+
+    /// The fastest natural angular frequency of the relative motion, `√((c + c1)/μ)` with the
+    /// reduced mass μ (the restricting spring engaged, the platform sliding), rad/s.
+    pub fn fastest_natural_frequency(&self) -> f64 {
+        ((self.c + self.c1) / self.reduced_mass()).sqrt()
+    }
+
+    /// Whether the fastest natural time scale `1/Ω` ([`Params::fastest_natural_frequency`])
+    /// spans at least [`RESOLUTION`] steps of the clock at `t_end`. The error names the stiffer
+    /// spring and the most it may be with these masses. Assumes valid fields.
+    pub fn check_resolution(&self) -> Result<(), ParamError> {
+        // The next double after t_end (> 0) is one unit of its last place up.
+        let step = f64::from_bits(self.t_end.to_bits() + 1) - self.t_end;
+        let least = RESOLUTION * step;
+        let omega = self.fastest_natural_frequency();
+        if 1.0 / omega >= least {
+            return Ok(());
+        }
+        let mu = self.reduced_mass();
+        let most_total = mu / (least * least);
+        let (key, value, other) = if self.c1 >= self.c {
+            ("c1", self.c1, self.c)
+        } else {
+            ("c", self.c, self.c1)
+        };
+        let most = most_total - other;
+        let bound = if most > 0.0 {
+            format!("at most {} N/m with these masses and t_end", Sig(most))
+        } else {
+            "softer springs, heavier masses or a shorter run".to_string()
+        };
+        Err(ParamError::Combination {
+            key,
+            value,
+            expected: format!(
+                "{bound}: the fastest vibration, √((c + c1)/μ) with the reduced mass \
+                 μ = mM/(m + M) = {} kg, would have a time scale of {} s, shorter than \
+                 {RESOLUTION:e} steps of the run's clock at t_end = {} s ({} s each)",
+                Sig(mu),
+                Sig(1.0 / omega),
+                Num(self.t_end),
+                Sig(step)
+            ),
+        })
     }
 
     /// Excitation period 2π/ω, s.
@@ -340,5 +405,52 @@ mod tests {
         }
         let e = p.set("mass", 1.0).unwrap_err().to_string();
         assert!(e.contains("mass") && e.contains("omega"), "{e}");
+    }
+
+    #[test]
+    fn a_stop_too_stiff_for_the_run_clock_is_refused_with_its_limit() {
+        // μ = 0.25·5.5/5.75 kg; at t_end = 5 s the clock's step is 2^-50 s ≈ 8.9e-16 s, so
+        // 1/Ω must be at least 8.9e-12 s: c + c1 ≤ μ/(8.9e-12 s)² ≈ 3.0e21 N/m.
+        let mu = 0.25 * 5.5 / 5.75;
+        let step = 2f64.powi(-50);
+        let most = mu / (RESOLUTION * step).powi(2) - 100.0;
+        assert!((most / 3.0e21 - 1.0).abs() < 0.02, "{most:e}");
+        let p = Params {
+            c1: most * 0.999,
+            ..Params::default()
+        };
+        p.validate().unwrap();
+        let p = Params {
+            c1: most * 1.001,
+            ..Params::default()
+        };
+        let e = p.validate().unwrap_err();
+        let text = e.to_string();
+        assert!(
+            matches!(e, ParamError::Combination { key: "c1", .. })
+                && text.contains("at most 3.031e21 N/m"),
+            "{text}"
+        );
+        // A shorter run has a finer clock: the same stop is allowed over 1 s.
+        Params { t_end: 1.0, ..p }.validate().unwrap();
+        // The main spring, where it is the stiffer one; a body so light that no stiffness fits.
+        let e = Params {
+            c: 1e30,
+            c1: 1.0,
+            ..Params::default()
+        }
+        .validate()
+        .unwrap_err();
+        assert!(matches!(e, ParamError::Combination { key: "c", .. }), "{e}");
+        let e = Params {
+            m: 1e-30,
+            ..Params::default()
+        }
+        .validate()
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("`c1`") && e.contains("heavier masses"), "{e}");
+        // The paper's data is far inside: 1/Ω = 8.8 ms.
+        assert!(1.0 / Params::default().fastest_natural_frequency() > 8e-3);
     }
 }

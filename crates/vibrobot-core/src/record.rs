@@ -1,11 +1,36 @@
 //! Recording a trajectory for plots and tables.
 
+use crate::error::{Num, ParamError};
 use crate::observe::{Event, Flow, Observer, Piece};
 
+/// The most evenly spaced samples a recording takes: ten million rows (about a gigabyte with
+/// the columns a front end makes of them).
+pub const MAX_SAMPLES: f64 = 1e7;
+
 /// The spacing of a trajectory drawn from a run of `t_end` seconds whose fastest drive has the
-/// period `period`: 200 samples per period, and at least 2,000 in all.
+/// period `period`: 200 samples per period, and at least 2,000 in all — but no more than
+/// [`MAX_SAMPLES`].
 pub fn default_spacing(period: f64, t_end: f64) -> f64 {
-    (period / 200.0).min(t_end / 2000.0)
+    (period / 200.0)
+        .min(t_end / 2000.0)
+        .max(t_end / MAX_SAMPLES)
+}
+
+/// Whether `spacing` (s) can record a run of `t_end` seconds: a finite time > 0 that gives at
+/// most [`MAX_SAMPLES`] samples. The error names the option `spacing`.
+pub fn check_spacing(spacing: f64, t_end: f64) -> Result<(), ParamError> {
+    let least = t_end / MAX_SAMPLES;
+    if spacing.is_finite() && spacing > 0.0 && spacing >= least {
+        return Ok(());
+    }
+    Err(ParamError::BadOption {
+        name: "spacing",
+        value: spacing,
+        expected: format!(
+            "a finite time of at least t_end/{MAX_SAMPLES:e} = {} s (at most {MAX_SAMPLES:e} samples)",
+            Num(least)
+        ),
+    })
 }
 
 /// One recorded instant.
@@ -94,6 +119,33 @@ impl<const N: usize, Mo: Copy> Observer<N, Mo> for Recorder<N, Mo> {
                 mode,
                 event: false,
             });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_spacing_gives_at_most_the_most_samples() {
+        // 200 per period of 2π/30 s over 5 s: 4,775 samples.
+        let p = std::f64::consts::TAU / 30.0;
+        assert_eq!(default_spacing(p, 5.0), p / 200.0);
+        // At least 2,000 over a run shorter than ten periods.
+        assert_eq!(default_spacing(p, 0.5), 0.5 / 2000.0);
+        // A fast drive over a long run would take 3e9 samples: capped at 1e7.
+        let fast = std::f64::consts::TAU / 1e4;
+        assert_eq!(default_spacing(fast, 1000.0), 1000.0 / MAX_SAMPLES);
+        check_spacing(default_spacing(fast, 1000.0), 1000.0).unwrap();
+    }
+
+    #[test]
+    fn a_spacing_that_takes_too_many_samples_is_refused_by_name() {
+        check_spacing(5e-7, 5.0).unwrap(); // exactly 1e7 samples
+        for bad in [4.9e-7, 1e-12, 0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let e = check_spacing(bad, 5.0).unwrap_err().to_string();
+            assert!(e.contains("`spacing`") && e.contains("5e-7 s"), "{e}");
         }
     }
 }

@@ -332,7 +332,8 @@ pub fn simulate_schedule<O: Observer<DIM, Mode>>(
     options: &RunOptions,
     observer: &mut O,
 ) -> Result<(Summary, RunStats), SimError> {
-    params.validate()?;
+    // In the order of `simulate`: the options before the clock's resolution.
+    params.validate_fields()?;
     let spans = schedule.spans(params);
     let last = spans.last().expect("t_end > 0 gives a span");
     let at_end = Params {
@@ -340,6 +341,7 @@ pub fn simulate_schedule<O: Observer<DIM, Mode>>(
         ..*params
     };
     options.validate(&at_end)?;
+    params.check_resolution()?;
     let (window_start, periods) =
         steady_window(0.0, params.t_end, at_end.period(), options.steady_periods)
             .expect("validated");

@@ -143,8 +143,11 @@ pub fn simulate_with_stats<O: Observer<DIM, Mode>>(
     options: &RunOptions,
     observer: &mut O,
 ) -> Result<(Summary, RunStats), SimError> {
-    params.validate()?;
+    // The options before the clock's resolution: a run far too long for its step budget is
+    // refused for that (`max-steps`, `dt`), not for springs its clock cannot resolve.
+    params.validate_fields()?;
     options.validate(params)?;
+    params.check_resolution()?;
     let model = TwoMass::new(params);
     let (window_start, periods) =
         steady_window(0.0, params.t_end, params.period(), options.steady_periods)

@@ -13,12 +13,15 @@
 //! attribute names the parameter or option; a run that cannot finish (Zeno behaviour, step-size
 //! underflow, step limit) raises `vibrobot.SimulationError` (a `RuntimeError`).
 
+mod interrupt;
+
+use interrupt::{interruptible, stopped, StopFlag, Watch};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use rayon::prelude::*;
-use vibrobot_core::control::{self, ControlError, Grid, Prefer, SpeedMap};
+use vibrobot_core::control::{self, ControlError, Grid, MapPoint, Prefer, SpeedMap};
 use vibrobot_core::integrate::{EventDriven, MoreauJean, RunStats};
 use vibrobot_core::model::two_mass::{Mode, DIM, U, V2, W, X2};
 use vibrobot_core::observe::Observer;
@@ -26,9 +29,9 @@ use vibrobot_core::optimise::{
     self, Constraint, Objective, OptimiseError, Problem, Range, Sense, Settings,
 };
 use vibrobot_core::params::{self, PARAMS};
-use vibrobot_core::record::{default_spacing, Recorder};
+use vibrobot_core::record::{check_spacing, default_spacing, Recorder};
 use vibrobot_core::schedule::{shortest_period, simulate_schedule, Change, Schedule, Stage};
-use vibrobot_core::sweep::{column_names, panic_status, status};
+use vibrobot_core::sweep::{column_names, panic_status, status, MAX_POINTS};
 use vibrobot_core::{
     simulate, simulate_with_stats, Method, ParamError, Params, RunOptions, SimError, Summary, Value,
 };
@@ -59,7 +62,9 @@ fn param_error(py: Python<'_>, field: &str, message: String) -> PyErr {
 fn param_field(e: &ParamError) -> String {
     match e {
         ParamError::UnknownKey { key } => key.clone(),
-        ParamError::OutOfDomain { key, .. } => key.to_string(),
+        ParamError::OutOfDomain { key, .. } | ParamError::Combination { key, .. } => {
+            key.to_string()
+        }
         // Options are spelled as on the command line (`steady-periods`); Python spells them
         // as keyword arguments.
         ParamError::BadOption { name, .. } => name.replace('-', "_"),
@@ -236,27 +241,35 @@ fn simulate_run<'py>(
     };
     // As `vibrobot simulate --out`: 200 samples per period of the fastest drive, at least
     // 2000 in all.
+    let given_spacing = spacing;
     let spacing = spacing.unwrap_or_else(|| {
         let period = schedule
             .as_ref()
             .map_or(p.period(), |s| shortest_period(&s.spans(&p)));
         default_spacing(period, p.t_end)
     });
-    if record && !(spacing.is_finite() && spacing > 0.0) {
+    if let (false, Some(given)) = (record, given_spacing) {
         return bad(
             "spacing",
-            &format!("option `spacing` = {spacing} is not allowed: expected a finite number > 0"),
+            &format!("option `spacing` = {given} is not allowed with record=False: it sets the recording's sample spacing"),
         );
     }
+    if record {
+        check_spacing(spacing, p.t_end).map_err(|e| from_param_error(py, &e))?;
+    }
     let schedule = schedule.as_ref();
+    // Ctrl-C stops the run (the watch takes the GIL back now and then for the signal handlers).
+    let mut watch = Watch::new();
     let outcome = py.detach(|| {
         if record {
             let mut recorder = Recorder::<DIM, Mode>::new(spacing);
-            run_with(&p, schedule, &options, &mut recorder).map(|r| (r, Some(recorder.rows)))
+            run_with(&p, schedule, &options, &mut (&mut watch, &mut recorder))
+                .map(|r| (r, Some(recorder.rows)))
         } else {
-            run_with(&p, schedule, &options, &mut ()).map(|r| (r, None))
+            run_with(&p, schedule, &options, &mut watch).map(|r| (r, None))
         }
     });
+    watch.result()?;
     let ((summary, stats), rows) = outcome.map_err(|e| from_sim_error(py, &e))?;
     let d = report(py, &summary, &stats, method)?;
     let trajectory = rows.map(|rows| {
@@ -300,29 +313,13 @@ fn check_threads(py: Python<'_>, threads: Option<usize>) -> PyResult<()> {
     }
 }
 
-/// `work` with the GIL released, its parallel loops on `threads` worker threads (a pool of its
-/// own) or on rayon's global pool (`None`).
-fn on_threads<T: Send>(
-    py: Python<'_>,
-    threads: Option<usize>,
-    work: impl FnOnce() -> T + Send,
-) -> PyResult<T> {
-    py.detach(|| match threads {
-        None => Ok(work()),
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map(|pool| pool.install(work)),
-    })
-    .map_err(|e| SimulationError::new_err(format!("cannot start the worker threads: {e}")))
-}
-
 /// The outcome of one sweep point: its measurements, or the reason it has none.
 fn evaluate_point(
     axes: &[(&'static str, Vec<f64>)],
     base: &Params,
     options: &RunOptions,
     index: u64,
+    stop: &interrupt::Stop,
 ) -> Result<Summary, String> {
     // Row-major, first axis slowest: the numbering of `vibrobot_core::sweep::Grid`.
     let mut p = *base;
@@ -334,7 +331,8 @@ fn evaluate_point(
         rest /= n;
     }
     // A panic inside a run becomes the point's status, as in `vibrobot sweep`.
-    match std::panic::catch_unwind(|| simulate(&p, options, &mut ())) {
+    // A run stops at its next piece once Ctrl-C is pressed (its row is then dropped).
+    match std::panic::catch_unwind(|| simulate(&p, options, &mut StopFlag(stop))) {
         Ok(Ok(s)) => Ok(s),
         Ok(failed) => Err(status(&failed)),
         Err(payload) => Err(panic_status(payload.as_ref())),
@@ -350,7 +348,7 @@ type SweepColumns<'py> = (Vec<String>, Vec<Bound<'py, PyBytes>>, Vec<String>);
 /// `(column names, one float64 column per grid key and measurement in column order, with NaN
 /// where a point failed, status column)`; rows are in the order of `indices`.
 #[pyfunction]
-#[pyo3(signature = (axes, base, steady_periods=None, threads=None, indices=None))]
+#[pyo3(signature = (axes, base, steady_periods=None, threads=None, indices=None, force=false))]
 fn sweep_points<'py>(
     py: Python<'py>,
     axes: Vec<(String, Vec<f64>)>,
@@ -358,6 +356,7 @@ fn sweep_points<'py>(
     steady_periods: Option<u32>,
     threads: Option<usize>,
     indices: Option<Vec<u64>>,
+    force: bool,
 ) -> PyResult<SweepColumns<'py>> {
     let base = params_from(py, &base)?;
     if axes.is_empty() {
@@ -397,6 +396,20 @@ fn sweep_points<'py>(
         .iter()
         .try_fold(1u64, |n, (_, v)| n.checked_mul(v.len() as u64))
         .ok_or_else(|| param_error(py, "grid", "the grid has more than 2^64 points".into()))?;
+    if total > MAX_POINTS && !force {
+        return Err(param_error(
+            py,
+            "grid",
+            format!("the grid has {total} points, more than {MAX_POINTS} (its table would take gigabytes); pass force=True to run it anyway"),
+        ));
+    }
+    if steady_periods == Some(0) {
+        return Err(param_error(
+            py,
+            "steady_periods",
+            "option `steady_periods` = 0 is not allowed: expected at least 1 whole excitation period (or None: the last half of each run)".into(),
+        ));
+    }
     let indices: Vec<u64> = match indices {
         Some(ix) => {
             if let Some(&bad) = ix.iter().find(|&&i| i >= total) {
@@ -415,13 +428,19 @@ fn sweep_points<'py>(
         steady_periods,
         ..RunOptions::default()
     };
-    let run = || -> Vec<Result<Summary, String>> {
+    let run = |stop: &interrupt::Stop| -> Vec<Result<Summary, String>> {
         indices
             .par_iter()
-            .map(|&i| evaluate_point(&checked, &base, &options, i))
+            .map(|&i| {
+                if stopped(stop) {
+                    Err("interrupted".to_string())
+                } else {
+                    evaluate_point(&checked, &base, &options, i, stop)
+                }
+            })
             .collect()
     };
-    let outcomes = on_threads(py, threads, run)?;
+    let outcomes = interruptible(py, threads, run)?;
 
     let names = column_names(checked.iter().map(|(k, _)| *k));
     let n_fields = names.len() - checked.len() - 1;
@@ -475,7 +494,12 @@ fn optimise_field(e: &OptimiseError) -> &'static str {
         OptimiseError::UnknownQuantity { .. }
         | OptimiseError::ConstraintSyntax { .. }
         | OptimiseError::ConstraintBound { .. } => "constraints",
-        OptimiseError::Budget { .. } | OptimiseError::Initial { .. } => "budget",
+        OptimiseError::Budget { .. }
+        | OptimiseError::BudgetTooLarge { .. }
+        | OptimiseError::Initial { .. } => "budget",
+        // Not an input error (a stop before the first run): only ever after Ctrl-C, whose
+        // exception is raised instead.
+        OptimiseError::Interrupted => "budget",
     }
 }
 
@@ -549,15 +573,23 @@ fn optimize_run<'py>(
         seed,
         ..Settings::default()
     };
-    let solve = || {
+    // Once Ctrl-C is pressed, batches come back short (the search ends) and the exception
+    // is raised.
+    let solve = |stop: &interrupt::Stop| {
         optimise::search(
             &problem.bounds(),
             problem.objective.sense,
             &settings,
-            |xs| xs.par_iter().map(|x| problem.evaluate(x)).collect(),
+            |xs| {
+                let batch: Vec<Option<_>> = xs
+                    .par_iter()
+                    .map(|x| (!stopped(stop)).then(|| problem.evaluate(x)))
+                    .collect();
+                batch.into_iter().map_while(|a| a).collect()
+            },
         )
     };
-    let outcome = on_threads(py, threads, solve)?.map_err(optimise_err)?;
+    let outcome = interruptible(py, threads, solve)?.map_err(optimise_err)?;
     let best = outcome.best();
     // The best point's measurements from running it again (runs are deterministic), with the
     // integrator's statistics, as `vibrobot optimize --json` reports them.
@@ -701,24 +733,32 @@ fn control_run<'py>(
     };
     control::check_inputs(&base, &grid, &options, target, tolerance).map_err(control_err)?;
     check_threads(py, threads)?;
-    let compute = || {
-        SpeedMap::compute_with(&base, grid, &options, |n, run| {
-            (0..n).into_par_iter().map(run).collect()
-        })
+    // The map, then its inversion and the verifying runs, stopped by Ctrl-C.
+    let compute = |stop: &interrupt::Stop| {
+        let map = SpeedMap::compute_with(&base, grid, &options, |n, run| {
+            (0..n)
+                .into_par_iter()
+                .map(|i| {
+                    if stopped(stop) {
+                        MapPoint::FAILED
+                    } else {
+                        run(i)
+                    }
+                })
+                .collect()
+        });
+        let solution = map.control(
+            &base,
+            &options,
+            target,
+            prefer_value,
+            tolerance,
+            control::TRIES,
+        );
+        (map, solution)
     };
-    let map = on_threads(py, threads, compute)?;
-    let solution = py
-        .detach(|| {
-            map.control(
-                &base,
-                &options,
-                target,
-                prefer_value,
-                tolerance,
-                control::TRIES,
-            )
-        })
-        .map_err(control_err)?;
+    let (map, solution) = interruptible(py, threads, compute)?;
+    let solution = solution.map_err(control_err)?;
     let (min, max) = map.range().expect("a solution comes from a map with runs");
     let d = PyDict::new(py);
     d.set_item("F", solution.force)?;
