@@ -18,7 +18,7 @@ CALLS = {
     # 10^6 points of 5 s: about a minute per core.
     "sweep": 'vibrobot.sweep({"omega": np.linspace(10, 60, 1000), "F": np.linspace(50, 300, 1000)})',
     "sweep on one thread": 'vibrobot.sweep({"omega": np.linspace(10, 60, 1000), "F": np.linspace(50, 300, 1000)}, threads=1)',
-    "optimize": 'vibrobot.optimize({"F": (0, 300), "omega": (1, 120)}, budget=10**7)',
+    "optimize": 'vibrobot.optimize({"F": (0, 300), "omega": (1, 120)}, budget=10**5)',
     "control": "vibrobot.control(0.05, points=1000)",
     # 5e9 time steps in one run.
     "one long run": 'vibrobot.simulate(method="timestep", dt=1e-9, record=False)',

@@ -100,4 +100,10 @@ def test_a_budget_beyond_what_a_search_keeps_is_refused():
     with pytest.raises(vibrobot.ParameterError) as info:
         vibrobot.optimize({"F": (0, 300), "omega": (1, 120)}, budget=10**12)
     assert info.value.field == "budget"
-    assert "10000000" in str(info.value)
+    assert "the 100000 a search takes" in str(info.value)
+
+
+def test_an_objective_undefined_at_every_point_raises():
+    # F = 0: no drive work, so the efficiency (distance per unit of drive work) is 0/0.
+    with pytest.raises(vibrobot.SimulationError, match="`efficiency` is NaN at every simulated point"):
+        vibrobot.optimize({"omega": (1, 120)}, objective="efficiency", budget=20, F=0, t_end=0.5)

@@ -585,7 +585,7 @@ def optimize(
     from its best points, feasibility first — uses at most ``budget`` simulations, is the same
     for the same ``seed``, and runs its batches on ``threads`` worker threads (default one per
     core) with the GIL released; Ctrl-C stops it (``KeyboardInterrupt``). The budget is at most
-    10 million simulations.
+    100,000 simulations.
 
     Returns an :class:`Optimum`, also where no point satisfies the constraints (then
     ``feasible`` is false and ``best`` is the least-violating point); bad input raises

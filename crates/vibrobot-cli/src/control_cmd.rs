@@ -25,7 +25,7 @@ use vibrobot_core::RunOptions;
 
 use crate::plot::{HeatMap, Level, Mark};
 use crate::scenario::{self, ScenarioArgs};
-use crate::Failure;
+use crate::{check_out_dir, Failure};
 
 /// Arguments of `vibrobot control`.
 #[derive(clap::Args)]
@@ -45,7 +45,7 @@ pub struct ControlArgs {
         value_name = "N",
         allow_hyphen_values = true,
         default_value_t = 41
-    )]
+    , value_parser = crate::count::count::<usize>)]
     points: usize,
     /// Which drive to choose among those that reach the target.
     #[arg(long, value_enum, default_value = "min-force")]
@@ -264,6 +264,7 @@ fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
 pub fn control(args: ControlArgs) -> Result<(), Failure> {
     let base = args.scenario.params().map_err(input)?;
     let grid = grid(&args)?;
+    check_out_dir(args.out.as_deref(), "the speed map's plot")?;
     let options = RunOptions {
         steady_periods: args.scenario.steady_periods,
         ..RunOptions::default()

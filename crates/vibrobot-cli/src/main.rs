@@ -5,12 +5,14 @@
 //! interrupted by a signal (its finished points kept for `--resume`).
 
 mod control_cmd;
+mod count;
 mod optimize_cmd;
 mod output;
 mod plot;
 mod reproduce;
 mod scenario;
 mod schedule;
+mod signals;
 mod sweep_cmd;
 mod table;
 
@@ -86,10 +88,10 @@ struct SimulateArgs {
     #[arg(long, value_name = "R", allow_hyphen_values = true)]
     rtol: Option<f64>,
     /// Most integration steps before the run is abandoned (exit code 1) [default: 1e8].
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = crate::count::count::<u64>)]
     max_steps: Option<u64>,
     /// Whole excitation periods at the end of the run for the steady speed [default: last half].
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = crate::count::count::<u32>)]
     steady_periods: Option<u32>,
     /// Print one JSON object instead of the human summary.
     #[arg(long)]
@@ -101,6 +103,18 @@ struct SimulateArgs {
     /// until, F, omega, ramp); with --out also draws schedule.png.
     #[arg(long, value_name = "SCHEDULE.toml")]
     schedule: Option<PathBuf>,
+}
+
+/// Refuses an `--out` folder that is an existing file, before any work (the folder itself
+/// is made when the results are written). `what` says what the folder is for.
+fn check_out_dir(dir: Option<&std::path::Path>, what: &str) -> Result<(), Failure> {
+    match dir {
+        Some(d) if d.exists() && !d.is_dir() => Err(Failure::Input(anyhow::anyhow!(
+            "`--out {}`: a file of that name exists; --out names a folder for {what}",
+            d.display()
+        ))),
+        _ => Ok(()),
+    }
 }
 
 /// A failure, classified for the exit code.
@@ -233,12 +247,7 @@ fn simulate(args: SimulateArgs) -> Result<(), Failure> {
         method,
         steady_periods: args.steady_periods,
     };
-    if let Some(dir) = args.out.as_deref().filter(|d| d.exists() && !d.is_dir()) {
-        return Err(Failure::Input(anyhow::anyhow!(
-            "`--out {}`: a file of that name exists; --out names a folder for the trajectory and plots",
-            dir.display()
-        )));
-    }
+    check_out_dir(args.out.as_deref(), "the trajectory and plots")?;
     let method_name = match args.method {
         MethodArg::Event => "event",
         MethodArg::Adaptive => "adaptive",

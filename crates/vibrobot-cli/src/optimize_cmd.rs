@@ -4,12 +4,15 @@
 use std::fmt::Write as _;
 use std::io::{IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context;
 use rayon::prelude::*;
 use vibrobot_core::optimise::{
-    self, Assessment, Constraint, Objective, Outcome, Problem, Range, Sense, Settings, Stage,
+    self, Assessment, Constraint, Objective, OptimiseError, Outcome, Problem, Range, Sense,
+    Settings, Stage,
 };
 use vibrobot_core::params::Params;
 use vibrobot_core::{simulate_with_stats, RunOptions};
@@ -17,7 +20,8 @@ use vibrobot_core::{simulate_with_stats, RunOptions};
 use crate::output;
 use crate::plot::{LinePlot, Series, Style};
 use crate::scenario::{self, ScenarioArgs};
-use crate::Failure;
+use crate::signals::watch_signals;
+use crate::{check_out_dir, Failure};
 
 /// Arguments of `vibrobot optimize`.
 #[derive(clap::Args)]
@@ -42,10 +46,10 @@ pub struct OptimizeArgs {
     #[arg(long = "constraint", value_name = "EXPR", allow_hyphen_values = true)]
     constraint: Vec<String>,
     /// Most simulations the search may use.
-    #[arg(long, value_name = "N", allow_hyphen_values = true, default_value_t = Settings::default().budget)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, default_value_t = Settings::default().budget, value_parser = crate::count::count::<usize>)]
     budget: usize,
     /// Seed of the starting design (the same seed gives the same search).
-    #[arg(long, value_name = "S", allow_hyphen_values = true, default_value_t = Settings::default().seed)]
+    #[arg(long, value_name = "S", allow_hyphen_values = true, default_value_t = Settings::default().seed, value_parser = crate::count::count::<u64>)]
     seed: u64,
     /// Print one JSON object instead of the human report.
     #[arg(long)]
@@ -106,15 +110,25 @@ fn problem(args: &OptimizeArgs) -> Result<(Problem, Settings), Failure> {
 /// Run `vibrobot optimize`.
 pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
     let (problem, settings) = problem(&args)?;
+    check_out_dir(args.out.as_deref(), "the search history and its plot")?;
     let started = Instant::now();
     let show_progress = std::io::stderr().is_terminal();
     let mut done = 0usize;
+    // Ctrl-C (or SIGTERM) ends the search after the runs in flight; what it found is reported
+    // and written as usual, and the exit code says it was interrupted.
+    let stop = Arc::new(AtomicBool::new(false));
+    watch_signals(&stop).map_err(Failure::Run)?;
     let outcome = optimise::search(
         &problem.bounds(),
         problem.objective.sense,
         &settings,
         |xs: &[Vec<f64>]| {
-            let batch: Vec<Assessment> = xs.par_iter().map(|x| problem.evaluate(x)).collect();
+            let batch: Vec<Option<Assessment>> = xs
+                .par_iter()
+                .map(|x| (!stop.load(Ordering::Relaxed)).then(|| problem.evaluate(x)))
+                .collect();
+            // The points before the first one left out: a short batch ends the search.
+            let batch: Vec<Assessment> = batch.into_iter().map_while(|a| a).collect();
             done += batch.len();
             if show_progress {
                 eprint!("\roptimize: {done}/{} simulations", settings.budget);
@@ -122,11 +136,18 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
             }
             batch
         },
-    )
-    .map_err(input)?;
+    );
     if show_progress {
         eprintln!();
     }
+    let outcome = match outcome {
+        Err(OptimiseError::Interrupted) => {
+            return Err(Failure::Interrupted(anyhow::anyhow!(
+                "interrupted before any simulation finished"
+            )))
+        }
+        other => other.map_err(input)?,
+    };
     let elapsed = started.elapsed().as_secs_f64();
     let best = outcome.best();
     // The report's measurements come from simulating the best point again (with the
@@ -155,7 +176,10 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
             eprintln!("wrote {f}");
         }
     }
-    if let Some(message) = run_error.and_then(|e| problem.all_failed(&outcome, &e)) {
+    if let Some(message) = run_error
+        .and_then(|e| problem.all_failed(&outcome, &e))
+        .or_else(|| problem.undefined_objective(&outcome))
+    {
         return Err(Failure::Run(anyhow::anyhow!(message)));
     }
     let failed = outcome.failed();
@@ -211,6 +235,17 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
                 failed
             )
         );
+    }
+    if outcome.interrupted {
+        return Err(Failure::Interrupted(anyhow::anyhow!(
+            "interrupted after {} of {} simulations: the report above is of the best point so far{}",
+            outcome.trials.len(),
+            settings.budget,
+            args.out.as_ref().map_or(String::new(), |d| format!(
+                ", and `{}` holds the search so far",
+                d.join("history.csv").display()
+            ))
+        )));
     }
     if !best.assessment.feasible() {
         return Err(Failure::Run(anyhow::anyhow!(

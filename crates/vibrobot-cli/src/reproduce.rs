@@ -21,7 +21,7 @@ use crate::output::write_trajectory_plots;
 use crate::plot::{LinePlot, Series, Style};
 use crate::sweep_cmd::{evaluate, key_label};
 use crate::table::Row;
-use crate::Failure;
+use crate::{check_out_dir, Failure};
 
 /// Arguments of `vibrobot reproduce`.
 #[derive(clap::Args)]
@@ -192,6 +192,7 @@ fn study(axis: Axis, base: Params, paper: &[(f64, f64)], threads: usize) -> Resu
 
 /// `vibrobot reproduce`.
 pub fn reproduce(args: ReproduceArgs) -> Result<(), Failure> {
+    check_out_dir(Some(&args.out), "the report, its tables and figures")?;
     run(&args.out).map_err(Failure::Run)
 }
 

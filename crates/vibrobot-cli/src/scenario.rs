@@ -34,6 +34,16 @@ pub enum ScenarioError {
         /// Where it came from (file or `--set`).
         origin: String,
     },
+    /// A parameter is set twice on the command line.
+    #[error("`{key}` is set twice, by `{first}` and by `{second}` (`--t-end S` sets t_end=S); set each parameter once")]
+    Twice {
+        /// Parameter key.
+        key: &'static str,
+        /// The first setting.
+        first: String,
+        /// The second.
+        second: String,
+    },
     /// A `--set` argument is not `KEY=VALUE`.
     #[error("`--set {0}` must have the form KEY=VALUE (for example `--set omega=50`)")]
     BadSet(String),
@@ -84,9 +94,20 @@ pub fn assemble(file: Option<&Path>, sets: &[String]) -> Result<Params, Scenario
             p.set(key, v).map_err(|e| param_err(&origin, e))?;
         }
     }
+    let mut seen: Vec<(&'static str, &String)> = Vec::new();
     for s in sets {
         let (key, value) = parse_set(s)?;
         let origin = format!("--set {s}");
+        if let Some(spec) = params::spec(key) {
+            if let Some((_, first)) = seen.iter().find(|(k, _)| *k == spec.key) {
+                return Err(ScenarioError::Twice {
+                    key: spec.key,
+                    first: format!("--set {first}"),
+                    second: origin,
+                });
+            }
+            seen.push((spec.key, s));
+        }
         let v: f64 = value.trim().parse().map_err(|_| {
             if params::spec(key).is_none() {
                 param_err(
@@ -136,7 +157,7 @@ pub struct ScenarioArgs {
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     pub t_end: Option<f64>,
     /// Whole excitation periods at the end of each run for the steady speed [default: last half].
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = crate::count::count::<u32>)]
     pub steady_periods: Option<u32>,
 }
 
@@ -152,7 +173,8 @@ impl ScenarioArgs {
     }
 }
 
-/// `--set` overrides followed by `--t-end S` as `t_end=S` (which therefore wins).
+/// `--set` overrides followed by `--t-end S` as `t_end=S` ([`assemble`] refuses a key set
+/// twice).
 pub fn overrides(set: &[String], t_end: Option<f64>) -> Vec<String> {
     let mut sets = set.to_vec();
     if let Some(t) = t_end {
@@ -200,5 +222,21 @@ mod tests {
             let e = assemble(None, &[set.into()]).unwrap_err().to_string();
             assert!(e.contains(&format!("`{key}`")), "{e}");
         }
+    }
+
+    #[test]
+    fn a_key_set_twice_is_refused() {
+        let e = assemble(None, &["m=1".into(), "F=10".into(), " m =2".into()])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("`m` is set twice, by `--set m=1` and by `--set  m =2`"),
+            "{e}"
+        );
+        // `--t-end` is `t_end=S` after the `--set`s.
+        let sets = overrides(&["t_end=3".into()], Some(5.0));
+        let e = assemble(None, &sets).unwrap_err().to_string();
+        assert!(e.contains("`t_end` is set twice"), "{e}");
+        assemble(None, &overrides(&["m=1".into()], Some(5.0))).unwrap();
     }
 }

@@ -23,6 +23,7 @@ use vibrobot_core::RunOptions;
 
 use crate::plot::{HeatMap, LinePlot, Series, Style};
 use crate::scenario;
+use crate::signals::watch_signals;
 use crate::table::{describe, sibling, Format, Journal, JournalError, Row, RunInfo, Table};
 use crate::Failure;
 
@@ -51,10 +52,10 @@ pub struct SweepArgs {
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     t_end: Option<f64>,
     /// Whole excitation periods at the end of each run for the steady speed [default: last half].
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = crate::count::count::<u32>)]
     steady_periods: Option<u32>,
     /// Worker threads [default: one per core].
-    #[arg(long, value_name = "N", allow_hyphen_values = true)]
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = crate::count::count::<usize>)]
     threads: Option<usize>,
     /// Compute only the I-th of N slices of the grid (0 <= I < N), for `merge` to join.
     #[arg(long, value_name = "I/N")]
@@ -520,39 +521,6 @@ fn evaluate_point(grid: &Grid, base: &Params, options: &RunOptions, index: u64) 
             status: vibrobot_core::sweep::panic_status(payload.as_ref()),
         },
     }
-}
-
-/// SIGINT and SIGTERM (Ctrl-C, `kill`, a cluster's time limit) set `stop`: the sweep finishes
-/// the points in flight, writes them, and exits. A second signal at least
-/// [`SECOND_SIGNAL_AFTER`] later exits at once; one sooner is the same request delivered twice
-/// (GNU `timeout` signals the command and then its whole process group) and is ignored.
-fn watch_signals(stop: &Arc<AtomicBool>) -> Result<()> {
-    use signal_hook::consts::{SIGINT, SIGTERM};
-    use std::sync::atomic::AtomicU64;
-    use std::sync::OnceLock;
-    use std::time::Duration;
-    static START: OnceLock<Instant> = OnceLock::new();
-    // Nanoseconds from START to the first signal, plus one (0: none yet).
-    static FIRST: AtomicU64 = AtomicU64::new(0);
-    const SECOND_SIGNAL_AFTER: Duration = Duration::from_millis(500);
-    let start = *START.get_or_init(Instant::now);
-    for sig in [SIGINT, SIGTERM] {
-        let stop = Arc::clone(stop);
-        let action = move || {
-            // Async-signal-safe: atomics, and the monotonic clock (clock_gettime).
-            let now = start.elapsed().as_nanos() as u64 + 1;
-            match FIRST.compare_exchange(0, now, Ordering::SeqCst, Ordering::SeqCst) {
-                Ok(_) => stop.store(true, Ordering::SeqCst),
-                Err(first) if now - first >= SECOND_SIGNAL_AFTER.as_nanos() as u64 => {
-                    signal_hook::low_level::exit(130)
-                }
-                Err(_) => {}
-            }
-        };
-        // SAFETY: the action only touches atomics and reads the monotonic clock.
-        unsafe { signal_hook::low_level::register(sig, action) }?;
-    }
-    Ok(())
 }
 
 /// Progress on stderr (points done, rate, ETA); draws nothing when stderr is not a terminal.

@@ -1042,6 +1042,41 @@ fn an_optimization_whose_every_run_fails_says_why_not_infeasible() {
 }
 
 #[test]
+fn an_objective_undefined_at_every_point_is_an_error_not_an_optimum() {
+    // Without a drive (F = 0) the drive does no work: the efficiency distance/drive_work is
+    // 0/0 everywhere and the cost of transport infinite. Neither is printed as an optimum.
+    for (objective, value) in [("efficiency", "NaN"), ("cost_of_transport", "inf")] {
+        for json in [false, true] {
+            let mut args = vec![
+                "optimize",
+                "--vary",
+                "omega=1:120",
+                "--set",
+                "F=0",
+                "--objective",
+                objective,
+                "--budget",
+                "20",
+                "--t-end",
+                "0.5",
+            ];
+            if json {
+                args.push("--json");
+            }
+            let (code, stdout, stderr) = outcome(&args);
+            assert_eq!(code, Some(1), "{stderr}");
+            assert!(
+                stderr.contains(&format!(
+                    "`{objective}` is {value} at every simulated point"
+                )),
+                "{stderr}"
+            );
+            assert!(stdout.is_empty(), "{stdout}");
+        }
+    }
+}
+
+#[test]
 fn optimize_bad_input_exits_2_and_names_the_part() {
     let base = ["optimize", "--t-end", "1", "--budget", "20"];
     for (extra, needle) in [
@@ -1295,4 +1330,85 @@ fn an_error_message_names_its_cause_once() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(stderr.matches("is not allowed").count(), 1, "{stderr}");
+}
+
+#[test]
+fn counts_are_read_as_the_help_writes_them() {
+    // `--max-steps` shows its default as 1e8: the same spelling is accepted, and gives the
+    // same run as the digits.
+    let digits = json(&[
+        "simulate",
+        "--t-end",
+        "0.5",
+        "--max-steps",
+        "100000000",
+        "--json",
+    ]);
+    let short = json(&["simulate", "--t-end", "0.5", "--max-steps", "1e8", "--json"]);
+    assert_eq!(digits, short);
+    let (code, _, stderr) = outcome(&["simulate", "--steady-periods", "2.5"]);
+    assert_eq!(code, Some(2), "{stderr}");
+    assert!(stderr.contains("a whole number >= 0"), "{stderr}");
+}
+
+#[test]
+fn an_out_folder_that_is_a_file_is_refused_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("taken");
+    std::fs::write(&file, "").unwrap();
+    let file = file.to_str().unwrap();
+    for args in [
+        vec!["simulate", "--out", file],
+        vec![
+            "optimize", "--vary", "F=50:300", "--budget", "20", "--out", file,
+        ],
+        vec![
+            "control",
+            "--target-speed",
+            "0.02",
+            "--points",
+            "5",
+            "--out",
+            file,
+        ],
+        vec!["reproduce", "--out", file],
+    ] {
+        // Exit 2 (input), not 1 (a failure to write after the runs).
+        let (code, _, stderr) = outcome(&args);
+        assert_eq!(code, Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains("a file of that name exists"), "{stderr}");
+    }
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_ends_a_search_with_its_best_point_so_far() {
+    // 100,000 simulations of 5 s take about a minute on two cores; Ctrl-C after 1.5 s ends
+    // the search inside its starting design, reports the best point so far and writes the
+    // history of the simulations made.
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("search");
+    let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("vibrobot"))
+        .args(["optimize", "--vary", "F=50:300", "--vary", "omega=10:60"])
+        .args(["--budget", "1e5", "--json", "--out"])
+        .arg(&out_dir)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    let status = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted after"), "{stderr}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let made = v["simulations"].as_u64().unwrap();
+    assert!((1..100_000).contains(&made), "{made}");
+    let history = std::fs::read_to_string(out_dir.join("history.csv")).unwrap();
+    assert_eq!(history.lines().count() as u64, made + 1);
 }

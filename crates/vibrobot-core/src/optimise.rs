@@ -139,7 +139,7 @@ pub enum OptimiseError {
         dim: usize,
     },
     /// The budget is more than a search keeps.
-    #[error("budget of {budget} evaluations is more than the {most} a search keeps (every evaluation is held in its history)")]
+    #[error("budget of {budget} evaluations is more than the {most} a search takes (its starting design compares every pair of its points)")]
     BudgetTooLarge {
         /// The budget asked for.
         budget: usize,
@@ -281,9 +281,10 @@ impl Sense {
     }
 }
 
-/// The largest budget a search takes: ten million evaluations, each kept in its history
-/// (with its point, some hundred bytes).
-pub const MAX_BUDGET: usize = 10_000_000;
+/// The largest budget a search takes: 100,000 evaluations. Its starting design (half the
+/// budget by default) chooses the Nelder–Mead starts by comparing every pair of its points
+/// (`O(n²)`): 50,000 points take a few seconds, ten times as many would take minutes.
+pub const MAX_BUDGET: usize = 100_000;
 
 /// Settings of a search.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -374,15 +375,18 @@ impl Outcome {
             .count()
     }
 
-    /// After each evaluation, the best objective found so far among feasible points (`None`
-    /// until the first feasible point): the convergence history.
+    /// After each evaluation, the best objective found so far among feasible points with a
+    /// finite objective (`None` until the first): the convergence history.
     pub fn best_so_far(&self) -> Vec<Option<f64>> {
         let mut best: Option<&Assessment> = None;
         self.trials
             .iter()
             .map(|t| {
                 let a = &t.assessment;
-                if a.feasible() && best.is_none_or(|b| a.better_than(b, self.sense)) {
+                // An undefined objective (NaN, or an infinite cost of transport) is no value
+                // to report.
+                let defined = a.objective.is_finite();
+                if a.feasible() && defined && best.is_none_or(|b| a.better_than(b, self.sense)) {
                     best = Some(a);
                 }
                 best.map(|b| b.objective)
@@ -911,6 +915,17 @@ impl Quantity {
         }
     }
 
+    /// Where its [`Quantity::value`] is not a finite number, and why.
+    pub fn undefined_where(&self) -> &'static str {
+        match self {
+            Quantity::Efficiency => "it is undefined where the drive does no work (drive_work = 0)",
+            Quantity::CostOfTransport => {
+                "it is infinite where the robot does not move forwards or the drive does no work"
+            }
+            _ => "it is not a finite number there",
+        }
+    }
+
     /// Its value for a run of `p` that measured `s`.
     pub fn value(&self, p: &Params, s: &Summary) -> f64 {
         let distance = s.x2_end - p.x2_0;
@@ -1201,6 +1216,34 @@ impl Problem {
         })
     }
 
+    /// Where the best point's objective is not a finite number (an undefined objective ranks
+    /// last, so no point as good has one), what to report instead of an optimum.
+    pub fn undefined_objective(&self, outcome: &Outcome) -> Option<String> {
+        let best = outcome.best();
+        let value = best.assessment.objective;
+        (!value.is_finite()).then(|| {
+            let defined = outcome
+                .trials
+                .iter()
+                .filter(|t| t.assessment.objective.is_finite())
+                .count();
+            let points = if defined == 0 {
+                "every simulated point"
+            } else if best.assessment.feasible() {
+                "every point that satisfies the constraints"
+            } else {
+                "the least-violating points"
+            };
+            format!(
+                "the objective `{}` is {value} at {points} ({} simulations; the best at {}): {}",
+                self.objective.quantity.name(),
+                outcome.trials.len(),
+                self.point_text(&best.x),
+                self.objective.quantity.undefined_where()
+            )
+        })
+    }
+
     /// Search the box, one simulation after another (a front end may pass its own parallel
     /// evaluator to [`search`] instead; the outcome is the same).
     pub fn solve(&self, settings: &Settings) -> Result<Outcome, OptimiseError> {
@@ -1417,7 +1460,7 @@ mod tests {
         )
         .unwrap_err();
         assert!(matches!(e, OptimiseError::BudgetTooLarge { .. }), "{e}");
-        assert!(e.to_string().contains("10000001"), "{e}");
+        assert!(e.to_string().contains("100001"), "{e}");
     }
 
     /// An evaluator that stops after `stop_after` evaluations (a front end's Ctrl-C): the
@@ -1664,6 +1707,51 @@ mod tests {
         )
         .unwrap_err();
         assert_eq!(e, OptimiseError::DuplicateRange { key: "F" });
+    }
+
+    #[test]
+    fn an_objective_undefined_everywhere_is_reported_instead_of_an_optimum() {
+        // Without a drive (F = 0) nothing moves and the drive does no work: the efficiency
+        // distance/drive_work is 0/0 at every point, and the cost of transport infinite.
+        let problem = |objective: &str| {
+            Problem::new(
+                Params {
+                    force: 0.0,
+                    t_end: 0.5,
+                    ..Params::default()
+                },
+                vec![Range::parse("omega=20:120").unwrap()],
+                Objective::parse(objective, None).unwrap(),
+                vec![],
+                RunOptions::default(),
+            )
+            .unwrap()
+        };
+        let settings = Settings {
+            budget: 12,
+            ..Settings::default()
+        };
+        for (objective, value) in [("efficiency", "NaN"), ("cost_of_transport", "inf")] {
+            let p = problem(objective);
+            let out = p.solve(&settings).unwrap();
+            assert!(out.best_so_far().iter().all(Option::is_none));
+            let text = p.undefined_objective(&out).expect("undefined everywhere");
+            assert!(
+                text.contains(&format!(
+                    "`{objective}` is {value} at every simulated point"
+                )),
+                "{text}"
+            );
+        }
+        // With a drive, the same search has an optimum.
+        let p = Problem {
+            base: Params {
+                t_end: 0.5,
+                ..Params::default()
+            },
+            ..problem("efficiency")
+        };
+        assert_eq!(p.undefined_objective(&p.solve(&settings).unwrap()), None);
     }
 
     #[test]

@@ -601,6 +601,7 @@ fn optimize_run<'py>(
         .as_ref()
         .err()
         .and_then(|e| problem.all_failed(&outcome, e))
+        .or_else(|| problem.undefined_objective(&outcome))
     {
         return Err(SimulationError::new_err(message));
     }

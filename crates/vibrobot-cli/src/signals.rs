@@ -1,0 +1,40 @@
+//! Stopping long commands by a signal without losing their work (`sweep`, `optimize`).
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::Result;
+
+/// SIGINT and SIGTERM (Ctrl-C, `kill`, a cluster's time limit) set `stop`: the command finishes
+/// the runs in flight, writes what it has, and exits. A second signal at least
+/// [`SECOND_SIGNAL_AFTER`] later exits at once; one sooner is the same request delivered twice
+/// (GNU `timeout` signals the command and then its whole process group) and is ignored.
+pub fn watch_signals(stop: &Arc<AtomicBool>) -> Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    use std::sync::atomic::AtomicU64;
+    use std::sync::OnceLock;
+    use std::time::Duration;
+    static START: OnceLock<Instant> = OnceLock::new();
+    // Nanoseconds from START to the first signal, plus one (0: none yet).
+    static FIRST: AtomicU64 = AtomicU64::new(0);
+    const SECOND_SIGNAL_AFTER: Duration = Duration::from_millis(500);
+    let start = *START.get_or_init(Instant::now);
+    for sig in [SIGINT, SIGTERM] {
+        let stop = Arc::clone(stop);
+        let action = move || {
+            // Async-signal-safe: atomics, and the monotonic clock (clock_gettime).
+            let now = start.elapsed().as_nanos() as u64 + 1;
+            match FIRST.compare_exchange(0, now, Ordering::SeqCst, Ordering::SeqCst) {
+                Ok(_) => stop.store(true, Ordering::SeqCst),
+                Err(first) if now - first >= SECOND_SIGNAL_AFTER.as_nanos() as u64 => {
+                    signal_hook::low_level::exit(130)
+                }
+                Err(_) => {}
+            }
+        };
+        // SAFETY: the action only touches atomics and reads the monotonic clock.
+        unsafe { signal_hook::low_level::register(sig, action) }?;
+    }
+    Ok(())
+}
