@@ -555,6 +555,16 @@ fn a_killed_sweep_resumes_to_the_uninterrupted_file() {
     );
 }
 
+/// Sends SIGINT (Ctrl-C) to `child`.
+#[cfg(unix)]
+fn interrupt(child: &std::process::Child) {
+    let status = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+}
+
 #[cfg(unix)]
 #[test]
 fn ctrl_c_stops_cleanly_and_resumes() {
@@ -565,11 +575,7 @@ fn ctrl_c_stops_cleanly_and_resumes() {
     // Twice at once, as GNU timeout delivers it (to the command, then to its process group):
     // one request, so the sweep still stops cleanly and says how to resume.
     for _ in 0..2 {
-        let status = std::process::Command::new("kill")
-            .args(["-INT", &child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(status.success());
+        interrupt(&child);
     }
     let out = child.wait_with_output().unwrap();
     // 130 = 128 + SIGINT: stopped on request, finished points kept.
@@ -1397,11 +1403,7 @@ fn ctrl_c_ends_a_search_with_its_best_point_so_far() {
         .spawn()
         .unwrap();
     std::thread::sleep(std::time::Duration::from_millis(1500));
-    let status = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    interrupt(&child);
     let out = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(130), "{stderr}");
