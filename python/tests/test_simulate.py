@@ -112,7 +112,7 @@ def test_a_run_that_cannot_finish_raises_simulation_error():
     with pytest.raises(vibrobot.SimulationError, match="step limit of 50"):
         vibrobot.simulate(max_steps=50, record=False)
     # Fewer steps than periods cannot fit at all: refused before the run.
-    with pytest.raises(vibrobot.ParameterError, match="max-steps"):
+    with pytest.raises(vibrobot.ParameterError, match="max_steps"):
         vibrobot.simulate(max_steps=10, record=False)
 
 
@@ -159,3 +159,23 @@ def test_what_a_run_cannot_hold_or_resolve_is_refused(kwargs, field, words):
         vibrobot.simulate(**kwargs)
     assert info.value.field == field
     assert words in str(info.value)
+
+
+def test_a_misspelt_option_or_parameter_is_named_with_its_closest_match():
+    with pytest.raises(vibrobot.ParameterError) as info:
+        vibrobot.optimize({"F": (0, 300)}, budgett=20)
+    assert info.value.field == "budgett"
+    assert "did you mean the option `budget`?" in str(info.value)
+    with pytest.raises(vibrobot.ParameterError, match="did you mean the parameter `omega`"):
+        vibrobot.simulate(omgea=30)
+    with pytest.raises(vibrobot.ParameterError) as info:
+        vibrobot.sweep({"F": [50, 100]}, zzz=1)
+    assert "options: grid, steady_periods, threads, force" in str(info.value)
+
+
+def test_option_messages_spell_the_keyword_as_python_does():
+    with pytest.raises(vibrobot.ParameterError) as info:
+        vibrobot.simulate(steady_periods=1000)
+    assert info.value.field == "steady_periods"
+    assert "option `steady_periods` = 1000" in str(info.value)
+    assert "steady-periods" not in str(info.value)

@@ -28,6 +28,8 @@ with their defaults and units. Bad input raises :class:`ParameterError` (a ``Val
 
 from __future__ import annotations
 
+import difflib
+import inspect
 import math
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
@@ -160,13 +162,35 @@ class Params:
         return "\n".join(lines)
 
 
-def _merge_params(params: Optional[Params], values: Mapping[str, Any]) -> List[Tuple[str, float]]:
+def _options_of(function: Any) -> Tuple[str, ...]:
+    """The keyword options of ``function`` (its named parameters)."""
+    return tuple(
+        name
+        for name, p in inspect.signature(function).parameters.items()
+        if p.kind is not inspect.Parameter.VAR_KEYWORD
+    )
+
+
+def _merge_params(
+    params: Optional[Params], values: Mapping[str, Any], call: Any = None
+) -> List[Tuple[str, float]]:
     """``params`` (or the defaults) overridden by ``values``, as ``(key, value)`` pairs; each
-    value checked and named."""
+    value checked and named. A key that is no parameter is refused with the parameter or the
+    option of ``call`` (the public function that takes them) it is closest to, as a misspelt
+    option lands here."""
     if params is not None and not isinstance(params, Params):
         raise TypeError(f"params must be a vibrobot.Params, not {type(params).__name__}")
     out: Dict[str, float] = {} if params is None else params.to_dict()
     for k, v in values.items():
+        if k not in Params.SPECS:
+            options = () if call is None else _options_of(call)
+            close = difflib.get_close_matches(k, [*Params.SPECS, *options], n=1, cutoff=0.7)
+            if close:
+                what = "option" if close[0] in options else "parameter"
+                raise _error(k, f"unknown parameter `{k}`: did you mean the {what} `{close[0]}`?")
+            if options:
+                listed = ", ".join(o for o in options if o != "params")
+                raise _error(k, f"unknown parameter `{k}`; parameters: {', '.join(Params.SPECS)}; options: {listed}")
         out[k] = _checked(k, v)
     return list(out.items())
 
@@ -317,7 +341,7 @@ def simulate(
     ``ramp=True`` goes linearly from the values before to its own; a key left out keeps its
     value, and the phase stays continuous. Each change is a mode switch of the trajectory.
     """
-    merged = _merge_params(params, values)
+    merged = _merge_params(params, values, simulate)
     stages = None if schedule is None else _stages(schedule)
     fields, trajectory = _core.simulate_run(
         merged,
@@ -445,7 +469,7 @@ def sweep(
     (``--grid KEY=START:STOP:COUNT``), up to the dtype of columns whose values are all whole.
     """
     axes = _axes(grid, fixed)
-    base = _merge_params(params, fixed)
+    base = _merge_params(params, fixed, sweep)
     names, columns, statuses = _sweep_columns(axes, base, steady_periods, threads, None, force)
     return _frame(names, columns, statuses, len(axes))
 
@@ -593,7 +617,7 @@ def optimize(
     :class:`SimulationError`.
     """
     specs = _ranges(vary, fixed)
-    base = _merge_params(params, fixed)
+    base = _merge_params(params, fixed, optimize)
     if isinstance(constraints, str):
         constraints = [constraints]
     try:
@@ -699,7 +723,7 @@ def control(
         if key in fixed:
             raise _error(key, f"`{key}` is varied by control, which chooses F and omega: give its range in vary")
     specs = [] if vary is None else _ranges(vary, fixed, empty=True)
-    base = _merge_params(params, fixed)
+    base = _merge_params(params, fixed, control)
     if not isinstance(prefer, str):
         raise _error("prefer", f"option `prefer` = {prefer!r} is not allowed: expected \"min-force\" or \"min-power\"")
     fields = _core.control_run(

@@ -59,7 +59,7 @@ def sweep(
     import pandas as pd
 
     axes = _axes(grid, fixed)
-    base = _merge_params(params, fixed)
+    base = _merge_params(params, fixed, sweep)
     steady = _option("steady_periods", steady_periods, int, 2**32 - 1)
     threads = _count("threads_per_task", threads_per_task, 1024)
     if threads < 1:

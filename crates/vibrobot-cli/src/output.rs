@@ -91,7 +91,11 @@ pub fn human(summary: &Summary) -> String {
     );
     let _ = writeln!(out, "mean speed          = {:+.6} m/s", s.mean_speed);
     let window = if s.steady_periods > 0 {
-        format!("last {} periods", s.steady_periods)
+        format!(
+            "last {} period{}",
+            s.steady_periods,
+            if s.steady_periods == 1 { "" } else { "s" }
+        )
     } else {
         "whole run".to_string()
     };

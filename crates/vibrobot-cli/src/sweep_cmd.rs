@@ -61,7 +61,7 @@ pub struct SweepArgs {
     #[arg(long, value_name = "I/N")]
     shard: Option<String>,
     /// How --shard slices the grid.
-    #[arg(long, value_enum, default_value = "interleaved")]
+    #[arg(long, value_enum, default_value = "interleaved", requires = "shard")]
     shard_layout: LayoutArg,
     /// Continue an interrupted sweep from its journal (FILE.journal), computing only the
     /// missing points.
@@ -97,7 +97,12 @@ pub struct PlotArgs {
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
     /// Measurement drawn by --plot.
-    #[arg(long, value_name = "NAME", default_value = "mean_speed")]
+    #[arg(
+        long,
+        value_name = "NAME",
+        default_value = "mean_speed",
+        requires = "plot"
+    )]
     plot_field: String,
 }
 
@@ -250,8 +255,9 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
     journal.remove().map_err(run_err)?;
     let failed = table.rows.iter().filter(|r| r.status != STATUS_OK).count();
     eprintln!(
-        "{} points ({} failed) in {elapsed:.2} s: {} computed at {:.0} points/s on {threads} thread{}; wrote {}",
+        "{} point{} ({} failed) in {elapsed:.2} s: {} computed at {:.0} points/s on {threads} thread{}; wrote {}",
         table.rows.len(),
+        if table.rows.len() == 1 { "" } else { "s" },
         failed,
         computed,
         computed as f64 / elapsed.max(1e-9),

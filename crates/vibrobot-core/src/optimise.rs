@@ -1191,7 +1191,8 @@ impl Problem {
                 .constraints
                 .iter()
                 .map(|c| c.violation(c.quantity.value(p, s)))
-                .sum(),
+                // From +0 (`sum` of no terms is −0, which would print as `-0`).
+                .fold(0.0, |total, v| total + v),
         }
     }
 

@@ -22,6 +22,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use rayon::prelude::*;
 use vibrobot_core::control::{self, ControlError, Grid, MapPoint, Prefer, SpeedMap};
+use vibrobot_core::error::Num;
 use vibrobot_core::integrate::{EventDriven, MoreauJean, RunStats};
 use vibrobot_core::model::two_mass::{Mode, DIM, U, V2, W, X2};
 use vibrobot_core::observe::Observer;
@@ -72,7 +73,22 @@ fn param_field(e: &ParamError) -> String {
 }
 
 fn from_param_error(py: Python<'_>, e: &ParamError) -> PyErr {
-    param_error(py, &param_field(e), e.to_string())
+    let field = param_field(e);
+    let message = match e {
+        // The option as the keyword argument it is here (`steady_periods`, not the command
+        // line's `steady-periods`).
+        ParamError::BadOption {
+            name,
+            value,
+            expected,
+        } => format!(
+            "option `{field}` = {} is not allowed: expected {}",
+            Num(*value),
+            expected.replace(&format!("--{name}"), &format!("{field}="))
+        ),
+        _ => e.to_string(),
+    };
+    param_error(py, &field, message)
 }
 
 fn from_sim_error(py: Python<'_>, e: &SimError) -> PyErr {
