@@ -259,6 +259,23 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The points of a function that holds each value until the next point, as a line that steps
+/// there (the best so far changes at an evaluation, not in between): `(x, y)` columns.
+fn staircase(points: impl Iterator<Item = (f64, f64)>) -> (Vec<f64>, Vec<f64>) {
+    let (mut x, mut y) = (Vec::new(), Vec::new());
+    for (px, py) in points {
+        if let Some(&last) = y.last() {
+            if last != py {
+                x.push(px);
+                y.push(last);
+            }
+        }
+        x.push(px);
+        y.push(py);
+    }
+    (x, y)
+}
+
 fn number(v: f64) -> serde_json::Value {
     serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, serde_json::Value::Number)
 }
@@ -352,11 +369,12 @@ fn write_history(dir: &Path, problem: &Problem, outcome: &Outcome) -> anyhow::Re
     }
     std::fs::write(&path, csv).with_context(|| format!("cannot write `{}`", path.display()))?;
     let mut written = vec![path.display().to_string()];
-    let (x, y): (Vec<f64>, Vec<f64>) = best_so_far
-        .iter()
-        .enumerate()
-        .filter_map(|(i, b)| b.map(|v| ((i + 1) as f64, v)))
-        .unzip();
+    let (x, y) = staircase(
+        best_so_far
+            .iter()
+            .enumerate()
+            .filter_map(|(i, b)| b.map(|v| ((i + 1) as f64, v))),
+    );
     if x.is_empty() {
         return Ok(written);
     }
@@ -402,4 +420,16 @@ fn write_history(dir: &Path, problem: &Problem, outcome: &Outcome) -> anyhow::Re
         plot.write(path)
     })?);
     Ok(written)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_staircase_steps_where_the_value_changes() {
+        let (x, y) = staircase([(1.0, 5.0), (2.0, 5.0), (3.0, 7.0), (4.0, 8.0)].into_iter());
+        assert_eq!(x, [1.0, 2.0, 3.0, 3.0, 4.0, 4.0]);
+        assert_eq!(y, [5.0, 5.0, 5.0, 7.0, 7.0, 8.0]);
+    }
 }

@@ -56,6 +56,10 @@ const TEXT_COLOR: RGBColor = RGBColor(25, 25, 25);
 const AXIS_COLOR: RGBColor = RGBColor(80, 80, 80);
 const GRID_COLOR: RGBColor = RGBColor(225, 225, 225);
 const LEGEND_BORDER: RGBColor = RGBColor(170, 170, 170);
+/// Key entry of heat-map cells without a value (NaN or infinite: in this program's maps, a
+/// point whose run failed).
+const NAN_LABEL: &str = "failed";
+
 /// Colour of heat-map cells whose value is NaN (or infinite).
 const NAN_COLOR: RGBColor = RGBColor(190, 190, 190);
 
@@ -348,7 +352,7 @@ impl HeatMap<'_> {
     /// colour bar spans the finite values' range (viridis colours) or, for
     /// values of both signs, a range symmetric about zero in a diverging map
     /// (blue below zero, white at it, red above); a grey swatch labelled
-    /// "NaN" is added when some values are not finite.
+    /// "failed" ([`NAN_LABEL`]) is added when some values are not finite.
     ///
     /// # Errors
     ///
@@ -1603,7 +1607,7 @@ impl Figure for HeatMap<'_> {
         let bar_w = sc.px(26);
         let tick_len = sc.px(TICK_LEN);
         let z_labels_w = max_text_width(root, &z_axis.labels, &tick_font)
-            .max(text_size(root, "NaN", &tick_font).0);
+            .max(text_size(root, NAN_LABEL, &tick_font).0);
         let bar_total =
             bar_gap + bar_w + tick_len + sc.px(6) + z_labels_w + sc.px(16) + desc_h + sc.px(16);
 
@@ -1714,7 +1718,7 @@ impl Figure for HeatMap<'_> {
                     AXIS_COLOR.stroke_width(sc.px(1)),
                 ))?;
                 root.draw_text(
-                    "NaN",
+                    NAN_LABEL,
                     &tick_font.pos(Pos::new(HPos::Left, VPos::Center)),
                     (label_x, (sy0 + sy1) / 2 + sc.dy(TICK_FONT)),
                 )?;
@@ -1865,7 +1869,7 @@ mod tests {
                 "frequency f, Hz",
                 "amplitude A, mm",
                 "speed v, m/s",
-                "NaN",
+                "failed",
                 "v = 0.002 m/s",
                 "chosen",
             ],
