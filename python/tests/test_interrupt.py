@@ -63,3 +63,18 @@ def test_a_call_without_a_signal_is_not_slowed_by_the_watch():
     for _ in range(200):
         vibrobot.simulate(t_end=0.05, record=False)
     assert time.monotonic() - started < 2.0
+
+
+def test_a_run_off_the_main_thread_is_not_watched():
+    # Signal handlers run on the main thread only: a run on another thread never waits for
+    # the GIL to look for them, and gives the same result.
+    import threading
+
+    import vibrobot
+
+    here = vibrobot.simulate(t_end=1, record=False).summary()
+    there = {}
+    worker = threading.Thread(target=lambda: there.update(vibrobot.simulate(t_end=1, record=False).summary()))
+    worker.start()
+    worker.join()
+    assert there == here

@@ -332,7 +332,7 @@ def simulate(
     event-driven integrators; ``steady_periods`` is the steady-speed window in excitation
     periods (default: the last half of the run). With ``record=True`` the trajectory is sampled
     every ``spacing`` seconds (default: 200 samples per period, at least 2000 in all, as
-    ``vibrobot simulate --out``; at most 10 million samples) and at every mode switch. The GIL
+    ``vibrobot simulate --out``; at most 10 million of them) and at every mode switch. The GIL
     is released during the run, and Ctrl-C stops it (``KeyboardInterrupt``).
 
     ``schedule`` changes the drive in time: a list of stages, each a dict with ``until`` (the

@@ -41,7 +41,7 @@ def sweep(
     params: Optional[Params] = None,
     *,
     chunks: Optional[int] = None,
-    threads_per_task: int = 1,
+    threads_per_task: Optional[int] = 1,
     steady_periods: Optional[int] = None,
     force: bool = False,
     **fixed: float,
@@ -61,9 +61,10 @@ def sweep(
     axes = _axes(grid, fixed)
     base = _merge_params(params, fixed, sweep)
     steady = _option("steady_periods", steady_periods, int, 2**32 - 1)
-    threads = _count("threads_per_task", threads_per_task, 1024)
-    if threads < 1:
-        raise _error("threads_per_task", f"option `threads_per_task` = {threads_per_task!r} is not allowed: expected 1 to 1024 threads")
+    # None: every core of the worker, as vibrobot.sweep's threads=None.
+    threads = None if threads_per_task is None else _count("threads_per_task", threads_per_task, 1024)
+    if threads is not None and threads < 1:
+        raise _error("threads_per_task", f"option `threads_per_task` = {threads_per_task!r} is not allowed: expected 1 to 1024 threads, or None")
     # Every check of a sweep, on the client: the same call with no point to run.
     _sweep_columns(axes, base, steady, threads, [], force)
     total = grid_size(grid)

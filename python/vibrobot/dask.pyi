@@ -8,7 +8,7 @@ def sweep(
     params: Optional[Params] = None,
     *,
     chunks: Optional[int] = None,
-    threads_per_task: int = 1,
+    threads_per_task: Optional[int] = 1,
     steady_periods: Optional[int] = None,
     force: bool = False,
     **fixed: float,

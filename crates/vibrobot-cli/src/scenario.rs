@@ -35,7 +35,7 @@ pub enum ScenarioError {
         origin: String,
     },
     /// A parameter is set twice on the command line.
-    #[error("`{key}` is set twice, by `{first}` and by `{second}` (`--t-end S` sets t_end=S); set each parameter once")]
+    #[error("`{key}` is set twice, by `{first}` and by `{second}`{}; set each parameter once", if *.key == "t_end" { " (`--t-end S` sets t_end=S)" } else { "" })]
     Twice {
         /// Parameter key.
         key: &'static str,

@@ -1414,3 +1414,29 @@ fn ctrl_c_ends_a_search_with_its_best_point_so_far() {
     let history = std::fs::read_to_string(out_dir.join("history.csv")).unwrap();
     assert_eq!(history.lines().count() as u64, made + 1);
 }
+
+#[test]
+fn springs_too_stiff_for_the_clock_are_refused_before_a_search_or_a_map() {
+    for args in [
+        vec![
+            "optimize", "--vary", "F=50:300", "--set", "c1=1e30", "--budget", "20",
+        ],
+        vec!["optimize", "--vary", "c1=1e3:1e30", "--budget", "20"],
+        vec![
+            "control",
+            "--target-speed",
+            "0.02",
+            "--set",
+            "c1=1e30",
+            "--points",
+            "5",
+        ],
+    ] {
+        let (code, _, stderr) = outcome(&args);
+        assert_eq!(code, Some(2), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("`c1` = 1e30") && stderr.contains("at most 3.031e21 N/m"),
+            "{stderr}"
+        );
+    }
+}

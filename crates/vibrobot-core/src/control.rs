@@ -134,6 +134,9 @@ pub fn check_inputs(
     options
         .validate(&grid.params(base, 0))
         .map_err(ControlError::LowestFrequency)?;
+    // F and ω do not change the clock's resolution: the base decides it for the whole map.
+    base.check_resolution()
+        .map_err(|e| ControlError::Sim(SimError::Param(e)))?;
     check_target(target, tolerance)
 }
 
@@ -721,6 +724,23 @@ mod tests {
         let g = plane().grid;
         assert_eq!(g.point(0), (0.0, 10.0));
         assert_eq!(g.point(12), (10.0, 20.0));
+    }
+
+    #[test]
+    fn a_base_too_stiff_for_the_clock_is_refused_before_the_map() {
+        let base = Params {
+            c1: 1e30,
+            ..Params::default()
+        };
+        let grid = Grid::of_ranges(&[], 5).unwrap();
+        let e = check_inputs(&base, &grid, &RunOptions::default(), 0.02, 0.05).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ControlError::Sim(SimError::Param(ParamError::Combination { key: "c1", .. }))
+            ),
+            "{e}"
+        );
     }
 
     #[test]

@@ -248,16 +248,15 @@ impl Assessment {
         self.violation == 0.0
     }
 
-    /// Objective oriented so that smaller is better; NaN ranks last.
+    /// Objective oriented so that smaller is better; an undefined one (NaN, or an infinite
+    /// cost of transport) ranks last in either direction.
     fn score(&self, sense: Sense) -> f64 {
-        let s = match sense {
+        if !self.objective.is_finite() {
+            return f64::INFINITY;
+        }
+        match sense {
             Sense::Maximize => -self.objective,
             Sense::Minimize => self.objective,
-        };
-        if s.is_nan() {
-            f64::INFINITY
-        } else {
-            s
         }
     }
 
@@ -1159,9 +1158,11 @@ impl Problem {
                 .enumerate()
                 .map(|(k, r)| if corner >> k & 1 == 0 { r.lo } else { r.hi })
                 .collect();
+            // The clock's resolution is monotone in every parameter it reads (c, c1, m, M,
+            // t_end), so a box whose corners pass passes everywhere.
             let refused = self
                 .params_at(&x)
-                .and_then(|p| self.options.validate(&p))
+                .and_then(|p| self.options.validate(&p).and(p.check_resolution()))
                 .err()?;
             Some((x, refused))
         })
@@ -1753,6 +1754,44 @@ mod tests {
             ..problem("efficiency")
         };
         assert_eq!(p.undefined_objective(&p.solve(&settings).unwrap()), None);
+    }
+
+    #[test]
+    fn a_box_too_stiff_for_the_clock_is_found_at_its_corner() {
+        // c1 up to 1e30 N/m: at the corner c1 = 1e30 the stop's time scale is below a clock
+        // step at t_end = 5 s (the limit is 3.031e21 N/m).
+        let p = Problem::new(
+            Params::default(),
+            vec![Range::parse("c1=1000:1e30").unwrap()],
+            Objective::parse("steady_speed", None).unwrap(),
+            vec![],
+            RunOptions::default(),
+        )
+        .unwrap();
+        let (x, e) = p.invalid_corner().unwrap();
+        assert_eq!(x, [1e30]);
+        assert!(
+            matches!(e, ParamError::Combination { key: "c1", .. }),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn an_undefined_objective_ranks_last_in_either_direction() {
+        let undefined = [f64::NAN, f64::INFINITY, f64::NEG_INFINITY];
+        for sense in [Sense::Maximize, Sense::Minimize] {
+            let finite = Assessment {
+                objective: 1.0,
+                violation: 0.0,
+            };
+            for objective in undefined {
+                let a = Assessment {
+                    objective,
+                    violation: 0.0,
+                };
+                assert!(finite.better_than(&a, sense) && !a.better_than(&finite, sense));
+            }
+        }
     }
 
     #[test]

@@ -325,17 +325,51 @@ impl Params {
             return Ok(());
         }
         let mu = self.reduced_mass();
-        let most_total = mu / (least * least);
-        let (key, value, other) = if self.c1 >= self.c {
-            ("c1", self.c1, self.c)
-        } else {
-            ("c", self.c, self.c1)
-        };
-        let most = most_total - other;
-        let bound = if most > 0.0 {
-            format!("at most {} N/m with these masses and t_end", Sig(most))
-        } else {
-            "softer springs, heavier masses or a shorter run".to_string()
+        let stiffness = self.c + self.c1;
+        let (key, value, bound) = match self.furthest_towards_unresolved() {
+            "t_end" => {
+                // The clock's step at t is 2^(e − 52) for t in [2^e, 2^(e+1)): the longest
+                // run keeps it at most 1/(RESOLUTION·Ω).
+                let e = (1.0 / (RESOLUTION * omega)).log2().floor() + 52.0;
+                let longest = e.exp2() * 2.0;
+                (
+                    "t_end",
+                    self.t_end,
+                    format!("less than {} s with these springs and masses", Sig(longest)),
+                )
+            }
+            mass @ ("m" | "M") => {
+                // μ = mM/(m + M) at least stiffness·least²: for m, m ≥ μ_min·M/(M − μ_min).
+                let mu_min = stiffness * least * least;
+                let (value, other) = if mass == "m" {
+                    (self.m, self.big_m)
+                } else {
+                    (self.big_m, self.m)
+                };
+                let bound = if other > mu_min {
+                    format!(
+                        "at least {} kg with these springs and t_end",
+                        Sig(mu_min * other / (other - mu_min))
+                    )
+                } else {
+                    "softer springs, heavier masses or a shorter run".to_string()
+                };
+                (mass, value, bound)
+            }
+            spring => {
+                let (value, other) = if spring == "c1" {
+                    (self.c1, self.c)
+                } else {
+                    (self.c, self.c1)
+                };
+                let most = mu / (least * least) - other;
+                let bound = if most > 0.0 {
+                    format!("at most {} N/m with these masses and t_end", Sig(most))
+                } else {
+                    "softer springs, heavier masses or a shorter run".to_string()
+                };
+                (spring, value, bound)
+            }
         };
         Err(ParamError::Combination {
             key,
@@ -350,6 +384,24 @@ impl Params {
                 Sig(step)
             ),
         })
+    }
+
+    /// The parameter whose departure from the paper's data most shortens the fastest time
+    /// scale against the clock's step: by the factor each contributes to `RESOLUTION·step·Ω`
+    /// (`√` of a stiffness's ratio, `√` of a mass's inverse ratio, t_end's ratio).
+    fn furthest_towards_unresolved(&self) -> &'static str {
+        let default = |key: &str| spec(key).expect("a key of the table").default;
+        let factors = [
+            ("c1", (self.c1 / default("c1")).sqrt()),
+            ("c", (self.c / default("c")).sqrt()),
+            ("m", (default("m") / self.m).sqrt()),
+            ("M", (default("M") / self.big_m).sqrt()),
+            ("t_end", self.t_end / default("t_end")),
+        ];
+        factors
+            .iter()
+            .fold(factors[0], |best, &f| if f.1 > best.1 { f } else { best })
+            .0
     }
 
     /// Excitation period 2π/ω, s.
@@ -442,14 +494,35 @@ mod tests {
         .validate()
         .unwrap_err();
         assert!(matches!(e, ParamError::Combination { key: "c", .. }), "{e}");
+        // A body far lighter than the paper's is named, with the least mass that fits.
         let e = Params {
             m: 1e-30,
             ..Params::default()
         }
         .validate()
-        .unwrap_err()
-        .to_string();
-        assert!(e.contains("`c1`") && e.contains("heavier masses"), "{e}");
+        .unwrap_err();
+        assert!(matches!(e, ParamError::Combination { key: "m", .. }), "{e}");
+        // μ_min = 3100 N/m·(1e4·2^-50 s)² ≈ 2.45e-19 kg.
+        assert!(e.to_string().contains("at least 2.445e-19 kg"), "{e}");
+        // A run far longer than the paper's is named, with the longest that fits: at
+        // t_end = 1e10 s the step is 2^-19 s; 1/(1e4·Ω) = 8.78e-7 s allows 2^-21 s, which
+        // holds up to t_end < 2^32 s.
+        let e = Params {
+            t_end: 1e10,
+            ..Params::default()
+        };
+        let e = e.validate().unwrap_err();
+        assert!(
+            matches!(e, ParamError::Combination { key: "t_end", .. }),
+            "{e}"
+        );
+        assert!(e.to_string().contains("less than 4.295e9 s"), "{e}");
+        Params {
+            t_end: 4.29e9,
+            ..Params::default()
+        }
+        .validate()
+        .unwrap();
         // The paper's data is far inside: 1/Ω = 8.8 ms.
         assert!(1.0 / Params::default().fastest_natural_frequency() > 8e-3);
     }

@@ -4,7 +4,7 @@ use crate::error::{Num, ParamError};
 use crate::observe::{Event, Flow, Observer, Piece};
 
 /// The most evenly spaced samples a recording takes: ten million rows (about a gigabyte with
-/// the columns a front end makes of them).
+/// the columns a front end makes of them). Every mode switch adds a row besides.
 pub const MAX_SAMPLES: f64 = 1e7;
 
 /// The spacing of a trajectory drawn from a run of `t_end` seconds whose fastest drive has the

@@ -6,13 +6,14 @@
 //!
 //! * [`interruptible`] runs parallel work (a sweep, a search, a speed map) on a thread of its
 //!   own and waits for it in slices of [`POLL`], running the signal handlers between them.
-//!   Where one raises, the work's [`Stop`] flag is set; the work polls it between points (and
-//!   inside each run, through [`StopFlag`]), winds down within about a run, and the exception
-//!   is returned.
+//!   Where one raises, the work's [`Stop`] flag is set; the work polls it between points (a
+//!   sweep's runs also inside, through [`StopFlag`]: they stop at their next piece), the runs
+//!   in flight finish, and the exception is returned.
 //! * [`Watch`] does the same from inside a single run on the calling thread: an observer that,
 //!   every [`PIECES`] pieces and at most once per [`POLL`], takes the GIL back for the signal
 //!   handlers, and stops the run where one raises. No thread is started for a run that may
-//!   take only microseconds.
+//!   take only microseconds. Python runs signal handlers on its main thread only, so on any
+//!   other thread the watch never takes the GIL (it would only wait for it).
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError};
@@ -51,7 +52,7 @@ pub fn interruptible<T: Send>(
     let (done, mut result) = mpsc::channel();
     std::thread::scope(|scope| {
         let stop = &stop;
-        scope.spawn(move || {
+        let worker = scope.spawn(move || {
             let outcome = match threads {
                 None => Ok(work(stop)),
                 Some(n) => rayon::ThreadPoolBuilder::new()
@@ -68,22 +69,25 @@ pub fn interruptible<T: Send>(
             result = back;
             match received {
                 Ok(outcome) => {
+                    let _ = worker.join(); // sent: it has finished
                     return outcome.map_err(|e| {
                         SimulationError::new_err(format!("cannot start the worker threads: {e}"))
-                    })
+                    });
                 }
                 Err(RecvTimeoutError::Timeout) => {
                     if let Err(e) = py.check_signals() {
                         stop.store(true, Ordering::Relaxed);
-                        // The points in flight finish (each run stops at its next piece).
-                        let _ = py.detach(move || result.recv());
+                        // The runs in flight finish; a panic while winding down is dropped
+                        // for the signal's exception.
+                        let _ = py.detach(move || worker.join());
                         return Err(e);
                     }
                 }
-                // The work panicked: the scope's end raises its panic.
-                Err(RecvTimeoutError::Disconnected) => {
-                    return Err(SimulationError::new_err("the worker thread failed"))
-                }
+                // The work panicked before sending: its own panic, with its message.
+                Err(RecvTimeoutError::Disconnected) => match worker.join() {
+                    Err(payload) => std::panic::resume_unwind(payload),
+                    Ok(()) => unreachable!("the worker sends before it ends"),
+                },
             }
         }
     })
@@ -113,11 +117,12 @@ pub struct Watch {
 }
 
 impl Watch {
-    /// A watch that first looks [`POLL`] from now.
-    pub fn new() -> Self {
+    /// A watch that first looks [`POLL`] from now, or never where the caller is not Python's
+    /// main thread (whose signal handlers run there only).
+    pub fn new(py: Python<'_>) -> Self {
         Watch {
             last: Instant::now(),
-            pieces: 0,
+            pieces: if on_main_thread(py) { 0 } else { u32::MAX },
             raised: None,
         }
     }
@@ -130,6 +135,10 @@ impl Watch {
 
 impl<const N: usize, Mo: Copy> Observer<N, Mo> for Watch {
     fn piece<P: Piece<N>>(&mut self, _mode: Mo, _piece: &P) -> Flow {
+        // `u32::MAX`: never (not on the main thread).
+        if self.pieces == u32::MAX {
+            return Flow::Continue;
+        }
         self.pieces += 1;
         if self.pieces < PIECES {
             return Flow::Continue;
@@ -147,4 +156,16 @@ impl<const N: usize, Mo: Copy> Observer<N, Mo> for Watch {
             }
         }
     }
+}
+
+/// Whether the caller is Python's main thread (`threading.main_thread()`); where this cannot be
+/// told, not.
+fn on_main_thread(py: Python<'_>) -> bool {
+    let check = || -> PyResult<bool> {
+        let threading = py.import("threading")?;
+        let main = threading.call_method0("main_thread")?.getattr("ident")?;
+        let current = threading.call_method0("get_ident")?;
+        main.eq(current)
+    };
+    check().unwrap_or(false)
 }

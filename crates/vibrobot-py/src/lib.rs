@@ -275,7 +275,7 @@ fn simulate_run<'py>(
     }
     let schedule = schedule.as_ref();
     // Ctrl-C stops the run (the watch takes the GIL back now and then for the signal handlers).
-    let mut watch = Watch::new();
+    let mut watch = Watch::new(py);
     let outcome = py.detach(|| {
         if record {
             let mut recorder = Recorder::<DIM, Mode>::new(spacing);
@@ -764,18 +764,24 @@ fn control_run<'py>(
                 })
                 .collect()
         });
-        let solution = map.control(
-            &base,
-            &options,
-            target,
-            prefer_value,
-            tolerance,
-            control::TRIES,
-        );
+        // Stopped: no verifying runs on a map left unfinished (the signal's exception is
+        // raised instead).
+        let solution = (!stopped(stop)).then(|| {
+            map.control(
+                &base,
+                &options,
+                target,
+                prefer_value,
+                tolerance,
+                control::TRIES,
+            )
+        });
         (map, solution)
     };
     let (map, solution) = interruptible(py, threads, compute)?;
-    let solution = solution.map_err(control_err)?;
+    let solution = solution
+        .expect("verified unless stopped, and a stop raises")
+        .map_err(control_err)?;
     let (min, max) = map.range().expect("a solution comes from a map with runs");
     let d = PyDict::new(py);
     d.set_item("F", solution.force)?;
