@@ -11,8 +11,7 @@ use std::time::Instant;
 use anyhow::Context;
 use rayon::prelude::*;
 use vibrobot_core::optimise::{
-    self, Assessment, Constraint, Objective, OptimiseError, Outcome, Problem, Range, Sense,
-    Settings, Stage,
+    self, Constraint, Objective, OptimiseError, Outcome, Problem, Range, Sense, Settings, Stage,
 };
 use vibrobot_core::params::Params;
 use vibrobot_core::{simulate_with_stats, RunOptions};
@@ -123,12 +122,14 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
         problem.objective.sense,
         &settings,
         |xs: &[Vec<f64>]| {
-            let batch: Vec<Option<Assessment>> = xs
-                .par_iter()
-                .map(|x| (!stop.load(Ordering::Relaxed)).then(|| problem.evaluate(x)))
-                .collect();
-            // The points before the first one left out: a short batch ends the search.
-            let batch: Vec<Assessment> = batch.into_iter().map_while(|a| a).collect();
+            // A short batch ends the search; chunked, it keeps what was computed.
+            let stopped = || stop.load(Ordering::Relaxed);
+            let batch = optimise::stoppable_batch(xs, stopped, |chunk| {
+                chunk
+                    .par_iter()
+                    .map(|x| (!stopped()).then(|| problem.evaluate(x)))
+                    .collect()
+            });
             done += batch.len();
             if show_progress {
                 eprint!("\roptimize: {done}/{} simulations", settings.budget);

@@ -280,6 +280,35 @@ impl Sense {
     }
 }
 
+/// Points of a batch evaluated together by [`stoppable_batch`]: a stop loses at most the
+/// unfinished points of one such chunk (a few milliseconds of runs per core).
+pub const STOP_CHUNK: usize = 256;
+
+/// A batch for [`search`] that a front end can stop (its Ctrl-C): `xs` evaluated in chunks of
+/// [`STOP_CHUNK`] points, each by `evaluate` (a front end's parallel map, which returns `None`
+/// for a point it skipped once `stopped()` holds); once stopped, the assessments of the points
+/// before the first one left out — a prefix, which ends the search with every trial it made
+/// but those of the last chunk's unfinished points.
+pub fn stoppable_batch(
+    xs: &[Vec<f64>],
+    stopped: impl Fn() -> bool,
+    mut evaluate: impl FnMut(&[Vec<f64>]) -> Vec<Option<Assessment>>,
+) -> Vec<Assessment> {
+    let mut out = Vec::with_capacity(xs.len());
+    for chunk in xs.chunks(STOP_CHUNK) {
+        if stopped() {
+            break;
+        }
+        let assessed = evaluate(chunk);
+        let complete = assessed.len() == chunk.len() && assessed.iter().all(Option::is_some);
+        out.extend(assessed.into_iter().map_while(|a| a));
+        if !complete {
+            break;
+        }
+    }
+    out
+}
+
 /// The largest budget a search takes: 100,000 evaluations. Its starting design (half the
 /// budget by default) chooses the Nelder–Mead starts by comparing every pair of its points
 /// (`O(n²)`): 50,000 points take a few seconds, ten times as many would take minutes.
@@ -1447,6 +1476,44 @@ mod tests {
         )
         .unwrap_err();
         assert!(matches!(e, OptimiseError::Budget { least: 4, .. }), "{e}");
+    }
+
+    #[test]
+    fn a_stopped_batch_keeps_every_chunk_finished_before_the_stop() {
+        let xs: Vec<Vec<f64>> = (0..1000).map(|i| vec![i as f64]).collect();
+        let assess = |x: &Vec<f64>| Assessment {
+            objective: x[0],
+            violation: 0.0,
+        };
+        // Not stopped: every point, in order, in chunks of STOP_CHUNK.
+        let mut chunks = Vec::new();
+        let all = stoppable_batch(
+            &xs,
+            || false,
+            |c| {
+                chunks.push(c.len());
+                c.iter().map(|x| Some(assess(x))).collect()
+            },
+        );
+        assert_eq!(all.len(), 1000);
+        assert!(all.iter().enumerate().all(|(i, a)| a.objective == i as f64));
+        assert_eq!(chunks, [256, 256, 256, 232]);
+        // Stopped inside the third chunk, whose later half a parallel map skipped (and a
+        // point of its first half too): the two chunks before it, and its prefix.
+        let calls = std::cell::Cell::new(0);
+        let kept = stoppable_batch(
+            &xs,
+            || calls.get() >= 3,
+            |c| {
+                calls.set(calls.get() + 1);
+                c.iter()
+                    .enumerate()
+                    .map(|(k, x)| (calls.get() < 3 || (k < 128 && k != 100)).then(|| assess(x)))
+                    .collect()
+            },
+        );
+        assert_eq!(kept.len(), 2 * 256 + 100);
+        assert_eq!(calls.get(), 3);
     }
 
     #[test]

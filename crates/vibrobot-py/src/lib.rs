@@ -597,11 +597,16 @@ fn optimize_run<'py>(
             problem.objective.sense,
             &settings,
             |xs| {
-                let batch: Vec<Option<_>> = xs
-                    .par_iter()
-                    .map(|x| (!stopped(stop)).then(|| problem.evaluate(x)))
-                    .collect();
-                batch.into_iter().map_while(|a| a).collect()
+                optimise::stoppable_batch(
+                    xs,
+                    || stopped(stop),
+                    |chunk| {
+                        chunk
+                            .par_iter()
+                            .map(|x| (!stopped(stop)).then(|| problem.evaluate(x)))
+                            .collect()
+                    },
+                )
             },
         )
     };
