@@ -104,3 +104,18 @@ def test_sweep_options_are_checked_before_the_points_run():
     with pytest.raises(vibrobot.ParameterError) as info:
         vibrobot.sweep({"omega": [20, 30]}, force="yes")
     assert info.value.field == "force"
+
+
+def test_grid_size_refuses_what_sweep_refuses():
+    assert vibrobot.grid_size({"omega": [10, 20, 30], "F": np.linspace(50, 300, 4)}) == 12
+    for bad, field in [({}, "grid"), ([1, 2], "grid"), ({"omega": []}, "omega"), ({"omeg": [1]}, "omeg")]:
+        with pytest.raises(vibrobot.ParameterError) as info:
+            vibrobot.grid_size(bad)
+        assert info.value.field == field
+
+
+def test_a_huge_number_is_shown_short_in_the_message():
+    with pytest.raises(vibrobot.ParameterError) as info:
+        vibrobot.simulate(F=10**400)
+    assert info.value.field == "F"
+    assert "(401 characters)" in str(info.value) and len(str(info.value)) < 100

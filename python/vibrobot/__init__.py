@@ -86,10 +86,17 @@ def _error(field: str, message: str) -> ParameterError:
     return e
 
 
+def _shown(value: Any) -> str:
+    """``repr(value)`` for a message, cut short where it runs long (``10**400`` has 401
+    digits)."""
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:20]}... ({len(text)} characters)"
+
+
 def _number(key: str, value: Any, what: str = "parameter") -> float:
     """``value`` as a float, or a ParameterError naming ``key`` (a ``what``: parameter or
     option)."""
-    bad = _error(key, f"{what} `{key}` = {value!r} is not a number")
+    bad = _error(key, f"{what} `{key}` = {_shown(value)} is not a number")
     if isinstance(value, (bool, np.bool_)) or isinstance(value, (str, bytes)):
         raise bad
     try:
@@ -201,7 +208,7 @@ _MAX_COUNT = 2**63 - 1
 
 def _count(name: str, value: Any, limit: int = _MAX_COUNT) -> int:
     """``value`` as a whole number in ``0..=limit``, or a ParameterError naming the option."""
-    bad = _error(name, f"option `{name}` = {value!r} is not allowed: expected a whole number from 0 to {limit}")
+    bad = _error(name, f"option `{name}` = {_shown(value)} is not allowed: expected a whole number from 0 to {limit}")
     if value is None or isinstance(value, (bool, np.bool_, str, bytes)):
         raise bad
     try:
@@ -475,8 +482,9 @@ def sweep(
 
 
 def grid_size(grid: GridSpec) -> int:
-    """Number of points of ``grid`` (the product of its axes' lengths)."""
-    return math.prod(len(np.atleast_1d(np.asarray(v))) for v in grid.values())
+    """Number of points of ``grid`` (the product of its axes' lengths); a grid that
+    :func:`sweep` refuses raises the same ParameterError."""
+    return math.prod(len(values) for _, values in _axes(grid, {}))
 
 
 def _sweep_chunk(
