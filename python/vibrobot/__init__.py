@@ -391,10 +391,11 @@ def _stages(schedule: Any) -> List[Tuple[float, Optional[float], Optional[float]
             except ParameterError as e:
                 raise _error("schedule", f"stage {n}: {e}") from None
 
-        ramp = stage.get("ramp", False)
-        if not isinstance(ramp, (bool, np.bool_)):
-            raise _error("schedule", f"stage {n}: `ramp` = {ramp!r} must be True or False")
-        out.append((value("until"), value("F"), value("omega"), bool(ramp)))
+        try:
+            ramp = _flag("ramp", stage.get("ramp", False))
+        except ParameterError as e:
+            raise _error("schedule", f"stage {n}: {e}") from None
+        out.append((value("until"), value("F"), value("omega"), ramp))
     return out
 
 
@@ -484,7 +485,12 @@ def sweep(
 def grid_size(grid: GridSpec) -> int:
     """Number of points of ``grid`` (the product of its axes' lengths); a grid that
     :func:`sweep` refuses raises the same ParameterError."""
-    return math.prod(len(values) for _, values in _axes(grid, {}))
+    return _points(_axes(grid, {}))
+
+
+def _points(axes: List[Tuple[str, List[float]]]) -> int:
+    """Number of points of the checked ``axes``."""
+    return math.prod(len(values) for _, values in axes)
 
 
 def _sweep_chunk(

@@ -27,9 +27,9 @@ from . import (
     _error,
     _merge_params,
     _option,
+    _points,
     _sweep_chunk,
     _sweep_columns,
-    grid_size,
 )
 
 __all__ = ["sweep"]
@@ -67,7 +67,7 @@ def sweep(
         raise _error("threads_per_task", f"option `threads_per_task` = {threads_per_task!r} is not allowed: expected 1 to 1024 threads, or None")
     # Every check of a sweep, on the client: the same call with no point to run.
     _sweep_columns(axes, base, steady, threads, [], force)
-    total = grid_size(grid)
+    total = _points(axes)
     if chunks is None:
         slots = sum(client.nthreads().values()) or 1
         chunks = max(1, math.ceil(total / (4 * slots)))

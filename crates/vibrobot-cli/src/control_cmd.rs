@@ -44,8 +44,9 @@ pub struct ControlArgs {
         long,
         value_name = "N",
         allow_hyphen_values = true,
-        default_value_t = 41
-    , value_parser = crate::count::count::<usize>)]
+        default_value_t = 41,
+        value_parser = crate::count::count::<usize>
+    )]
     points: usize,
     /// Which drive to choose among those that reach the target.
     #[arg(long, value_enum, default_value = "min-force")]
@@ -83,12 +84,7 @@ fn input(e: impl Into<anyhow::Error>) -> Failure {
 
 /// The grid from the `--vary` ranges (only F and omega) and `--points`.
 fn grid(args: &ControlArgs) -> Result<Grid, Failure> {
-    let ranges = args
-        .vary
-        .iter()
-        .map(|spec| Range::parse(spec))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(input)?;
+    let ranges = Range::parse_all(&args.vary).map_err(input)?;
     scenario::refuse_set_of_varied(
         &args.scenario.sets(),
         &["F", "omega"],

@@ -65,12 +65,7 @@ fn input(e: impl Into<anyhow::Error>) -> Failure {
 /// Parse the arguments into a problem and settings (bad input: exit code 2).
 fn problem(args: &OptimizeArgs) -> Result<(Problem, Settings), Failure> {
     let base = args.scenario.params().map_err(input)?;
-    let ranges = args
-        .vary
-        .iter()
-        .map(|s| Range::parse(s))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(input)?;
+    let ranges = Range::parse_all(&args.vary).map_err(input)?;
     let varied: Vec<&str> = ranges.iter().map(|r| r.key).collect();
     scenario::refuse_set_of_varied(&args.scenario.sets(), &varied, "`--vary`").map_err(input)?;
     let sense = match (args.maximize, args.minimize) {

@@ -17,7 +17,8 @@ use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use vibrobot_core::params::{self, Params};
 use vibrobot_core::sweep::{
-    measurement_fields, Axis, Grid, Layout, Shard, SweepError, MAX_POINTS, STATUS_OK,
+    check_steady_periods, measurement_fields, Axis, Grid, Layout, Shard, SweepError, MAX_POINTS,
+    STATUS_OK,
 };
 use vibrobot_core::RunOptions;
 
@@ -135,11 +136,8 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         .transpose()
         .map_err(input)?;
     let threads = threads(args.threads)?;
-    if args.steady_periods == Some(0) {
-        return Err(input(anyhow!(
-            "`--steady-periods 0`: the steady window holds at least 1 excitation period"
-        )));
-    }
+    check_steady_periods(args.steady_periods)
+        .map_err(|e| input(anyhow::Error::new(e).context("`--steady-periods 0`")))?;
     check_out(&args.out)?;
     let info = RunInfo {
         grid,

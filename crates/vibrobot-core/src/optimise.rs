@@ -801,6 +801,11 @@ pub struct Range {
 }
 
 impl Range {
+    /// Parse every one of `specs` ([`Range::parse`]); the first bad one is the error.
+    pub fn parse_all<S: AsRef<str>>(specs: &[S]) -> Result<Vec<Range>, OptimiseError> {
+        specs.iter().map(|s| Range::parse(s.as_ref())).collect()
+    }
+
     /// Parse `KEY=LO:HI`, checking the key, that `LO < HI` and that both lie in the
     /// parameter's domain.
     pub fn parse(spec: &str) -> Result<Range, OptimiseError> {

@@ -36,6 +36,22 @@ use crate::error::{ParamError, SimError};
 use crate::params::{self, Params};
 use crate::simulate::{simulate, RunOptions};
 
+/// A sweep's steady-speed window, `periods`: none given (each run's last half) or at least one
+/// excitation period. Whether the periods fit a point's run is that run's own check; zero
+/// fits none, so it is refused before any point runs.
+pub fn check_steady_periods(periods: Option<u32>) -> Result<(), ParamError> {
+    match periods {
+        Some(0) => Err(ParamError::BadOption {
+            name: "steady-periods",
+            value: 0.0,
+            expected:
+                "at least 1 whole excitation period, or none given (the last half of each run)"
+                    .to_string(),
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// Largest grid run without an explicit override (`--force` on the command line).
 pub const MAX_POINTS: u64 = 10_000_000;
 

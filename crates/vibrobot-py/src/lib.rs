@@ -32,7 +32,7 @@ use vibrobot_core::optimise::{
 use vibrobot_core::params::{self, PARAMS};
 use vibrobot_core::record::{check_spacing, default_spacing, Recorder};
 use vibrobot_core::schedule::{shortest_period, simulate_schedule, Change, Schedule, Stage};
-use vibrobot_core::sweep::{column_names, panic_status, status, MAX_POINTS};
+use vibrobot_core::sweep::{check_steady_periods, column_names, panic_status, status, MAX_POINTS};
 use vibrobot_core::{
     simulate, simulate_with_stats, Method, ParamError, Params, RunOptions, SimError, Summary, Value,
 };
@@ -419,13 +419,7 @@ fn sweep_points<'py>(
             format!("the grid has {total} points, more than {MAX_POINTS} (its table would take gigabytes); pass force=True to run it anyway"),
         ));
     }
-    if steady_periods == Some(0) {
-        return Err(param_error(
-            py,
-            "steady_periods",
-            "option `steady_periods` = 0 is not allowed: expected at least 1 whole excitation period (or None: the last half of each run)".into(),
-        ));
-    }
+    check_steady_periods(steady_periods).map_err(|e| from_param_error(py, &e))?;
     let indices: Vec<u64> = match indices {
         Some(ix) => {
             if let Some(&bad) = ix.iter().find(|&&i| i >= total) {
@@ -490,11 +484,7 @@ fn sweep_points<'py>(
 
 /// The `KEY=LO:HI` ranges `specs`, parsed; a bad one is a `ParameterError` on `vary`.
 fn ranges_from(py: Python<'_>, specs: &[String]) -> PyResult<Vec<Range>> {
-    specs
-        .iter()
-        .map(|s| Range::parse(s))
-        .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| from_optimise_error(py, &e))
+    Range::parse_all(specs).map_err(|e| from_optimise_error(py, &e))
 }
 
 /// The keyword argument an [`OptimiseError`] is about.
