@@ -37,6 +37,20 @@ def test_the_dask_sweep_equals_the_local_sweep(client, chunks):
     pd.testing.assert_frame_equal(remote, local, check_exact=True)
 
 
+TWO_SIDED = {"c2": np.linspace(0, 3000, 4), "omega": np.linspace(20, 50, 4)}
+
+
+@pytest.mark.parametrize("chunks", [None, 3])
+def test_a_two_sided_dask_sweep_equals_the_local_sweep(client, chunks):
+    local = vibrobot.sweep(TWO_SIDED, model="two-sided", t_end=1)
+    remote = vibrobot.dask.sweep(client, TWO_SIDED, chunks=chunks, model="two-sided", t_end=1)
+    pd.testing.assert_frame_equal(remote, local, check_exact=True)
+    assert list(remote.columns[:2]) == ["c2", "omega"] and len(remote) == 16
+    # The robot from a Params, as in vibrobot.sweep.
+    p = vibrobot.Params(model="two-sided", t_end=1)
+    pd.testing.assert_frame_equal(vibrobot.dask.sweep(client, TWO_SIDED, p, chunks=chunks), local, check_exact=True)
+
+
 def test_the_work_is_spread_over_both_workers(client):
     assert len(client.scheduler_info()["workers"]) == 2
     remote = vibrobot.dask.sweep(client, GRID, chunks=3, steady_periods=2, t_end=1)
@@ -58,6 +72,8 @@ def test_bad_input_raises_before_any_task(client):
         ({"threads_per_task": 0}, "threads_per_task"),
         ({"threads_per_task": "x"}, "threads_per_task"),
         ({"steady_periods": 0}, "steady_periods"),
+        ({"model": "three-sided"}, "model"),
+        ({"delta2": 0.05}, "delta2"),
     ],
 )
 def test_the_sweeps_checks_run_on_the_client(options, field):

@@ -75,3 +75,22 @@ def test_bad_schedules_name_the_stage(schedule, needle):
         vibrobot.simulate(schedule=schedule, record=False)
     assert e.value.field == "schedule"
     assert needle in str(e.value), str(e.value)
+
+
+def test_a_two_sided_schedule_equals_the_cli(cli, tmp_path):
+    # `vibrobot simulate --model two-sided --schedule`: the same stages on the robot with a
+    # rear stop (c2 = 500 N/m), field for field and sample for sample.
+    path = tmp_path / "schedule.toml"
+    path.write_text(TOML)
+    out = tmp_path / "out"
+    printed = cli("simulate", "--model", "two-sided", "--set", "c2=500", "--set", "mu=3",
+                  "--t-end", "4", "--schedule", path, "--json", "--out", out)
+    run = vibrobot.simulate(model="two-sided", c2=500, mu=3, t_end=4, schedule=STAGES)
+    assert run.summary() == json.loads(printed.stdout)
+    csv = pd.read_csv(out / "trajectory.csv", **EXACT)
+    assert list(csv.columns) == list(run.columns)
+    for name in run.columns:
+        if name not in ("mode", "event"):
+            np.testing.assert_array_equal(getattr(run, name), csv[name].to_numpy(np.float64), err_msg=name)
+    assert list(run.mode) == list(csv["mode"])
+    np.testing.assert_array_equal(run.event, csv["event"].to_numpy() == 1)

@@ -19,16 +19,26 @@ The same simulator as the ``vibrobot`` command line, called from Python::
     drive = vibrobot.control(0.05)            # the (F, omega) for 0.05 m/s, as ``vibrobot control``
     drive.F, drive.omega, drive.achieved_speed, drive.speed_map
 
-Parameters are keyword arguments with the keys of ``vibrobot params`` (``m M c c1 mu mu1 delta
-ratio F omega xi f1 f2 g x1_0 v1_0 x2_0 v2_0 t_end``), in SI units; :class:`Params` lists them
-with their defaults and units. Bad input raises :class:`ParameterError` (a ``ValueError``) whose
-``field`` names the parameter or option; a run that cannot finish raises
-:class:`SimulationError`.
+Every call works on any robot of the library, chosen by name as with the command line's
+``--model NAME``: :func:`models` lists them (``paper``, the default, and ``two-sided``, the
+paper's robot with a rear stop), and ``model="two-sided"`` picks one::
+
+    run = vibrobot.simulate(model="two-sided", c2=500, omega=50)
+    p = vibrobot.Params(model="two-sided", c2=500)   # a Params knows its robot: p.model
+    vibrobot.sweep({"c2": [0, 500, 3000]}, model="two-sided")
+
+Parameters are keyword arguments with the keys of ``vibrobot params --model NAME`` (for
+``paper``: ``m M c c1 mu mu1 delta ratio F omega xi f1 f2 g x1_0 v1_0 x2_0 v2_0 t_end``;
+``two-sided`` adds ``delta2 ratio2 c2 mu2``), in SI units; :class:`Params` lists them with
+their defaults and units (``Params.describe(model=...)``). Bad input raises
+:class:`ParameterError` (a ``ValueError``) whose ``field`` names the parameter or option (an
+unknown robot: ``model``); a run that cannot finish raises :class:`SimulationError`.
 """
 
 from __future__ import annotations
 
 import difflib
+import functools
 import inspect
 import math
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
@@ -51,33 +61,27 @@ __all__ = [
     "sweep",
     "optimize",
     "control",
+    "models",
+    "trajectory_columns",
     "MEASUREMENTS",
+    "METHODS",
     "grid_size",
 ]
 
-_SPECS = _core.param_specs()
-_KEYS = tuple(s[0] for s in _SPECS)
 _COUNTS = frozenset(_core.count_fields())
-#: Names of the measurements of a run, in the order of ``vibrobot simulate --json``.
-MEASUREMENTS: Tuple[str, ...] = (
-    "t_end",
-    "x1_end",
-    "v1_end",
-    "x2_end",
-    "v2_end",
-    "mean_speed",
-    "steady_speed",
-    "steady_periods",
-    "impacts",
-    "segments",
-    "min_rel_disp",
-    "max_rel_disp",
-    "stick_fraction",
-    "drive_work",
-    "friction_loss",
-    "damping_loss",
-    "energy_residual",
-)
+#: Names of the measurements of a run, in the order of ``vibrobot simulate --json`` (the
+#: core's table; every robot has the same measurements).
+MEASUREMENTS: Tuple[str, ...] = tuple(name for name, _, _ in _core.measurement_specs())
+#: Names of the integration methods of :func:`simulate`'s ``method``, the reference first.
+METHODS: Tuple[str, ...] = tuple(_core.methods())
+#: The robot used where none is named: the first of :func:`models` (``paper``).
+_DEFAULT_MODEL: str = _core.models()[0][0]
+
+
+def models() -> List[Tuple[str, str]]:
+    """The robots of the library, as ``vibrobot models``: ``(name, summary)`` pairs, the
+    default robot (``paper``) first. A name is what ``model=`` takes everywhere."""
+    return [(name, summary) for name, summary in _core.models()]
 
 
 def _error(field: str, message: str) -> ParameterError:
@@ -105,68 +109,237 @@ def _number(key: str, value: Any, what: str = "parameter") -> float:
         raise bad from None
 
 
-def _checked(key: str, value: Any) -> float:
-    return _core.check_param(key, _number(key, value))
+class _Robot:
+    """One robot's tables, from the core: its parameters (``specs``: ``{key: (meaning,
+    default, unit, allowed values)}`` in table order; ``groups``: ``{key: group title}``) and
+    its trajectory columns (``columns``: ``(name, meaning, unit, kind)`` in the order of
+    ``trajectory.csv``)."""
+
+    def __init__(self, name: str) -> None:
+        table = _core.param_specs(name)
+        self.name = name
+        self.keys: Tuple[str, ...] = tuple(s[0] for s in table)
+        self.specs: Dict[str, Tuple[str, float, str, str]] = {
+            s[0]: (s[1], s[2], s[3], s[4]) for s in table
+        }
+        self.groups: Dict[str, str] = {s[0]: s[5] for s in table}
+        self.columns: Tuple[Tuple[str, str, str, str], ...] = tuple(_core.trajectory_columns(name))
+
+    def defaults(self) -> Dict[str, float]:
+        return {k: s[1] for k, s in self.specs.items()}
+
+
+@functools.lru_cache(maxsize=None)
+def _robot_named(name: str) -> _Robot:
+    return _Robot(name)
+
+
+def _robot(model: Any) -> _Robot:
+    """The tables of the robot ``model`` (``None``: the default robot); a name that is no
+    robot's raises ParameterError on ``model``."""
+    if model is None:
+        model = _DEFAULT_MODEL
+    if not isinstance(model, str):
+        names = ", ".join(name for name, _ in _core.models())
+        raise _error("model", f"option `model` = {_shown(model)} is not allowed: expected a robot's name ({names})")
+    return _robot_named(model)
+
+
+def _robot_for(model: Any, params: Optional["Params"]) -> _Robot:
+    """The robot of a call: ``model`` if given, else that of ``params``, else the default; a
+    ``model`` that is not ``params``' robot raises ParameterError on ``model``."""
+    if params is not None and not isinstance(params, Params):
+        raise TypeError(f"params must be a vibrobot.Params, not {type(params).__name__}")
+    if model is None:
+        return _robot(None if params is None else params.model)
+    robot = _robot(model)
+    if params is not None and params.model != robot.name:
+        raise _error(
+            "model",
+            f"option `model` = {model!r} is not the robot of params (`{params.model}`): leave "
+            f"model out, or give Params(model={model!r}, ...)",
+        )
+    return robot
+
+
+def _unknown(robot: _Robot, key: str, options: Sequence[str] = ()) -> ParameterError:
+    """The ParameterError for ``key``, which is no parameter of ``robot``: it names the
+    robots that have the key, else the parameter or option (of ``options``) the key is
+    closest to, else lists the robot's parameters and the options."""
+    others = [
+        name for name, _ in _core.models() if name != robot.name and key in _robot(name).specs
+    ]
+    head = f"unknown parameter `{key}` for the robot `{robot.name}`"
+    if others:
+        which = " and ".join(f"`{o}` (model={o!r})" for o in others)
+        return _error(key, f"{head}: it is a parameter of the robot {which}; the parameters of `{robot.name}`: {', '.join(robot.keys)}")
+    close = difflib.get_close_matches(key, [*robot.keys, *options], n=1, cutoff=0.7)
+    if close:
+        what = "option" if close[0] in options else "parameter"
+        return _error(key, f"{head}: did you mean the {what} `{close[0]}`?")
+    message = f"{head}; its parameters: {', '.join(robot.keys)}"
+    listed = [o for o in options if o != "params"]
+    if listed:
+        message += f"; options: {', '.join(listed)}"
+    return _error(key, message)
+
+
+def _checked(robot: _Robot, key: str, value: Any) -> float:
+    """``value`` of the parameter ``key`` of ``robot``, checked against its domain, or a
+    ParameterError naming the key."""
+    if key not in robot.specs:
+        raise _unknown(robot, key)
+    return _core.check_param(robot.name, key, _number(key, value))
+
+
+def _number_text(v: float) -> str:
+    """``v`` as the command line prints a number (``3000``, ``0.04``)."""
+    return str(int(v)) if v.is_integer() and abs(v) < 1e16 else repr(v)
+
+
+class _TableMethod:
+    """A method that works on the class (with ``model=``, default: the paper's robot) and on
+    an instance (default: that instance's robot): ``Params.describe()``,
+    ``p.describe()``."""
+
+    def __init__(self, function: Any) -> None:
+        self.function = function
+        functools.update_wrapper(self, function)
+
+    def __get__(self, instance: Any, owner: Any) -> Any:
+        default = None if instance is None else instance.model
+
+        @functools.wraps(self.function)
+        def bound(model: Optional[str] = None) -> Any:
+            return self.function(default if model is None else model)
+
+        return bound
 
 
 class Params:
-    """The robot's parameters (equation (8) of the paper), validated, in SI units.
+    """A robot's parameters, validated, in SI units.
 
-    ``Params()`` holds the paper's input data; keyword arguments override any key of
-    ``vibrobot params``. Every assignment is checked: an unknown key or a value outside the
-    parameter's domain raises :class:`ParameterError` naming the key. The repr shows the units.
+    ``Params()`` holds the paper's input data for the paper's robot; ``Params(model="two-sided")``
+    the defaults of another robot of :func:`models` (``two-sided``: the paper's data and a rear
+    stop ``delta2 = 0.04 m``, ``ratio2 = 0.85``, ``c2 = 3000 N/m``, ``mu2 = 0 N*s/m``). Keyword
+    arguments override any key of ``vibrobot params --model NAME``. Every assignment is
+    checked: a key the robot lacks or a value outside the parameter's domain raises
+    :class:`ParameterError` naming the key (and the robot). ``model`` is the robot's name
+    (fixed once made); ``specs`` its table; the repr shows the units, and the robot where it
+    is not ``paper``. Two Params are equal when robot and values are.
 
     >>> p = Params(omega=50)
     >>> p.omega, p.F
     (50.0, 100.0)
+    >>> Params(model="two-sided").c2
+    3000.0
     """
 
-    #: ``{key: (meaning, default, unit, allowed values)}`` for every parameter.
-    SPECS: Dict[str, Tuple[str, float, str, str]] = {
-        s[0]: (s[1], s[2], s[3], s[4]) for s in _SPECS
-    }
+    #: ``{key: (meaning, default, unit, allowed values)}`` for every parameter of the paper's
+    #: robot, in table order (another robot's: ``Params(model=...).specs``).
+    SPECS: Dict[str, Tuple[str, float, str, str]] = dict(_robot(None).specs)
 
-    __slots__ = ("_values",)
+    __slots__ = ("_values", "_robot")
 
-    def __init__(self, **values: float) -> None:
-        object.__setattr__(self, "_values", {k: s[2] for k, s in zip(_KEYS, _SPECS)})
+    def __init__(self, model: Optional[str] = None, **values: float) -> None:
+        robot = _robot(model)
+        object.__setattr__(self, "_robot", robot)
+        object.__setattr__(self, "_values", robot.defaults())
         for k, v in values.items():
             setattr(self, k, v)
+
+    @property
+    def model(self) -> str:
+        """The robot's name, as :func:`models` lists it (``"paper"``, ``"two-sided"``)."""
+        return self._robot.name
+
+    @property
+    def specs(self) -> Dict[str, Tuple[str, float, str, str]]:
+        """``{key: (meaning, default, unit, allowed values)}`` for every parameter of this
+        robot, in table order (``Params.SPECS`` for the paper's robot)."""
+        return dict(self._robot.specs)
 
     def __getattr__(self, key: str) -> float:
         values = object.__getattribute__(self, "_values")
         if key in values:
             return values[key]
-        raise AttributeError(f"Params has no parameter `{key}`; known: {', '.join(_KEYS)}")
+        robot = object.__getattribute__(self, "_robot")
+        raise AttributeError(
+            f"Params of the robot `{robot.name}` has no parameter `{key}`; known: {', '.join(robot.keys)}"
+        )
 
     def __setattr__(self, key: str, value: float) -> None:
-        self._values[key] = _checked(key, value)
+        if key == "model":
+            raise AttributeError(
+                f"a Params' robot is fixed (here `{self.model}`): make another, "
+                f"Params(model=..., **p.to_dict())"
+            )
+        self._values[key] = _checked(self._robot, key, value)
 
     def __eq__(self, other: object) -> bool:
-        return isinstance(other, Params) and self._values == other._values
+        return (
+            isinstance(other, Params)
+            and self.model == other.model
+            and self._values == other._values
+        )
+
+    __hash__ = None  # type: ignore[assignment]  # mutable
+
+    def __reduce__(self) -> Any:
+        # Pickling and copying rebuild through the checks (the slots' default would call
+        # __setattr__ with the slots' names).
+        return (_params_from, (self.model, self.to_dict()))
 
     def __repr__(self) -> str:
-        parts = []
-        for k in _KEYS:
-            unit = self.SPECS[k][2]
+        parts = [] if self.model == _DEFAULT_MODEL else [f"model={self.model!r}"]
+        for k, (_, _, unit, _) in self._robot.specs.items():
             parts.append(f"{k}={self._values[k]!r}" + ("" if unit == "-" else f" {unit}"))
         return "Params(" + ", ".join(parts) + ")"
 
     def to_dict(self) -> Dict[str, float]:
-        """Every parameter, ``{key: value}``, in the table's order."""
+        """Every parameter, ``{key: value}``, in the table's order (the robot is
+        :attr:`model`)."""
         return dict(self._values)
 
     def replace(self, **values: float) -> "Params":
-        """A copy with ``values`` set."""
-        return Params(**{**self._values, **values})
+        """A copy, of the same robot, with ``values`` set."""
+        if "model" in values:
+            model = values.pop("model")
+            if model != self.model:
+                raise _error(
+                    "model",
+                    f"option `model` = {_shown(model)} is not allowed in replace(): the copy keeps "
+                    f"the robot `{self.model}`; for another, Params(model=..., **p.to_dict())",
+                )
+        return Params(self.model, **{**self._values, **values})
 
-    @staticmethod
-    def describe() -> str:
-        """The table of ``vibrobot params``: key, meaning, default, unit."""
+    @_TableMethod
+    def describe(model: Optional[str] = None) -> str:  # type: ignore[misc]
+        """The table of ``vibrobot params --model NAME``, line for line: key, meaning,
+        default, unit, grouped (bodies, springs and stops, drive, friction, initial state,
+        run). ``Params.describe()`` lists the paper's robot, ``p.describe()`` the robot of
+        ``p``, ``describe(model="two-sided")`` the one named."""
+        robot = _robot(model)
         lines = [f"{'key':<8} {'meaning':<58} {'default':>9}  unit"]
-        for key, meaning, default, unit, _ in _SPECS:
-            lines.append(f"{key:<8} {meaning:<58} {default:>9}  {unit}")
+        # The groups in the order they first appear in the table, each in table order.
+        for group in dict.fromkeys(robot.groups.values()):
+            for key, (meaning, default, unit, _) in robot.specs.items():
+                if robot.groups[key] == group:
+                    lines.append(f"{key:<8} {meaning:<58} {_number_text(default):>9}  {unit}")
         return "\n".join(lines)
+
+
+def _params_from(model: str, values: Dict[str, float]) -> Params:
+    """``Params(model, **values)`` (what unpickling calls)."""
+    return Params(model, **values)
+
+
+def trajectory_columns(model: Optional[str] = None) -> List[Tuple[str, str, str, str]]:
+    """The columns of the robot ``model``'s trajectory (default: the paper's robot), in the
+    order of ``trajectory.csv`` (``vibrobot simulate --out``): ``(name, meaning, unit, kind)``
+    with kind ``time`` (``t``), ``value`` (a float64 array of :class:`Run`), ``mode`` (the
+    mode code) or ``event`` (a mode switch)."""
+    return list(_robot(model).columns)
 
 
 def _options_of(function: Any) -> Tuple[str, ...]:
@@ -179,26 +352,18 @@ def _options_of(function: Any) -> Tuple[str, ...]:
 
 
 def _merge_params(
-    params: Optional[Params], values: Mapping[str, Any], call: Any = None
+    robot: _Robot, params: Optional[Params], values: Mapping[str, Any], call: Any = None
 ) -> List[Tuple[str, float]]:
-    """``params`` (or the defaults) overridden by ``values``, as ``(key, value)`` pairs; each
-    value checked and named. A key that is no parameter is refused with the parameter or the
-    option of ``call`` (the public function that takes them) it is closest to, as a misspelt
-    option lands here."""
-    if params is not None and not isinstance(params, Params):
-        raise TypeError(f"params must be a vibrobot.Params, not {type(params).__name__}")
-    out: Dict[str, float] = {} if params is None else params.to_dict()
+    """``params`` (or ``robot``'s defaults) overridden by ``values``, as ``(key, value)``
+    pairs; each value checked and named. A key that is no parameter of ``robot`` is refused
+    naming the robot, and the robot that has it or the parameter or the option of ``call``
+    (the public function that takes them) it is closest to, as a misspelt option lands here.
+    ``params`` is ``robot``'s (see :func:`_robot_for`)."""
+    out: Dict[str, float] = robot.defaults() if params is None else params.to_dict()
     for k, v in values.items():
-        if k not in Params.SPECS:
-            options = () if call is None else _options_of(call)
-            close = difflib.get_close_matches(k, [*Params.SPECS, *options], n=1, cutoff=0.7)
-            if close:
-                what = "option" if close[0] in options else "parameter"
-                raise _error(k, f"unknown parameter `{k}`: did you mean the {what} `{close[0]}`?")
-            if options:
-                listed = ", ".join(o for o in options if o != "params")
-                raise _error(k, f"unknown parameter `{k}`; parameters: {', '.join(Params.SPECS)}; options: {listed}")
-        out[k] = _checked(k, v)
+        if k not in robot.specs:
+            raise _unknown(robot, k, () if call is None else _options_of(call))
+        out[k] = _checked(robot, k, v)
     return list(out.items())
 
 
@@ -252,14 +417,24 @@ def _number_or_none(v: Any) -> Any:
     return None if isinstance(v, float) and not math.isfinite(v) else v
 
 
+#: The columns :meth:`Run.to_pandas` gives by default: those it gave before the robots had
+#: derived columns (the state of a two-mass robot, its mode and its events).
+_STATE_COLUMNS = ("t", "x1", "v1", "x2", "v2", "mode", "event")
+
+
 class Run:
     """One run: every measurement of ``vibrobot simulate --json`` as an attribute, and the
     recorded trajectory as numpy arrays.
 
-    Attributes ``t, x1, v1, x2, v2`` (float64, s, m, m/s), ``mode`` (the mode code
-    ``ground/body/stop`` of each sample, as in ``trajectory.csv``) and ``event`` (bool: the
-    sample is a mode switch) all have one entry per sample; they are empty when the run was made
-    with ``record=False``. ``method``, ``steps`` and ``rejected_steps`` are the integrator's.
+    Every column of the robot's ``trajectory.csv`` (:func:`trajectory_columns`) is an
+    attribute with one entry per sample: for the two-mass robots ``t`` (s), ``x1``, ``v1``,
+    ``x2``, ``v2`` (body and platform position and velocity, m and m/s), ``u`` (x1 - x2, m),
+    ``drive_force``, ``spring_force``, ``body_friction``, ``ground_friction`` (N), all
+    float64; ``mode`` (the mode code ``ground/body/stop`` of each sample, str) and ``event``
+    (bool: the sample is a mode switch). They are empty when the run was made with
+    ``record=False``. ``columns`` names them in the order of ``trajectory.csv``; ``model`` is
+    the robot's name and ``params`` its parameters. ``method``, ``steps`` and
+    ``rejected_steps`` are the integrator's.
     """
 
     t: np.ndarray
@@ -267,24 +442,35 @@ class Run:
     v1: np.ndarray
     x2: np.ndarray
     v2: np.ndarray
+    u: np.ndarray
+    drive_force: np.ndarray
+    spring_force: np.ndarray
+    body_friction: np.ndarray
+    ground_friction: np.ndarray
     mode: np.ndarray
     event: np.ndarray
 
     def __init__(self, fields: Dict[str, Any], trajectory: Optional[tuple], params: Params):
         self._fields = fields
         self.params = params
+        self.model = params.model
+        table = _robot(params.model).columns
+        #: The trajectory's column names, in the order of ``trajectory.csv``.
+        self.columns: Tuple[str, ...] = tuple(c[0] for c in table)
+        mode_name = next(c[0] for c in table if c[3] == "mode")
+        event_name = next(c[0] for c in table if c[3] == "event")
         if trajectory is None:
-            empty = np.empty(0, dtype=np.float64)
-            self.t = self.x1 = self.v1 = self.x2 = self.v2 = empty
-            self.mode = np.empty(0, dtype=str)
-            self.event = np.empty(0, dtype=bool)
+            for name, _, _, kind in table:
+                if kind in ("time", "value"):
+                    setattr(self, name, np.empty(0, dtype=np.float64))
+            setattr(self, mode_name, np.empty(0, dtype=str))
+            setattr(self, event_name, np.empty(0, dtype=bool))
         else:
-            cols, modes, events = trajectory
-            self.t, self.x1, self.v1, self.x2, self.v2 = (
-                np.frombuffer(c, dtype=np.float64) for c in cols
-            )
-            self.mode = np.asarray(modes, dtype=str)
-            self.event = np.frombuffer(events, dtype=np.uint8).astype(bool)
+            names, cols, modes, events = trajectory
+            for name, col in zip(names, cols):
+                setattr(self, name, np.frombuffer(col, dtype=np.float64))
+            setattr(self, mode_name, np.asarray(modes, dtype=str))
+            setattr(self, event_name, np.frombuffer(events, dtype=np.uint8).astype(bool))
         for k, v in fields.items():
             setattr(self, k, v)
 
@@ -293,25 +479,33 @@ class Run:
         ``steps``, ``rejected_steps``."""
         return dict(self._fields)
 
-    def to_pandas(self):
-        """The trajectory as a pandas DataFrame with columns ``t, x1, v1, x2, v2, mode, event``
-        (needs pandas)."""
+    def to_pandas(self, columns: Union[None, str, Sequence[str]] = None):
+        """The trajectory as a pandas DataFrame (needs pandas), one row per sample.
+
+        ``columns`` picks the columns: ``None`` (the default) the state ``t, x1, v1, x2, v2,
+        mode, event`` (what earlier versions gave; every column where the robot lacks one of
+        them); ``"all"`` every column of ``trajectory.csv``, in its order (``t, x1, v1, x2,
+        v2, u, mode, event, drive_force, spring_force, body_friction, ground_friction`` for the
+        two-mass robots); or a sequence of names of :attr:`columns`, in the order given.
+        ``event`` is bool (the CSV writes 1 and 0)."""
         pd = _pandas("Run.to_pandas() needs pandas")
-        return pd.DataFrame(
-            {
-                "t": self.t,
-                "x1": self.x1,
-                "v1": self.v1,
-                "x2": self.x2,
-                "v2": self.v2,
-                "mode": self.mode,
-                "event": self.event,
-            }
-        )
+        if columns is None:
+            names = _STATE_COLUMNS if set(_STATE_COLUMNS) <= set(self.columns) else self.columns
+        elif isinstance(columns, str):
+            if columns != "all":
+                raise _error("columns", f"option `columns` = {columns!r} is not allowed: expected None, \"all\" or a list of names of {', '.join(self.columns)}")
+            names = self.columns
+        else:
+            names = tuple(columns)
+            for name in names:
+                if name not in self.columns:
+                    raise _error("columns", f"option `columns`: `{name}` is no column of the robot `{self.model}`'s trajectory; its columns: {', '.join(self.columns)}")
+        return pd.DataFrame({name: getattr(self, name) for name in names}, columns=list(names))
 
     def __repr__(self) -> str:
+        robot = "" if self.model == _DEFAULT_MODEL else f"model={self.model!r}, "
         return (
-            f"Run(t_end={self.t_end} s, mean_speed={self.mean_speed} m/s, "
+            f"Run({robot}t_end={self.t_end} s, mean_speed={self.mean_speed} m/s, "
             f"steady_speed={self.steady_speed} m/s, impacts={self.impacts}, "
             f"samples={len(self.t)})"
         )
@@ -328,29 +522,38 @@ def simulate(
     record: bool = True,
     spacing: Optional[float] = None,
     schedule: Optional[Sequence[Mapping[str, Any]]] = None,
+    model: Optional[str] = None,
     **values: float,
 ) -> Run:
     """Simulate one run, as ``vibrobot simulate`` (with ``schedule``, as ``--schedule``).
 
-    ``params`` (default: the paper's input data) overridden by keyword parameters (``omega=50,
-    F=300, t_end=10``, any key of :class:`Params`). ``method`` is ``"event"`` (closed-form
-    segments, the reference), ``"adaptive"`` (DOP853 segments, tolerance ``rtol``, default 1e-10)
-    or ``"timestep"`` (Moreau–Jean, step ``dt``, default 1e-5 s); ``max_steps`` bounds the
-    event-driven integrators; ``steady_periods`` is the steady-speed window in excitation
-    periods (default: the last half of the run). With ``record=True`` the trajectory is sampled
-    every ``spacing`` seconds (default: 200 samples per period, at least 2000 in all, as
-    ``vibrobot simulate --out``; at most 10 million of them) and at every mode switch. The GIL
-    is released during the run, and Ctrl-C stops it (``KeyboardInterrupt``).
+    ``model`` names the robot (as ``--model``; one of :func:`models`); without it the robot is
+    that of ``params``, else ``paper``. ``params`` (default: the robot's defaults, for
+    ``paper`` the paper's input data) overridden by keyword parameters (``omega=50, F=300,
+    t_end=10``, any key of the robot's :class:`Params`). ``method`` is ``"event"``
+    (closed-form segments, the reference), ``"adaptive"`` (DOP853 segments, tolerance
+    ``rtol``, default 1e-10) or ``"timestep"`` (Moreau–Jean, step ``dt``, default 1e-5 s) —
+    :data:`METHODS`; ``max_steps`` bounds the event-driven integrators; ``steady_periods`` is
+    the steady-speed window in excitation periods (default: the last half of the run). With
+    ``record=True`` the trajectory is sampled every ``spacing`` seconds (default: 200 samples
+    per period, at least 2000 in all, as ``vibrobot simulate --out``; at most 10 million of
+    them) and at every mode switch. The GIL is released during the run, and Ctrl-C stops it
+    (``KeyboardInterrupt``).
 
     ``schedule`` changes the drive in time: a list of stages, each a dict with ``until`` (the
     stage's end, s) and any of ``F``, ``omega`` and ``ramp`` — the ``[[stage]]`` tables of
     ``--schedule``'s TOML file. A stage steps to its values and holds them, or with
     ``ramp=True`` goes linearly from the values before to its own; a key left out keeps its
     value, and the phase stays continuous. Each change is a mode switch of the trajectory.
+
+    A ``model`` other than the robot of ``params`` raises :class:`ParameterError` on
+    ``model``, as does a name that is no robot's.
     """
-    merged = _merge_params(params, values, simulate)
+    robot = _robot_for(model, params)
+    merged = _merge_params(robot, params, values, simulate)
     stages = None if schedule is None else _stages(schedule)
     fields, trajectory = _core.simulate_run(
+        robot.name,
         merged,
         str(method),
         _option("rtol", rtol, float),
@@ -361,7 +564,7 @@ def simulate(
         _option("spacing", spacing, float),
         stages,
     )
-    return Run(fields, trajectory, Params(**dict(merged)))
+    return Run(fields, trajectory, Params(robot.name, **dict(merged)))
 
 
 _STAGE_KEYS = ("until", "F", "omega", "ramp")
@@ -402,7 +605,8 @@ def _stages(schedule: Any) -> List[Tuple[float, Optional[float], Optional[float]
 GridSpec = Mapping[str, Union[Sequence[float], np.ndarray, float]]
 
 
-def _axes(grid: GridSpec, fixed: Mapping[str, Any]) -> List[Tuple[str, List[float]]]:
+def _axes(robot: _Robot, grid: GridSpec, fixed: Mapping[str, Any]) -> List[Tuple[str, List[float]]]:
+    """``grid``'s axes as ``(key, values)``, each value checked as a parameter of ``robot``."""
     if not isinstance(grid, Mapping) or len(grid) == 0:
         raise _error("grid", "grid must be a non-empty dict {key: values}")
     axes = []
@@ -414,7 +618,7 @@ def _axes(grid: GridSpec, fixed: Mapping[str, Any]) -> List[Tuple[str, List[floa
             raise _error(key, f"grid key `{key}` needs a 1-D sequence of values")
         if arr.size == 0:
             raise _error(key, f"grid key `{key}` has no values")
-        axes.append((key, [_checked(key, v) for v in arr.tolist()]))
+        axes.append((key, [_checked(robot, key, v) for v in arr.tolist()]))
     return axes
 
 
@@ -432,6 +636,7 @@ def _frame(names: List[str], columns: List[bytes], statuses: List[str], n_grid: 
 
 
 def _sweep_columns(
+    model: str,
     axes: List[Tuple[str, List[float]]],
     base: List[Tuple[str, float]],
     steady_periods: Optional[int],
@@ -440,6 +645,7 @@ def _sweep_columns(
     force: bool = False,
 ):
     return _core.sweep_points(
+        model,
         axes,
         base,
         _option("steady_periods", steady_periods, int, 2**32 - 1),
@@ -456,6 +662,7 @@ def sweep(
     steady_periods: Optional[int] = None,
     threads: Optional[int] = None,
     force: bool = False,
+    model: Optional[str] = None,
     **fixed: float,
 ):
     """Simulate every point of a grid, in parallel, as ``vibrobot sweep``.
@@ -463,7 +670,9 @@ def sweep(
     ``grid`` maps parameter keys to their values (``{"omega": np.linspace(10, 60, 51), "F":
     [100, 200]}``); several keys make a full factorial, the first key varying slowest.
     ``params`` and the keyword parameters ``fixed`` apply to every point (a key is either swept
-    or fixed). Points run on ``threads`` worker threads (default one per core) with the GIL
+    or fixed). ``model`` names the robot (as ``--model``; default: that of ``params``, else
+    ``paper``; a conflict with ``params`` raises :class:`ParameterError` on ``model``), whose
+    parameters the grid and ``fixed`` take. Points run on ``threads`` worker threads (default one per core) with the GIL
     released; a point that cannot finish does not stop the sweep: its ``status`` holds the
     error and its measurements are NaN. A grid of more than 10 million points is refused
     unless ``force=True`` (as ``vibrobot sweep --force``). Ctrl-C stops the sweep within about
@@ -476,16 +685,18 @@ def sweep(
     ``pandas.read_csv(..., float_precision="round_trip")`` of the CLI's file for the same grid
     (``--grid KEY=START:STOP:COUNT``), up to the dtype of columns whose values are all whole.
     """
-    axes = _axes(grid, fixed)
-    base = _merge_params(params, fixed, sweep)
-    names, columns, statuses = _sweep_columns(axes, base, steady_periods, threads, None, force)
+    robot = _robot_for(model, params)
+    axes = _axes(robot, grid, fixed)
+    base = _merge_params(robot, params, fixed, sweep)
+    names, columns, statuses = _sweep_columns(robot.name, axes, base, steady_periods, threads, None, force)
     return _frame(names, columns, statuses, len(axes))
 
 
-def grid_size(grid: GridSpec) -> int:
+def grid_size(grid: GridSpec, *, model: Optional[str] = None) -> int:
     """Number of points of ``grid`` (the product of its axes' lengths); a grid that
-    :func:`sweep` refuses raises the same ParameterError."""
-    return _points(_axes(grid, {}))
+    :func:`sweep` refuses for the robot ``model`` (default ``paper``) raises the same
+    ParameterError."""
+    return _points(_axes(_robot(model), grid, {}))
 
 
 def _points(axes: List[Tuple[str, List[float]]]) -> int:
@@ -494,6 +705,7 @@ def _points(axes: List[Tuple[str, List[float]]]) -> int:
 
 
 def _sweep_chunk(
+    model: str,
     axes: List[Tuple[str, List[float]]],
     base: List[Tuple[str, float]],
     steady_periods: Optional[int],
@@ -501,8 +713,9 @@ def _sweep_chunk(
     indices: Iterable[int],
     force: bool = False,
 ):
-    """The rows ``indices`` of a sweep, as a DataFrame (one task of :mod:`vibrobot.dask`)."""
-    names, columns, statuses = _sweep_columns(axes, base, steady_periods, threads, list(indices), force)
+    """The rows ``indices`` of a sweep of the robot ``model``, as a DataFrame (one task of
+    :mod:`vibrobot.dask`)."""
+    names, columns, statuses = _sweep_columns(model, axes, base, steady_periods, threads, list(indices), force)
     return _frame(names, columns, statuses, len(axes))
 
 
@@ -609,13 +822,15 @@ def optimize(
     seed: int = 1,
     steady_periods: Optional[int] = None,
     threads: Optional[int] = None,
+    model: Optional[str] = None,
     **fixed: float,
 ) -> Optimum:
     """Search a box of parameters for the best run under constraints, as ``vibrobot optimize``.
 
     ``vary`` maps each varied parameter to its range (``{"F": (50, 300), "omega": (10, 60)}``);
     ``params`` and the keyword parameters ``fixed`` set the others (a key is either varied or
-    fixed). ``objective`` is any measurement of :func:`simulate`, ``efficiency``,
+    fixed). ``model`` names the robot (as ``--model``; default: that of ``params``, else
+    ``paper``), whose parameters ``vary``, ``fixed`` and the objective take. ``objective`` is any measurement of :func:`simulate`, ``efficiency``,
     ``cost_of_transport``, ``mean_power`` or a parameter; ``sense`` is ``"maximize"`` (the
     default, except for ``cost_of_transport``) or ``"minimize"``. ``constraints`` are
     ``"KEY<=VALUE"`` or ``"KEY>=VALUE"`` over the same names (``"max_rel_disp<=0.05"``,
@@ -630,8 +845,9 @@ def optimize(
     :class:`ParameterError` naming the argument, and a box where every simulation fails raises
     :class:`SimulationError`.
     """
+    robot = _robot_for(model, params)
     specs = _ranges(vary, fixed)
-    base = _merge_params(params, fixed, optimize)
+    base = _merge_params(robot, params, fixed, optimize)
     if isinstance(constraints, str):
         constraints = [constraints]
     try:
@@ -645,6 +861,7 @@ def optimize(
     if not isinstance(objective, str):
         raise _error("objective", f"option `objective` = {objective!r} is not allowed: expected a name")
     fields = _core.optimize_run(
+        robot.name,
         base,
         specs,
         objective,
@@ -655,7 +872,7 @@ def optimize(
         _option("steady_periods", steady_periods, int, 2**32 - 1),
         _option("threads", threads, int),
     )
-    best = Params(**dict(base)).replace(**fields["best"])
+    best = Params(robot.name, **dict(base)).replace(**fields["best"])
     return Optimum(fields, best)
 
 
@@ -714,6 +931,7 @@ def control(
     tolerance: float = 0.05,
     steady_periods: Optional[int] = None,
     threads: Optional[int] = None,
+    model: Optional[str] = None,
     **fixed: float,
 ) -> Drive:
     """The drive ``(F, omega)`` that moves the robot at ``target_speed`` (steady speed, m/s), as
@@ -726,7 +944,8 @@ def control(
     contour is interpolated on it, the crossing that ``prefer`` picks (``"min-force"`` or
     ``"min-power"``) is verified by simulating it and refined where the run misses by more than
     ``tolerance`` (relative). ``params`` and ``fixed`` set the other parameters; the drive's
-    ``F`` and ``omega`` are chosen, not fixed. The map is computed on every call (the CLI
+    ``F`` and ``omega`` are chosen, not fixed. ``model`` names the robot (as ``--model``;
+    default: that of ``params``, else ``paper``). The map is computed on every call (the CLI
     caches it on disk): keep the :class:`Drive`, whose ``speed_map`` holds it.
 
     Bad input, and a target outside the speeds the map reaches, raise :class:`ParameterError`
@@ -736,11 +955,13 @@ def control(
     for key in ("F", "omega"):
         if key in fixed:
             raise _error(key, f"`{key}` is varied by control, which chooses F and omega: give its range in vary")
+    robot = _robot_for(model, params)
     specs = [] if vary is None else _ranges(vary, fixed, empty=True)
-    base = _merge_params(params, fixed, control)
+    base = _merge_params(robot, params, fixed, control)
     if not isinstance(prefer, str):
         raise _error("prefer", f"option `prefer` = {prefer!r} is not allowed: expected \"min-force\" or \"min-power\"")
     fields = _core.control_run(
+        robot.name,
         base,
         specs,
         _count("points", points),
@@ -750,5 +971,5 @@ def control(
         _option("steady_periods", steady_periods, int, 2**32 - 1),
         _option("threads", threads, int),
     )
-    chosen = Params(**dict(base)).replace(F=fields["F"], omega=fields["omega"])
+    chosen = Params(robot.name, **dict(base)).replace(F=fields["F"], omega=fields["omega"])
     return Drive(fields, chosen)

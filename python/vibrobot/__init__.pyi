@@ -7,6 +7,13 @@ import numpy.typing as npt
 
 __version__: str
 MEASUREMENTS: Tuple[str, ...]
+METHODS: Tuple[str, ...]
+
+def models() -> List[Tuple[str, str]]:
+    """The robots of the library: ``(name, summary)``, the default (``paper``) first."""
+
+def trajectory_columns(model: Optional[str] = None) -> List[Tuple[str, str, str, str]]:
+    """The robot's trajectory columns: ``(name, meaning, unit, kind)``, as trajectory.csv."""
 
 GridSpec = Mapping[str, Union[Sequence[float], npt.NDArray[np.float64], float]]
 
@@ -20,9 +27,17 @@ class SimulationError(RuntimeError):
     """A run that could not finish (Zeno behaviour, step-size underflow, step limit)."""
 
 class Params:
-    """The robot's parameters, validated, in SI units (defaults: the paper's input data)."""
+    """A robot's parameters, validated, in SI units (defaults: the paper's input data; the
+    two-sided robot adds the rear stop's ``delta2``, ``ratio2``, ``c2``, ``mu2``)."""
 
     SPECS: Dict[str, Tuple[str, float, str, str]]
+    """The paper's robot's table: ``{key: (meaning, default, unit, allowed values)}``."""
+    @property
+    def model(self) -> str:
+        """The robot's name (``"paper"``, ``"two-sided"``)."""
+    @property
+    def specs(self) -> Dict[str, Tuple[str, float, str, str]]:
+        """This robot's table: ``{key: (meaning, default, unit, allowed values)}``."""
     m: float
     """Exciting (inner) body mass, kg. Default 0.25."""
     M: float
@@ -59,23 +74,40 @@ class Params:
     """Initial platform position, m. Default 0."""
     v2_0: float
     """Initial platform velocity, m/s. Default 0."""
+    delta2: float
+    """Rear clearance (behind the body), m; two-sided only. Default 0.04."""
+    ratio2: float
+    """Fraction of delta2 at which the rear restricting spring engages, in (0, 1]; two-sided
+    only. Default 0.85."""
+    c2: float
+    """Rear restricting spring stiffness, N/m; two-sided only. Default 3000."""
+    mu2: float
+    """Viscous damping of the rear restricting spring, N·s/m; two-sided only. Default 0."""
     t_end: float
     """Simulated time, s. Default 5."""
-    def __init__(self, **values: float) -> None: ...
+    def __init__(self, model: Optional[str] = None, **values: float) -> None: ...
     def to_dict(self) -> Dict[str, float]: ...
     def replace(self, **values: float) -> "Params": ...
     @staticmethod
-    def describe() -> str: ...
+    def describe(model: Optional[str] = None) -> str:
+        """The table of ``vibrobot params --model NAME`` (on an instance: its robot's)."""
 
 class Run:
     """One run: the measurements as attributes, the trajectory as numpy arrays."""
 
     params: Params
+    model: str
+    columns: Tuple[str, ...]
     t: npt.NDArray[np.float64]
     x1: npt.NDArray[np.float64]
     v1: npt.NDArray[np.float64]
     x2: npt.NDArray[np.float64]
     v2: npt.NDArray[np.float64]
+    u: npt.NDArray[np.float64]
+    drive_force: npt.NDArray[np.float64]
+    spring_force: npt.NDArray[np.float64]
+    body_friction: npt.NDArray[np.float64]
+    ground_friction: npt.NDArray[np.float64]
     mode: npt.NDArray[np.str_]
     event: npt.NDArray[np.bool_]
     t_end: float
@@ -99,7 +131,7 @@ class Run:
     steps: int
     rejected_steps: int
     def summary(self) -> Dict[str, Any]: ...
-    def to_pandas(self) -> Any: ...
+    def to_pandas(self, columns: Union[None, str, Sequence[str]] = None) -> Any: ...
 
 def simulate(
     params: Optional[Params] = None,
@@ -112,6 +144,7 @@ def simulate(
     record: bool = True,
     spacing: Optional[float] = None,
     schedule: Optional[Sequence[Mapping[str, Any]]] = None,
+    model: Optional[str] = None,
     **values: float,
 ) -> Run: ...
 def sweep(
@@ -121,11 +154,12 @@ def sweep(
     steady_periods: Optional[int] = None,
     threads: Optional[int] = None,
     force: bool = False,
+    model: Optional[str] = None,
     **fixed: float,
 ) -> Any:
     """A pandas DataFrame with the columns of ``vibrobot sweep``'s CSV."""
 
-def grid_size(grid: GridSpec) -> int: ...
+def grid_size(grid: GridSpec, *, model: Optional[str] = None) -> int: ...
 
 class Optimum:
     """The outcome of :func:`optimize`: the best point found and how the search got there."""
@@ -159,6 +193,7 @@ def optimize(
     seed: int = 1,
     steady_periods: Optional[int] = None,
     threads: Optional[int] = None,
+    model: Optional[str] = None,
     **fixed: float,
 ) -> Optimum: ...
 
@@ -191,5 +226,6 @@ def control(
     tolerance: float = 0.05,
     steady_periods: Optional[int] = None,
     threads: Optional[int] = None,
+    model: Optional[str] = None,
     **fixed: float,
 ) -> Drive: ...

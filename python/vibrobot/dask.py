@@ -12,6 +12,7 @@ wheel as the client)::
 
     with LocalCluster(n_workers=2, threads_per_worker=1) as cluster, Client(cluster) as client:
         table = vibrobot.dask.sweep(client, {"omega": np.linspace(10, 60, 101)}, F=100)
+        rear = vibrobot.dask.sweep(client, {"c2": np.linspace(0, 3000, 31)}, model="two-sided")
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from . import (
     _merge_params,
     _option,
     _points,
+    _robot_for,
     _sweep_chunk,
     _sweep_columns,
 )
@@ -44,6 +46,7 @@ def sweep(
     threads_per_task: Optional[int] = 1,
     steady_periods: Optional[int] = None,
     force: bool = False,
+    model: Optional[str] = None,
     **fixed: float,
 ):
     """Evaluate ``grid`` (as :func:`vibrobot.sweep`) on the workers of ``client``, a
@@ -52,21 +55,23 @@ def sweep(
     ``chunks`` is the number of points per task (default: about four tasks per worker thread,
     so that a slow chunk does not leave the other workers idle); each task runs its points on
     ``threads_per_task`` threads (default 1: Dask's worker threads are the parallelism).
-    Returns the same DataFrame as ``vibrobot.sweep(grid, params, **fixed)``, and refuses what it
-    refuses (a grid of more than 10 million points without ``force=True`` among it), here,
+    ``model`` names the robot (as ``vibrobot sweep --model``; default: that of ``params``, else
+    ``paper``). Returns the same DataFrame as ``vibrobot.sweep(grid, params, model=model,
+    **fixed)``, and refuses what it refuses (a grid of more than 10 million points without ``force=True`` among it), here,
     before any task is submitted.
     """
     import pandas as pd
 
-    axes = _axes(grid, fixed)
-    base = _merge_params(params, fixed, sweep)
+    robot = _robot_for(model, params)
+    axes = _axes(robot, grid, fixed)
+    base = _merge_params(robot, params, fixed, sweep)
     steady = _option("steady_periods", steady_periods, int, 2**32 - 1)
     # None: every core of the worker, as vibrobot.sweep's threads=None.
     threads = None if threads_per_task is None else _count("threads_per_task", threads_per_task, 1024)
     if threads is not None and threads < 1:
         raise _error("threads_per_task", f"option `threads_per_task` = {threads_per_task!r} is not allowed: expected 1 to 1024 threads, or None")
     # Every check of a sweep, on the client: the same call with no point to run.
-    _sweep_columns(axes, base, steady, threads, [], force)
+    _sweep_columns(robot.name, axes, base, steady, threads, [], force)
     total = _points(axes)
     if chunks is None:
         slots = sum(client.nthreads().values()) or 1
@@ -78,7 +83,7 @@ def sweep(
     # Scatter the grid once instead of pickling it into every task.
     axes_f, base_f = client.scatter([axes, base], broadcast=True, hash=False)
     futures = [
-        client.submit(_sweep_chunk, axes_f, base_f, steady, threads, r, force, pure=False)
+        client.submit(_sweep_chunk, robot.name, axes_f, base_f, steady, threads, r, force, pure=False)
         for r in ranges
     ]
     parts = client.gather(futures)

@@ -11,6 +11,7 @@ def sweep(
     threads_per_task: Optional[int] = 1,
     steady_periods: Optional[int] = None,
     force: bool = False,
+    model: Optional[str] = None,
     **fixed: float,
 ) -> Any:
     """The DataFrame of ``vibrobot.sweep(grid, params, **fixed)``, computed on ``client``'s workers."""

@@ -16,16 +16,16 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::ValueEnum;
 use rayon::prelude::*;
-use vibrobot_core::control::{
+use vibrobot_core::params::Params;
+use vibrobot_core::study::control::{
     check_inputs, Axis, Grid, MapPoint, Prefer, Solution, SpeedMap, TRIES,
 };
-use vibrobot_core::optimise::Range;
-use vibrobot_core::params::Params;
+use vibrobot_core::study::optimize::Range;
 use vibrobot_core::RunOptions;
 
-use crate::plot::{HeatMap, Level, Mark};
 use crate::scenario::{self, ScenarioArgs};
 use crate::{check_out_dir, Failure};
+use vibrobot_plot::{HeatMap, Level, Mark};
 
 /// Arguments of `vibrobot control`.
 #[derive(clap::Args)]
@@ -284,7 +284,7 @@ pub fn control(args: ControlArgs) -> Result<(), Failure> {
         for f in draw_map(
             dir,
             &map,
-            base.t_end,
+            base.t_end(),
             args.target_speed,
             solution.as_ref().ok(),
         )

@@ -10,17 +10,17 @@ use std::time::Instant;
 
 use anyhow::Context;
 use rayon::prelude::*;
-use vibrobot_core::optimise::{
-    self, Constraint, Objective, OptimiseError, Outcome, Problem, Range, Sense, Settings, Stage,
-};
 use vibrobot_core::params::Params;
+use vibrobot_core::study::optimize::{
+    self, Constraint, Objective, OptimizeError, Outcome, Phase, Problem, Range, Sense, Settings,
+};
 use vibrobot_core::{simulate_with_stats, RunOptions};
 
 use crate::output;
-use crate::plot::{LinePlot, Series, Style};
 use crate::scenario::{self, ScenarioArgs};
 use crate::signals::watch_signals;
 use crate::{check_out_dir, Failure};
+use vibrobot_plot::{LinePlot, Series, Style};
 
 /// Arguments of `vibrobot optimize`.
 #[derive(clap::Args)]
@@ -30,7 +30,7 @@ pub struct OptimizeArgs {
     /// A varied parameter and its range, KEY=LO:HI (repeatable, at least one).
     #[arg(long = "vary", value_name = "KEY=LO:HI", required = true)]
     vary: Vec<String>,
-    /// What to optimise: any measurement of `simulate --json` (steady_speed, mean_speed, …),
+    /// What to optimize: any measurement of `simulate --json` (steady_speed, mean_speed, …),
     /// efficiency, cost_of_transport, mean_power, or a parameter.
     #[arg(long, value_name = "NAME", default_value = "steady_speed")]
     objective: String,
@@ -112,14 +112,14 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
     // and written as usual, and the exit code says it was interrupted.
     let stop = Arc::new(AtomicBool::new(false));
     watch_signals(&stop).map_err(Failure::Run)?;
-    let outcome = optimise::search(
+    let outcome = optimize::search(
         &problem.bounds(),
         problem.objective.sense,
         &settings,
         |xs: &[Vec<f64>]| {
             // A short batch ends the search; chunked, it keeps what was computed.
             let stopped = || stop.load(Ordering::Relaxed);
-            let batch = optimise::stoppable_batch(xs, stopped, |chunk| {
+            let batch = optimize::stoppable_batch(xs, stopped, |chunk| {
                 chunk
                     .par_iter()
                     .map(|x| (!stopped()).then(|| problem.evaluate(x)))
@@ -137,7 +137,7 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
         eprintln!();
     }
     let outcome = match outcome {
-        Err(OptimiseError::Interrupted) => {
+        Err(OptimizeError::Interrupted) => {
             return Err(Failure::Interrupted(anyhow::anyhow!(
                 "interrupted before any simulation finished"
             )))
@@ -151,7 +151,7 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
     // the objective is reproduced exactly.
     let (summary, stats, params, run_error) = {
         let p = problem.params_at(&best.x).map_err(input)?;
-        match simulate_with_stats(&p, &problem.options, &mut ()) {
+        match simulate_with_stats(&p, &problem.options) {
             Ok((s, st)) => (Some(s), Some(st), p, None),
             Err(e) => (None, None, p, Some(e)),
         }
@@ -289,7 +289,7 @@ fn human(
     let initial = outcome
         .trials
         .iter()
-        .filter(|t| t.stage == Stage::Initial)
+        .filter(|t| t.phase == Phase::Initial)
         .count();
     let _ = writeln!(
         out,
@@ -309,7 +309,7 @@ fn human(
     };
     let _ = writeln!(out, "{heading}:");
     for (r, v) in problem.ranges.iter().zip(&best.x) {
-        let unit = vibrobot_core::params::spec(r.key).map_or("", |s| s.unit);
+        let unit = problem.base.spec(r.key).map_or("", |(_, s)| s.unit);
         let _ = writeln!(
             out,
             "  {:<8} = {v:<22} {unit}  (range {}..{})",
@@ -350,7 +350,7 @@ fn write_history(dir: &Path, problem: &Problem, outcome: &Outcome) -> anyhow::Re
     let _ = writeln!(csv, ",{name},violation,feasible,best_{name}");
     let best_so_far = outcome.best_so_far();
     for (i, (t, b)) in outcome.trials.iter().zip(&best_so_far).enumerate() {
-        let _ = write!(csv, "{},{}", i + 1, t.stage);
+        let _ = write!(csv, "{},{}", i + 1, t.phase);
         for v in &t.x {
             let _ = write!(csv, ",{v}");
         }
@@ -378,7 +378,7 @@ fn write_history(dir: &Path, problem: &Problem, outcome: &Outcome) -> anyhow::Re
     let initial = outcome
         .trials
         .iter()
-        .filter(|t| t.stage == Stage::Initial)
+        .filter(|t| t.phase == Phase::Initial)
         .count() as f64;
     let split_x = [initial, initial];
     let (lo, hi) = y

@@ -5,12 +5,11 @@ use std::io::Write as _;
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use vibrobot_core::integrate::RunStats;
-use vibrobot_core::model::two_mass::{Forces, Mode, TwoMass, DIM, U, V2, W, X2};
-use vibrobot_core::record::Sample;
+use vibrobot_core::hybrid::integrate::RunStats;
+use vibrobot_core::run::record::Trajectory;
 use vibrobot_core::{Summary, Value};
 
-use crate::plot::{LinePlot, Series, Style};
+use vibrobot_plot::{LinePlot, Series, Style};
 
 /// One JSON object: every measurement, then `extra` fields.
 pub fn json(summary: &Summary, extra: &[(&str, serde_json::Value)]) -> String {
@@ -128,63 +127,19 @@ pub fn human(summary: &Summary) -> String {
     out
 }
 
-/// Columns of `trajectory.csv`.
-pub const TRAJECTORY_HEADER: &str =
-    "t,x1,v1,x2,v2,u,mode,event,drive_force,spring_force,body_friction,ground_friction";
-
-/// Write the trajectory table and its plots into `dir`.
-pub fn write_trajectory(
-    dir: &Path,
-    model: &TwoMass,
-    rows: &[Sample<DIM, Mode>],
-) -> Result<Vec<String>> {
-    write_trajectory_with(dir, |t, x, mode| model.forces(t, x, mode), rows)
-}
-
-/// As [`write_trajectory`], with the forces of each row from `forces` (a drive that changes in
-/// time has one model per span).
-pub fn write_trajectory_with(
-    dir: &Path,
-    forces: impl Fn(f64, &[f64; DIM], Mode) -> Forces,
-    rows: &[Sample<DIM, Mode>],
-) -> Result<Vec<String>> {
+/// Write a recorded trajectory as `dir/trajectory.csv` (the robot's columns) and its plots.
+pub fn write_trajectory(dir: &Path, trajectory: &Trajectory) -> Result<Vec<String>> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create output directory `{}`", dir.display()))?;
     let csv_path = dir.join("trajectory.csv");
     let file = std::fs::File::create(&csv_path)
         .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
     let mut w = std::io::BufWriter::new(file);
-    writeln!(w, "{TRAJECTORY_HEADER}")?;
-    let n = rows.len();
-    let (mut t, mut x1, mut x2, mut v2) = (
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-    );
-    for r in rows {
-        let f = forces(r.t, &r.x, r.mode);
-        let (body, platform) = (r.x[X2] + r.x[U], r.x[X2]);
-        writeln!(
-            w,
-            "{},{},{},{},{},{},{},{},{},{},{},{}",
-            r.t,
-            body,
-            r.x[V2] + r.x[W],
-            platform,
-            r.x[V2],
-            r.x[U],
-            r.mode.code(),
-            u8::from(r.event),
-            f.drive,
-            f.spring,
-            f.body_friction,
-            f.ground_friction
-        )?;
-        t.push(r.t);
-        x1.push(body);
-        x2.push(platform);
-        v2.push(r.x[V2]);
+    writeln!(w, "{}", trajectory.header())?;
+    let mut line = String::new();
+    for i in 0..trajectory.len() {
+        trajectory.csv_row(i, &mut line);
+        writeln!(w, "{line}")?;
     }
     w.flush()?;
     let mut written = vec![csv_path.display().to_string()];
@@ -193,7 +148,13 @@ pub fn write_trajectory_with(
         "Platform displacement",
         "Platform speed (paper's Fig. 5)",
     ];
-    let names = write_trajectory_plots(dir, "", titles, [&t, &x1, &x2, &v2], &["png", "svg"])?;
+    let column = |name: &str| {
+        trajectory
+            .column(name)
+            .with_context(|| format!("the trajectory has no column `{name}`"))
+    };
+    let series = [column("t")?, column("x1")?, column("x2")?, column("v2")?];
+    let names = write_trajectory_plots(dir, "", titles, series, &["png", "svg"])?;
     written.extend(names.iter().map(|n| dir.join(n).display().to_string()));
     Ok(written)
 }

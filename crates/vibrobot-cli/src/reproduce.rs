@@ -11,17 +11,17 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use anyhow::{Context, Result};
-use vibrobot_core::model::two_mass::{U, V2, X2};
 use vibrobot_core::params::Params;
-use vibrobot_core::record::{default_spacing, Recorder};
-use vibrobot_core::sweep::{measurement_fields, Axis, Grid, MAX_POINTS, STATUS_OK};
-use vibrobot_core::{simulate, RunOptions};
+use vibrobot_core::robots::two_mass::Mechanics;
+use vibrobot_core::study::sweep::{measurement_fields, Axis, Grid, MAX_POINTS, STATUS_OK};
+use vibrobot_core::{run as run_one, RunOptions, RunRequest};
 
 use crate::output::write_trajectory_plots;
-use crate::plot::{LinePlot, Series, Style};
+use crate::scenario::ModelArg;
 use crate::sweep_cmd::{evaluate, key_label};
 use crate::table::Row;
 use crate::{check_out_dir, Failure};
+use vibrobot_plot::{LinePlot, Series, Style};
 
 /// Arguments of `vibrobot reproduce`.
 #[derive(clap::Args)]
@@ -29,6 +29,10 @@ pub struct ReproduceArgs {
     /// Folder for REPORT.md, its tables (CSV) and plots (PNG).
     #[arg(long, value_name = "DIR", default_value = "out/reproduce")]
     out: PathBuf,
+    /// The robot that runs the paper's cases (one with the paper's keys, as listed by
+    /// `vibrobot models`) [default: paper].
+    #[command(flatten)]
+    model: ModelArg,
 }
 
 /// Points of the fine Fig. 8 curves: steps of 0.25 rad/s and 1.25 N, so that the paper's table
@@ -149,23 +153,23 @@ fn run_rows(grid: &Grid, base: &Params, threads: usize) -> Result<Vec<Row>> {
 fn study(axis: Axis, base: Params, paper: &[(f64, f64)], threads: usize) -> Result<Study> {
     let grid = Grid::new(vec![axis], MAX_POINTS)?;
     let literal = run_rows(&grid, &base, threads)?;
-    let first_second = run_rows(&grid, &Params { t_end: 1.0, ..base }, threads)?;
+    let first_second = run_rows(
+        &grid,
+        &base.with_values(&[("t_end", 1.0)]).unwrap(),
+        threads,
+    )?;
     let damped = run_rows(
         &grid,
-        &Params {
-            mu: DAMPING,
-            mu1: DAMPING,
-            ..base
-        },
+        &base
+            .with_values(&[("mu", DAMPING), ("mu1", DAMPING)])
+            .unwrap(),
         threads,
     )?;
     let stiff = run_rows(
         &grid,
-        &Params {
-            c: STIFF_C,
-            c1: STIFF_C1,
-            ..base
-        },
+        &base
+            .with_values(&[("c", STIFF_C), ("c1", STIFF_C1)])
+            .unwrap(),
         threads,
     )?;
     let points = literal
@@ -177,8 +181,8 @@ fn study(axis: Axis, base: Params, paper: &[(f64, f64)], threads: usize) -> Resu
             let p = grid.params(&base, literal.index).expect("validated grid");
             let x = literal.grid[0];
             Point {
-                omega: p.omega,
-                force: p.force,
+                omega: p.drive("omega"),
+                force: p.drive("F"),
                 paper: paper.iter().find(|(k, _)| *k == x).map(|(_, v)| *v),
                 literal,
                 first_second,
@@ -193,45 +197,61 @@ fn study(axis: Axis, base: Params, paper: &[(f64, f64)], threads: usize) -> Resu
 /// `vibrobot reproduce`.
 pub fn reproduce(args: ReproduceArgs) -> Result<(), Failure> {
     check_out_dir(Some(&args.out), "the report, its tables and figures")?;
-    run(&args.out).map_err(Failure::Run)
+    let paper = match args.model.name() {
+        Some(name) => Params::of(name).map_err(|e| Failure::Input(e.into()))?,
+        None => Params::default(),
+    };
+    // The cases and the report are the paper's: its two-mass robot, with or without a rear
+    // stop.
+    if !Mechanics::is_two_mass(&paper) {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "`--model {}`: reproduce runs the paper's cases on a two-mass robot (paper or two-sided)",
+            paper.robot().name()
+        )));
+    }
+    run(&args.out, paper).map_err(Failure::Run)
 }
 
-fn run(dir: &Path) -> Result<()> {
+fn run(dir: &Path, paper: Params) -> Result<()> {
     std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let paper = Params::default();
-    let at_f100 = Params {
-        force: 100.0,
-        ..paper
-    };
-    let at_w50 = Params {
-        omega: 50.0,
-        ..paper
-    };
+    let at_f100 = paper.with_values(&[("F", 100.0)]).unwrap();
+    let at_w50 = paper.with_values(&[("omega", 50.0)]).unwrap();
     let table1 = study(
-        Axis::new("omega", 10.0, 60.0, 6)?,
+        Axis::new(&paper, "omega", 10.0, 60.0, 6)?,
         at_f100,
         &TABLE1,
         threads,
     )?;
-    let table2 = study(Axis::new("F", 50.0, 300.0, 6)?, at_w50, &TABLE2, threads)?;
+    let table2 = study(
+        Axis::new(&paper, "F", 50.0, 300.0, 6)?,
+        at_w50,
+        &TABLE2,
+        threads,
+    )?;
     let fig8a = study(
-        Axis::new("omega", 10.0, 60.0, FINE)?,
+        Axis::new(&paper, "omega", 10.0, 60.0, FINE)?,
         at_f100,
         &TABLE1,
         threads,
     )?;
-    let fig8b = study(Axis::new("F", 50.0, 300.0, FINE)?, at_w50, &TABLE2, threads)?;
-    let solidworks_params = Params {
-        force: 300.0,
-        omega: 50.0,
-        f2: 0.0,
-        mu: 0.0,
-        mu1: 0.0,
-        ..paper
-    };
+    let fig8b = study(
+        Axis::new(&paper, "F", 50.0, 300.0, FINE)?,
+        at_w50,
+        &TABLE2,
+        threads,
+    )?;
+    let solidworks_params = paper
+        .with_values(&[
+            ("F", 300.0),
+            ("omega", 50.0),
+            ("f2", 0.0),
+            ("mu", 0.0),
+            ("mu1", 0.0),
+        ])
+        .unwrap();
     let solidworks = study(
-        Axis::new("F", 300.0, 300.0, 1)?,
+        Axis::new(&paper, "F", 300.0, 300.0, 1)?,
         solidworks_params,
         &[(300.0, 0.18)],
         threads,
@@ -396,12 +416,12 @@ fn trajectory_plots(
     what: &str,
     (fig_x, fig_v): (&str, &str),
 ) -> Result<Vec<String>> {
-    let mut rec = Recorder::new(default_spacing(p.period(), p.t_end));
-    simulate(p, &RunOptions::default(), &mut rec)?;
-    let t: Vec<f64> = rec.rows.iter().map(|r| r.t).collect();
-    let x2: Vec<f64> = rec.rows.iter().map(|r| r.x[X2]).collect();
-    let x1: Vec<f64> = rec.rows.iter().map(|r| r.x[X2] + r.x[U]).collect();
-    let v2: Vec<f64> = rec.rows.iter().map(|r| r.x[V2]).collect();
+    let mut request = RunRequest::new(*p, RunOptions::default());
+    request.record = Some(request.default_spacing());
+    let out = run_one(&request, None)?;
+    let rec = out.trajectory.expect("recorded");
+    let column = |name: &str| rec.column(name).expect("a two-mass trajectory's column");
+    let (t, x1, x2, v2) = (column("t"), column("x1"), column("x2"), column("v2"));
     let titles = [
         format!("Displacements, {what} (paper's Fig. {fig_x})"),
         format!("Platform displacement, {what}"),
@@ -411,7 +431,7 @@ fn trajectory_plots(
         dir,
         &format!("{stem}_"),
         [&titles[0], &titles[1], &titles[2]],
-        [&t, &x1, &x2, &v2],
+        [t, x1, x2, v2],
         &["png"],
     )
 }
@@ -497,6 +517,7 @@ fn report(
     solidworks: &Study,
     paper: &Params,
 ) -> String {
+    let paper = &Mechanics::from_params(paper);
     let base = &table1.points[2];
     let sw = &solidworks.points[0];
     let mut r = String::new();
@@ -763,8 +784,8 @@ mod tests {
     #[test]
     fn the_table_points_are_on_the_fine_grids() {
         // Steps of 0.25 rad/s and 1.25 N: 10 + 40·0.25 = 20, …, 50 + 40·1.25 = 100, …
-        let a = Axis::new("omega", 10.0, 60.0, FINE).unwrap();
-        let b = Axis::new("F", 50.0, 300.0, FINE).unwrap();
+        let a = Axis::new(&Params::default(), "omega", 10.0, 60.0, FINE).unwrap();
+        let b = Axis::new(&Params::default(), "F", 50.0, 300.0, FINE).unwrap();
         for k in 0..6 {
             assert_eq!(a.value(40 * k), TABLE1[k as usize].0);
             assert_eq!(b.value(40 * k), TABLE2[k as usize].0);

@@ -1,8 +1,9 @@
-//! Scenario assembly: defaults < TOML file < `--set` overrides, validated once.
+//! Scenario assembly: the robot (`--model` < the file's `model`, default `paper`), then its
+//! defaults < TOML file < `--set` overrides, validated once.
 
 use std::path::Path;
 
-use vibrobot_core::params::{self, Params};
+use vibrobot_core::params::Params;
 use vibrobot_core::ParamError;
 
 /// Why a scenario could not be assembled. All of these are the user's input to fix.
@@ -44,6 +45,14 @@ pub enum ScenarioError {
         /// The second.
         second: String,
     },
+    /// The file's `model` is not a robot's name.
+    #[error("`model` = {value} in {origin} must be the name of a robot (a string, as listed by `vibrobot models`)")]
+    NotModel {
+        /// The value as written.
+        value: String,
+        /// The file.
+        origin: String,
+    },
     /// A `--set` argument is not `KEY=VALUE`.
     #[error("`--set {0}` must have the form KEY=VALUE (for example `--set omega=50`)")]
     BadSet(String),
@@ -57,32 +66,63 @@ pub enum ScenarioError {
     },
 }
 
-/// Build the parameters from an optional TOML file and `KEY=VALUE` overrides.
-pub fn assemble(file: Option<&Path>, sets: &[String]) -> Result<Params, ScenarioError> {
-    let mut p = Params::default();
-    if let Some(path) = file {
-        let origin = format!("scenario file `{}`", path.display());
-        let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+/// The key of a scenario file that names the robot.
+pub const MODEL_KEY: &str = "model";
+
+/// Read a scenario file as a TOML table.
+fn read_table(path: &Path) -> Result<toml::Table, ScenarioError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+        path: path.display().to_string(),
+        source,
+    })?;
+    text.parse()
+        .map_err(|e: toml::de::Error| ScenarioError::Parse {
             path: path.display().to_string(),
-            source,
-        })?;
-        let table: toml::Table =
-            text.parse()
-                .map_err(|e: toml::de::Error| ScenarioError::Parse {
-                    path: path.display().to_string(),
-                    message: e.to_string(),
-                })?;
-        for (key, value) in &table {
+            message: e.to_string(),
+        })
+}
+
+/// The robot's defaults: `model` (`--model`) where given, else the file's `model = "NAME"`,
+/// else the default robot.
+fn robot_defaults(
+    table: Option<&toml::Table>,
+    origin: &str,
+    model: Option<&str>,
+) -> Result<Params, ScenarioError> {
+    if let Some(name) = model {
+        return Params::of(name).map_err(|e| param_err(&format!("--model {name}"), e));
+    }
+    match table.and_then(|t| t.get(MODEL_KEY)) {
+        None => Ok(Params::default()),
+        Some(toml::Value::String(name)) => Params::of(name).map_err(|e| param_err(origin, e)),
+        Some(other) => Err(ScenarioError::NotModel {
+            value: other.to_string(),
+            origin: origin.to_string(),
+        }),
+    }
+}
+
+/// Build the parameters of the robot `model` (or the file's, or the default) from an optional
+/// TOML file and `KEY=VALUE` overrides.
+pub fn assemble(
+    file: Option<&Path>,
+    sets: &[String],
+    model: Option<&str>,
+) -> Result<Params, ScenarioError> {
+    let table = file.map(read_table).transpose()?;
+    let origin = file.map_or(String::new(), |path| {
+        format!("scenario file `{}`", path.display())
+    });
+    let mut p = robot_defaults(table.as_ref(), &origin, model)?;
+    if let Some(table) = &table {
+        for (key, value) in table.iter().filter(|(k, _)| *k != MODEL_KEY) {
             let v = match value {
                 toml::Value::Float(f) => *f,
                 toml::Value::Integer(i) => *i as f64,
                 other => {
                     // An unknown key is the more useful message.
-                    if params::spec(key).is_none() {
-                        return Err(param_err(
-                            &origin,
-                            ParamError::UnknownKey { key: key.clone() },
-                        ));
+                    if p.spec(key).is_none() {
+                        return Err(param_err(&origin, p.unknown(key)));
                     }
                     return Err(ScenarioError::NotNumber {
                         key: key.clone(),
@@ -98,7 +138,7 @@ pub fn assemble(file: Option<&Path>, sets: &[String]) -> Result<Params, Scenario
     for s in sets {
         let (key, value) = parse_set(s)?;
         let origin = format!("--set {s}");
-        if let Some(spec) = params::spec(key) {
+        if let Some((_, spec)) = p.spec(key) {
             if let Some((_, first)) = seen.iter().find(|(k, _)| *k == spec.key) {
                 return Err(ScenarioError::Twice {
                     key: spec.key,
@@ -109,13 +149,8 @@ pub fn assemble(file: Option<&Path>, sets: &[String]) -> Result<Params, Scenario
             seen.push((spec.key, s));
         }
         let v: f64 = value.trim().parse().map_err(|_| {
-            if params::spec(key).is_none() {
-                param_err(
-                    &origin,
-                    ParamError::UnknownKey {
-                        key: key.to_string(),
-                    },
-                )
+            if p.spec(key).is_none() {
+                param_err(&origin, p.unknown(key))
             } else {
                 ScenarioError::NotNumber {
                     key: key.to_string(),
@@ -148,8 +183,11 @@ pub fn parse_set(s: &str) -> Result<(&str, &str), ScenarioError> {
 /// overrides, the simulated time and the steady-speed window.
 #[derive(clap::Args, Debug, Clone)]
 pub struct ScenarioArgs {
-    /// Scenario file (TOML, keys as listed by `vibrobot params`).
+    /// Scenario file (TOML, keys as listed by `vibrobot params`; `model = "NAME"` picks the
+    /// robot).
     pub scenario: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    pub model: ModelArg,
     /// Override a parameter: KEY=VALUE (repeatable; wins over the scenario file).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
@@ -164,12 +202,28 @@ pub struct ScenarioArgs {
 impl ScenarioArgs {
     /// The base parameters (defaults < file < `--set` < `--t-end`).
     pub fn params(&self) -> Result<Params, ScenarioError> {
-        assemble(self.scenario.as_deref(), &self.sets())
+        assemble(self.scenario.as_deref(), &self.sets(), self.model.name())
     }
 
     /// The `--set` overrides with `--t-end` as `t_end=S`.
     pub fn sets(&self) -> Vec<String> {
         overrides(&self.set, self.t_end)
+    }
+}
+
+/// The robot of every command that simulates.
+#[derive(clap::Args, Debug, Clone)]
+pub struct ModelArg {
+    /// Robot to simulate (as listed by `vibrobot models`) [default: the scenario's `model`,
+    /// else paper].
+    #[arg(long = "model", value_name = "NAME")]
+    pub model: Option<String>,
+}
+
+impl ModelArg {
+    /// The name given, if any.
+    pub fn name(&self) -> Option<&str> {
+        self.model.as_deref()
     }
 }
 
@@ -207,8 +261,9 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let f = dir.join("s.toml");
         std::fs::write(&f, "omega = 50\nF = 300.0\n").unwrap();
-        let p = assemble(Some(&f), &["F=150".into()]).unwrap();
-        assert_eq!((p.omega, p.force, p.m), (50.0, 150.0, 0.25));
+        let p = assemble(Some(&f), &["F=150".into()], None).unwrap();
+        let get = |k| p.get(k).unwrap();
+        assert_eq!((get("omega"), get("F"), get("m")), (50.0, 150.0, 0.25));
     }
 
     #[test]
@@ -219,14 +274,14 @@ mod tests {
             ("m=-1", "m"),
             ("F=nan", "F"),
         ] {
-            let e = assemble(None, &[set.into()]).unwrap_err().to_string();
+            let e = assemble(None, &[set.into()], None).unwrap_err().to_string();
             assert!(e.contains(&format!("`{key}`")), "{e}");
         }
     }
 
     #[test]
     fn a_key_set_twice_is_refused() {
-        let e = assemble(None, &["m=1".into(), "F=10".into(), " m =2".into()])
+        let e = assemble(None, &["m=1".into(), "F=10".into(), " m =2".into()], None)
             .unwrap_err()
             .to_string();
         assert!(
@@ -235,8 +290,27 @@ mod tests {
         );
         // `--t-end` is `t_end=S` after the `--set`s.
         let sets = overrides(&["t_end=3".into()], Some(5.0));
-        let e = assemble(None, &sets).unwrap_err().to_string();
+        let e = assemble(None, &sets, None).unwrap_err().to_string();
         assert!(e.contains("`t_end` is set twice"), "{e}");
-        assemble(None, &overrides(&["m=1".into()], Some(5.0))).unwrap();
+        assemble(None, &overrides(&["m=1".into()], Some(5.0)), None).unwrap();
+    }
+
+    #[test]
+    fn the_model_comes_from_the_flag_then_the_file() {
+        let dir = std::env::temp_dir().join(format!("vibrobot-model-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let f = dir.join("s.toml");
+        std::fs::write(&f, "model = \"two-sided\"\nc2 = 500\n").unwrap();
+        let p = assemble(Some(&f), &[], None).unwrap();
+        assert_eq!((p.robot().name(), p.get("c2")), ("two-sided", Some(500.0)));
+        // A key of another robot names the key and the robot.
+        let e = assemble(Some(&f), &[], Some("paper"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`c2`") && e.contains("`paper`"), "{e}");
+        let e = assemble(None, &[], Some("three-sided"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("three-sided") && e.contains("two-sided"), "{e}");
     }
 }

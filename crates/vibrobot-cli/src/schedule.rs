@@ -23,19 +23,10 @@
 
 use std::path::Path;
 
-use anyhow::Context;
-use vibrobot_core::model::two_mass::{Mode, TwoMass, DIM, X2};
-use vibrobot_core::observe::{Flow, Observer, Piece};
-use vibrobot_core::params::Params;
-use vibrobot_core::record::{default_spacing, Recorder};
-use vibrobot_core::schedule::{
-    cycle_starts, shortest_period, simulate_schedule, Change, Schedule, Span, Stage,
-};
-use vibrobot_core::RunOptions;
+use vibrobot_core::run::schedule::{Change, Leg, Schedule, Stage};
+use vibrobot_plot::{LinePlot, Series, Stack, Style};
 
 use crate::output;
-use crate::plot::{LinePlot, Series, Stack, Style};
-use crate::Failure;
 
 /// Why a schedule file cannot be used. All of these are the user's input to fix.
 #[derive(Debug, thiserror::Error)]
@@ -70,7 +61,7 @@ pub enum ScheduleFileError {
         /// File path as given.
         path: String,
         /// The stage and what it breaks.
-        source: vibrobot_core::schedule::ScheduleError,
+        source: vibrobot_core::run::schedule::ScheduleError,
     },
 }
 
@@ -160,107 +151,21 @@ pub fn parse(text: &str, path: &str) -> Result<Schedule, ScheduleFileError> {
     })
 }
 
-/// Samples the platform position at given times (in increasing order).
-struct AtTimes<'a> {
-    times: &'a [f64],
-    next: usize,
-    x2: Vec<f64>,
-}
-
-impl Observer<DIM, Mode> for AtTimes<'_> {
-    fn start(&mut self, t: f64, x: &[f64; DIM], _mode: Mode) -> Flow {
-        if self.times.first() == Some(&t) {
-            self.x2.push(x[X2]);
-            self.next = 1;
-        }
-        Flow::Continue
-    }
-
-    fn piece<P: Piece<DIM>>(&mut self, _mode: Mode, piece: &P) -> Flow {
-        let mut x = [0.0; DIM];
-        while let Some(&t) = self.times.get(self.next) {
-            if t > piece.t1() {
-                break;
-            }
-            piece.eval(t, &mut x);
-            self.x2.push(x[X2]);
-            self.next += 1;
-        }
-        Flow::Continue
-    }
-}
-
-/// The span in force at `t` (a change belongs to the span it starts).
-fn span_at(spans: &[Span], t: f64) -> usize {
-    spans.iter().rposition(|s| s.t0 <= t).unwrap_or(0)
-}
-
-/// Simulate with the schedule in `file` and report as `simulate` does; with `out`, also write
-/// the trajectory, its plots and the schedule figure.
-pub fn simulate(
-    file: &Path,
-    params: &Params,
-    options: &RunOptions,
-    method_name: &str,
-    json: bool,
-    out: Option<&Path>,
-) -> Result<(), Failure> {
-    let schedule = read(file).map_err(|e| Failure::Input(e.into()))?;
-    let spans = schedule.spans(params);
-    let (summary, stats) = match out {
-        None => simulate_schedule(params, &schedule, options, &mut ())?,
-        Some(dir) => {
-            // Dense enough to draw the fastest drive.
-            let spacing = default_spacing(shortest_period(&spans), params.t_end);
-            let starts = cycle_starts(&spans);
-            let mut recorder = Recorder::new(spacing);
-            let mut cycles = AtTimes {
-                times: &starts,
-                next: 0,
-                x2: Vec::with_capacity(starts.len()),
-            };
-            let result = simulate_schedule(
-                params,
-                &schedule,
-                options,
-                &mut (&mut recorder, &mut cycles),
-            )?;
-            let end = (result.0.t_end, result.0.x2_end);
-            let models: Vec<TwoMass> = spans.iter().map(|s| TwoMass::driven(params, s)).collect();
-            let forces =
-                |t: f64, x: &[f64; DIM], mode: Mode| models[span_at(&spans, t)].forces(t, x, mode);
-            let mut files = output::write_trajectory_with(dir, forces, &recorder.rows)
-                .context("writing the trajectory")
-                .map_err(Failure::Run)?;
-            files.extend(
-                draw_schedule(dir, &spans, &starts[..cycles.x2.len()], &cycles.x2, end)
-                    .context("drawing the schedule")
-                    .map_err(Failure::Run)?,
-            );
-            for f in files {
-                eprintln!("wrote {f}");
-            }
-            result
-        }
-    };
-    print!("{}", output::report(&summary, &stats, method_name, json));
-    Ok(())
-}
-
-/// The schedule figure: the platform's mean speed over each drive cycle (cycles starting at
-/// `starts`, where the platform is at `x2`; the run ends at `end = (t_end, x2_end)`) above the
-/// drive's frequency and amplitude, on one time axis.
-fn draw_schedule(
+/// The schedule figure: the platform's mean speed over each drive cycle (`cycles`: the start
+/// of each and the platform's position there; the run ends at `end = (t_end, x2_end)`) above
+/// the drive's frequency and amplitude, on one time axis.
+pub fn draw(
     dir: &Path,
-    spans: &[Span],
-    starts: &[f64],
-    x2: &[f64],
+    legs: &[Leg],
+    cycles: &[(f64, f64)],
     end: (f64, f64),
 ) -> anyhow::Result<Vec<String>> {
+    let starts: Vec<f64> = cycles.iter().map(|c| c.0).collect();
+    let x2: Vec<f64> = cycles.iter().map(|c| c.1).collect();
     // Mean speed over each cycle, drawn as a step over the cycle. The run's end closes the
     // last interval: a remainder shorter than a quarter of the cycle before it joins that
     // cycle, so that the panel spans the run without a spike from a sliver.
-    let (mut ends, mut x) = (starts.to_vec(), x2.to_vec());
+    let (mut ends, mut x) = (starts, x2);
     let n = ends.len();
     if n >= 2 && end.0 - ends[n - 1] < 0.25 * (ends[n - 1] - ends[n - 2]) {
         ends.pop();
@@ -281,7 +186,7 @@ fn draw_schedule(
     }
     // The drive: each span's ends (a step shows as a vertical jump).
     let (mut ts, mut omega, mut force) = (Vec::new(), Vec::new(), Vec::new());
-    for s in spans {
+    for s in legs {
         ts.extend([s.t0, s.t1]);
         omega.extend([s.omega.0, s.omega.1]);
         force.extend([s.force.0, s.force.1]);

@@ -16,17 +16,19 @@ use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use vibrobot_core::params::{self, Params};
-use vibrobot_core::sweep::{
+use vibrobot_core::run::measure::measurement;
+use vibrobot_core::study::sweep::{
     check_steady_periods, measurement_fields, Axis, Grid, Layout, Shard, SweepError, MAX_POINTS,
     STATUS_OK,
 };
+use vibrobot_core::study::{check_threads, MAX_THREADS};
 use vibrobot_core::RunOptions;
 
-use crate::plot::{HeatMap, LinePlot, Series, Style};
-use crate::scenario;
+use crate::scenario::{self, ScenarioArgs};
 use crate::signals::watch_signals;
 use crate::table::{describe, sibling, Format, Journal, JournalError, Row, RunInfo, Table};
 use crate::Failure;
+use vibrobot_plot::{HeatMap, LinePlot, Series, Style};
 
 /// How shards slice the grid.
 #[derive(Clone, Copy, ValueEnum)]
@@ -40,21 +42,13 @@ pub enum LayoutArg {
 /// Arguments of `vibrobot sweep`.
 #[derive(clap::Args)]
 pub struct SweepArgs {
-    /// Scenario file (TOML) giving the parameters the grid starts from.
-    scenario: Option<PathBuf>,
+    /// The robot and the parameters the grid starts from.
+    #[command(flatten)]
+    scenario: ScenarioArgs,
     /// Grid axis: COUNT values of KEY from START to STOP, both included (repeatable: several
     /// axes make a full factorial, the first varying slowest).
     #[arg(long = "grid", value_name = "KEY=START:STOP:COUNT", required = true)]
     grid: Vec<String>,
-    /// Override a parameter of every point: KEY=VALUE (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
-    /// Simulated time of every point, s (same as --set t_end=S).
-    #[arg(long, value_name = "S", allow_hyphen_values = true)]
-    t_end: Option<f64>,
-    /// Whole excitation periods at the end of each run for the steady speed [default: last half].
-    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = crate::count::count::<u32>)]
-    steady_periods: Option<u32>,
     /// Worker threads [default: one per core].
     #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = crate::count::count::<usize>)]
     threads: Option<usize>,
@@ -117,18 +111,22 @@ fn run_err(e: impl Into<anyhow::Error>) -> Failure {
 
 /// `vibrobot sweep`.
 pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
+    let sets = args.scenario.sets();
+    let swept: Vec<&str> = args
+        .grid
+        .iter()
+        .filter_map(|g| g.split_once('=').map(|(key, _)| key.trim()))
+        .collect();
+    scenario::refuse_set_of_varied(&sets, &swept, "`--grid`").map_err(input)?;
+    let base = args.scenario.params().map_err(input)?;
     let axes = args
         .grid
         .iter()
-        .map(|s| Axis::parse(s))
+        .map(|s| Axis::parse(&base, s))
         .collect::<Result<Vec<_>, _>>()
         .map_err(input)?;
     let limit = if args.force { u64::MAX } else { MAX_POINTS };
     let grid = Grid::new(axes, limit).map_err(input)?;
-    let sets = scenario::overrides(&args.set, args.t_end);
-    let swept: Vec<&str> = grid.axes().iter().map(|a| a.key).collect();
-    scenario::refuse_set_of_varied(&sets, &swept, "`--grid`").map_err(input)?;
-    let base = scenario::assemble(args.scenario.as_deref(), &sets).map_err(input)?;
     let shard = args
         .shard
         .as_deref()
@@ -136,13 +134,13 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         .transpose()
         .map_err(input)?;
     let threads = threads(args.threads)?;
-    check_steady_periods(args.steady_periods)
+    check_steady_periods(args.scenario.steady_periods)
         .map_err(|e| input(anyhow::Error::new(e).context("`--steady-periods 0`")))?;
     check_out(&args.out)?;
     let info = RunInfo {
         grid,
         base,
-        steady_periods: args.steady_periods,
+        steady_periods: args.scenario.steady_periods,
         shard,
     };
     if let Some(p) = &args.plot.plot {
@@ -416,16 +414,14 @@ fn layout(l: LayoutArg) -> Layout {
     }
 }
 
-/// The most worker threads a sweep starts (each is an operating-system thread with its stack).
-const MAX_THREADS: usize = 1024;
-
 fn threads(requested: Option<usize>) -> Result<usize, Failure> {
-    match requested {
-        Some(n) if n == 0 || n > MAX_THREADS => Err(input(anyhow!(
-            "`--threads {n}`: use 1 to {MAX_THREADS} worker threads"
+    match check_threads(requested) {
+        Err(_) => Err(input(anyhow!(
+            "`--threads {}`: use 1 to {MAX_THREADS} worker threads",
+            requested.unwrap_or(0)
         ))),
-        Some(n) => Ok(n),
-        None => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
+        Ok(Some(n)) => Ok(n),
+        Ok(None) => Ok(std::thread::available_parallelism().map_or(1, |n| n.get())),
     }
 }
 
@@ -522,7 +518,7 @@ fn evaluate_point(grid: &Grid, base: &Params, options: &RunOptions, index: u64) 
             index,
             grid: values,
             fields: None,
-            status: vibrobot_core::sweep::panic_status(payload.as_ref()),
+            status: vibrobot_core::study::sweep::panic_status(payload.as_ref()),
         },
     }
 }
@@ -543,26 +539,7 @@ fn progress(len: u64, done: u64) -> ProgressBar {
 
 /// Meaning and unit of a measurement, for axis labels.
 fn field_label(field: &str) -> (&'static str, &'static str) {
-    match field {
-        "t_end" => ("simulated time", "s"),
-        "x1_end" => ("final body position", "m"),
-        "v1_end" => ("final body velocity", "m/s"),
-        "x2_end" => ("final platform position", "m"),
-        "v2_end" => ("final platform velocity", "m/s"),
-        "mean_speed" => ("mean platform speed", "m/s"),
-        "steady_speed" => ("steady platform speed", "m/s"),
-        "steady_periods" => ("periods in the steady window", "-"),
-        "impacts" => ("restricting-spring engagements", "-"),
-        "segments" => ("integration segments", "-"),
-        "min_rel_disp" => ("smallest x1 - x2", "m"),
-        "max_rel_disp" => ("largest x1 - x2", "m"),
-        "stick_fraction" => ("fraction of time the platform sticks", "-"),
-        "drive_work" => ("work of the drive", "J"),
-        "friction_loss" => ("friction loss", "J"),
-        "damping_loss" => ("damping loss", "J"),
-        "energy_residual" => ("energy balance residual", "-"),
-        _ => ("", "-"),
-    }
+    measurement(field).map_or(("", "-"), |m| (m.meaning, m.unit))
 }
 
 fn with_unit(text: &str, unit: &str) -> String {
@@ -575,7 +552,7 @@ fn with_unit(text: &str, unit: &str) -> String {
 
 /// Axis label of a grid key: meaning, key and unit.
 pub fn key_label(key: &str) -> String {
-    let spec = params::spec(key).expect("grid keys are parameters");
+    let spec = params::library_spec(key).expect("grid keys are parameters");
     with_unit(&format!("{} {key}", spec.meaning), spec.unit)
 }
 
@@ -666,16 +643,13 @@ mod tests {
     fn evaluation_order_does_not_change_rows() {
         let grid = Grid::new(
             vec![
-                Axis::parse("omega=20:60:5").unwrap(),
-                Axis::parse("F=50:300:4").unwrap(),
+                Axis::parse(&Params::default(), "omega=20:60:5").unwrap(),
+                Axis::parse(&Params::default(), "F=50:300:4").unwrap(),
             ],
             MAX_POINTS,
         )
         .unwrap();
-        let base = Params {
-            t_end: 0.5,
-            ..Params::default()
-        };
+        let base = Params::default().with_values(&[("t_end", 0.5)]).unwrap();
         let opts = RunOptions::default();
         let all: Vec<u64> = (0..grid.len()).collect();
         let collect = |threads| {
@@ -693,22 +667,22 @@ mod tests {
         let one = collect(1);
         assert_eq!(one, collect(3));
         // Row 6 is (omega[1], F[2]) = (30, 216.666…): exactly simulate() there.
-        let mut p = base;
-        p.omega = 30.0;
-        p.force = 50.0 + 2.0 * (250.0 / 3.0);
-        let s = simulate(&p, &opts, &mut ()).unwrap();
-        assert_eq!(one[6], Row::new(6, vec![30.0, p.force], &Ok(s)));
+        let force = 50.0 + 2.0 * (250.0 / 3.0);
+        let p = base.with_values(&[("omega", 30.0), ("F", force)]).unwrap();
+        let s = simulate(&p, &opts).unwrap();
+        assert_eq!(one[6], Row::new(6, vec![30.0, force], &Ok(s)));
     }
 
     #[test]
     fn a_stopped_evaluation_skips_the_rest() {
-        let grid = Grid::new(vec![Axis::parse("omega=20:60:50").unwrap()], MAX_POINTS).unwrap();
+        let grid = Grid::new(
+            vec![Axis::parse(&Params::default(), "omega=20:60:50").unwrap()],
+            MAX_POINTS,
+        )
+        .unwrap();
         let all: Vec<u64> = (0..grid.len()).collect();
         let stop = AtomicBool::new(true);
-        let base = Params {
-            t_end: 0.1,
-            ..Params::default()
-        };
+        let base = Params::default().with_values(&[("t_end", 0.1)]).unwrap();
         let n = evaluate(&grid, &base, &RunOptions::default(), &all, 2, &stop, |_| {
             Ok(())
         })

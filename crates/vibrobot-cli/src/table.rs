@@ -29,8 +29,9 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::record::Field;
 use parquet::schema::types::Type;
 use serde_json::json;
-use vibrobot_core::params::{Params, PARAMS};
-use vibrobot_core::sweep::{measurement_fields, status, Axis, Grid, Layout, Shard};
+use vibrobot_core::params::Params;
+use vibrobot_core::robots::default_robot;
+use vibrobot_core::study::sweep::{measurement_fields, status, Axis, Grid, Layout, Shard};
 use vibrobot_core::{SimError, Summary, Value};
 
 /// Marks the metadata line of CSV parts and journals, and names the Parquet metadata key.
@@ -86,14 +87,15 @@ impl RunInfo {
             .iter()
             .map(|a| json!({"key": a.key, "start": a.start, "stop": a.stop, "count": a.count}))
             .collect();
-        let base: serde_json::Map<String, serde_json::Value> = PARAMS
+        let base: serde_json::Map<String, serde_json::Value> = self
+            .base
             .iter()
-            .map(|s| (s.key.to_string(), json!(self.base.get(s.key))))
+            .map(|(s, v)| (s.key.to_string(), json!(v)))
             .collect();
         let shard = self
             .shard
             .map(|s| json!({"index": s.index, "count": s.count, "layout": s.layout.name()}));
-        json!({
+        let mut info = json!({
             "format": FORMAT,
             "vibrobot": env!("CARGO_PKG_VERSION"),
             "grid": grid,
@@ -102,8 +104,14 @@ impl RunInfo {
             "steady_periods": self.steady_periods,
             "shard": shard,
             "columns": self.columns(),
-        })
-        .to_string()
+        });
+        // The default robot is the one of files without `model` (those of earlier versions
+        // too), so its files carry none.
+        let robot = self.base.robot();
+        if robot.name() != default_robot().name() {
+            info["model"] = json!(robot.name());
+        }
+        info.to_string()
     }
 
     /// Read the metadata back.
@@ -125,10 +133,15 @@ impl RunInfo {
             v.as_u64()
                 .ok_or_else(|| anyhow!("metadata: `{what}` is not a whole number"))
         };
+        let mut base = match &v["model"] {
+            serde_json::Value::Null => Params::default(),
+            name => Params::of(name.as_str().context("metadata: `model` is not a name")?)?,
+        };
         let mut axes = Vec::new();
         for a in v["grid"].as_array().context("metadata: no grid")? {
             let key = a["key"].as_str().context("metadata: axis without key")?;
             axes.push(Axis::new(
+                &base,
                 key,
                 num(&a["start"], "start")?,
                 num(&a["stop"], "stop")?,
@@ -136,8 +149,7 @@ impl RunInfo {
             )?);
         }
         let grid = Grid::new(axes, u64::MAX)?;
-        let mut base = Params::default();
-        for s in PARAMS {
+        for s in base.table() {
             base.set(s.key, num(&v["base"][s.key], s.key)?)?;
         }
         let steady_periods = match &v["steady_periods"] {
@@ -678,11 +690,15 @@ pub fn describe(info: &RunInfo) -> String {
         .map(|a| format!("--grid {a}"))
         .collect();
     let mut s = grid.join(" ");
-    let defaults = Params::default();
-    for p in PARAMS {
-        let (v, d) = (info.base.get(p.key), defaults.get(p.key));
-        if v != d && !info.grid.axes().iter().any(|a| a.key == p.key) {
-            s.push_str(&format!(" --set {}={}", p.key, v.unwrap_or(f64::NAN)));
+    let robot = info.base.robot();
+    if robot.name() != default_robot().name() {
+        s.push_str(&format!(" --model {}", robot.name()));
+    }
+    let defaults = Params::new(robot);
+    for (p, v) in info.base.iter() {
+        let d = defaults.get(p.key);
+        if Some(v) != d && !info.grid.axes().iter().any(|a| a.key == p.key) {
+            s.push_str(&format!(" --set {}={}", p.key, v));
         }
     }
     if let Some(n) = info.steady_periods {
@@ -722,22 +738,19 @@ fn csv_cell(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use vibrobot_core::sweep::MAX_POINTS;
+    use vibrobot_core::study::sweep::MAX_POINTS;
 
     fn info(shard: Option<Shard>) -> RunInfo {
         RunInfo {
             grid: Grid::new(
                 vec![
-                    Axis::parse("omega=10:60:3").unwrap(),
-                    Axis::parse("F=50:300:2").unwrap(),
+                    Axis::parse(&Params::default(), "omega=10:60:3").unwrap(),
+                    Axis::parse(&Params::default(), "F=50:300:2").unwrap(),
                 ],
                 MAX_POINTS,
             )
             .unwrap(),
-            base: Params {
-                t_end: 0.5,
-                ..Params::default()
-            },
+            base: Params::default().with_values(&[("t_end", 0.5)]).unwrap(),
             steady_periods: None,
             shard,
         }
@@ -782,10 +795,12 @@ mod tests {
         for shard in [None, Some(Shard::new(1, 3, Layout::Contiguous).unwrap())] {
             let mut i = info(shard);
             // Numbers that a fast but inexact float parser reads back one ulp off.
-            i.base.c = 189.79242441810558;
-            i.base.f1 = 0.1 + 0.2;
+            i.base = i
+                .base
+                .with_values(&[("c", 189.79242441810558), ("f1", 0.1 + 0.2)])
+                .unwrap();
             i.grid = Grid::new(
-                vec![Axis::new("F", 1.0 / 3.0, 2.0 / 3.0, 7).unwrap()],
+                vec![Axis::new(&Params::default(), "F", 1.0 / 3.0, 2.0 / 3.0, 7).unwrap()],
                 MAX_POINTS,
             )
             .unwrap();

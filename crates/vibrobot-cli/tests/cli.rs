@@ -1440,3 +1440,295 @@ fn springs_too_stiff_for_the_clock_are_refused_before_a_search_or_a_map() {
         );
     }
 }
+
+// ---------------------------------------------------------------- robots by name
+
+#[test]
+fn models_lists_the_robots_and_params_their_keys() {
+    let v = json(&["models", "--json"]);
+    let names: Vec<&str> = v
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["paper", "two-sided"]);
+    assert!(v[1]["summary"]
+        .as_str()
+        .unwrap()
+        .contains("behind the body"));
+    vibrobot()
+        .args(["models"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("two-sided"));
+    // The rear stop's four keys, and none of them for the paper's robot.
+    let listing = |args: &[&str]| {
+        let out = vibrobot().args(args).output().unwrap();
+        assert!(out.status.success());
+        String::from_utf8(out.stdout).unwrap()
+    };
+    let two_sided = listing(&["params", "--model", "two-sided"]);
+    let paper = listing(&["params"]);
+    for key in ["delta2", "ratio2", "c2", "mu2"] {
+        assert!(
+            two_sided.lines().any(|l| l.starts_with(&format!("{key} "))),
+            "{key}"
+        );
+        assert!(
+            !paper.lines().any(|l| l.starts_with(&format!("{key} "))),
+            "{key}"
+        );
+    }
+    assert_eq!(paper, listing(&["params", "--model", "paper"]));
+}
+
+#[test]
+fn a_key_or_a_model_that_does_not_exist_exits_2_naming_it() {
+    for (args, needles) in [
+        (
+            &["simulate", "--set", "c2=10"][..],
+            &["`c2`", "`paper`"][..],
+        ),
+        (
+            &["simulate", "--model", "three-sided"],
+            &["three-sided", "two-sided"],
+        ),
+        (
+            &["sweep", "--grid", "c2=0:10:3", "--out", "x.csv"],
+            &["`c2`", "`paper`"],
+        ),
+        (&["optimize", "--vary", "c2=0:10"], &["`c2`", "`paper`"]),
+        (&["params", "--model", "nope"], &["nope", "paper"]),
+        (&["reproduce", "--model", "nope", "--out", "r"], &["nope"]),
+    ] {
+        let dir = tempfile::tempdir().unwrap();
+        let out = vibrobot()
+            .current_dir(dir.path())
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{args:?}: {err}");
+        }
+    }
+}
+
+#[test]
+fn a_scenario_file_picks_the_model_and_the_flag_wins() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("s.toml");
+    std::fs::write(&f, "model = \"two-sided\"\nt_end = 1.0\nc2 = 0\n").unwrap();
+    let file = f.to_str().unwrap();
+    // c2 = 0 with mu2 = 0: no rear stop, the paper's robot to the bit.
+    let from_file = json(&["simulate", file, "--json"]);
+    let paper = json(&["simulate", "--t-end", "1", "--json"]);
+    assert_eq!(from_file, paper);
+    let rear = json(&["simulate", file, "--set", "c2=3000", "--json"]);
+    assert_ne!(rear["x2_end"], paper["x2_end"]);
+    let out = vibrobot()
+        .args(["simulate", file, "--model", "paper"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("`c2`"));
+    std::fs::write(&f, "model = 2\n").unwrap();
+    let out = vibrobot().args(["simulate", file]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("`model`"));
+}
+
+#[test]
+fn two_sided_runs_through_simulate_sweep_merge_and_its_trajectory() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let t = ["--model", "two-sided", "--t-end", "1"];
+    let v = json(&[&["simulate", "--json"][..], &t].concat());
+    // Both stops hold the body: the stroke stays within ±0.15 m.
+    assert!(v["min_rel_disp"].as_f64().unwrap() > -0.15, "{v}");
+    assert!(v["min_rel_disp"].as_f64().unwrap() < -0.034, "{v}");
+    // The adaptive path and time-stepping run on it too.
+    let adaptive = json(
+        &[
+            &[
+                "simulate", "--method", "adaptive", "--rtol", "1e-12", "--json",
+            ][..],
+            &t,
+        ]
+        .concat(),
+    );
+    let d_adaptive = v["x2_end"].as_f64().unwrap() - adaptive["x2_end"].as_f64().unwrap();
+    assert!(d_adaptive.abs() < 1e-9, "{d_adaptive}");
+    let stepped = json(
+        &[
+            &["simulate", "--method", "timestep", "--dt", "1e-6", "--json"][..],
+            &t,
+        ]
+        .concat(),
+    );
+    assert_eq!(stepped["method"], "timestep");
+    // The trajectory shows the rear stop engaged.
+    ok_in(d, &[&["simulate", "--out", "run"][..], &t].concat());
+    let text = std::fs::read_to_string(d.join("run/trajectory.csv")).unwrap();
+    assert!(text
+        .lines()
+        .next()
+        .unwrap()
+        .starts_with("t,x1,v1,x2,v2,u,mode,event"));
+    assert!(text.contains("/rear,"), "no row with the rear stop engaged");
+    // A sweep point is exactly simulate's; shards merge into the single run's file.
+    let grid = [
+        "sweep",
+        "--model",
+        "two-sided",
+        "--grid",
+        "omega=20:50:3",
+        "--grid",
+        "c2=1000:4000:2",
+        "--t-end",
+        "0.5",
+    ];
+    ok_in(d, &[&grid[..], &["--out", "whole.csv"]].concat());
+    let rows = csv_rows(&d.join("whole.csv"));
+    assert_eq!(rows[0][..2], ["omega", "c2"]);
+    let one = json(&[
+        "simulate",
+        "--model",
+        "two-sided",
+        "--set",
+        "omega=35",
+        "--set",
+        "c2=4000",
+        "--t-end",
+        "0.5",
+        "--json",
+    ]);
+    let row = &rows[1 + 3];
+    assert_eq!((row[0].as_str(), row[1].as_str()), ("35", "4000"));
+    assert_eq!(
+        row[2 + 3].parse::<f64>().unwrap(),
+        one["x2_end"].as_f64().unwrap()
+    );
+    for i in 0..2 {
+        ok_in(
+            d,
+            &[
+                &grid[..],
+                &[
+                    "--shard",
+                    &format!("{i}/2"),
+                    "--out",
+                    &format!("p{i}.parquet"),
+                ],
+            ]
+            .concat(),
+        );
+    }
+    ok_in(
+        d,
+        &["merge", "p0.parquet", "p1.parquet", "--out", "merged.csv"],
+    );
+    assert_eq!(
+        std::fs::read(d.join("merged.csv")).unwrap(),
+        std::fs::read(d.join("whole.csv")).unwrap()
+    );
+    // A part of the paper's robot does not merge with these.
+    ok_in(
+        d,
+        &[
+            "sweep",
+            "--grid",
+            "omega=20:50:3",
+            "--grid",
+            "F=50:300:2",
+            "--t-end",
+            "0.5",
+            "--shard",
+            "1/2",
+            "--out",
+            "paper1.parquet",
+        ],
+    );
+    let out = vibrobot()
+        .current_dir(d)
+        .args(["merge", "p0.parquet", "paper1.parquet", "--out", "m.csv"])
+        .output()
+        .unwrap();
+    assert_ne!(out.status.code(), Some(0));
+}
+
+#[test]
+fn two_sided_runs_through_optimize_control_schedule_and_reproduce() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // optimize: the best point re-simulates to its reported measurements.
+    let v = json(&[
+        "optimize",
+        "--model",
+        "two-sided",
+        "--t-end",
+        "1",
+        "--vary",
+        "F=50:300",
+        "--vary",
+        "c2=500:5000",
+        "--budget",
+        "40",
+        "--json",
+    ]);
+    let (f, c2) = (
+        v["best"]["F"].as_f64().unwrap(),
+        v["best"]["c2"].as_f64().unwrap(),
+    );
+    let again = json(&[
+        "simulate",
+        "--model",
+        "two-sided",
+        "--t-end",
+        "1",
+        "--set",
+        &format!("F={f}"),
+        "--set",
+        &format!("c2={c2}"),
+        "--json",
+    ]);
+    assert_eq!(v["measurements"]["steady_speed"], again["steady_speed"]);
+    // control: the drive found reaches a target inside the map's range within 5 %.
+    let cache = d.join("cache");
+    let c = json(&[
+        "control",
+        "--model",
+        "two-sided",
+        "--t-end",
+        "2",
+        "--points",
+        "11",
+        "--target-speed",
+        "0.01",
+        "--cache-dir",
+        cache.to_str().unwrap(),
+        "--json",
+    ]);
+    let achieved = c["achieved_speed"].as_f64().unwrap();
+    assert!((achieved - 0.01).abs() <= 0.05 * 0.01, "{c}");
+    // A schedule that never changes the drive is the plain run, bit for bit.
+    let s = d.join("hold.toml");
+    std::fs::write(&s, "[[stage]]\nuntil = 1.0\nF = 100\n").unwrap();
+    let scheduled = json(&[
+        "simulate",
+        "--model",
+        "two-sided",
+        "--t-end",
+        "1",
+        "--schedule",
+        s.to_str().unwrap(),
+        "--json",
+    ]);
+    let plain = json(&["simulate", "--model", "two-sided", "--t-end", "1", "--json"]);
+    assert_eq!(scheduled, plain);
+    // reproduce: the paper's cases on the two-sided robot.
+    ok_in(d, &["reproduce", "--model", "two-sided", "--out", "rep"]);
+    assert!(d.join("rep/REPORT.md").exists() && d.join("rep/table1.csv").exists());
+}

@@ -4,13 +4,13 @@
 //! closed-form path: its segments built and their guards evaluated with no search at all.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use vibrobot_core::integrate::closed_form::{first_crossing, Start};
-use vibrobot_core::integrate::event_driven::PROBE;
-use vibrobot_core::integrate::{EventDriven, MoreauJean};
-use vibrobot_core::model::two_mass::{Mode, TwoMass, DIM};
-use vibrobot_core::model::{ClosedForm, ClosedSegment, GuardBounds, HybridModel};
-use vibrobot_core::observe::{Flow, Observer, Piece};
-use vibrobot_core::{simulate, simulate_with_stats, Method, Params, RunOptions};
+use vibrobot_core::hybrid::integrate::certified::{first_certified_crossing, Start};
+use vibrobot_core::hybrid::integrate::event_driven::PROBE;
+use vibrobot_core::hybrid::integrate::{EventDriven, MoreauJean};
+use vibrobot_core::hybrid::model::{ClosedForm, ClosedSegment, GuardBounds, HybridModel};
+use vibrobot_core::hybrid::observe::{Flow, Observer, Piece};
+use vibrobot_core::robots::two_mass::{Mode, TwoMass, DIM};
+use vibrobot_core::{simulate, Method, Params, RunOptions, RunRequest};
 
 fn options(method: Method) -> RunOptions {
     RunOptions {
@@ -28,13 +28,13 @@ fn base_case(c: &mut Criterion) {
     }));
     let timestep = options(Method::TimeStep(MoreauJean { dt: 1e-5 }));
     c.bench_function("base 5 s/closed form", |b| {
-        b.iter(|| simulate(black_box(&p), &closed, &mut ()).unwrap())
+        b.iter(|| simulate(black_box(&p), &closed).unwrap())
     });
     c.bench_function("base 5 s/numeric rtol 1e-10", |b| {
-        b.iter(|| simulate(black_box(&p), &numeric, &mut ()).unwrap())
+        b.iter(|| simulate(black_box(&p), &numeric).unwrap())
     });
     c.bench_function("base 5 s/Moreau-Jean dt 1e-5", |b| {
-        b.iter(|| simulate(black_box(&p), &timestep, &mut ()).unwrap())
+        b.iter(|| simulate(black_box(&p), &timestep).unwrap())
     });
 }
 
@@ -48,11 +48,10 @@ fn periods(c: &mut Criterion) {
             ..EventDriven::default()
         }));
         for n in [10u64, 100, 1000] {
-            let mut run = p;
-            run.t_end = n as f64 * p.period();
+            let run = p.with_t_end(n as f64 * p.period());
             group.throughput(Throughput::Elements(n));
             group.bench_with_input(BenchmarkId::new(name, n), &run, |b, run| {
-                b.iter(|| simulate(black_box(run), &o, &mut ()).unwrap())
+                b.iter(|| simulate(black_box(run), &o).unwrap())
             });
         }
     }
@@ -92,9 +91,9 @@ fn search_segments(
             probe: PROBE * model.max_step(*mode),
             may_end_at_start: ended_at_start != Some(t0),
         };
-        let crossing = first_crossing(&*seg, t0, p.t_end, start, work, &mut evals);
+        let crossing = first_certified_crossing(&*seg, t0, p.t_end(), start, work, &mut evals);
         ended_at_start = crossing.filter(|c| c.t == t0).map(|c| c.t);
-        let end = crossing.map_or(p.t_end, |c| c.t);
+        let end = crossing.map_or(p.t_end(), |c| c.t);
         model.segment_ended(seg, end);
         ends.push(end);
     }
@@ -116,9 +115,12 @@ fn search_segments(
 ///   closed forms); the run makes 2.08 on the mean.
 fn floor(c: &mut Criterion) {
     let p = Params::default();
-    let model = TwoMass::new(&p);
+    let model = TwoMass::from_params(&p);
     let mut recorded = Segments::default();
-    let (_, stats) = simulate_with_stats(&p, &RunOptions::default(), &mut recorded).unwrap();
+    let request = RunRequest::new(p, RunOptions::default());
+    let stats = vibrobot_core::run::observe::<DIM, 2, TwoMass, _>(&request, &mut recorded)
+        .unwrap()
+        .stats;
     let pieces = recorded.0;
     let mut seg = <TwoMass as ClosedForm<DIM>>::Segment::default();
     let mut work: [GuardBounds; 2] = Default::default();
@@ -138,7 +140,7 @@ fn floor(c: &mut Criterion) {
     let mut group = c.benchmark_group("floor");
     let closed = options(Method::EventDriven(EventDriven::default()));
     group.bench_function("whole run", |b| {
-        b.iter(|| simulate(black_box(&p), &closed, &mut ()).unwrap())
+        b.iter(|| simulate(black_box(&p), &closed).unwrap())
     });
     group.bench_function("segments built and searched", |b| {
         b.iter(|| search_segments(&model, &p, &pieces, &mut seg, &mut work, &mut ends))

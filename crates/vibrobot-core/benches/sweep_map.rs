@@ -7,14 +7,14 @@
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use rayon::prelude::*;
-use vibrobot_core::sweep::{Axis, Grid, MAX_POINTS};
+use vibrobot_core::study::sweep::{Axis, Grid, MAX_POINTS};
 use vibrobot_core::{Params, RunOptions};
 
 fn speed_map(c: &mut Criterion) {
     let grid = Grid::new(
         vec![
-            Axis::new("omega", 10.0, 60.0, 100).unwrap(),
-            Axis::new("F", 50.0, 300.0, 100).unwrap(),
+            Axis::new(&Params::default(), "omega", 10.0, 60.0, 100).unwrap(),
+            Axis::new(&Params::default(), "F", 50.0, 300.0, 100).unwrap(),
         ],
         MAX_POINTS,
     )

@@ -4,7 +4,7 @@
 
 use std::time::Instant;
 
-use vibrobot_core::integrate::{EventDriven, MoreauJean};
+use vibrobot_core::hybrid::integrate::{EventDriven, MoreauJean};
 use vibrobot_core::{simulate_with_stats, Method, Params, RunOptions};
 
 fn main() {
@@ -37,7 +37,7 @@ fn main() {
             steady_periods: None,
         };
         let start = Instant::now();
-        let (s, stats) = simulate_with_stats(&p, &options, &mut ()).expect("base case runs");
+        let (s, stats) = simulate_with_stats(&p, &options).expect("base case runs");
         println!(
             "{name:<26} {:>16.12} {:>9} {:>8} {:>8} {:>11.2e} {:>10.2?}",
             s.x2_end,

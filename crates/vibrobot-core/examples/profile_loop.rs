@@ -1,6 +1,6 @@
 //! Runs the base case repeatedly, for profilers and instruction counters:
 //! `profile_loop [RUNS] [closed|numeric]`.
-use vibrobot_core::integrate::EventDriven;
+use vibrobot_core::hybrid::integrate::EventDriven;
 use vibrobot_core::{simulate, Method, Params, RunOptions};
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -16,7 +16,7 @@ fn main() {
     };
     let mut acc = 0.0;
     for _ in 0..runs {
-        acc += simulate(&p, &o, &mut ()).unwrap().x2_end;
+        acc += simulate(&p, &o).unwrap().x2_end;
     }
     println!("{acc}");
 }

@@ -7,7 +7,7 @@
 
 use std::time::Instant;
 
-use vibrobot_core::integrate::EventDriven;
+use vibrobot_core::hybrid::integrate::EventDriven;
 use vibrobot_core::{simulate, Method, Params, RunOptions};
 
 fn main() {
@@ -35,10 +35,10 @@ fn main() {
         }),
         steady_periods: None,
     };
-    let first = simulate(&p, &options, &mut ()).expect("scenario runs");
+    let first = simulate(&p, &options).expect("scenario runs");
     let start = Instant::now();
     for _ in 0..runs {
-        std::hint::black_box(simulate(std::hint::black_box(&p), &options, &mut ()).unwrap());
+        std::hint::black_box(simulate(std::hint::black_box(&p), &options).unwrap());
     }
     let per_run = start.elapsed().as_secs_f64() / runs as f64;
     println!(

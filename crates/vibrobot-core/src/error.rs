@@ -2,6 +2,7 @@
 //! the key or option, the offending value, and what is allowed; or where (t, mode) a run failed.
 
 use thiserror::Error;
+pub use vibrobot_hybrid::error::RunError;
 
 /// A number as a message shows it: plainly (`100`, `0.05`), or in scientific notation where
 /// plain digits would run long (`1e308`, `1e-20`).
@@ -48,10 +49,22 @@ impl std::fmt::Display for Sig {
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ParamError {
     /// The key is not one of the model's parameters.
-    #[error("unknown parameter `{key}`; known parameters: {}", crate::params::keys().collect::<Vec<_>>().join(", "))]
+    #[error("unknown parameter `{key}` for the robot `{robot}`; its parameters: {}", known.join(", "))]
     UnknownKey {
         /// The key as given.
         key: String,
+        /// The robot's name.
+        robot: &'static str,
+        /// The robot's keys.
+        known: Vec<&'static str>,
+    },
+    /// No robot of the library has this name.
+    #[error("unknown model `{name}`; the models: {}", known.join(", "))]
+    UnknownModel {
+        /// The name as given.
+        name: String,
+        /// The library's robots.
+        known: Vec<&'static str>,
     },
     /// The value is outside what the parameter allows.
     #[error("parameter `{key}` = {} is not allowed: expected {expected}", Num(*.value))]
@@ -91,46 +104,10 @@ pub enum SimError {
     /// Invalid input.
     #[error(transparent)]
     Param(#[from] ParamError),
-    /// Events accumulate at a point in time (Zeno behaviour or chattering).
-    #[error("Zeno behaviour: {count} events within {span:.3e} s at t = {t:.12} s in mode {mode}")]
-    Zeno {
-        /// Time at which the accumulation was detected, s.
-        t: f64,
-        /// Mode the system was in.
-        mode: String,
-        /// Number of events in the accumulation.
-        count: usize,
-        /// Time spanned by those events, s.
-        span: f64,
-    },
-    /// The step size became too small to make progress.
-    #[error("step size underflow: h = {h:.3e} s at t = {t:.12} s in mode {mode}")]
-    StepUnderflow {
-        /// Time, s.
-        t: f64,
-        /// Step size that was rejected, s.
-        h: f64,
-        /// Mode the system was in.
-        mode: String,
-    },
-    /// The run needed more steps than allowed.
-    #[error("step limit of {limit} reached at t = {t:.12} s in mode {mode}")]
-    StepLimit {
-        /// Time reached, s.
-        t: f64,
-        /// The limit.
-        limit: u64,
-        /// Mode the system was in.
-        mode: String,
-    },
-    /// The state stopped being finite.
-    #[error("state became non-finite at t = {t:.12} s in mode {mode}")]
-    NonFinite {
-        /// Time, s.
-        t: f64,
-        /// Mode the system was in.
-        mode: String,
-    },
+    /// The integrator could not finish the run (Zeno behaviour, step-size underflow, the step
+    /// limit, a non-finite state).
+    #[error(transparent)]
+    Run(#[from] RunError),
 }
 
 #[cfg(test)]

@@ -1,60 +1,44 @@
 //! # vibrobot-core
 //!
-//! Event-driven simulation of vibration-driven vibro-impact mobile robots: the two-mass robot
-//! of Korendiy (2018) with exact set-valued Coulomb friction on both contacts, the restricting
-//! spring's engagement and every stick–slip transition located as events.
+//! Simulation, analysis and design of vibration-driven vibro-impact mobile robots, over the
+//! hybrid-system layer `vibrobot-hybrid` (which knows no robot). Layers, each using only those
+//! below it:
 //!
-//! The road from parameters to numbers:
-//!
-//! * [`params`] — the validated parameter set, with the table of keys, meanings and units;
-//! * [`model`] — robot models as hybrid systems ([`model::two_mass`] is the paper's robot);
-//! * [`friction`] — set-valued Coulomb friction and its exact small complementarity solver;
-//! * [`integrate`] — the event-driven integrator (closed-form segments via [`analytic`], or
-//!   DOP853 with [`event`] location) and Moreau–Jean
-//!   time-stepping as an independent check;
-//! * [`observe`] — observers that receive the run as it is produced;
-//! * [`analysis`] — the measurements (speeds, impacts, stroke, energy balance);
-//! * [`simulate()`] — one call from parameters to a [`Summary`];
-//! * [`sweep`] — grids over any parameters, evaluated point by point;
-//! * [`schedule`] — a drive whose amplitude and frequency change in time;
-//! * [`optimise`] — the best parameters in a box under constraints;
-//! * [`control`] — the drive `(F, ω)` for a target speed, from a speed map.
+//! * [`robots`] — the library's robots, each in a folder of its own, listed in
+//!   [`robots::ROBOTS`] and chosen by name: `paper` (the two-mass robot of Korendiy 2018, the
+//!   default) and `two-sided` (the same with a rear stop);
+//! * [`robot`] — the interface every robot offers: its parameter table ([`params`]), checks,
+//!   trajectory columns and one run;
+//! * [`run`] — one run of any robot: options, a drive that may change in time
+//!   ([`run::schedule`]), the measurements ([`run::measure`]) and the recording
+//!   ([`run::record`]), all through one pipeline;
+//! * [`study`] — many runs: sweeps, optimization, speed control.
 //!
 //! ```
 //! use vibrobot_core::{simulate, Params, RunOptions};
-//! let mut p = Params::default();
+//! let mut p = Params::of("two-sided").unwrap();
 //! p.set("omega", 50.0).unwrap();
-//! let s = simulate(&p, &RunOptions::default(), &mut ()).unwrap();
+//! let s = simulate(&p, &RunOptions::default()).unwrap();
 //! println!("mean speed {:.4} m/s, {} impacts", s.mean_speed, s.impacts);
 //! ```
 #![warn(missing_docs)]
 // Index loops over small fixed-size state arrays read like the equations they implement.
 #![allow(clippy::needless_range_loop)]
 
-pub mod analysis;
-pub mod analytic;
-pub mod control;
 pub mod error;
-pub mod event;
-pub mod friction;
-pub mod integrate;
-pub mod model;
-pub mod observe;
-pub mod optimise;
 pub mod params;
-pub mod record;
-pub mod schedule;
-pub mod simulate;
-pub mod sweep;
-pub mod trig;
+pub mod robot;
+pub mod robots;
+pub mod run;
+pub mod study;
 
-#[cfg(test)]
-mod test_rng;
-
-pub use analysis::{Summary, Value};
 pub use error::{ParamError, SimError};
 pub use params::Params;
-pub use simulate::{simulate, simulate_with_stats, Method, RunOptions};
+pub use robot::Robot;
+pub use run::measure::{Summary, Value};
+pub use run::{run, simulate, simulate_with_stats, Method, RunOptions, RunOutput, RunRequest};
+/// The hybrid-system layer this crate is built on.
+pub use vibrobot_hybrid as hybrid;
 
 /// The README's Rust examples, compiled and run as doc tests.
 #[cfg(doctest)]

@@ -2,12 +2,39 @@
 //!
 //! Every test states the number it expects and where that number comes from.
 
-use vibrobot_core::friction::Contact;
-use vibrobot_core::integrate::{EventDriven, MoreauJean};
-use vibrobot_core::model::two_mass::{Mode, G_SPRING, V2, X2};
-use vibrobot_core::model::{Guards, HybridModel};
-use vibrobot_core::observe::{Event, Flow, Observer, Piece};
-use vibrobot_core::{simulate, simulate_with_stats, Method, Params, RunOptions, SimError, Summary};
+use vibrobot_core::hybrid::friction::Contact;
+use vibrobot_core::hybrid::integrate::{EventDriven, MoreauJean};
+use vibrobot_core::hybrid::model::{Guards, HybridModel};
+use vibrobot_core::hybrid::observe::{Event, Flow, Observer, Piece};
+use vibrobot_core::robots::two_mass::{Mechanics, TwoMass, DIM};
+use vibrobot_core::robots::two_mass::{Mode, G_REAR, G_SPRING, V2, X2};
+use vibrobot_core::run::RunRequest;
+use vibrobot_core::{Method, Params, RunOptions, SimError, Summary};
+
+/// The typed values of a two-mass robot's parameters.
+fn mech(p: &Params) -> Mechanics {
+    Mechanics::from_params(p)
+}
+
+/// A run of a two-mass robot, observed by `observer` (the model's states and events).
+fn simulate<O: Observer<DIM, Mode>>(
+    p: &Params,
+    o: &RunOptions,
+    observer: &mut O,
+) -> Result<Summary, SimError> {
+    simulate_with_stats(p, o, observer).map(|(s, _)| s)
+}
+
+/// As [`simulate`], with the integrator's statistics.
+fn simulate_with_stats<O: Observer<DIM, Mode>>(
+    p: &Params,
+    o: &RunOptions,
+    observer: &mut O,
+) -> Result<(Summary, vibrobot_core::hybrid::integrate::RunStats), SimError> {
+    let request = RunRequest::new(*p, *o);
+    vibrobot_core::run::observe::<DIM, 2, TwoMass, O>(&request, observer)
+        .map(|out| (out.summary, out.stats))
+}
 
 /// Event-driven with numeric (DOP853) segments only.
 fn event(rtol: f64) -> RunOptions {
@@ -169,9 +196,9 @@ fn free_two_body_oscillation_matches_closed_form() {
             ("t_end", t_end),
         ]);
         let s = run(&p, &o);
-        let omega = (p.c * (1.0 / p.m + 1.0 / p.big_m)).sqrt();
+        let omega = (mech(&p).c * (1.0 / mech(&p).m + 1.0 / mech(&p).big_m)).sqrt();
         let u = u0 * (omega * t_end).cos();
-        let x2 = -p.m / (p.m + p.big_m) * (u - u0);
+        let x2 = -mech(&p).m / (mech(&p).m + mech(&p).big_m) * (u - u0);
         // Tolerance: rtol = 1e-12 with the absolute scale Δ = 1 m over about ten oscillations; the
         // global error stays within 100 local tolerances (measured: 1.3e-11 m in u and in x2).
         let du = s.x1_end - s.x2_end - u;
@@ -188,8 +215,8 @@ fn held_platform(extra: &[(&str, f64)]) -> (Params, impl Fn(f64) -> f64) {
     let mut pairs = vec![("f1", 100.0), ("f2", 0.0), ("F", 1.0), ("omega", 10.0)];
     pairs.extend_from_slice(extra);
     let p = params(&pairs);
-    let (w, w0) = (p.omega, (p.c / p.m).sqrt());
-    let a = p.force / (p.m * (w0 * w0 - w * w));
+    let (w, w0) = (p.drive("omega"), (mech(&p).c / mech(&p).m).sqrt());
+    let a = p.drive("F") / (mech(&p).m * (w0 * w0 - w * w));
     (p, move |t: f64| {
         a * ((w * t).sin() - w / w0 * (w0 * t).sin())
     })
@@ -304,7 +331,7 @@ fn block_slides_to_rest_exactly() {
         ]);
         let mut events = Events::default();
         let s = simulate(&p, &o, &mut events).unwrap();
-        let a = p.f1 * p.g;
+        let a = mech(&p).f1 * mech(&p).g;
         let (t_stop, d) = (1.0 / a, 1.0 / (2.0 * a));
         assert!((s.x2_end - d).abs() < 1e-12, "{path}: {}", s.x2_end - d);
         assert_eq!(s.v2_end, 0.0);
@@ -351,7 +378,7 @@ fn engagement_time_matches_bisection_on_the_closed_form() {
         // is the first root of u(t) − gap, found here by a 1e-5 s grid and bisection on the closed
         // form. The integrator must place it within 1e-12 s.
         let (p, u) = held_platform(&[("delta", 0.02), ("ratio", 0.5), ("t_end", 1.0)]);
-        let gap = p.gap();
+        let gap = mech(&p).gap();
         let expected = grid_bisection(|t| u(t) - gap, 0.0, 1.0);
         let mut events = Events::default();
         simulate(&p, &o, &mut events).unwrap();
@@ -360,7 +387,7 @@ fn engagement_time_matches_bisection_on_the_closed_form() {
             .iter()
             .find(|e| e.guard == G_SPRING)
             .expect("an engagement");
-        assert!(first.to.engaged);
+        assert!(first.to.stop != vibrobot_core::robots::two_mass::Stop::Open);
         assert!(
             (first.t - expected).abs() < 1e-12,
             "{path}: located {} expected {} diff {:e}",
@@ -407,9 +434,10 @@ fn grazing_contacts_are_caught_by_both_paths() {
         };
         for &excess in excesses {
             let mut p = p0;
-            p.delta = (u_max - excess) / p.ratio;
-            p.t_end = t_max + 0.01;
-            let gap = p.gap();
+            let ratio = mech(&p).ratio;
+            p.set("delta", (u_max - excess) / ratio).unwrap();
+            p = p.with_t_end(t_max + 0.01);
+            let gap = mech(&p).gap();
             let mut events = Events::default();
             simulate(&p, &o, &mut events).unwrap();
             let spring: Vec<f64> = events
@@ -594,7 +622,7 @@ fn without_ground_friction_the_centre_of_mass_stays_put() {
     for p in [p, frictionless] {
         let runs = both_paths().map(|(name, o)| (name, run(&p, &o)));
         for (name, s) in &runs {
-            let centre = p.m * s.x1_end + p.big_m * s.x2_end;
+            let centre = mech(&p).m * s.x1_end + mech(&p).big_m * s.x2_end;
             assert!(centre.abs() < 1e-12, "{name}: m·x1 + M·x2 = {centre:e}");
         }
         let (a, b) = (&runs[0].1, &runs[1].1);
@@ -692,7 +720,7 @@ fn bouncing_ball_impacts_form_a_geometric_series_then_zeno_is_reported() {
         expected += 2.0 * t1 * e.powi(k as i32 + 1);
     }
     match result {
-        Err(SimError::Zeno { t, .. }) => {
+        Err(vibrobot_core::error::RunError::Zeno { t, .. }) => {
             assert!((t - t_inf).abs() < 1e-9, "Zeno at {t}, expected {t_inf}")
         }
         other => panic!("expected a Zeno error, got {other:?}"),
@@ -731,7 +759,7 @@ fn steady_speed_uses_the_last_whole_periods() {
     };
     let s = run(&p, &o);
     let mut early = p;
-    early.t_end = p.t_end - n as f64 * p.period();
+    early = early.with_t_end(p.t_end() - n as f64 * p.period());
     let x_early = run(&early, &RunOptions::default()).x2_end;
     let expected = (s.x2_end - x_early) / (n as f64 * p.period());
     assert!(
@@ -802,7 +830,7 @@ fn stroboscopic_samples_equal_runs_to_those_times() {
     // observe::Sampler samples the state once per excitation period from the dense output of
     // the pieces; the sample at t = k·T must equal a run that ends at k·T (same segments up to
     // there), to round-off of the closed form: 1e-12 m.
-    use vibrobot_core::observe::Sampler;
+    use vibrobot_core::hybrid::observe::Sampler;
     let p = Params::default();
     let period = p.period();
     let mut samples: Vec<(u64, f64, f64)> = Vec::new();
@@ -819,12 +847,263 @@ fn stroboscopic_samples_equal_runs_to_those_times() {
     }
     for k in [3usize, 11, 23] {
         let mut q = p;
-        q.t_end = samples[k].1;
+        q = q.with_t_end(samples[k].1);
         let x2 = run(&q, &closed()).x2_end;
         assert!(
             (samples[k].2 - x2).abs() < 1e-12,
             "k = {k}: {} vs {x2}",
             samples[k].2
         );
+    }
+}
+
+// ---------------------------------------------------------------- the two-sided robot
+
+/// The two-sided robot's parameters: its defaults with `pairs` set.
+fn two_sided(pairs: &[(&str, f64)]) -> Params {
+    Params::of("two-sided").unwrap().with_values(pairs).unwrap()
+}
+
+/// The events of a run, with the times of the front and the rear stop's switches.
+fn stop_events(p: &Params, o: &RunOptions) -> (Summary, Vec<f64>, Vec<f64>) {
+    let mut events = Events::default();
+    let s = simulate(p, o, &mut events).unwrap();
+    let times = |guard| {
+        events
+            .0
+            .iter()
+            .filter(|e| e.guard == guard)
+            .map(|e| e.t)
+            .collect::<Vec<_>>()
+    };
+    (s, times(G_SPRING), times(G_REAR))
+}
+
+#[test]
+fn two_sided_without_a_rear_spring_is_the_paper_robot_bit_for_bit() {
+    // A rear stop with c2 = mu2 = 0 exerts no force, so it has no guard: the same segments,
+    // the same arithmetic, the same bits — on every path, and in a recorded trajectory.
+    use vibrobot_core::run::RunRequest;
+    for (pairs, o) in [
+        (&[][..], closed()),
+        (&[][..], event(1e-12)),
+        (&[("t_end", 0.5)][..], timestep(1e-5)),
+        (&[("omega", 50.0), ("F", 300.0), ("mu", 0.5)][..], closed()),
+    ] {
+        let paper = params(pairs);
+        let rear_off = two_sided(pairs).with_values(&[("c2", 0.0)]).unwrap();
+        let (a, b) = (
+            simulate_with_stats(&paper, &o, &mut ()).unwrap(),
+            simulate_with_stats(&rear_off, &o, &mut ()).unwrap(),
+        );
+        assert_eq!(a, b, "{pairs:?}");
+        let recorded = |p: &Params| {
+            let request = RunRequest {
+                record: Some(1e-3),
+                ..RunRequest::new(*p, o)
+            };
+            vibrobot_core::run(&request, None).unwrap().trajectory
+        };
+        assert_eq!(recorded(&paper), recorded(&rear_off), "{pairs:?}");
+    }
+}
+
+#[test]
+fn two_sided_base_case_agrees_across_paths_and_limits_the_stroke() {
+    // The paper's data with the rear stop of the front's values (gap2 = 0.034 m, c2 = 3000
+    // N/m): both stops engage, so x1 − x2 no longer swings to −4.56 m. The closed form and
+    // DOP853 at rtol 1e-12 are independent solutions of the same segments, with the same
+    // events. Undamped, the body's bouncing between the stops is sensitive to its state: the
+    // paths' difference grows about tenfold every 0.5 s (measured: 8e-12 m at 1 s, 1.4e-8 m at
+    // 2 s, 3e-5 m at 5 s), so 1e-9 m holds over the first second; over 5 s, tightening DOP853
+    // to 1e-13 must bring it closer to the closed form (measured: 1.6e-7 m against 3e-5 m).
+    let p = two_sided(&[]);
+    let (a, front, rear) = stop_events(&p, &closed());
+    let (b, front_b, rear_b) = stop_events(&p, &event(1e-12));
+    let c = run(&p, &event(1e-13));
+    assert!(!front.is_empty() && !rear.is_empty(), "{front:?} {rear:?}");
+    assert_eq!((front.len(), rear.len()), (front_b.len(), rear_b.len()));
+    assert_eq!((a.impacts, a.segments), (b.impacts, b.segments));
+    assert!(
+        (c.x2_end - a.x2_end).abs() < 0.1 * (b.x2_end - a.x2_end).abs(),
+        "{} {} {}",
+        a.x2_end,
+        b.x2_end,
+        c.x2_end
+    );
+    let one_second = p.with_t_end(1.0);
+    let (a1, b1) = (run(&one_second, &closed()), run(&one_second, &event(1e-12)));
+    assert!(
+        (a1.x2_end - b1.x2_end).abs() < 1e-9,
+        "{} vs {}",
+        a1.x2_end,
+        b1.x2_end
+    );
+    // Impacts count engagements of either stop: every second switch of each is an engagement.
+    assert_eq!(
+        a.impacts as usize,
+        front.len().div_ceil(2) + rear.len().div_ceil(2)
+    );
+    // The closed form's energy balance is exact up to round-off.
+    assert!(a.energy_residual.abs() < 1e-12, "{}", a.energy_residual);
+    assert!(b.energy_residual.abs() < 1e-6, "{}", b.energy_residual);
+    // The stroke: x1 − x2 within ±0.15 m (measured −0.140 to +0.140 m), far inside the
+    // one-sided robot's −4.56 m behind the platform.
+    assert!(a.min_rel_disp > -0.15 && a.max_rel_disp < 0.15, "{a:?}");
+}
+
+#[test]
+fn two_sided_damped_base_case_agrees_across_paths_over_the_whole_run() {
+    // With the paper's "small damping" reading of the main spring (mu = 0.5 N·s/m) the motion
+    // settles and the paths stay together: 1e-9 m on x2(5 s) (measured 7e-13 m).
+    let p = two_sided(&[("mu", 0.5)]);
+    let (a, b) = (run(&p, &closed()), run(&p, &event(1e-12)));
+    assert!(
+        (a.x2_end - b.x2_end).abs() < 1e-9,
+        "{} vs {}",
+        a.x2_end,
+        b.x2_end
+    );
+    assert_eq!((a.impacts, a.segments), (b.impacts, b.segments));
+    assert!(a.energy_residual.abs() < 1e-12, "{}", a.energy_residual);
+}
+
+#[test]
+fn two_sided_closed_form_and_numeric_agree_where_both_stops_engage() {
+    // 24 random points with both stops within reach (clearances 2–6 cm, soft to stiff stops,
+    // damping), 1 s each: the paths agree to 1e-9 m on x2 and find the same segments; at least
+    // half of the points engage both stops.
+    use proptest::prelude::*;
+    use proptest::test_runner::{Config, TestRunner};
+    let mut runner = TestRunner::new_with_rng(
+        Config {
+            cases: 24,
+            ..Config::default()
+        },
+        proptest::test_runner::TestRng::deterministic_rng(
+            proptest::test_runner::RngAlgorithm::ChaCha,
+        ),
+    );
+    let point = (
+        (50.0..300.0f64, 20.0..60.0f64, 0.0..1.0f64, 0.0..1.0f64),
+        (
+            0.02..0.06f64,
+            0.02..0.06f64,
+            500.0..5000.0f64,
+            500.0..5000.0f64,
+        ),
+    );
+    let both = std::cell::Cell::new(0);
+    runner
+        .run(
+            &point,
+            |((force, omega, mu, mu2), (delta, delta2, c1, c2))| {
+                let p = two_sided(&[
+                    ("F", force),
+                    ("omega", omega),
+                    ("mu", mu),
+                    ("mu2", mu2),
+                    ("delta", delta),
+                    ("delta2", delta2),
+                    ("c1", c1),
+                    ("c2", c2),
+                    ("t_end", 1.0),
+                ]);
+                let (a, front, rear) = stop_events(&p, &closed());
+                let (b, front_b, rear_b) = stop_events(&p, &event(1e-12));
+                prop_assert!(
+                    (a.x2_end - b.x2_end).abs() < 1e-9,
+                    "{:?}: {} vs {}",
+                    p,
+                    a.x2_end,
+                    b.x2_end
+                );
+                prop_assert_eq!(a.segments, b.segments);
+                prop_assert_eq!((front.len(), rear.len()), (front_b.len(), rear_b.len()));
+                if !front.is_empty() && !rear.is_empty() {
+                    both.set(both.get() + 1);
+                }
+                Ok(())
+            },
+        )
+        .unwrap();
+    assert!(both.get() >= 12, "{} of 24 engage both stops", both.get());
+}
+
+#[test]
+fn two_sided_time_stepping_converges_to_the_event_driven_run() {
+    // Moreau–Jean is of first order across contact transitions (see
+    // event_driven_and_time_stepping_agree): within the envelope 1000·dt at every dt, and
+    // better than 1e-5 relative at dt = 6.25e-8 s (measured: 4.3e-5, 3.5e-5, 2.3e-7 at
+    // dt = 1e-6, 2.5e-7, 6.25e-8 s). The damped base case over 1 s, where both stops engage.
+    let p = two_sided(&[("mu", 0.5), ("t_end", 1.0)]);
+    let (reference, front, rear) = stop_events(&p, &event(1e-12));
+    assert!(!front.is_empty() && !rear.is_empty());
+    let errors: Vec<f64> = [1e-6, 2.5e-7, 6.25e-8]
+        .iter()
+        .map(|&dt| ((run(&p, &timestep(dt)).x2_end - reference.x2_end) / reference.x2_end).abs())
+        .collect();
+    for (e, dt) in errors.iter().zip([1e-6, 2.5e-7, 6.25e-8]) {
+        assert!(*e < 1000.0 * dt, "relative difference {e:e} at dt = {dt:e}");
+    }
+    assert!(errors[2] < 1e-5, "{errors:?}");
+}
+
+#[test]
+fn grazing_on_the_rear_stop_is_caught_by_both_paths() {
+    // The held-platform oscillator of the paper robot's grazing test, on the two-sided robot:
+    // the front stop far away (gap 0.85 m), the rear one `excess` above the first minimum of
+    // u(t), so that the body is beyond −gap2 for only about 2·√(2·excess/|ü|). Both switches
+    // must be found at the roots of u(t) + gap2 that bisection on the closed form gives, and a
+    // stop `excess` below the minimum must give no event.
+    let pairs = [
+        ("f1", 100.0),
+        ("f2", 0.0),
+        ("F", 1.0),
+        ("omega", 10.0),
+        ("delta", 1.0),
+        ("t_end", 1.0),
+    ];
+    let (paper, u) = held_platform(&pairs[4..]);
+    assert_eq!(paper.get("F"), Some(1.0));
+    let p0 = two_sided(&pairs);
+    // First minimum: the first root of −u̇ (a difference quotient of the closed form) after the
+    // first maximum.
+    let du = |t: f64| -(u(t + 1e-7) - u(t - 1e-7));
+    let t_max = grid_bisection(du, 0.01, 1.0);
+    let t_min = grid_bisection(|t| -du(t), t_max + 0.01, 1.0);
+    let u_min = u(t_min);
+    assert!(u_min < 0.0, "{u_min}");
+    for (path, o) in both_paths() {
+        let (excesses, tol): (&[f64], f64) = if path == "closed form" {
+            (&[1e-9, 1e-10, 1e-12, -1e-12, -1e-10, -1e-9], 1e-9)
+        } else {
+            (&[1e-9, 1e-10, -1e-10, -1e-9], 1e-6)
+        };
+        for &excess in excesses {
+            let gap2 = -u_min - excess;
+            let p = p0
+                .with_values(&[("delta2", gap2 / 0.85), ("t_end", t_min + 0.01)])
+                .unwrap();
+            let gap2 = mech(&p).gap2();
+            let (_, front, rear) = stop_events(&p, &o);
+            assert!(front.is_empty(), "{path}: {front:?}");
+            if excess < 0.0 {
+                assert!(rear.is_empty(), "{path}, excess {excess:e}: {rear:?}");
+                continue;
+            }
+            let half = 10.0 * (2.0 * excess / 2.0f64).sqrt().max(1e-7);
+            let expected = [
+                bisect(|t| u(t) + gap2, t_min - half, t_min),
+                bisect(|t| u(t) + gap2, t_min, t_min + half),
+            ];
+            assert_eq!(rear.len(), 2, "{path}, excess {excess:e}: {rear:?}");
+            for (got, want) in rear.iter().zip(expected) {
+                assert!(
+                    (got - want).abs() < tol,
+                    "{path}, excess {excess:e}: {got} vs {want}"
+                );
+            }
+        }
     }
 }

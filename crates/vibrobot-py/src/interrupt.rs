@@ -9,9 +9,9 @@
 //!   Where one raises, the work's [`Stop`] flag is set; the work polls it between points (a
 //!   sweep's runs also inside, through [`StopFlag`]: they stop at their next piece), the runs
 //!   in flight finish, and the exception is returned.
-//! * [`Watch`] does the same from inside a single run on the calling thread: an observer that,
-//!   every [`PIECES`] pieces and at most once per [`POLL`], takes the GIL back for the signal
-//!   handlers, and stops the run where one raises. No thread is started for a run that may
+//! * [`Watch`] does the same from inside a single run on the calling thread: the run's watch
+//!   ([`vibrobot_core::run::Watch`]), which every [`PIECES`] pieces and at most once per
+//!   [`POLL`] takes the GIL back for the signal handlers, and stops the run where one raises. No thread is started for a run that may
 //!   take only microseconds. Python runs signal handlers on its main thread only, so on any
 //!   other thread the watch never takes the GIL (it would only wait for it).
 
@@ -20,7 +20,8 @@ use std::sync::mpsc::{self, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
 use pyo3::prelude::*;
-use vibrobot_core::observe::{Flow, Observer, Piece};
+use vibrobot_core::hybrid::observe::Flow;
+use vibrobot_core::run::Watch as RunWatch;
 
 use crate::SimulationError;
 
@@ -93,11 +94,11 @@ pub fn interruptible<T: Send>(
     })
 }
 
-/// An observer that stops a run once `stop` is set (one relaxed load per piece).
+/// A watch that stops a run once `stop` is set (one relaxed load per piece).
 pub struct StopFlag<'a>(pub &'a Stop);
 
-impl<const N: usize, Mo: Copy> Observer<N, Mo> for StopFlag<'_> {
-    fn piece<P: Piece<N>>(&mut self, _mode: Mo, _piece: &P) -> Flow {
+impl RunWatch for StopFlag<'_> {
+    fn poll(&mut self) -> Flow {
         if stopped(self.0) {
             Flow::Stop
         } else {
@@ -106,7 +107,7 @@ impl<const N: usize, Mo: Copy> Observer<N, Mo> for StopFlag<'_> {
     }
 }
 
-/// An observer for a run on the calling thread with the GIL released: it runs Python's signal
+/// The watch of a run on the calling thread with the GIL released: it runs Python's signal
 /// handlers every [`PIECES`] pieces where [`POLL`] has passed since the last time, and stops
 /// the run where one raises, keeping the exception in `raised`.
 pub struct Watch {
@@ -133,8 +134,8 @@ impl Watch {
     }
 }
 
-impl<const N: usize, Mo: Copy> Observer<N, Mo> for Watch {
-    fn piece<P: Piece<N>>(&mut self, _mode: Mo, _piece: &P) -> Flow {
+impl RunWatch for Watch {
+    fn poll(&mut self) -> Flow {
         // `u32::MAX`: never (not on the main thread).
         if self.pieces == u32::MAX {
             return Flow::Continue;

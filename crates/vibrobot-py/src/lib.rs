@@ -1,10 +1,11 @@
 //! `vibrobot._core`: the Python extension module behind the `vibrobot` package.
 //!
-//! Thin on purpose: keyword arguments become [`Params`] through [`Params::set`] (whose errors
-//! name the key), runs go to [`vibrobot_core::simulate_with_stats`], sweep points to
-//! [`vibrobot_core::simulate`], searches to [`vibrobot_core::optimise::search`] over an
-//! [`vibrobot_core::optimise::Problem`] and speed maps to
-//! [`vibrobot_core::control::SpeedMap::control`], and the results come back as plain Python
+//! Thin on purpose: a model's name and keyword arguments become [`Params`] through
+//! [`Params::of`] and [`Params::set`] (whose errors name the key and the robot), runs go to
+//! [`vibrobot_core::run()`], sweep points to it too, searches to
+//! [`vibrobot_core::study::optimize::search`] over an
+//! [`vibrobot_core::study::optimize::Problem`] and speed maps to
+//! [`vibrobot_core::study::control::SpeedMap::control`], and the results come back as plain Python
 //! objects: dicts of measurements and columns of native-endian `float64` bytes that the
 //! pure-Python layer (`python/vibrobot/__init__.py`) wraps in numpy arrays and pandas
 //! DataFrames without a copy per element. The GIL is released while the core computes.
@@ -21,20 +22,24 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use rayon::prelude::*;
-use vibrobot_core::control::{self, ControlError, Grid, MapPoint, Prefer, SpeedMap};
 use vibrobot_core::error::Num;
-use vibrobot_core::integrate::{EventDriven, MoreauJean, RunStats};
-use vibrobot_core::model::two_mass::{Mode, DIM, U, V2, W, X2};
-use vibrobot_core::observe::Observer;
-use vibrobot_core::optimise::{
-    self, Constraint, Objective, OptimiseError, Problem, Range, Sense, Settings,
+use vibrobot_core::hybrid::integrate::RunStats;
+use vibrobot_core::robot::ColumnKind;
+use vibrobot_core::robots::ROBOTS;
+use vibrobot_core::run::measure::MEASUREMENTS;
+use vibrobot_core::run::schedule::{Change, Schedule, Stage};
+use vibrobot_core::run::{MethodError, MethodOption, METHODS};
+use vibrobot_core::study::control::{self, ControlError, Grid, MapPoint, Prefer, SpeedMap};
+use vibrobot_core::study::optimize::{
+    self, Constraint, Objective, OptimizeError, Problem, Range, Sense, Settings,
 };
-use vibrobot_core::params::{self, PARAMS};
-use vibrobot_core::record::{check_spacing, default_spacing, Recorder};
-use vibrobot_core::schedule::{shortest_period, simulate_schedule, Change, Schedule, Stage};
-use vibrobot_core::sweep::{check_steady_periods, column_names, panic_status, status, MAX_POINTS};
+use vibrobot_core::study::sweep::{
+    check_steady_periods, column_names, panic_status, status, MAX_POINTS,
+};
+use vibrobot_core::study::MAX_THREADS;
 use vibrobot_core::{
-    simulate, simulate_with_stats, Method, ParamError, Params, RunOptions, SimError, Summary, Value,
+    run, simulate_with_stats, Method, ParamError, Params, RunOptions, RunRequest, SimError,
+    Summary, Value,
 };
 
 create_exception!(
@@ -62,7 +67,8 @@ fn param_error(py: Python<'_>, field: &str, message: String) -> PyErr {
 /// The parameter key or keyword argument a [`ParamError`] is about.
 fn param_field(e: &ParamError) -> String {
     match e {
-        ParamError::UnknownKey { key } => key.clone(),
+        ParamError::UnknownKey { key, .. } => key.clone(),
+        ParamError::UnknownModel { .. } => "model".to_string(),
         ParamError::OutOfDomain { key, .. } | ParamError::Combination { key, .. } => {
             key.to_string()
         }
@@ -98,29 +104,71 @@ fn from_sim_error(py: Python<'_>, e: &SimError) -> PyErr {
     }
 }
 
-/// The default parameters with `values` set, key by key (unknown keys and values outside a
-/// parameter's domain raise `ParameterError` naming the key).
-fn params_from(py: Python<'_>, values: &[(String, f64)]) -> PyResult<Params> {
-    let mut p = Params::default();
+/// The robot `model`'s defaults (an unknown name raises `ParameterError` on `model`).
+fn robot_params(py: Python<'_>, model: &str) -> PyResult<Params> {
+    Params::of(model).map_err(|e| from_param_error(py, &e))
+}
+
+/// The robot `model`'s defaults with `values` set, key by key (unknown keys and values outside
+/// a parameter's domain raise `ParameterError` naming the key).
+fn params_from(py: Python<'_>, model: &str, values: &[(String, f64)]) -> PyResult<Params> {
+    let mut p = robot_params(py, model)?;
     for (key, v) in values {
         p.set(key, *v).map_err(|e| from_param_error(py, &e))?;
     }
     Ok(p)
 }
 
-/// Every parameter: `(key, meaning, default, unit, allowed values)`, in the table's order.
+/// One parameter as it crosses: key, meaning, default, unit, allowed values, group.
+type ParamSpecTuple = (
+    &'static str,
+    &'static str,
+    f64,
+    &'static str,
+    &'static str,
+    &'static str,
+);
+
+/// Every parameter of the robot `model`, in its table's order.
 #[pyfunction]
-fn param_specs() -> Vec<(&'static str, &'static str, f64, &'static str, &'static str)> {
-    PARAMS
+#[pyo3(signature = (model="paper"))]
+fn param_specs(py: Python<'_>, model: &str) -> PyResult<Vec<ParamSpecTuple>> {
+    Ok(robot_params(py, model)?
+        .table()
         .iter()
-        .map(|s| (s.key, s.meaning, s.default, s.unit, s.domain.describe()))
+        .map(|s| {
+            let domain = s.domain.describe();
+            (s.key, s.meaning, s.default, s.unit, domain, s.group.title())
+        })
+        .collect())
+}
+
+/// The robots of the library: `(name, summary)`, the default first.
+#[pyfunction]
+fn models() -> Vec<(&'static str, &'static str)> {
+    ROBOTS.iter().map(|r| (r.name(), r.summary())).collect()
+}
+
+/// Every measurement of a run: `(name, meaning, unit)`, in the order of `simulate --json`.
+#[pyfunction]
+fn measurement_specs() -> Vec<(&'static str, &'static str, &'static str)> {
+    MEASUREMENTS
+        .iter()
+        .map(|m| (m.name, m.meaning, m.unit))
         .collect()
 }
 
-/// Check one parameter's value; returns it, or raises `ParameterError` naming the key.
+/// The names of the integration methods.
 #[pyfunction]
-fn check_param(py: Python<'_>, key: &str, value: f64) -> PyResult<f64> {
-    Params::default()
+fn methods() -> Vec<&'static str> {
+    METHODS.to_vec()
+}
+
+/// Check one parameter's value for the robot `model`; returns it, or raises `ParameterError`
+/// naming the key.
+#[pyfunction]
+fn check_param(py: Python<'_>, model: &str, key: &str, value: f64) -> PyResult<f64> {
+    robot_params(py, model)?
         .set(key, value)
         .map_err(|e| from_param_error(py, &e))?;
     Ok(value)
@@ -157,23 +205,15 @@ fn f64_bytes<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyBytes> {
     PyBytes::new(py, &bytes)
 }
 
-/// The recorded trajectory: `t, x1, v1, x2, v2` as float64 bytes, the mode codes
-/// (`ground/body/stop`, as in `trajectory.csv`) and the event flags as bytes of 0/1.
-type Trajectory<'py> = ([Bound<'py, PyBytes>; 5], Vec<String>, Bound<'py, PyBytes>);
-
-/// One run of `p`, its drive following `schedule` where there is one (the core checks the
-/// schedule against the run), reported to `observer`.
-fn run_with<O: Observer<DIM, Mode>>(
-    p: &Params,
-    schedule: Option<&Schedule>,
-    options: &RunOptions,
-    observer: &mut O,
-) -> Result<(Summary, RunStats), SimError> {
-    match schedule {
-        Some(s) => simulate_schedule(p, s, options, observer),
-        None => simulate_with_stats(p, options, observer),
-    }
-}
+/// The recorded trajectory: the names of its real columns (`t` first, then the robot's, as
+/// in `trajectory.csv`), each as float64 bytes, the mode codes and the event flags as bytes
+/// of 0/1.
+type Trajectory<'py> = (
+    Vec<&'static str>,
+    Vec<Bound<'py, PyBytes>>,
+    Vec<String>,
+    Bound<'py, PyBytes>,
+);
 
 /// One stage of a drive schedule as it crosses from Python: `(until, F, omega, ramp)`.
 type StageTuple = (f64, Option<f64>, Option<f64>, bool);
@@ -194,10 +234,11 @@ fn schedule_from(py: Python<'_>, stages: Vec<StageTuple>) -> PyResult<Schedule> 
 
 /// One run. Returns `(measurements and statistics, trajectory or None)`.
 #[pyfunction]
-#[pyo3(signature = (params, method, rtol, dt, max_steps, steady_periods, record, spacing, schedule=None))]
+#[pyo3(signature = (model, params, method, rtol, dt, max_steps, steady_periods, record, spacing, schedule=None))]
 #[allow(clippy::too_many_arguments)]
 fn simulate_run<'py>(
     py: Python<'py>,
+    model: &str,
     params: Vec<(String, f64)>,
     method: &str,
     rtol: Option<f64>,
@@ -208,125 +249,100 @@ fn simulate_run<'py>(
     spacing: Option<f64>,
     schedule: Option<Vec<StageTuple>>,
 ) -> PyResult<(Bound<'py, PyDict>, Option<Trajectory<'py>>)> {
-    let p = params_from(py, &params)?;
+    let p = params_from(py, model, &params)?;
     let schedule = schedule.map(|s| schedule_from(py, s)).transpose()?;
-    let bad = |field: &str, message: &str| Err(param_error(py, field, message.to_string()));
-    let method_value = match method {
-        "event" | "adaptive" => {
-            if let Some(dt) = dt {
-                return bad(
-                    "dt",
-                    &format!("option `dt` = {dt} is not allowed with method={method:?}: it sets the step of method=\"timestep\""),
-                );
-            }
-            let defaults = EventDriven::default();
-            Method::EventDriven(EventDriven {
-                rtol: rtol.unwrap_or(defaults.rtol),
-                closed_form: method == "event",
-                max_steps: max_steps.unwrap_or(defaults.max_steps),
-                ..defaults
-            })
-        }
-        "timestep" => {
-            if let Some(r) = rtol {
-                return bad(
-                    "rtol",
-                    &format!("option `rtol` = {r} is not allowed with method=\"timestep\" (use dt)"),
-                );
-            }
-            if let Some(n) = max_steps {
-                return bad(
-                    "max_steps",
-                    &format!("option `max_steps` = {n} is not allowed with method=\"timestep\" (the step count is t_end/dt)"),
-                );
-            }
-            Method::TimeStep(MoreauJean {
-                dt: dt.unwrap_or(1e-5),
-            })
-        }
-        other => {
-            return bad(
-                "method",
-                &format!("option `method` = {other:?} is not allowed: expected \"event\", \"adaptive\" or \"timestep\""),
-            )
-        }
-    };
+    let method_value = Method::from_name(method, rtol, dt, max_steps).map_err(|e| {
+        let (field, message) = match e {
+            MethodError::Unused { option, value, .. } => match option {
+                MethodOption::Dt => ("dt", format!("option `dt` = {value} is not allowed with method={method:?}: it sets the step of method=\"timestep\"")),
+                MethodOption::Rtol => ("rtol", format!("option `rtol` = {value} is not allowed with method=\"timestep\" (use dt)")),
+                MethodOption::MaxSteps => ("max_steps", format!("option `max_steps` = {value} is not allowed with method=\"timestep\" (the step count is t_end/dt)")),
+            },
+            MethodError::Unknown { name } => ("method", format!("option `method` = {name:?} is not allowed: expected \"event\", \"adaptive\" or \"timestep\"")),
+        };
+        param_error(py, field, message)
+    })?;
     let options = RunOptions {
         method: method_value,
         steady_periods,
     };
+    if let (false, Some(given)) = (record, spacing) {
+        return Err(param_error(
+            py,
+            "spacing",
+            format!("option `spacing` = {given} is not allowed with record=False: it sets the recording's sample spacing"),
+        ));
+    }
+    let mut request = RunRequest {
+        schedule: schedule.as_ref(),
+        ..RunRequest::new(p, options)
+    };
     // As `vibrobot simulate --out`: 200 samples per period of the fastest drive, at least
     // 2000 in all.
-    let given_spacing = spacing;
-    let spacing = spacing.unwrap_or_else(|| {
-        let period = schedule
-            .as_ref()
-            .map_or(p.period(), |s| shortest_period(&s.spans(&p)));
-        default_spacing(period, p.t_end)
-    });
-    if let (false, Some(given)) = (record, given_spacing) {
-        return bad(
-            "spacing",
-            &format!("option `spacing` = {given} is not allowed with record=False: it sets the recording's sample spacing"),
-        );
-    }
     if record {
-        check_spacing(spacing, p.t_end).map_err(|e| from_param_error(py, &e))?;
+        request.record = Some(spacing.unwrap_or_else(|| request.default_spacing()));
     }
-    let schedule = schedule.as_ref();
     // Ctrl-C stops the run (the watch takes the GIL back now and then for the signal handlers).
     let mut watch = Watch::new(py);
-    let outcome = py.detach(|| {
-        if record {
-            let mut recorder = Recorder::<DIM, Mode>::new(spacing);
-            run_with(&p, schedule, &options, &mut (&mut watch, &mut recorder))
-                .map(|r| (r, Some(recorder.rows)))
-        } else {
-            run_with(&p, schedule, &options, &mut watch).map(|r| (r, None))
-        }
-    });
+    let outcome = py.detach(|| run(&request, Some(&mut watch)));
     watch.result()?;
-    let ((summary, stats), rows) = outcome.map_err(|e| from_sim_error(py, &e))?;
-    let d = report(py, &summary, &stats, method)?;
-    let trajectory = rows.map(|rows| {
-        let n = rows.len();
-        let mut cols: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(n));
-        let mut modes = Vec::with_capacity(n);
-        let mut events = Vec::with_capacity(n);
-        for r in &rows {
-            cols[0].push(r.t);
-            cols[1].push(r.x[X2] + r.x[U]);
-            cols[2].push(r.x[V2] + r.x[W]);
-            cols[3].push(r.x[X2]);
-            cols[4].push(r.x[V2]);
-            modes.push(r.mode.code());
-            events.push(u8::from(r.event));
+    let out = outcome.map_err(|e| from_sim_error(py, &e))?;
+    let d = report(py, &out.summary, &out.stats, method)?;
+    let trajectory = out.trajectory.map(|tr| {
+        let mut names = Vec::new();
+        let mut columns = Vec::new();
+        for c in tr.columns {
+            if matches!(c.kind, ColumnKind::Time | ColumnKind::Value) {
+                names.push(c.name);
+                columns.push(f64_bytes(py, tr.column(c.name).expect("a real column")));
+            }
         }
-        (
-            cols.map(|c| f64_bytes(py, &c)),
-            modes,
-            PyBytes::new(py, &events),
-        )
+        let modes = (0..tr.len()).map(|i| tr.mode(i).to_string()).collect();
+        let events: Vec<u8> = tr.events.iter().map(|&e| u8::from(e)).collect();
+        (names, columns, modes, PyBytes::new(py, &events))
     });
     Ok((d, trajectory))
 }
 
-/// The most worker threads a call may ask for, as `vibrobot sweep --threads`.
-const MAX_THREADS: usize = 1024;
+/// The robot `model`'s trajectory columns: `(name, meaning, unit, kind)` with kind `time`,
+/// `value`, `mode` or `event`, in the order of `trajectory.csv`.
+#[pyfunction]
+#[pyo3(signature = (model="paper"))]
+fn trajectory_columns(
+    py: Python<'_>,
+    model: &str,
+) -> PyResult<Vec<(&'static str, &'static str, &'static str, &'static str)>> {
+    let robot = robot_params(py, model)?.robot();
+    Ok(robot
+        .columns()
+        .iter()
+        .map(|c| {
+            let kind = match c.kind {
+                ColumnKind::Time => "time",
+                ColumnKind::Value => "value",
+                ColumnKind::Mode => "mode",
+                ColumnKind::Event => "event",
+            };
+            (c.name, c.meaning, c.unit, kind)
+        })
+        .collect())
+}
 
 /// `threads` as a worker count: 1 to [`MAX_THREADS`] (`None`: rayon's global pool, one per
 /// core).
 fn check_threads(py: Python<'_>, threads: Option<usize>) -> PyResult<()> {
-    match threads {
-        Some(n) if n == 0 || n > MAX_THREADS => Err(param_error(
-            py,
-            "threads",
-            format!(
-                "option `threads` = {n} is not allowed: expected 1 to {MAX_THREADS} worker threads"
-            ),
-        )),
-        _ => Ok(()),
-    }
+    vibrobot_core::study::check_threads(threads)
+        .map(|_| ())
+        .map_err(|_| {
+            param_error(
+                py,
+                "threads",
+                format!(
+                    "option `threads` = {} is not allowed: expected 1 to {MAX_THREADS} worker threads",
+                    threads.unwrap_or(0)
+                ),
+            )
+        })
 }
 
 /// The outcome of one sweep point: its measurements, or the reason it has none.
@@ -348,7 +364,11 @@ fn evaluate_point(
     }
     // A panic inside a run becomes the point's status, as in `vibrobot sweep`.
     // A run stops at its next piece once Ctrl-C is pressed (its row is then dropped).
-    match std::panic::catch_unwind(|| simulate(&p, options, &mut StopFlag(stop))) {
+    let request = RunRequest::new(p, *options);
+    let outcome = std::panic::catch_unwind(|| {
+        run(&request, Some(&mut StopFlag(stop))).map(|out| out.summary)
+    });
+    match outcome {
         Ok(Ok(s)) => Ok(s),
         Ok(failed) => Err(status(&failed)),
         Err(payload) => Err(panic_status(payload.as_ref())),
@@ -364,9 +384,11 @@ type SweepColumns<'py> = (Vec<String>, Vec<Bound<'py, PyBytes>>, Vec<String>);
 /// `(column names, one float64 column per grid key and measurement in column order, with NaN
 /// where a point failed, status column)`; rows are in the order of `indices`.
 #[pyfunction]
-#[pyo3(signature = (axes, base, steady_periods=None, threads=None, indices=None, force=false))]
+#[pyo3(signature = (model, axes, base, steady_periods=None, threads=None, indices=None, force=false))]
+#[allow(clippy::too_many_arguments)]
 fn sweep_points<'py>(
     py: Python<'py>,
+    model: &str,
     axes: Vec<(String, Vec<f64>)>,
     base: Vec<(String, f64)>,
     steady_periods: Option<u32>,
@@ -374,7 +396,7 @@ fn sweep_points<'py>(
     indices: Option<Vec<u64>>,
     force: bool,
 ) -> PyResult<SweepColumns<'py>> {
-    let base = params_from(py, &base)?;
+    let base = params_from(py, model, &base)?;
     if axes.is_empty() {
         return Err(param_error(
             py,
@@ -384,8 +406,9 @@ fn sweep_points<'py>(
     }
     let mut checked: Vec<(&'static str, Vec<f64>)> = Vec::with_capacity(axes.len());
     for (key, values) in axes {
-        let spec = params::spec(&key)
-            .ok_or_else(|| from_param_error(py, &ParamError::UnknownKey { key: key.clone() }))?;
+        let (_, spec) = base
+            .spec(&key)
+            .ok_or_else(|| from_param_error(py, &base.unknown(&key)))?;
         if checked.iter().any(|(k, _)| *k == spec.key) {
             return Err(param_error(
                 py,
@@ -400,7 +423,7 @@ fn sweep_points<'py>(
                 format!("grid key `{}` has no values", spec.key),
             ));
         }
-        let mut probe = Params::default();
+        let mut probe = base;
         for &v in &values {
             probe
                 .set(spec.key, v)
@@ -484,33 +507,37 @@ fn sweep_points<'py>(
 
 /// The `KEY=LO:HI` ranges `specs`, parsed; a bad one is a `ParameterError` on `vary`.
 fn ranges_from(py: Python<'_>, specs: &[String]) -> PyResult<Vec<Range>> {
-    Range::parse_all(specs).map_err(|e| from_optimise_error(py, &e))
+    Range::parse_all(specs).map_err(|e| from_optimize_error(py, &e))
 }
 
-/// The keyword argument an [`OptimiseError`] is about.
-fn optimise_field(e: &OptimiseError) -> &'static str {
+/// The keyword argument an [`OptimizeError`] is about.
+fn optimize_field(e: &OptimizeError) -> &'static str {
     match e {
-        OptimiseError::RangeSyntax { .. }
-        | OptimiseError::EmptyRange { .. }
-        | OptimiseError::RangeDomain { .. }
-        | OptimiseError::RangeKey { .. }
-        | OptimiseError::DuplicateRange { .. }
-        | OptimiseError::NoRange => "vary",
-        OptimiseError::UnknownQuantity { context, .. } if context.is_empty() => "objective",
-        OptimiseError::UnknownQuantity { .. }
-        | OptimiseError::ConstraintSyntax { .. }
-        | OptimiseError::ConstraintBound { .. } => "constraints",
-        OptimiseError::Budget { .. }
-        | OptimiseError::BudgetTooLarge { .. }
-        | OptimiseError::Initial { .. } => "budget",
+        OptimizeError::RangeSyntax { .. }
+        | OptimizeError::EmptyRange { .. }
+        | OptimizeError::RangeDomain { .. }
+        | OptimizeError::RangeKey { .. }
+        | OptimizeError::DuplicateRange { .. }
+        | OptimizeError::NoRange => "vary",
+        OptimizeError::UnknownQuantity { context, .. } if context.is_empty() => "objective",
+        OptimizeError::NotOfRobot {
+            constraint: None, ..
+        } => "objective",
+        OptimizeError::NotOfRobot { .. } => "constraints",
+        OptimizeError::UnknownQuantity { .. }
+        | OptimizeError::ConstraintSyntax { .. }
+        | OptimizeError::ConstraintBound { .. } => "constraints",
+        OptimizeError::Budget { .. }
+        | OptimizeError::BudgetTooLarge { .. }
+        | OptimizeError::Initial { .. } => "budget",
         // Not an input error (a stop before the first run): only ever after Ctrl-C, whose
         // exception is raised instead.
-        OptimiseError::Interrupted => "budget",
+        OptimizeError::Interrupted => "budget",
     }
 }
 
-fn from_optimise_error(py: Python<'_>, e: &OptimiseError) -> PyErr {
-    param_error(py, optimise_field(e), e.to_string())
+fn from_optimize_error(py: Python<'_>, e: &OptimizeError) -> PyErr {
+    param_error(py, optimize_field(e), e.to_string())
 }
 
 /// Search the box `vary` (`KEY=LO:HI` ranges) over `base` for the best `objective` under
@@ -522,10 +549,11 @@ fn from_optimise_error(py: Python<'_>, e: &OptimiseError) -> PyErr {
 /// the varied parameters, the objective, the violation and the best feasible objective so far,
 /// NaN before the first feasible point).
 #[pyfunction]
-#[pyo3(signature = (base, vary, objective, sense, constraints, budget, seed, steady_periods, threads))]
+#[pyo3(signature = (model, base, vary, objective, sense, constraints, budget, seed, steady_periods, threads))]
 #[allow(clippy::too_many_arguments)]
 fn optimize_run<'py>(
     py: Python<'py>,
+    model: &str,
     base: Vec<(String, f64)>,
     vary: Vec<String>,
     objective: &str,
@@ -536,8 +564,8 @@ fn optimize_run<'py>(
     steady_periods: Option<u32>,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let base = params_from(py, &base)?;
-    let optimise_err = |e: OptimiseError| from_optimise_error(py, &e);
+    let base = params_from(py, model, &base)?;
+    let optimize_err = |e: OptimizeError| from_optimize_error(py, &e);
     let ranges = ranges_from(py, &vary)?;
     let sense = match sense {
         None => None,
@@ -554,19 +582,19 @@ fn optimize_run<'py>(
                 })?,
         ),
     };
-    let objective = Objective::parse(objective, sense).map_err(optimise_err)?;
+    let objective = Objective::parse(objective, sense).map_err(optimize_err)?;
     let constraints = constraints
         .iter()
         .map(|c| c.parse::<Constraint>())
         .collect::<Result<Vec<_>, _>>()
-        .map_err(optimise_err)?;
+        .map_err(optimize_err)?;
     check_threads(py, threads)?;
     let options = RunOptions {
         steady_periods,
         ..RunOptions::default()
     };
     let problem =
-        Problem::new(base, ranges, objective, constraints, options).map_err(optimise_err)?;
+        Problem::new(base, ranges, objective, constraints, options).map_err(optimize_err)?;
     if let Some((x, e)) = problem.invalid_corner() {
         let message = format!(
             "at the corner {} of the search box: {e}",
@@ -582,12 +610,12 @@ fn optimize_run<'py>(
     // Once Ctrl-C is pressed, batches come back short (the search ends) and the exception
     // is raised.
     let solve = |stop: &interrupt::Stop| {
-        optimise::search(
+        optimize::search(
             &problem.bounds(),
             problem.objective.sense,
             &settings,
             |xs| {
-                optimise::stoppable_batch(
+                optimize::stoppable_batch(
                     xs,
                     || stopped(stop),
                     |chunk| {
@@ -600,14 +628,14 @@ fn optimize_run<'py>(
             },
         )
     };
-    let outcome = interruptible(py, threads, solve)?.map_err(optimise_err)?;
+    let outcome = interruptible(py, threads, solve)?.map_err(optimize_err)?;
     let best = outcome.best();
     // The best point's measurements from running it again (runs are deterministic), with the
     // integrator's statistics, as `vibrobot optimize --json` reports them.
     let best_params = problem
         .params_at(&best.x)
         .map_err(|e| from_param_error(py, &e))?;
-    let rerun = py.detach(|| simulate_with_stats(&best_params, &problem.options, &mut ()));
+    let rerun = py.detach(|| simulate_with_stats(&best_params, &problem.options));
     if let Some(message) = rerun
         .as_ref()
         .err()
@@ -650,7 +678,7 @@ fn optimize_run<'py>(
     d.set_item("failed_simulations", failed)?;
     d.set_item("local_runs", outcome.local_runs)?;
     d.set_item("seed", seed)?;
-    let stages: Vec<String> = outcome.trials.iter().map(|t| t.stage.to_string()).collect();
+    let stages: Vec<String> = outcome.trials.iter().map(|t| t.phase.to_string()).collect();
     let mut columns: Vec<Bound<'py, PyBytes>> = (0..problem.ranges.len())
         .map(|k| {
             let xs: Vec<f64> = outcome.trials.iter().map(|t| t.x[k]).collect();
@@ -712,10 +740,11 @@ fn from_control_error(py: Python<'_>, e: &ControlError) -> PyErr {
 /// cache: `map.cached` false, `map.cache_file` None) and the map itself as float64 columns
 /// `F, omega, steady_speed, mean_power` (NaN where a run failed).
 #[pyfunction]
-#[pyo3(signature = (base, vary, points, target, prefer, tolerance, steady_periods, threads))]
+#[pyo3(signature = (model, base, vary, points, target, prefer, tolerance, steady_periods, threads))]
 #[allow(clippy::too_many_arguments)]
 fn control_run<'py>(
     py: Python<'py>,
+    model: &str,
     base: Vec<(String, f64)>,
     vary: Vec<String>,
     points: usize,
@@ -725,7 +754,7 @@ fn control_run<'py>(
     steady_periods: Option<u32>,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let base = params_from(py, &base)?;
+    let base = params_from(py, model, &base)?;
     let control_err = |e: ControlError| from_control_error(py, &e);
     let ranges = ranges_from(py, &vary)?;
     let grid = Grid::of_ranges(&ranges, points).map_err(control_err)?;
@@ -826,6 +855,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("SimulationError", py.get_type::<SimulationError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add_function(wrap_pyfunction!(param_specs, m)?)?;
+    m.add_function(wrap_pyfunction!(models, m)?)?;
+    m.add_function(wrap_pyfunction!(measurement_specs, m)?)?;
+    m.add_function(wrap_pyfunction!(methods, m)?)?;
+    m.add_function(wrap_pyfunction!(trajectory_columns, m)?)?;
     m.add_function(wrap_pyfunction!(check_param, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_points, m)?)?;

@@ -34,7 +34,7 @@ pub struct Crossing {
 /// `eval(s)` gives the guards at any time inside the step (from the dense output). The first
 /// sample is the step's start, where the mode is assumed valid: a guard that is already below
 /// zero there is treated as just crossing (the event is placed at once).
-pub fn first_crossing<F: FnMut(f64) -> Guards>(
+pub fn first_sampled_crossing<F: FnMut(f64) -> Guards>(
     times: &[f64],
     samples: &[Guards],
     mut eval: F,
@@ -176,14 +176,17 @@ mod tests {
         let f = |s: f64| guards1((s - 0.5).powi(2) - 1e-10, 2.0 * (s - 0.5));
         let times = [0.0, 1.0];
         let samples = [f(0.0), f(1.0)];
-        let c = first_crossing(&times, &samples, f).expect("graze found");
+        let c = first_sampled_crossing(&times, &samples, f).expect("graze found");
         assert!((c.t - (0.5 - 1e-5)).abs() < 1e-15, "{}", c.t);
     }
 
     #[test]
     fn tangency_without_crossing_is_not_an_event() {
         let f = |s: f64| guards1((s - 0.5).powi(2), 2.0 * (s - 0.5));
-        assert_eq!(first_crossing(&[0.0, 1.0], &[f(0.0), f(1.0)], f), None);
+        assert_eq!(
+            first_sampled_crossing(&[0.0, 1.0], &[f(0.0), f(1.0)], f),
+            None
+        );
     }
 
     #[test]
@@ -195,7 +198,7 @@ mod tests {
             g.push(0.3 - s, -1.0);
             g
         };
-        let c = first_crossing(&[0.0, 0.5, 1.0], &[f(0.0), f(0.5), f(1.0)], f).unwrap();
+        let c = first_sampled_crossing(&[0.0, 0.5, 1.0], &[f(0.0), f(0.5), f(1.0)], f).unwrap();
         assert_eq!(c.guard, 2);
         assert!((c.t - 0.3).abs() < 1e-15);
     }

@@ -1,13 +1,15 @@
-//! The paper's two-mass vibro-impact robot: equation (8) of Korendiy (2018), read as the model
-//! notes say.
+//! The two-mass vibro-impact robots: the paper's, equation (8) of Korendiy (2018) read as the
+//! model notes say (`paper`), and the same robot with a second restricting spring behind the
+//! body (`two-sided`).
 //!
 //! # Equations
 //!
-//! With `u = x1 − x2`, `w = ẋ1 − ẋ2`, `gap = ratio·Δ` and the restricting spring engaged for
-//! `u ≥ gap`:
+//! With `u = x1 − x2`, `w = ẋ1 − ẋ2`, `gap = ratio·Δ`, the front restricting spring engaged
+//! for `u ≥ gap` and, for `two-sided`, the rear one for `u ≤ −gap2` with `gap2 = ratio2·Δ2`:
 //!
 //! ```text
-//!   Fs = c·u + μ·w + [engaged]·(c1·(u − gap) + μ1·w)          spring + damper force
+//!   Fs = c·u + μ·w + [front]·(c1·(u − gap) + μ1·w)
+//!                  + [rear]·(c2·(u + gap2) + μ2·w)            spring + damper force
 //!   Fe = F·sin(ω·t + ξ)                                       drive
 //!   m·ẍ1 =  Fe − Fs + T12                                     inner body
 //!   M·ẍ2 = −Fe + Fs − T12 + T2                                platform
@@ -22,9 +24,11 @@
 //! relative velocity and its derivative is written as an exact zero — a stuck platform does not
 //! creep. The last three components are quadratures of the drive's work `∫Fe·w dt`, the friction
 //! loss `∫(b12·|w| + b2·|v2|) dt` (friction is constant while sliding) and the viscous loss
-//! `∫(μ + [engaged]μ1)·w² dt`, for the energy balance.
+//! `∫(μ + [front]μ1 + [rear]μ2)·w² dt`, for the energy balance.
 //!
-//! A mode is (ground contact, body contact, restricting spring). Solving the equations of motion
+//! A mode is (ground contact, body contact, stop: open, front or rear engaged). With
+//! `gap + gap2 > 0` the stops never hold together, and from either one the body returns to
+//! open before it can reach the other. Solving the equations of motion
 //! with the stuck contacts' holding forces as unknowns gives, in closed form:
 //!
 //! | ground | body  | holding forces                                         | accelerations |
@@ -42,22 +46,33 @@
 //! | 1, 2  | platform stuck   | b2 ∓ T2 (holding force at bound) |
 //! | 3     | body slides      | s12·w                            |
 //! | 4, 5  | body stuck       | b12 ∓ T12                        |
-//! | 6     | always           | gap − u (open) or u − gap (engaged) |
+//! | 6     | front or open    | gap − u (open) or u − gap (front engaged) |
+//! | 7     | rear or open     | u + gap2 (open) or −gap2 − u (rear engaged); `two-sided` only |
+//!
+//! Every mode is linear with constant coefficients, so every segment has a closed form
+//! ([`segment`]); the rear stop is the front one mirrored, with its own stiffness, damping
+//! and threshold. A rear stop with `c2 = μ2 = 0` exerts no force: it has no guard at all, so
+//! that `two-sided` with `c2 = 0` is `paper` to the bit.
 //!
 //! At a guard the contacts at rest are re-decided together by the exact Coulomb solver
-//! ([`crate::friction::solve`]): stick while the holding force is within the bound, else slide
+//! ([`vibrobot_hybrid::friction::solve`]): stick while the holding force is within the bound, else slide
 //! in the direction of the net force.
 
-pub mod closed_form;
+pub mod segment;
+pub mod table;
 
 use std::cell::Cell;
 use std::fmt;
 
-use crate::analytic::Equation;
-use crate::friction::{self, Contact};
-use crate::model::{Energy, Guards, HybridModel, MobileRobot};
-use crate::params::Params;
-use crate::schedule::Span;
+use crate::error::{ParamError, SimError};
+use crate::params::{ParamSpec, Params};
+use crate::robot::{Column, ColumnKind, Energy, MobileRobot, Robot, RobotModel};
+use crate::run::schedule::Leg;
+use crate::run::{RunOutput, RunRequest, Watch};
+pub use table::Mechanics;
+use vibrobot_hybrid::friction::{self, Contact};
+use vibrobot_hybrid::model::{Guards, HybridModel};
+use vibrobot_hybrid::oscillator::Equation;
 
 /// State component: relative displacement `u = x1 − x2`, m.
 pub const U: usize = 0;
@@ -84,8 +99,38 @@ pub const G_GROUND_STICK: [usize; 2] = [1, 2];
 pub const G_BODY_SLIP: usize = 3;
 /// Guard indices: the stuck body's holding force reaches −b12 / +b12.
 pub const G_BODY_STICK: [usize; 2] = [4, 5];
-/// Guard index: the restricting spring engages or releases.
+/// Guard index: the (front) restricting spring engages or releases.
 pub const G_SPRING: usize = 6;
+/// Guard index: the rear restricting spring engages or releases (`two-sided` only).
+pub const G_REAR: usize = 7;
+
+/// Which restricting spring holds the body, if any.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Stop {
+    /// Neither: the body is between the stops.
+    Open,
+    /// The front restricting spring (`u ≥ gap`).
+    Front,
+    /// The rear restricting spring (`u ≤ −gap2`).
+    Rear,
+}
+
+impl Stop {
+    /// Index of per-stop tables: 0 open, 1 front, 2 rear.
+    #[inline]
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// Word in mode codes: `open`, `engaged` (the front stop, as in the paper), `rear`.
+    pub fn label(self) -> &'static str {
+        match self {
+            Stop::Open => "open",
+            Stop::Front => "engaged",
+            Stop::Rear => "rear",
+        }
+    }
+}
 
 /// Discrete mode of the two-mass robot.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -94,8 +139,8 @@ pub struct Mode {
     pub ground: Contact,
     /// Body–platform contact.
     pub body: Contact,
-    /// Whether the restricting spring is engaged (`u ≥ gap`).
-    pub engaged: bool,
+    /// The stop that holds the body, if any.
+    pub stop: Stop,
 }
 
 impl fmt::Display for Mode {
@@ -105,7 +150,7 @@ impl fmt::Display for Mode {
             "ground {}, body {}, stop {}",
             self.ground.label(),
             self.body.label(),
-            if self.engaged { "engaged" } else { "open" }
+            self.stop.label()
         )
     }
 }
@@ -117,7 +162,7 @@ impl Mode {
             "{}/{}/{}",
             self.ground.label(),
             self.body.label(),
-            if self.engaged { "engaged" } else { "open" }
+            self.stop.label()
         )
     }
 }
@@ -138,8 +183,12 @@ pub struct Forces {
 /// The two-mass robot with its parameters and derived constants.
 #[derive(Clone, Debug)]
 pub struct TwoMass {
-    p: Params,
+    p: Mechanics,
     gap: f64,
+    /// Threshold of the rear stop, `ratio2·Δ2` (it engages at `u ≤ −gap2`), m.
+    gap2: f64,
+    /// Whether there is a rear stop (a spring or a damper behind the body).
+    rear: bool,
     /// Friction bound body–platform, N.
     b12: f64,
     /// Friction bound platform–ground, N.
@@ -151,15 +200,15 @@ pub struct TwoMass {
     inv_total: f64,
     kappa: f64,
     reduced_mass: f64,
-    /// Largest step with the restricting spring open / engaged, s.
-    h_max: [f64; 2],
+    /// Largest step with the stops open / the front engaged / the rear engaged, s.
+    h_max: [f64; 3],
     /// A drive whose amplitude or frequency changes (a ramp of a schedule), instead of
     /// `F·sin(ωt + ξ)`; such a model has no closed-form segments.
-    ramp: Option<Span>,
-    /// The relative motion's equation while the body slides, by spring state (open, engaged)
-    /// and platform state (stuck, sliding), built once for all closed-form segments (`None`
-    /// where it has no closed form); see [`closed_form`].
-    equations: [[Option<Equation>; 2]; 2],
+    ramp: Option<Leg>,
+    /// The relative motion's equation while the body slides, by stop ([`Stop::index`]) and
+    /// platform state (stuck, sliding), built once for all closed-form segments (`None`
+    /// where it has no closed form); see [`segment`].
+    equations: [[Option<Equation>; 2]; 3],
     /// `(t, sin θ(t), cos θ(t))` of the drive's phase `θ = ω·t + ξ` at the last instant asked
     /// for; see [`TwoMass::phase`]. (A `Cell`: a model serves one run at a time, on one
     /// thread; parallel runs build their own.)
@@ -167,8 +216,13 @@ pub struct TwoMass {
 }
 
 impl TwoMass {
-    /// Build the model from validated parameters.
-    pub fn new(p: &Params) -> Self {
+    /// Build the model from validated parameters of `paper` or `two-sided`.
+    pub fn from_params(p: &Params) -> Self {
+        TwoMass::new(&Mechanics::from_params(p))
+    }
+
+    /// Build the model from validated values.
+    pub fn new(p: &Mechanics) -> Self {
         let gap = p.gap();
         let inv_m = 1.0 / p.m;
         let inv_big_m = 1.0 / p.big_m;
@@ -188,6 +242,8 @@ impl TwoMass {
         let mut model = TwoMass {
             p: *p,
             gap,
+            gap2: p.gap2(),
+            rear: p.has_rear_stop(),
             b12: p.f2 * p.m * p.g,
             b2: p.f1 * (p.big_m + p.m) * p.g,
             inv_m,
@@ -195,35 +251,35 @@ impl TwoMass {
             inv_total: 1.0 / (p.m + p.big_m),
             kappa: p.m / (p.m + p.big_m),
             reduced_mass: p.m * p.big_m / (p.m + p.big_m),
-            h_max: [h_max(p.c), h_max(p.c + p.c1)],
+            h_max: [h_max(p.c), h_max(p.c + p.c1), h_max(p.c + p.c2)],
             ramp: None,
-            equations: [[None; 2]; 2],
+            equations: [[None; 2]; 3],
             phase_memo: Cell::new((f64::NAN, f64::NAN, f64::NAN)),
         };
-        for engaged in [false, true] {
+        for stop in [Stop::Open, Stop::Front, Stop::Rear] {
             for ground_slides in [false, true] {
-                model.equations[usize::from(engaged)][usize::from(ground_slides)] =
-                    model.relative_equation(engaged, ground_slides);
+                model.equations[stop.index()][usize::from(ground_slides)] =
+                    model.relative_equation(stop, ground_slides);
             }
         }
         model
     }
 
-    /// The model driven over one span of a schedule: a constant span is the plain model with
-    /// the span's `F`, `ω` and the phase carried in `ξ` (closed-form segments); a changing one
+    /// The model driven over one leg of a drive: a constant leg is the plain model with
+    /// the leg's `F`, `ω` and the phase carried in `ξ` (closed-form segments); a changing one
     /// drives with the span itself, its step bounds and error scales set by the span's largest
     /// amplitude and frequency.
-    pub fn driven(p: &Params, span: &Span) -> Self {
+    pub fn for_leg(p: &Mechanics, span: &Leg) -> Self {
         let (f, w) = (span.force, span.omega);
         if span.is_constant() {
-            return TwoMass::new(&Params {
+            return TwoMass::new(&Mechanics {
                 force: f.0,
                 omega: w.0,
                 xi: span.theta0 - w.0 * span.t0,
                 ..*p
             });
         }
-        let largest = Params {
+        let largest = Mechanics {
             force: f.0.max(f.1),
             omega: w.0.max(w.1),
             ..*p
@@ -235,7 +291,7 @@ impl TwoMass {
     }
 
     /// The parameters.
-    pub fn params(&self) -> &Params {
+    pub fn params(&self) -> &Mechanics {
         &self.p
     }
 
@@ -271,7 +327,7 @@ impl TwoMass {
         if t_memo.to_bits() == t.to_bits() {
             return (s, c);
         }
-        let (s, c) = crate::trig::sin_cos(self.p.omega * t + self.p.xi);
+        let (s, c) = vibrobot_hybrid::trig::sin_cos(self.p.omega * t + self.p.xi);
         self.phase_memo.set((t, s, c));
         (s, c)
     }
@@ -299,24 +355,39 @@ impl TwoMass {
         }
     }
 
-    /// Spring stiffness and damping in force: `(k, d)` with `Fs = k-part + d·w`.
+    /// Spring and damper force `Fs` with the body at `u`, `w` and `stop` holding it.
     #[inline]
-    fn spring_force(&self, u: f64, w: f64, engaged: bool) -> f64 {
+    fn spring_force(&self, u: f64, w: f64, stop: Stop) -> f64 {
         let p = &self.p;
-        let mut fs = p.c * u + p.mu * w;
-        if engaged {
-            fs += p.c1 * (u - self.gap) + p.mu1 * w;
+        let fs = p.c * u + p.mu * w;
+        match stop {
+            Stop::Open => fs,
+            Stop::Front => fs + (p.c1 * (u - self.gap) + p.mu1 * w),
+            Stop::Rear => fs + (p.c2 * (u + self.gap2) + p.mu2 * w),
         }
-        fs
     }
 
+    /// Stiffness and damping of the relative motion with `stop` holding the body: `(k, d)`.
     #[inline]
-    fn stiffness_damping(&self, engaged: bool) -> (f64, f64) {
+    fn stiffness_damping(&self, stop: Stop) -> (f64, f64) {
         let p = &self.p;
-        if engaged {
-            (p.c + p.c1, p.mu + p.mu1)
+        match stop {
+            Stop::Open => (p.c, p.mu),
+            Stop::Front => (p.c + p.c1, p.mu + p.mu1),
+            Stop::Rear => (p.c + p.c2, p.mu + p.mu2),
+        }
+    }
+
+    /// The stop that holds a body at `u` (the state at the start of a run, or a step of
+    /// time-stepping).
+    #[inline]
+    fn stop_at(&self, u: f64) -> Stop {
+        if u >= self.gap {
+            Stop::Front
+        } else if self.rear && u <= -self.gap2 {
+            Stop::Rear
         } else {
-            (p.c, p.mu)
+            Stop::Open
         }
     }
 
@@ -324,7 +395,7 @@ impl TwoMass {
     #[inline]
     pub fn forces(&self, t: f64, x: &[f64; DIM], mode: Mode) -> Forces {
         let (fe, _) = self.excitation(t);
-        let fs = self.spring_force(x[U], x[W], mode.engaged);
+        let fs = self.spring_force(x[U], x[W], mode.stop);
         let (t12, t2) = self.friction(fe, fs, mode);
         Forces {
             drive: fe,
@@ -350,7 +421,7 @@ impl TwoMass {
     /// the spring state; sliding contacts keep the sign of their velocity. `must_break[k]`
     /// forces contact k (0 body, 1 ground) out of sticking because its holding force has just
     /// reached the bound; the other contact is then re-decided against the new sliding force.
-    fn settle(&self, t: f64, x: &[f64; DIM], engaged: bool, must_break: [bool; 2]) -> Mode {
+    fn settle(&self, t: f64, x: &[f64; DIM], stop: Stop, must_break: [bool; 2]) -> Mode {
         let vel = [x[W], x[V2]];
         let mut free = [vel[0] == 0.0, vel[1] == 0.0];
         let mut state = [Contact::slip(vel[0]), Contact::slip(vel[1])];
@@ -360,11 +431,11 @@ impl TwoMass {
             return Mode {
                 body: state[0],
                 ground: state[1],
-                engaged,
+                stop,
             };
         }
         let (fe, _) = self.excitation(t);
-        let fs = self.spring_force(x[U], x[W], engaged);
+        let fs = self.spring_force(x[U], x[W], stop);
         let (im, ibm) = (self.inv_m, self.inv_big_m);
         // y = (ẇ, ẍ2) = W·(T12, T2) + y_free.
         let w = [[im + ibm, -ibm], [-ibm, ibm]];
@@ -394,7 +465,7 @@ impl TwoMass {
         Mode {
             body: state[0],
             ground: state[1],
-            engaged,
+            stop,
         }
     }
 }
@@ -432,7 +503,7 @@ impl HybridModel<DIM> for TwoMass {
     fn rhs(&self, t: f64, x: &[f64; DIM], mode: Mode, dx: &mut [f64; DIM]) {
         let (fe, _) = self.excitation(t);
         let (u, w, v2) = (x[U], x[W], x[V2]);
-        let fs = self.spring_force(u, w, mode.engaged);
+        let fs = self.spring_force(u, w, mode.stop);
         let (t12, t2) = self.friction(fe, fs, mode);
         let (dw, dv2) = match (mode.ground, mode.body) {
             (Contact::Stick, Contact::Stick) => (0.0, 0.0),
@@ -444,7 +515,7 @@ impl HybridModel<DIM> for TwoMass {
                 (a1 - a2, a2)
             }
         };
-        let (_, damping) = self.stiffness_damping(mode.engaged);
+        let (_, damping) = self.stiffness_damping(mode.stop);
         dx[U] = w;
         dx[W] = dw;
         dx[X2] = v2;
@@ -458,8 +529,8 @@ impl HybridModel<DIM> for TwoMass {
     fn guards(&self, t: f64, x: &[f64; DIM], dx: &[f64; DIM], mode: Mode, out: &mut Guards) {
         const OFF: f64 = f64::INFINITY;
         let (fe, dfe) = self.excitation(t);
-        let fs = self.spring_force(x[U], x[W], mode.engaged);
-        let (stiff, damp) = self.stiffness_damping(mode.engaged);
+        let fs = self.spring_force(x[U], x[W], mode.stop);
+        let (stiff, damp) = self.stiffness_damping(mode.stop);
         let dfs = stiff * x[W] + damp * dx[W];
         let (t12, t2) = self.friction(fe, fs, mode);
         out.len = 0;
@@ -497,28 +568,38 @@ impl HybridModel<DIM> for TwoMass {
                 out.push(OFF, 0.0);
             }
         }
-        // Restricting spring (guard 6).
-        if mode.engaged {
-            out.push(x[U] - self.gap, dx[U]);
-        } else {
-            out.push(self.gap - x[U], -dx[U]);
+        // Front restricting spring (guard 6) and, where there is one, the rear (guard 7).
+        match mode.stop {
+            Stop::Open => out.push(self.gap - x[U], -dx[U]),
+            Stop::Front => out.push(x[U] - self.gap, dx[U]),
+            Stop::Rear => out.push(OFF, 0.0),
+        }
+        if self.rear {
+            match mode.stop {
+                Stop::Open => out.push(x[U] + self.gap2, dx[U]),
+                Stop::Rear => out.push(-self.gap2 - x[U], -dx[U]),
+                Stop::Front => out.push(OFF, 0.0),
+            }
         }
     }
 
     fn initial_mode(&self, t: f64, x: &mut [f64; DIM]) -> Mode {
-        self.settle(t, x, x[U] >= self.gap, [false, false])
+        self.settle(t, x, self.stop_at(x[U]), [false, false])
     }
 
     fn transition(&self, t: f64, x: &mut [f64; DIM], mode: Mode, guard: usize) -> Mode {
-        let mut engaged = mode.engaged;
+        let mut stop = mode.stop;
         let mut must_break = [false, false];
         match guard {
             G_GROUND_SLIP => x[V2] = 0.0,
             1 | 2 => must_break[1] = true,
             G_BODY_SLIP => x[W] = 0.0,
             4 | 5 => must_break[0] = true,
-            G_SPRING => engaged = !engaged,
-            _ => unreachable!("two-mass model has 7 guards"),
+            G_SPRING if stop == Stop::Open => stop = Stop::Front,
+            G_SPRING => stop = Stop::Open,
+            G_REAR if stop == Stop::Open => stop = Stop::Rear,
+            G_REAR => stop = Stop::Open,
+            _ => unreachable!("the two-mass model has 8 guards"),
         }
         // Sliding contacts keep their direction; a contact that was stuck stays at rest and is
         // re-decided (the spring's damping force may jump at engagement).
@@ -528,11 +609,11 @@ impl HybridModel<DIM> for TwoMass {
         if mode.ground == Contact::Stick {
             x[V2] = 0.0;
         }
-        self.settle(t, x, engaged, must_break)
+        self.settle(t, x, stop, must_break)
     }
 
     fn max_step(&self, mode: Mode) -> f64 {
-        self.h_max[usize::from(mode.engaged)]
+        self.h_max[mode.stop.index()]
     }
 
     fn abs_scale(&self) -> [f64; DIM] {
@@ -564,15 +645,20 @@ impl MobileRobot<DIM> for TwoMass {
         mode.ground == Contact::Stick
     }
     fn stop_engaged(&self, mode: Mode) -> bool {
-        mode.engaged
+        mode.stop != Stop::Open
     }
     fn energy(&self, _t: f64, x: &[f64; DIM]) -> Energy {
         let p = &self.p;
         let v1 = x[V2] + x[W];
         let over = (x[U] - self.gap).max(0.0);
+        let mut elastic = 0.5 * p.c * x[U] * x[U] + 0.5 * p.c1 * over * over;
+        if self.rear {
+            let under = (x[U] + self.gap2).min(0.0);
+            elastic += 0.5 * p.c2 * under * under;
+        }
         Energy {
             kinetic: 0.5 * p.m * v1 * v1 + 0.5 * p.big_m * x[V2] * x[V2],
-            elastic: 0.5 * p.c * x[U] * x[U] + 0.5 * p.c1 * over * over,
+            elastic,
             drive_work: x[WORK],
             friction_loss: x[FRICTION_LOSS],
             damping_loss: x[DAMPING_LOSS],
@@ -583,7 +669,7 @@ impl MobileRobot<DIM> for TwoMass {
     }
 }
 
-impl crate::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMass {
+impl vibrobot_hybrid::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMass {
     fn split(&self, x: &[f64; DIM]) -> ([f64; 2], [f64; 2]) {
         ([x[U], x[X2]], [x[W], x[V2]])
     }
@@ -602,7 +688,7 @@ impl crate::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMass {
         // Virtual work F1·δx1 + F2·δx2 with x1 = x2 + u: Q_u = F1 = Fe − Fs; Q_x2 = F1 + F2 = 0
         // (drive and springs are internal forces).
         let (fe, _) = self.excitation(t);
-        [fe - self.spring_force(q[0], v[0], q[0] >= self.gap), 0.0]
+        [fe - self.spring_force(q[0], v[0], self.stop_at(q[0])), 0.0]
     }
     fn friction_bounds(&self) -> [f64; 2] {
         [self.b12, self.b2]
@@ -617,7 +703,7 @@ impl crate::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMass {
         x: &mut [f64; DIM],
     ) {
         let (fe, _) = self.excitation(t_m);
-        let (_, damping) = self.stiffness_damping(q_m[0] >= self.gap);
+        let (_, damping) = self.stiffness_damping(self.stop_at(q_m[0]));
         x[WORK] += h * fe * v_m[0];
         x[FRICTION_LOSS] -= h * friction_power;
         x[DAMPING_LOSS] += h * damping * v_m[0] * v_m[0];
@@ -626,8 +712,143 @@ impl crate::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMass {
         Mode {
             body: contacts[0],
             ground: contacts[1],
-            engaged: q[0] >= self.gap,
+            stop: self.stop_at(q[0]),
         }
+    }
+}
+
+/// The columns of a two-mass robot's trajectory (`trajectory.csv`, Python's arrays).
+pub static COLUMNS: [Column; 12] = [
+    Column {
+        name: "t",
+        meaning: "time",
+        unit: "s",
+        kind: ColumnKind::Time,
+    },
+    Column::value("x1", "body position", "m"),
+    Column::value("v1", "body velocity", "m/s"),
+    Column::value("x2", "platform position", "m"),
+    Column::value("v2", "platform velocity", "m/s"),
+    Column::value("u", "body position relative to the platform, x1 - x2", "m"),
+    Column {
+        name: "mode",
+        meaning: "contacts ground/body and the stop: stick, slip+ or slip-; open, engaged or rear",
+        unit: "-",
+        kind: ColumnKind::Mode,
+    },
+    Column {
+        name: "event",
+        meaning: "1 where the row is a mode switch",
+        unit: "-",
+        kind: ColumnKind::Event,
+    },
+    Column::value("drive_force", "drive force Fe on the body", "N"),
+    Column::value(
+        "spring_force",
+        "spring and damper force Fs on the body",
+        "N",
+    ),
+    Column::value(
+        "body_friction",
+        "friction T12 on the body from the platform",
+        "N",
+    ),
+    Column::value(
+        "ground_friction",
+        "friction T2 on the platform from the ground",
+        "N",
+    ),
+];
+
+impl RobotModel<DIM, 2> for TwoMass {
+    fn driven(p: &Params, leg: &Leg) -> Self {
+        TwoMass::for_leg(&Mechanics::from_params(p), leg)
+    }
+
+    fn initial_state(&self) -> [f64; DIM] {
+        TwoMass::initial_state(self)
+    }
+
+    fn mode_code(&self, mode: Mode) -> String {
+        mode.code()
+    }
+
+    fn row(&self, t: f64, x: &[f64; DIM], mode: Mode, out: &mut Vec<f64>) {
+        let f = self.forces(t, x, mode);
+        out.extend([
+            x[X2] + x[U],
+            x[V2] + x[W],
+            x[X2],
+            x[V2],
+            x[U],
+            f.drive,
+            f.spring,
+            f.body_friction,
+            f.ground_friction,
+        ]);
+    }
+}
+
+/// A two-mass robot of the library: the model [`TwoMass`] with one of the two tables.
+pub struct TwoMassRobot {
+    name: &'static str,
+    summary: &'static str,
+    table: &'static [ParamSpec],
+}
+
+/// `paper`: the robot of equation (8), one restricting spring in front of the body.
+pub static PAPER: TwoMassRobot = TwoMassRobot {
+    name: "paper",
+    summary: "the paper's two-mass robot, equation (8): one restricting spring in front of \
+              the body (Korendiy 2018)",
+    table: &table::PAPER_TABLE,
+};
+
+/// `two-sided`: the paper's robot with a second restricting spring behind the body.
+pub static TWO_SIDED: TwoMassRobot = TwoMassRobot {
+    name: "two-sided",
+    summary: "the paper's robot with a second restricting spring behind the body \
+              (delta2, ratio2, c2, mu2), which limits the stroke on both sides",
+    table: &table::TWO_SIDED_TABLE,
+};
+
+impl Robot for TwoMassRobot {
+    fn name(&self) -> &'static str {
+        self.name
+    }
+
+    fn summary(&self) -> &'static str {
+        self.summary
+    }
+
+    fn table(&self) -> &'static [ParamSpec] {
+        self.table
+    }
+
+    fn check(&self, p: &Params) -> Result<(), ParamError> {
+        Mechanics::from_params(p).check_resolution()
+    }
+
+    fn total_weight(&self, p: &Params) -> f64 {
+        let p = Mechanics::from_params(p);
+        (p.m + p.big_m) * p.g
+    }
+
+    fn start_position(&self, p: &Params) -> f64 {
+        Mechanics::from_params(p).x2_0
+    }
+
+    fn columns(&self) -> &'static [Column] {
+        &COLUMNS
+    }
+
+    fn run(
+        &self,
+        request: &RunRequest,
+        legs: &[Leg],
+        watch: Option<&mut dyn Watch>,
+    ) -> Result<RunOutput, SimError> {
+        crate::run::pipeline::<DIM, 2, TwoMass>(request, legs, watch)
     }
 }
 
@@ -643,7 +864,7 @@ mod tests {
     fn closed_form_holding_forces_agree_with_the_coulomb_solver() {
         // The table in the module doc against the generic solver, at states where each pattern
         // is the consistent one.
-        let p = Params::default();
+        let p = Mechanics::default();
         let model = TwoMass::new(&p);
         for (t, x) in [
             (0.001, state(0.0, 0.0, 0.0)),
@@ -678,12 +899,12 @@ mod tests {
     #[test]
     fn at_rest_with_small_drive_everything_sticks() {
         // Fe(1e-5 s) = 100·sin(3e-4) = 0.03 N < b12 = 0.417 N: both contacts hold.
-        let model = TwoMass::new(&Params::default());
+        let model = TwoMass::new(&Mechanics::default());
         let mut x = state(0.0, 0.0, 0.0);
         let mode = model.initial_mode(1e-5, &mut x);
         assert_eq!(
-            (mode.ground, mode.body, mode.engaged),
-            (Contact::Stick, Contact::Stick, false)
+            (mode.ground, mode.body, mode.stop),
+            (Contact::Stick, Contact::Stick, Stop::Open)
         );
         let mut dx = [1.0; DIM];
         model.rhs(1e-5, &x, mode, &mut dx);
@@ -694,7 +915,7 @@ mod tests {
     fn breakaway_follows_the_net_force() {
         // At t = π/(2ω) the drive is +100 N: the body breaks away forwards, and the platform
         // (holding force Fe − b12 ≈ 99.6 N > b2 ≈ 9.59 N) backwards.
-        let p = Params::default();
+        let p = Mechanics::default();
         let model = TwoMass::new(&p);
         let mut x = state(0.0, 0.0, 0.0);
         let mode = model.initial_mode(std::f64::consts::FRAC_PI_2 / p.omega, &mut x);

@@ -8,25 +8,21 @@
 //! parameters' `F` and `ω`; after the last one its values are held to `t_end`. The phase is
 //! kept continuous, `θ(t) = ξ + ∫₀ᵗ ω dt`, and the drive is `F(t)·sin θ(t)`.
 //!
-//! A run with a schedule is a chain of runs, one per [`Span`] of the drive (a time interval in
-//! which `F` and `ω` are constant or linear), each a two-mass model built for its span
-//! ([`TwoMass::driven`]): a constant span is the plain model with `ξ` shifted to carry the
-//! phase, so it keeps the closed-form segments; a ramp has no closed form (a chirp) and is
-//! integrated numerically. At a span's end the state carries over, the contacts at rest are
+//! A run is a chain of runs, one per [`Leg`] of the drive (a time interval in which `F` and
+//! `ω` are constant or linear), each of the robot's model built for its leg
+//! ([`crate::robot::RobotModel::driven`], in the one pipeline [`crate::run::pipeline`]): a
+//! constant leg is the plain model with `ξ` shifted to carry the phase, so it keeps the
+//! closed-form segments; a ramp has no closed form (a chirp) and is integrated numerically. A
+//! run without a schedule is one constant leg. At a leg's end the state carries over, the contacts at rest are
 //! re-decided for the new drive (a step in `F` may break a contact loose), and observers see
 //! one run with an event ([`DRIVE_CHANGE`]) at each change. Adjacent stages with the same
-//! constant drive are one span, so a schedule that never changes the drive gives the plain
+//! constant drive are one leg, so a schedule that never changes the drive gives the plain
 //! run, bit for bit.
 
 use thiserror::Error;
 
-use crate::analysis::{steady_window, Measure, Summary};
-use crate::error::{ParamError, SimError};
-use crate::integrate::RunStats;
-use crate::model::two_mass::{Mode, TwoMass, DIM};
-use crate::observe::{Event, Flow, Observer, Piece};
-use crate::params::{self, Params};
-use crate::simulate::{Method, RunOptions};
+use crate::error::ParamError;
+use crate::params::Params;
 
 /// `Event::guard` of a change of the drive (not a guard of the model).
 pub const DRIVE_CHANGE: usize = usize::MAX - 1;
@@ -87,7 +83,7 @@ pub struct Schedule {
 
 /// The drive over `[t0, t1]`: amplitude and frequency linear in time, phase continuous.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Span {
+pub struct Leg {
     /// Start, s.
     pub t0: f64,
     /// End, s.
@@ -100,7 +96,19 @@ pub struct Span {
     pub theta0: f64,
 }
 
-impl Span {
+impl Leg {
+    /// The parameters' own drive over the whole run, `F·sin(ω·t + ξ)` from 0 to `t_end`.
+    pub fn constant(p: &Params) -> Leg {
+        let (f, w) = (p.drive("F"), p.drive("omega"));
+        Leg {
+            t0: 0.0,
+            t1: p.t_end(),
+            force: (f, f),
+            omega: (w, w),
+            theta0: p.drive("xi"),
+        }
+    }
+
     /// Whether amplitude and frequency are constant.
     pub fn is_constant(&self) -> bool {
         self.force.0 == self.force.1 && self.omega.0 == self.omega.1
@@ -145,7 +153,7 @@ impl Span {
         (f * s, df * s + f * w * c)
     }
 
-    /// The time in the span at which the phase is `theta` (the phase only grows), if any.
+    /// The time in the leg at which the phase is `theta` (the phase only grows), if any.
     pub fn time_at_phase(&self, theta: f64) -> Option<f64> {
         let d = theta - self.theta0;
         if d < 0.0 || theta > self.phase_at(self.t1) {
@@ -179,17 +187,10 @@ impl Schedule {
             previous = s.until;
             for (key, value) in [("F", s.force), ("omega", s.omega)] {
                 if let Some(v) = value {
-                    let spec = params::spec(key).expect("drive parameter");
-                    if !spec.domain.contains(v) {
-                        return Err(ScheduleError::Value {
-                            stage,
-                            source: ParamError::OutOfDomain {
-                                key: spec.key,
-                                value: v,
-                                expected: spec.domain.describe(),
-                            },
-                        });
-                    }
+                    // The drive's keys have the same domains in every robot.
+                    let (_, spec) = Params::default().spec(key).expect("drive parameter");
+                    spec.check(v)
+                        .map_err(|source| ScheduleError::Value { stage, source })?;
                 }
             }
         }
@@ -201,31 +202,31 @@ impl Schedule {
         &self.stages
     }
 
-    /// The drive of a run of `p` (from 0 to `p.t_end`) as spans, adjacent constant spans with
+    /// The drive of a run of `p` (from 0 to `p.t_end()`) as legs, adjacent constant legs with
     /// the same values merged.
-    pub fn spans(&self, p: &Params) -> Vec<Span> {
-        let mut spans: Vec<Span> = Vec::new();
-        let (mut t, mut f, mut w, mut theta) = (0.0, p.force, p.omega, p.xi);
+    pub fn legs(&self, p: &Params) -> Vec<Leg> {
+        let mut legs: Vec<Leg> = Vec::new();
+        let (mut t, mut f, mut w, mut theta) = (0.0, p.drive("F"), p.drive("omega"), p.drive("xi"));
         let ends = self
             .stages
             .iter()
             .map(Some)
             .chain(std::iter::once(None::<&Stage>));
         for stage in ends {
-            if t >= p.t_end {
+            if t >= p.t_end() {
                 break;
             }
             let (until, f1, w1, change) = match stage {
                 Some(s) => (
-                    s.until.min(p.t_end),
+                    s.until.min(p.t_end()),
                     s.force.unwrap_or(f),
                     s.omega.unwrap_or(w),
                     s.change,
                 ),
-                None => (p.t_end, f, w, Change::Hold),
+                None => (p.t_end(), f, w, Change::Hold),
             };
-            let mut span = match change {
-                Change::Hold => Span {
+            let mut leg = match change {
+                Change::Hold => Leg {
                     t0: t,
                     t1: until,
                     force: (f1, f1),
@@ -235,7 +236,7 @@ impl Schedule {
                 Change::Ramp => {
                     // A ramp cut short by t_end ends where it has got to.
                     let s = (until - t) / (stage.expect("a ramp is a stage").until - t);
-                    Span {
+                    Leg {
                         t0: t,
                         t1: until,
                         force: (f, f + s * (f1 - f)),
@@ -244,36 +245,36 @@ impl Schedule {
                     }
                 }
             };
-            if let Some(last) = spans.last_mut() {
+            if let Some(last) = legs.last_mut() {
                 if last.is_constant()
-                    && span.is_constant()
-                    && (last.force.1, last.omega.1) == (span.force.0, span.omega.0)
+                    && leg.is_constant()
+                    && (last.force.1, last.omega.1) == (leg.force.0, leg.omega.0)
                 {
-                    last.t1 = span.t1;
-                    span = *last;
-                    spans.pop();
+                    last.t1 = leg.t1;
+                    leg = *last;
+                    legs.pop();
                 }
             }
-            (t, f, w, theta) = (span.t1, span.force.1, span.omega.1, span.phase_at(span.t1));
-            spans.push(span);
+            (t, f, w, theta) = (leg.t1, leg.force.1, leg.omega.1, leg.phase_at(leg.t1));
+            legs.push(leg);
         }
-        spans
+        legs
     }
 }
 
-/// The start of every drive cycle in `[0, t_end]` of a run driven by `spans`: the times at
+/// The start of every drive cycle in `[0, t_end]` of a run driven by `legs`: the times at
 /// which the phase is `ξ + 2πk`.
-pub fn cycle_starts(spans: &[Span]) -> Vec<f64> {
-    let Some(first) = spans.first() else {
+pub fn cycle_starts(legs: &[Leg]) -> Vec<f64> {
+    let Some(first) = legs.first() else {
         return Vec::new();
     };
     let xi = first.theta0;
     let mut out = vec![first.t0];
     let mut k = 1u64;
-    for span in spans {
+    for leg in legs {
         loop {
             let theta = xi + std::f64::consts::TAU * k as f64;
-            match span.time_at_phase(theta) {
+            match leg.time_at_phase(theta) {
                 Some(t) => {
                     out.push(t);
                     k += 1;
@@ -285,103 +286,55 @@ pub fn cycle_starts(spans: &[Span]) -> Vec<f64> {
     out
 }
 
-/// Passes one run of a chain to the observer of the whole chain: the first run's start as the
-/// start, every later run's start as a [`DRIVE_CHANGE`] event, and no finish (the chain
-/// finishes once).
-struct Link<'a, O> {
-    inner: &'a mut O,
-    previous: Option<Mode>,
-}
-
-impl<O: Observer<DIM, Mode>> Observer<DIM, Mode> for Link<'_, O> {
-    fn start(&mut self, t: f64, x: &[f64; DIM], mode: Mode) -> Flow {
-        match self.previous {
-            None => self.inner.start(t, x, mode),
-            Some(from) => self.inner.event(&Event {
-                t,
-                x: *x,
-                from,
-                to: mode,
-                guard: DRIVE_CHANGE,
-            }),
-        }
-    }
-    fn piece<P: Piece<DIM>>(&mut self, mode: Mode, piece: &P) -> Flow {
-        self.inner.piece(mode, piece)
-    }
-    fn event(&mut self, event: &Event<DIM, Mode>) -> Flow {
-        self.inner.event(event)
-    }
-}
-
-/// The shortest drive period over `spans` (that of the fastest frequency reached), s.
-pub fn shortest_period(spans: &[Span]) -> f64 {
-    let fastest = spans
+/// The shortest drive period over `legs` (that of the fastest frequency reached), s.
+pub fn shortest_period(legs: &[Leg]) -> f64 {
+    let fastest = legs
         .iter()
         .map(|s| s.omega.0.max(s.omega.1))
         .fold(0.0, f64::max);
     std::f64::consts::TAU / fastest
 }
 
-/// Simulate the robot with `params`, its drive following `schedule`, measuring the run and
-/// reporting it to `observer`. The steady speed is measured over whole periods of the drive's
-/// frequency at `t_end`.
-pub fn simulate_schedule<O: Observer<DIM, Mode>>(
-    params: &Params,
-    schedule: &Schedule,
-    options: &RunOptions,
-    observer: &mut O,
-) -> Result<(Summary, RunStats), SimError> {
-    // In the order of `simulate`: the options before the clock's resolution.
-    params.validate_fields()?;
-    let spans = schedule.spans(params);
-    let last = spans.last().expect("t_end > 0 gives a span");
-    let at_end = Params {
-        omega: last.omega_at(params.t_end),
-        ..*params
-    };
-    options.validate(&at_end)?;
-    params.check_resolution()?;
-    let (window_start, periods) =
-        steady_window(0.0, params.t_end, at_end.period(), options.steady_periods)
-            .expect("validated");
-    let models: Vec<TwoMass> = spans.iter().map(|s| TwoMass::driven(params, s)).collect();
-    let mut measure = Measure::new(&models[0], window_start, periods);
-    let mut both = (&mut measure, observer);
-    let mut x = models[0].initial_state();
-    let mut total = RunStats::default();
-    let mut mode = None;
-    for (span, model) in spans.iter().zip(&models) {
-        let mut link = Link {
-            inner: &mut both,
-            previous: mode,
-        };
-        let (stats, x_end, m) = match options.method {
-            Method::EventDriven(ed) => ed.run_closed_form(model, span.t0, x, span.t1, &mut link)?,
-            Method::TimeStep(mj) => mj.run(model, span.t0, x, span.t1, &mut link)?,
-        };
-        total.steps += stats.steps;
-        total.rejected += stats.rejected;
-        total.closed_form_evals += stats.closed_form_evals;
-        total.events += stats.events + u64::from(mode.is_some());
-        total.t_end = stats.t_end;
-        total.stopped = stats.stopped;
-        x = x_end;
-        mode = Some(m);
-        if stats.stopped {
-            break;
-        }
-    }
-    total.segments = total.events + 1;
-    both.finish(total.t_end, &x, mode.expect("one span at least"));
-    Ok((measure.summary().expect("finish was called"), total))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::record::Recorder;
-    use crate::simulate::simulate_with_stats;
+    use crate::run::record::Trajectory;
+    use crate::run::{run, Method, RunOptions, RunOutput, RunRequest};
+    use vibrobot_hybrid::integrate::RunStats;
+
+    /// A run of `p` driven by `schedule` (none: the plain drive), recording every `spacing`.
+    fn drive(
+        p: &Params,
+        schedule: Option<&Schedule>,
+        o: &RunOptions,
+        spacing: Option<f64>,
+    ) -> RunOutput {
+        let request = RunRequest {
+            schedule,
+            record: spacing,
+            ..RunRequest::new(*p, *o)
+        };
+        run(&request, None).unwrap()
+    }
+
+    fn simulate_schedule(
+        p: &Params,
+        schedule: &Schedule,
+        o: &RunOptions,
+        spacing: Option<f64>,
+    ) -> (crate::Summary, RunStats, Option<Trajectory>) {
+        let out = drive(p, Some(schedule), o, spacing);
+        (out.summary, out.stats, out.trajectory)
+    }
+
+    /// The x2 of the rows of `trajectory` that pass `keep`.
+    fn x2_where(trajectory: &Trajectory, keep: impl Fn(usize) -> bool) -> Vec<f64> {
+        let x2 = trajectory.column("x2").unwrap();
+        (0..trajectory.len())
+            .filter(|&i| keep(i))
+            .map(|i| x2[i])
+            .collect()
+    }
 
     fn hold(until: f64, force: Option<f64>, omega: Option<f64>) -> Stage {
         Stage {
@@ -396,8 +349,8 @@ mod tests {
     fn a_schedule_that_never_changes_the_drive_is_the_plain_run_bit_for_bit() {
         let p = Params::default();
         let o = RunOptions::default();
-        let mut plain = Recorder::new(1e-3);
-        let (s_plain, st_plain) = simulate_with_stats(&p, &o, &mut plain).unwrap();
+        let plain = drive(&p, None, &o, Some(1e-3));
+        let (s_plain, st_plain) = (plain.summary, plain.stats);
         // One stage with the parameters' values, and three stages that restate them.
         for stages in [
             vec![hold(10.0, Some(100.0), Some(30.0))],
@@ -408,12 +361,11 @@ mod tests {
             ],
         ] {
             let schedule = Schedule::new(stages).unwrap();
-            assert_eq!(schedule.spans(&p).len(), 1);
-            let mut rec = Recorder::new(1e-3);
-            let (s, st) = simulate_schedule(&p, &schedule, &o, &mut rec).unwrap();
+            assert_eq!(schedule.legs(&p).len(), 1);
+            let (s, st, rows) = simulate_schedule(&p, &schedule, &o, Some(1e-3));
             assert_eq!(s, s_plain);
             assert_eq!(st, st_plain);
-            assert_eq!(rec.rows, plain.rows);
+            assert_eq!(rows, plain.trajectory);
         }
     }
 
@@ -421,26 +373,23 @@ mod tests {
     fn stepping_omega_up_then_down_changes_the_speed_and_back() {
         // F = 100 N, damped main spring (μ = 3 N·s/m); ω = 30 rad/s for 3 s, 50 rad/s for
         // 3 s, 30 rad/s again for 3 s.
-        let p = Params {
-            t_end: 9.0,
-            mu: 3.0,
-            ..Params::default()
-        };
+        let p = Params::default()
+            .with_values(&[("t_end", 9.0), ("mu", 3.0)])
+            .unwrap();
         let schedule = Schedule::new(vec![
             hold(3.0, None, Some(30.0)),
             hold(6.0, None, Some(50.0)),
             hold(9.0, None, Some(30.0)),
         ])
         .unwrap();
-        let mut rec = Recorder::new(1e-3);
-        let (s, st) = simulate_schedule(&p, &schedule, &RunOptions::default(), &mut rec).unwrap();
+        let (s, st, rec) = simulate_schedule(&p, &schedule, &RunOptions::default(), Some(1e-3));
+        let rec = rec.unwrap();
         assert!(s.energy_residual.abs() < 1e-9, "{}", s.energy_residual);
         // The recorded trajectory holds the state at both changes (event rows).
         let x2_at = |t: f64| {
-            rec.rows
-                .iter()
-                .find(|r| r.event && r.t == t)
-                .map(|r| r.x[crate::model::two_mass::X2])
+            x2_where(&rec, |i| rec.events[i] && rec.t[i] == t)
+                .first()
+                .copied()
                 .unwrap_or_else(|| panic!("no event row at {t}"))
         };
         let (a, b) = (x2_at(3.0), x2_at(6.0));
@@ -449,26 +398,23 @@ mod tests {
         // ~0.1 m/s and the step down brings it back.
         assert!(v[1] - v[0] > 0.08 && v[1] - v[2] > 0.08, "{v:?}");
         assert!((v[2] - v[0]).abs() < 0.02, "{v:?}");
-        let changes = rec.rows.iter().filter(|r| r.event).count() as u64;
+        let changes = rec.events.iter().filter(|&&e| e).count() as u64;
         assert_eq!(changes, st.events);
         // The same three pieces one after another by hand: the middle one is the plain model
         // at 50 rad/s with the phase carried over.
-        let spans = schedule.spans(&p);
-        assert_eq!(spans.len(), 3);
-        assert_eq!(spans[1].theta0, 30.0 * 3.0);
-        assert_eq!(spans[2].theta0, spans[1].phase_at(6.0));
+        let legs = schedule.legs(&p);
+        assert_eq!(legs.len(), 3);
+        assert_eq!(legs[1].theta0, 30.0 * 3.0);
+        assert_eq!(legs[2].theta0, legs[1].phase_at(6.0));
     }
 
     #[test]
     fn ramps_keep_the_phase_continuous_and_the_energy_balanced() {
         // Accelerate: ω from 20 to 50 rad/s and F from 50 to 150 N over 2 s, then hold; the
         // chirp has no closed form and is integrated numerically.
-        let p = Params {
-            t_end: 3.0,
-            force: 50.0,
-            omega: 20.0,
-            ..Params::default()
-        };
+        let p = Params::default()
+            .with_values(&[("t_end", 3.0), ("F", 50.0), ("omega", 20.0)])
+            .unwrap();
         let schedule = Schedule::new(vec![Stage {
             until: 2.0,
             force: Some(150.0),
@@ -476,18 +422,18 @@ mod tests {
             change: Change::Ramp,
         }])
         .unwrap();
-        let spans = schedule.spans(&p);
-        assert_eq!(spans.len(), 2);
-        let ramp = spans[0];
+        let legs = schedule.legs(&p);
+        assert_eq!(legs.len(), 2);
+        let ramp = legs[0];
         assert!(!ramp.is_constant());
         // θ(2) = 20·2 + ½·15·2² = 70 rad.
         assert!((ramp.phase_at(2.0) - 70.0).abs() < 1e-12);
-        assert_eq!(spans[1].theta0, ramp.phase_at(2.0));
+        assert_eq!(legs[1].theta0, ramp.phase_at(2.0));
         assert!((ramp.omega_at(1.0) - 35.0).abs() < 1e-12);
         assert!((ramp.force_at(1.0) - 100.0).abs() < 1e-12);
         // The drive is continuous across the change.
         let (before, _) = ramp.drive(2.0);
-        let (after, _) = spans[1].drive(2.0);
+        let (after, _) = legs[1].drive(2.0);
         assert!((before - after).abs() < 1e-9, "{before} {after}");
         // The drive's rate is the derivative of the drive.
         let h = 1e-6;
@@ -497,15 +443,15 @@ mod tests {
             (rate - fd).abs() < 1e-5 * rate.abs().max(1.0),
             "{rate} {fd}"
         );
-        let (s, _) = simulate_schedule(&p, &schedule, &RunOptions::default(), &mut ()).unwrap();
+        let (s, _, _) = simulate_schedule(&p, &schedule, &RunOptions::default(), None);
         assert!(s.energy_residual.abs() < 1e-7, "{}", s.energy_residual);
         // Every cycle start is at a whole turn of the phase.
-        let starts = cycle_starts(&spans);
+        let starts = cycle_starts(&legs);
         // θ(3) = 70 + 50 = 120 rad: 19 whole turns after the start.
         assert_eq!(starts.len(), 20);
         for (k, t) in starts.iter().enumerate() {
-            let span = spans.iter().find(|s| s.t0 <= *t && *t <= s.t1).unwrap();
-            let theta = span.phase_at(*t);
+            let leg = legs.iter().find(|s| s.t0 <= *t && *t <= s.t1).unwrap();
+            let theta = leg.phase_at(*t);
             assert!(
                 (theta - std::f64::consts::TAU * k as f64).abs() < 1e-9,
                 "{k}: {theta}"
@@ -515,15 +461,13 @@ mod tests {
 
     #[test]
     fn a_stepped_schedule_agrees_across_methods() {
-        // Closed-form spans against numeric segments only (rtol 1e-12), and Moreau–Jean
+        // Closed-form legs against numeric segments only (rtol 1e-12), and Moreau–Jean
         // time-stepping (first order: within 2 % at dt = 1e-5 s), on F stepping 100 → 200 N
         // and ω 30 → 40 rad/s at 1 s, damped (μ = 1 N·s/m).
-        use crate::integrate::{EventDriven, MoreauJean};
-        let p = Params {
-            t_end: 2.0,
-            mu: 1.0,
-            ..Params::default()
-        };
+        use vibrobot_hybrid::integrate::{EventDriven, MoreauJean};
+        let p = Params::default()
+            .with_values(&[("t_end", 2.0), ("mu", 1.0)])
+            .unwrap();
         let schedule = Schedule::new(vec![
             hold(1.0, None, None),
             hold(2.0, Some(200.0), Some(40.0)),
@@ -534,7 +478,7 @@ mod tests {
                 method,
                 steady_periods: None,
             };
-            simulate_schedule(&p, &schedule, &o, &mut ()).unwrap().0
+            simulate_schedule(&p, &schedule, &o, None).0
         };
         let closed = run(Method::default());
         let numeric = run(Method::EventDriven(EventDriven {
@@ -560,23 +504,14 @@ mod tests {
     fn stopping_the_drive_stops_the_robot() {
         // After F drops to 0 at 2 s the damped body (μ = 2 N·s/m) stops pushing the platform,
         // which sticks for good (measured: last motion at 2.80 s).
-        let p = Params {
-            t_end: 4.0,
-            force: 300.0,
-            omega: 50.0,
-            mu: 2.0,
-            ..Params::default()
-        };
+        let p = Params::default()
+            .with_values(&[("t_end", 4.0), ("F", 300.0), ("omega", 50.0), ("mu", 2.0)])
+            .unwrap();
         let schedule =
             Schedule::new(vec![hold(2.0, None, None), hold(4.0, Some(0.0), None)]).unwrap();
-        let mut rec = Recorder::new(1e-3);
-        simulate_schedule(&p, &schedule, &RunOptions::default(), &mut rec).unwrap();
-        let late: Vec<f64> = rec
-            .rows
-            .iter()
-            .filter(|r| r.t > 3.5)
-            .map(|r| r.x[crate::model::two_mass::X2])
-            .collect();
+        let (_, _, rec) = simulate_schedule(&p, &schedule, &RunOptions::default(), Some(1e-3));
+        let rec = rec.unwrap();
+        let late = x2_where(&rec, |i| rec.t[i] > 3.5);
         assert!(
             late.windows(2).all(|w| w[0] == w[1]),
             "the platform still moves"

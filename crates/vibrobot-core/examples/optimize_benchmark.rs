@@ -1,16 +1,16 @@
-//! The optimiser against a grid sweep on the same box: maximise the steady speed over
+//! The optimizer against a grid sweep on the same box: maximise the steady speed over
 //! (F, ω) ∈ [0, 300] N × [1, 120] rad/s with max_rel_disp ≤ 0.1 m (the paper's input data
 //! otherwise, 5 s runs).
 //!
-//! `cargo run --release -p vibrobot-core --example optimise_benchmark -- [--grid N] [--budget N] [--seeds K]`
+//! `cargo run --release -p vibrobot-core --example optimize_benchmark -- [--grid N] [--budget N] [--seeds K]`
 //!
-//! Prints the best point of an N × N grid (default 200 × 200) and of the optimiser (default
+//! Prints the best point of an N × N grid (default 200 × 200) and of the optimizer (default
 //! budget 1000, seed 1), with the simulations and the wall time of each (one thread), then, with
 //! `--seeds K`, how many of the seeds 1..=K reach the grid's best.
 
 use std::time::Instant;
 
-use vibrobot_core::optimise::{Objective, Problem, Range, Settings};
+use vibrobot_core::study::optimize::{Objective, Problem, Range, Settings};
 use vibrobot_core::{simulate, Params, RunOptions};
 
 fn main() {
@@ -39,12 +39,8 @@ fn main() {
         for j in 0..n {
             let force = f_lo + (f_hi - f_lo) * i as f64 / (n - 1) as f64;
             let omega = w_lo + (w_hi - w_lo) * j as f64 / (n - 1) as f64;
-            let p = Params {
-                force,
-                omega,
-                ..base
-            };
-            if let Ok(s) = simulate(&p, &options, &mut ()) {
+            let p = base.with_values(&[("F", force), ("omega", omega)]).unwrap();
+            if let Ok(s) = simulate(&p, &options) {
                 if s.max_rel_disp <= stroke && s.steady_speed > grid_best.0 {
                     grid_best = (s.steady_speed, force, omega);
                 }
@@ -85,7 +81,7 @@ fn main() {
         grid_best.2
     );
     println!(
-        "optimiser {sims} simulations, {opt_seconds:.3} s (seed 1): steady_speed {:.6} m/s at F = {:.4} N, omega = {:.4} rad/s, feasible {}",
+        "optimizer {sims} simulations, {opt_seconds:.3} s (seed 1): steady_speed {:.6} m/s at F = {:.4} N, omega = {:.4} rad/s, feasible {}",
         best.assessment.objective,
         best.x[0],
         best.x[1],

@@ -1,11 +1,12 @@
-//! Closed-form segments of the two-mass robot.
+//! Closed-form segments of the two-mass robots.
 //!
 //! In every mode the equations are linear with constant coefficients:
 //!
-//! * body sliding: `u'' + (d/m_e)·u' + (k/m_e)·u = (F/m_e)·sin θ + (c1·gap·[engaged] + T12)/m_e
+//! * body sliding: `u'' + (d/m_e)·u' + (k/m_e)·u = (F/m_e)·sin θ + (P + T12)/m_e
 //!   − [platform sliding]·T2/M`, with `m_e = m` while the platform sticks and the reduced mass
-//!   `m_e = mM/(m + M)` while it slides, `k = c (+ c1)`, `d = μ (+ μ1)` — an
-//!   [`Oscillator`];
+//!   `m_e = mM/(m + M)` while it slides; `k = c`, `d = μ`, `P = 0` with the stops open,
+//!   `k = c + c1`, `d = μ + μ1`, `P = c1·gap` with the front one engaged, and
+//!   `k = c + c2`, `d = μ + μ2`, `P = −c2·gap2` with the rear one — an [`Oscillator`];
 //! * body stuck: `u` frozen, `w = 0`;
 //! * platform sliding: momentum `(m + M)·v2' + m·w' = T2` integrates to
 //!   `v2 = v2₀ + a·τ − κ·(w − w0)`, `x2 = x2₀ + v2₀·τ + a·τ²/2 − κ·(u − u0 − w0·τ)` with
@@ -18,10 +19,10 @@
 
 use std::cell::Cell;
 
-use super::{Mode, TwoMass, DAMPING_LOSS, DIM, FRICTION_LOSS, U, V2, W, WORK, X2};
-use crate::analytic::{Equation, Oscillator, ORDERS};
-use crate::friction::Contact;
-use crate::model::{ClosedForm, ClosedSegment, GuardBounds, HighBounds};
+use super::{Mode, Stop, TwoMass, DAMPING_LOSS, DIM, FRICTION_LOSS, U, V2, W, WORK, X2};
+use vibrobot_hybrid::friction::Contact;
+use vibrobot_hybrid::model::{ClosedForm, ClosedSegment, GuardBounds, HighBounds};
+use vibrobot_hybrid::oscillator::{Equation, Oscillator, ORDERS};
 
 /// One mode interval of the two-mass robot in closed form.
 #[derive(Clone, Debug)]
@@ -45,6 +46,9 @@ pub struct Segment {
     b12: f64,
     b2: f64,
     gap: f64,
+    gap2: f64,
+    /// Whether the model has a rear stop (its guard has a lane while the stops are open).
+    rear: bool,
     damping: f64,
     /// Mass of the relative motion's equation (the drive's work is `m_e ×` the oscillator's
     /// forcing work per unit mass).
@@ -60,13 +64,14 @@ pub struct Segment {
     lanes: usize,
 }
 
-/// The most guards of a mode: both contacts stuck (two each) and the stop.
-const MAX_LANES: usize = 5;
+/// The most guards of a mode: both contacts stuck (two each) and both stops open.
+const MAX_LANES: usize = 6;
 
-/// The lanes of `mode`'s guards: the platform's from lane 0, the body's from the returned
-/// `body` lane, the stop's at the returned `spring` lane; `([ids], count)`.
-fn lanes_of(mode: Mode) -> ([usize; MAX_LANES], usize) {
-    use super::{G_BODY_SLIP, G_BODY_STICK, G_GROUND_SLIP, G_GROUND_STICK, G_SPRING};
+/// The lanes of `mode`'s guards: the platform's from lane 0, the body's next, then the
+/// stops': the front one's unless the rear holds the body, the rear one's where the model
+/// has one and the front does not hold the body; `([ids], count)`.
+fn lanes_of(mode: Mode, rear: bool) -> ([usize; MAX_LANES], usize) {
+    use super::{G_BODY_SLIP, G_BODY_STICK, G_GROUND_SLIP, G_GROUND_STICK, G_REAR, G_SPRING};
     let mut ids = [0; MAX_LANES];
     let mut n = 0;
     let mut push = |id: usize| {
@@ -81,7 +86,12 @@ fn lanes_of(mode: Mode) -> ([usize; MAX_LANES], usize) {
         Contact::Stick => G_BODY_STICK.into_iter().for_each(&mut push),
         _ => push(G_BODY_SLIP),
     }
-    push(G_SPRING);
+    if mode.stop != Stop::Rear {
+        push(G_SPRING);
+    }
+    if rear && mode.stop != Stop::Front {
+        push(G_REAR);
+    }
     (ids, n)
 }
 
@@ -112,7 +122,7 @@ impl Default for Segment {
             mode: Mode {
                 ground: Contact::Stick,
                 body: Contact::Stick,
-                engaged: false,
+                stop: Stop::Open,
             },
             osc: Oscillator::default(),
             accel: 0.0,
@@ -125,6 +135,8 @@ impl Default for Segment {
             b12: 0.0,
             b2: 0.0,
             gap: 0.0,
+            gap2: 0.0,
+            rear: false,
             damping: 0.0,
             m_e: 0.0,
             last: Cell::new(Last::NONE),
@@ -148,9 +160,9 @@ impl TwoMass {
 
     /// The sliding body's relative motion `u'' + (d/m_e)·u' + (k/m_e)·u = (F/m_e)·sin θ + …`
     /// (see the module doc), or `None` where it has no closed form.
-    pub(super) fn relative_equation(&self, engaged: bool, ground_slides: bool) -> Option<Equation> {
+    pub(super) fn relative_equation(&self, stop: Stop, ground_slides: bool) -> Option<Equation> {
         let p = &self.p;
-        let (stiff, damping) = self.stiffness_damping(engaged);
+        let (stiff, damping) = self.stiffness_damping(stop);
         let m_e = self.relative_mass(ground_slides);
         Equation::new(
             damping / (2.0 * m_e),
@@ -170,7 +182,7 @@ impl ClosedForm<DIM> for TwoMass {
             return false;
         }
         let p = &self.p;
-        let (_, damping) = self.stiffness_damping(mode.engaged);
+        let (_, damping) = self.stiffness_damping(mode.stop);
         let ground_slides = mode.ground != Contact::Stick;
         let t2 = -self.b2 * mode.ground.sign();
         let t12 = -self.b12 * mode.body.sign();
@@ -179,12 +191,15 @@ impl ClosedForm<DIM> for TwoMass {
         match mode.body {
             Contact::Stick => seg.osc.set_frozen(x0[U], p.omega, phase, t0),
             _ => {
-                let Some(eq) =
-                    &self.equations[usize::from(mode.engaged)][usize::from(ground_slides)]
+                let Some(eq) = &self.equations[mode.stop.index()][usize::from(ground_slides)]
                 else {
                     return false;
                 };
-                let preload = if mode.engaged { p.c1 * self.gap } else { 0.0 };
+                let preload = match mode.stop {
+                    Stop::Open => 0.0,
+                    Stop::Front => p.c1 * self.gap,
+                    Stop::Rear => -(p.c2 * self.gap2),
+                };
                 let b = (preload + t12) / m_e
                     - if ground_slides {
                         t2 * self.inv_big_m
@@ -204,7 +219,7 @@ impl ClosedForm<DIM> for TwoMass {
             0.0
         };
         seg.kappa = kappa;
-        seg.hold0 = self.spring_force(x0[U], 0.0, mode.engaged) + kappa * t2;
+        seg.hold0 = self.spring_force(x0[U], 0.0, mode.stop) + kappa * t2;
         if mode.body == Contact::Stick {
             seg.body_clear = body_guards_clear(self.b12, seg.hold0, p.force);
         }
@@ -214,10 +229,12 @@ impl ClosedForm<DIM> for TwoMass {
         seg.b12 = self.b12;
         seg.b2 = self.b2;
         seg.gap = self.gap;
+        seg.gap2 = self.gap2;
+        seg.rear = self.rear;
         seg.damping = damping;
         seg.m_e = m_e;
         seg.last.set(Last::NONE);
-        (seg.ids, seg.lanes) = lanes_of(mode);
+        (seg.ids, seg.lanes) = lanes_of(mode, self.rear);
         true
     }
 
@@ -379,7 +396,10 @@ impl ClosedSegment<DIM> for Segment {
                 body + 1
             }
         };
-        set(spring, b(7), b(8));
+        let stops = self.lanes - spring;
+        for lane in spring..spring + stops {
+            set(lane, b(7), b(8));
+        }
     }
 
     fn guard_ids(&self) -> &[usize] {
@@ -469,21 +489,36 @@ impl ClosedSegment<DIM> for Segment {
                 body + 1
             }
         };
-        if self.mode.engaged {
-            out.set(spring, d[0] - self.gap, d[1], d[2], env[2], env[3]);
-            out.set_d3(spring, d[3]);
-        } else {
-            out.set(spring, self.gap - d[0], -d[1], -d[2], env[2], env[3]);
-            out.set_d3(spring, -d[3]);
+        // The stops' lanes ([`lanes_of`]): `±(u − threshold)`, whose derivatives are `u`'s.
+        let mut stop_lane = |lane: usize, sign: f64, threshold: f64| {
+            out.set(
+                lane,
+                sign * (d[0] - threshold),
+                sign * d[1],
+                sign * d[2],
+                env[2],
+                env[3],
+            );
+            out.set_d3(lane, sign * d[3]);
+        };
+        match self.mode.stop {
+            Stop::Open => {
+                stop_lane(spring, -1.0, self.gap);
+                if self.rear {
+                    stop_lane(spring + 1, 1.0, -self.gap2);
+                }
+            }
+            Stop::Front => stop_lane(spring, 1.0, self.gap),
+            Stop::Rear => stop_lane(spring, -1.0, -self.gap2),
         }
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use super::super::Mechanics;
     use super::*;
-    use crate::model::{Guards, HighBounds, HybridModel};
-    use crate::params::Params;
+    use vibrobot_hybrid::model::{Guards, HighBounds, HybridModel};
 
     /// With the spring preloaded, `hold0 = c·u0 = 0.2 N`, and `F = 0.3 N`, the stuck body's
     /// guard `b12 + T12` never falls below `b12 + 0.2 − 0.3 = 0.317 N` and is reported clear;
@@ -491,14 +526,14 @@ mod tests {
     #[test]
     fn a_clear_lane_hides_only_a_guard_that_stays_positive() {
         use super::super::G_BODY_STICK;
-        let model = TwoMass::new(&Params {
+        let model = TwoMass::new(&Mechanics {
             force: 0.3,
-            ..Params::default()
+            ..Mechanics::default()
         });
         let mode = Mode {
             ground: Contact::Stick,
             body: Contact::Stick,
-            engaged: false,
+            stop: Stop::Open,
         };
         let x0 = [0.002, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
         let mut seg = Segment::default();
@@ -550,17 +585,17 @@ mod tests {
         // Taylor polynomial around the last guard evaluation against the closed form, at
         // offsets up to the 1e-4/rate reach, and none beyond it.
         for (mu, mu1) in [(0.0, 0.0), (0.3, 0.1)] {
-            let model = TwoMass::new(&Params {
+            let model = TwoMass::new(&Mechanics {
                 mu,
                 mu1,
-                ..Params::default()
+                ..Mechanics::default()
             });
             for ground in [Contact::Stick, Contact::SlipPos] {
-                for engaged in [false, true] {
+                for stop in [Stop::Open, Stop::Front, Stop::Rear] {
                     let mode = Mode {
                         ground,
                         body: Contact::SlipNeg,
-                        engaged,
+                        stop,
                     };
                     let x0 = [
                         0.03,
@@ -594,22 +629,34 @@ mod tests {
 
     #[test]
     fn closed_form_agrees_with_the_vector_field_and_guards() {
-        let p = Params {
+        // The paper's robot (front stop only) and a two-sided one with a softer, damped rear
+        // stop: every mode of each.
+        let paper = Mechanics {
             mu: 0.3,
             mu1: 0.1,
-            ..Params::default()
+            ..Mechanics::default()
         };
-        let model = TwoMass::new(&p);
+        let two_sided = Mechanics {
+            c2: 2000.0,
+            mu2: 0.2,
+            ..paper
+        };
+        for (p, stops) in [
+            (paper, &[Stop::Open, Stop::Front][..]),
+            (two_sided, &[Stop::Open, Stop::Front, Stop::Rear][..]),
+        ] {
+            closed_form_agrees_in_every_mode(&p, stops);
+        }
+    }
+
+    fn closed_form_agrees_in_every_mode(p: &Mechanics, stops: &[Stop]) {
+        let model = TwoMass::new(p);
         let grounds = [Contact::Stick, Contact::SlipPos, Contact::SlipNeg];
         let bodies = grounds;
         for ground in grounds {
             for body in bodies {
-                for engaged in [false, true] {
-                    let mode = Mode {
-                        ground,
-                        body,
-                        engaged,
-                    };
+                for &stop in stops {
+                    let mode = Mode { ground, body, stop };
                     let mut x0 = [0.02, 0.4, 0.1, -0.3, 1.0, 2.0, 3.0];
                     if body == Contact::Stick {
                         x0[W] = 0.0;

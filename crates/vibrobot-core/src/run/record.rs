@@ -1,7 +1,9 @@
-//! Recording a trajectory for plots and tables.
+//! Recording a trajectory for plots and tables: samples of the state while the run goes
+//! ([`Recorder`]), turned into the robot's columns ([`Trajectory`]) by the run pipeline.
 
 use crate::error::{Num, ParamError};
-use crate::observe::{Event, Flow, Observer, Piece};
+use crate::robot::{Column, ColumnKind};
+use vibrobot_hybrid::observe::{Event, Flow, Observer, Piece};
 
 /// The most evenly spaced samples a recording takes: ten million rows (about a gigabyte with
 /// the columns a front end makes of them). Every mode switch adds a row besides.
@@ -119,6 +121,118 @@ impl<const N: usize, Mo: Copy> Observer<N, Mo> for Recorder<N, Mo> {
                 mode,
                 event: false,
             });
+        }
+    }
+}
+
+/// A recorded trajectory in its robot's columns ([`crate::robot::Robot::columns`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    /// The columns, in the order of `trajectory.csv`.
+    pub columns: &'static [Column],
+    /// Time of each row, s.
+    pub t: Vec<f64>,
+    /// The [`ColumnKind::Value`] columns, one vector each, in the order of `columns`.
+    pub values: Vec<Vec<f64>>,
+    /// Each row's mode, an index into `mode_codes`.
+    pub modes: Vec<u32>,
+    /// The distinct mode codes, in order of first appearance.
+    pub mode_codes: Vec<String>,
+    /// Whether each row is a mode switch.
+    pub events: Vec<bool>,
+}
+
+impl Trajectory {
+    /// An empty trajectory with these columns.
+    pub fn new(columns: &'static [Column]) -> Self {
+        let n = columns
+            .iter()
+            .filter(|c| c.kind == ColumnKind::Value)
+            .count();
+        Trajectory {
+            columns,
+            t: Vec::new(),
+            values: vec![Vec::new(); n],
+            modes: Vec::new(),
+            mode_codes: Vec::new(),
+            events: Vec::new(),
+        }
+    }
+
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    /// Whether there is no row.
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+
+    /// Append a row: its time, values (in the order of the value columns), mode code and
+    /// whether it is a mode switch.
+    pub fn push(&mut self, t: f64, values: &[f64], mode: String, event: bool) {
+        debug_assert_eq!(values.len(), self.values.len());
+        self.t.push(t);
+        for (column, &v) in self.values.iter_mut().zip(values) {
+            column.push(v);
+        }
+        let index = match self.mode_codes.iter().position(|c| *c == mode) {
+            Some(i) => i,
+            None => {
+                self.mode_codes.push(mode);
+                self.mode_codes.len() - 1
+            }
+        };
+        self.modes.push(index as u32);
+        self.events.push(event);
+    }
+
+    /// The values of the column `name` (`t` or a value column).
+    pub fn column(&self, name: &str) -> Option<&[f64]> {
+        if name == "t" {
+            return Some(&self.t);
+        }
+        self.columns
+            .iter()
+            .filter(|c| c.kind == ColumnKind::Value)
+            .position(|c| c.name == name)
+            .map(|i| self.values[i].as_slice())
+    }
+
+    /// The mode code of row `i`.
+    pub fn mode(&self, i: usize) -> &str {
+        &self.mode_codes[self.modes[i] as usize]
+    }
+
+    /// The CSV header: the column names joined by commas.
+    pub fn header(&self) -> String {
+        self.columns
+            .iter()
+            .map(|c| c.name)
+            .collect::<Vec<_>>()
+            .join(",")
+    }
+
+    /// Row `i` as CSV fields, in the order of the columns (numbers as the shortest text that
+    /// reads back to the same value).
+    pub fn csv_row(&self, i: usize, out: &mut String) {
+        use std::fmt::Write as _;
+        out.clear();
+        let mut value = 0;
+        for (k, c) in self.columns.iter().enumerate() {
+            if k > 0 {
+                out.push(',');
+            }
+            let _ = match c.kind {
+                ColumnKind::Time => write!(out, "{}", self.t[i]),
+                ColumnKind::Value => {
+                    value += 1;
+                    write!(out, "{}", self.values[value - 1][i])
+                }
+                ColumnKind::Mode => write!(out, "{}", self.mode(i)),
+                ColumnKind::Event => write!(out, "{}", u8::from(self.events[i])),
+            };
         }
     }
 }

@@ -1,7 +1,7 @@
 //! Integrators of hybrid models: event-driven (the reference) and Moreau–Jean time-stepping
 //! (the independent cross-check).
 
-pub mod closed_form;
+pub mod certified;
 pub mod dop853;
 pub mod event_driven;
 pub mod moreau_jean;

@@ -23,9 +23,9 @@
 use thiserror::Error;
 
 use crate::error::{Num, ParamError, SimError};
-use crate::optimise::Range;
 use crate::params::Params;
-use crate::simulate::{simulate, RunOptions};
+use crate::run::{simulate, RunOptions};
+use crate::study::optimize::Range;
 
 /// Why a target speed cannot be reached.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -135,7 +135,8 @@ pub fn check_inputs(
         .validate(&grid.params(base, 0))
         .map_err(ControlError::LowestFrequency)?;
     // F and ω do not change the clock's resolution: the base decides it for the whole map.
-    base.check_resolution()
+    base.robot()
+        .check(base)
         .map_err(|e| ControlError::Sim(SimError::Param(e)))?;
     check_target(target, tolerance)
 }
@@ -152,13 +153,11 @@ pub struct Axis {
 }
 
 impl Axis {
-    /// Value number `i`, `lo + i·(hi − lo)/(points − 1)` (the last one exactly `hi`).
+    /// Value number `i`, by the rule of every evenly spaced axis
+    /// ([`crate::study::sweep::evenly_spaced`]): the runs of a map are those of `sweep` over
+    /// the same range.
     pub fn value(&self, i: usize) -> f64 {
-        if i + 1 == self.points {
-            self.hi
-        } else {
-            self.lo + i as f64 * (self.hi - self.lo) / (self.points - 1) as f64
-        }
+        crate::study::sweep::evenly_spaced(self.lo, self.hi, self.points as u64, i as u64)
     }
 }
 
@@ -275,11 +274,13 @@ impl Grid {
     /// The parameters of point `index`: `base` with its `F` and `ω`.
     pub fn params(&self, base: &Params, index: usize) -> Params {
         let (force, omega) = self.point(index);
-        Params {
-            force,
-            omega,
-            ..*base
-        }
+        Grid::drive_params(base, force, omega)
+    }
+
+    /// `base` driven with `F = force` and `ω = omega`.
+    pub fn drive_params(base: &Params, force: f64, omega: f64) -> Params {
+        let p = base.with("F", force).and_then(|p| p.with("omega", omega));
+        p.expect("every robot has the drive's keys")
     }
 }
 
@@ -301,7 +302,7 @@ impl MapPoint {
 
     /// Simulate one point.
     pub fn run(params: &Params, options: &RunOptions) -> MapPoint {
-        match simulate(params, options, &mut ()) {
+        match simulate(params, options) {
             Ok(s) => MapPoint {
                 speed: s.steady_speed,
                 power: s.drive_work / s.t_end,
@@ -398,7 +399,7 @@ fn fnv1a(values: impl IntoIterator<Item = u64>) -> u64 {
 
 /// Version of the map's definition; part of the key, so that caches of an older definition
 /// are not read.
-const MAP_VERSION: u64 = 1;
+const MAP_VERSION: u64 = 2;
 
 impl SpeedMap {
     /// Compute the map, one run after another.
@@ -427,9 +428,10 @@ impl SpeedMap {
     /// and `ω`, the grid, the steady-speed window and the method.
     pub fn key(base: &Params, grid: &Grid, options: &RunOptions) -> u64 {
         let mut values = vec![MAP_VERSION];
-        for spec in crate::params::PARAMS {
+        values.extend(base.robot().name().bytes().map(u64::from));
+        for (spec, v) in base.iter() {
             if spec.key != "F" && spec.key != "omega" {
-                values.push(base.get(spec.key).expect("key from table").to_bits());
+                values.push(v.to_bits());
             }
         }
         for axis in [grid.force, grid.omega] {
@@ -564,12 +566,8 @@ impl SpeedMap {
         let mut simulations = 0;
         let mut run = |force: f64, omega: f64| -> Result<MapPoint, ControlError> {
             simulations += 1;
-            let p = Params {
-                force,
-                omega,
-                ..*base
-            };
-            let s = simulate(&p, options, &mut ())?;
+            let p = Grid::drive_params(base, force, omega);
+            let s = simulate(&p, options)?;
             Ok(MapPoint {
                 speed: s.steady_speed,
                 power: s.drive_work / s.t_end,
@@ -728,10 +726,7 @@ mod tests {
 
     #[test]
     fn a_base_too_stiff_for_the_clock_is_refused_before_the_map() {
-        let base = Params {
-            c1: 1e30,
-            ..Params::default()
-        };
+        let base = Params::default().with_values(&[("c1", 1e30)]).unwrap();
         let grid = Grid::of_ranges(&[], 5).unwrap();
         let e = check_inputs(&base, &grid, &RunOptions::default(), 0.02, 0.05).unwrap_err();
         assert!(
@@ -747,10 +742,7 @@ mod tests {
     fn a_map_is_the_same_for_any_order_of_evaluation() {
         // Short runs (0.3 s) of a 3 × 2 grid: the points computed last to first, as a parallel
         // evaluator may finish them, make the same map as one run after another.
-        let base = Params {
-            t_end: 0.3,
-            ..Params::default()
-        };
+        let base = Params::default().with_values(&[("t_end", 0.3)]).unwrap();
         let grid = Grid::new(
             Axis {
                 lo: 50.0,
@@ -803,13 +795,9 @@ mod tests {
         let o = RunOptions::default();
         let k = SpeedMap::key(&p, &g, &o);
         // F and ω are the map's axes: they do not count.
-        let q = Params {
-            force: 1.0,
-            omega: 2.0,
-            ..p
-        };
+        let q = p.with_values(&[("F", 1.0), ("omega", 2.0)]).unwrap();
         assert_eq!(SpeedMap::key(&q, &g, &o), k);
-        let r = Params { m: 0.3, ..p };
+        let r = p.with_values(&[("m", 0.3)]).unwrap();
         assert_ne!(SpeedMap::key(&r, &g, &o), k);
         let mut g2 = g;
         g2.force.points = 12;
@@ -857,10 +845,7 @@ mod tests {
     /// within 5 % by verified runs; one outside is refused with the range.
     #[test]
     fn reaches_targets_inside_the_map_and_refuses_one_outside() {
-        let base = Params {
-            t_end: 2.0,
-            ..Params::default()
-        };
+        let base = Params::default().with_values(&[("t_end", 2.0)]).unwrap();
         let options = RunOptions::default();
         let grid = Grid::new(
             Axis {
@@ -894,12 +879,10 @@ mod tests {
                 "{target}: {s:?}"
             );
             // The achieved speed is that of a plain run at the chosen point.
-            let p = Params {
-                force: s.force,
-                omega: s.omega,
-                ..base
-            };
-            let again = simulate(&p, &options, &mut ()).unwrap();
+            let p = base
+                .with_values(&[("F", s.force), ("omega", s.omega)])
+                .unwrap();
+            let again = simulate(&p, &options).unwrap();
             assert_eq!(again.steady_speed, s.achieved_speed);
         }
         let e = map
@@ -926,10 +909,7 @@ mod tests {
             assert!(e.to_string().contains("2 to 1000 grid points"), "{e}");
         }
         // The run options must fit the lowest frequency: 1 s at 10 rad/s holds one period.
-        let base = Params {
-            t_end: 1.0,
-            ..Params::default()
-        };
+        let base = Params::default().with_values(&[("t_end", 1.0)]).unwrap();
         let options = RunOptions {
             steady_periods: Some(4),
             ..RunOptions::default()

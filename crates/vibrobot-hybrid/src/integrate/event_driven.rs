@@ -2,9 +2,9 @@
 //!
 //! A run is a chain of *segments*, one per mode interval. Each segment is advanced either in
 //! closed form (where the model provides it: [`ClosedForm`], root isolation by
-//! [`super::closed_form::first_crossing`]) or numerically: [`Dop853`] (8th order, adaptive,
+//! [`super::certified::first_certified_crossing`]) or numerically: [`Dop853`] (8th order, adaptive,
 //! 7th-order dense output) with the guards checked on the dense output after every step
-//! ([`crate::event::first_crossing`]). At the first crossing the segment is cut there, the
+//! ([`crate::event::first_sampled_crossing`]). At the first crossing the segment is cut there, the
 //! model's transition picks the new mode (projecting the state: a contact that comes to rest gets
 //! an exactly zero relative velocity), and the next segment starts from the event. Every mode
 //! switch is a located event.
@@ -12,13 +12,13 @@
 //! A run fails with a typed error that says where (t, mode) if the events accumulate (Zeno: many
 //! events in a vanishing time span), if the step size underflows, or if a step budget runs out.
 
-use crate::error::SimError;
-use crate::event::{first_crossing, Crossing, SUBSTEPS};
-use crate::integrate::closed_form;
+use crate::error::RunError;
+use crate::event::{first_sampled_crossing, Crossing, SUBSTEPS};
+use crate::integrate::certified;
 use crate::integrate::dop853::{initial_step, next_step_size, Dop853, Tolerance};
 use crate::integrate::RunStats;
 use crate::model::{ClosedForm, ClosedSegment, GuardBounds, Guards, HybridModel, MAX_GUARDS};
-use crate::observe::{Event, Flow, Interpolant, Observer, Span};
+use crate::observe::{Event, Flow, Interpolant, Observer, Stretch};
 
 /// Degenerate starts of a segment are decided over this fraction of the mode's step bound (an
 /// eighth of its shortest period): far below any physical time scale, far above round-off.
@@ -76,7 +76,7 @@ trait Segments<const N: usize, M: HybridModel<N>> {
         t_end: f64,
         observer: &mut O,
         stats: &mut RunStats,
-    ) -> Result<SegmentEnd, SimError>;
+    ) -> Result<SegmentEnd, RunError>;
 }
 
 /// Numeric segments: DOP853 with guards checked on the dense output.
@@ -117,7 +117,7 @@ impl<const N: usize, M: HybridModel<N>> Segments<N, M> for Numeric<N> {
         t_end: f64,
         observer: &mut O,
         stats: &mut RunStats,
-    ) -> Result<SegmentEnd, SimError> {
+    ) -> Result<SegmentEnd, RunError> {
         let mut f = |t: f64, x: &[f64; N], dx: &mut [f64; N]| model.rhs(t, x, mode, dx);
         let mut dx = [0.0; N];
         f(*t, x, &mut dx);
@@ -153,7 +153,7 @@ impl<const N: usize, M: HybridModel<N>> Segments<N, M> for Numeric<N> {
             .then(|| std::mem::replace(&mut h, probe));
         while *t < t_end {
             if stats.steps + stats.rejected >= self.max_steps {
-                return Err(SimError::StepLimit {
+                return Err(RunError::StepLimit {
                     t: *t,
                     limit: self.max_steps,
                     mode: mode.to_string(),
@@ -165,7 +165,7 @@ impl<const N: usize, M: HybridModel<N>> Segments<N, M> for Numeric<N> {
                 h = t_end - *t;
             }
             if h < 16.0 * f64::EPSILON * t.abs().max(1e-3) && !last {
-                return Err(SimError::StepUnderflow {
+                return Err(RunError::StepUnderflow {
                     t: *t,
                     h,
                     mode: mode.to_string(),
@@ -189,7 +189,7 @@ impl<const N: usize, M: HybridModel<N>> Segments<N, M> for Numeric<N> {
             let h_next = next_step_size(h, err);
             self.stepper.prepare_dense(&mut f);
             if !x_new.iter().all(|v| v.is_finite()) {
-                return Err(SimError::NonFinite {
+                return Err(RunError::NonFinite {
                     t: t_new,
                     mode: mode.to_string(),
                 });
@@ -223,13 +223,13 @@ impl<const N: usize, M: HybridModel<N>> Segments<N, M> for Numeric<N> {
                     }
                 }
                 h = h_resume;
-                first_crossing(&times, &masked, eval).or_else(|| {
+                first_sampled_crossing(&times, &masked, eval).or_else(|| {
                     (0..samples[SUBSTEPS].len)
                         .find(|&k| pending[k] && samples[SUBSTEPS].g[k] < 0.0)
                         .map(|guard| Crossing { t: t_new, guard })
                 })
             } else {
-                first_crossing(&times, &samples, eval)
+                first_sampled_crossing(&times, &samples, eval)
             };
             let (t_cut, x_cut) = match crossing {
                 Some(c) => {
@@ -241,7 +241,7 @@ impl<const N: usize, M: HybridModel<N>> Segments<N, M> for Numeric<N> {
             };
             let flow = observer.piece(
                 mode,
-                &Span {
+                &Stretch {
                     t0: *t,
                     t1: t_cut,
                     x0: x,
@@ -285,7 +285,7 @@ struct Closed<const N: usize, S> {
     ended_at_start: Option<f64>,
 }
 
-/// A closed-form segment as the interpolant of a [`Span`]: its state, or just its motion.
+/// A closed-form segment as the interpolant of a [`Stretch`]: its state, or just its motion.
 struct ClosedInterp<'a, S>(&'a S);
 
 impl<const N: usize, S: ClosedSegment<N>> Interpolant<N> for ClosedInterp<'_, S> {
@@ -307,7 +307,7 @@ impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N, M::Segment> 
         t_end: f64,
         observer: &mut O,
         stats: &mut RunStats,
-    ) -> Result<SegmentEnd, SimError> {
+    ) -> Result<SegmentEnd, RunError> {
         if !model.closed_segment(*t, x, mode, &mut self.segment) {
             return self
                 .numeric
@@ -315,17 +315,17 @@ impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N, M::Segment> 
         }
         let segment = &self.segment;
         if stats.steps >= self.numeric.max_steps {
-            return Err(SimError::StepLimit {
+            return Err(RunError::StepLimit {
                 t: *t,
                 limit: self.numeric.max_steps,
                 mode: mode.to_string(),
             });
         }
-        let start = closed_form::Start {
+        let start = certified::Start {
             probe: PROBE * model.max_step(mode),
             may_end_at_start: self.ended_at_start != Some(*t),
         };
-        let crossing = closed_form::first_crossing(
+        let crossing = certified::first_certified_crossing(
             segment,
             *t,
             t_end,
@@ -340,14 +340,14 @@ impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N, M::Segment> 
         segment.state(t_cut, &mut x_cut);
         model.segment_ended(segment, t_cut);
         if !x_cut.iter().all(|v| v.is_finite()) {
-            return Err(SimError::NonFinite {
+            return Err(RunError::NonFinite {
                 t: t_cut,
                 mode: mode.to_string(),
             });
         }
         let flow = observer.piece(
             mode,
-            &Span {
+            &Stretch {
                 t0: *t,
                 t1: t_cut,
                 x0: x,
@@ -377,7 +377,7 @@ impl EventDriven {
         x0: [f64; N],
         t_end: f64,
         observer: &mut O,
-    ) -> Result<(RunStats, [f64; N], M::Mode), SimError>
+    ) -> Result<(RunStats, [f64; N], M::Mode), RunError>
     where
         M: HybridModel<N>,
         O: Observer<N, M::Mode>,
@@ -401,7 +401,7 @@ impl EventDriven {
         x0: [f64; N],
         t_end: f64,
         observer: &mut O,
-    ) -> Result<(RunStats, [f64; N], M::Mode), SimError>
+    ) -> Result<(RunStats, [f64; N], M::Mode), RunError>
     where
         M: ClosedForm<N>,
         O: Observer<N, M::Mode>,
@@ -427,7 +427,7 @@ impl EventDriven {
         x0: [f64; N],
         t_end: f64,
         observer: &mut O,
-    ) -> Result<(RunStats, [f64; N], M::Mode), SimError>
+    ) -> Result<(RunStats, [f64; N], M::Mode), RunError>
     where
         M: HybridModel<N>,
         O: Observer<N, M::Mode>,
@@ -457,7 +457,7 @@ impl EventDriven {
                     if k >= zeno_n {
                         let span = t - recent[(k - zeno_n + 1) % 64];
                         if span <= self.zeno_span * t.abs().max(1.0) {
-                            return Err(SimError::Zeno {
+                            return Err(RunError::Zeno {
                                 t,
                                 mode: mode.to_string(),
                                 count: zeno_n,

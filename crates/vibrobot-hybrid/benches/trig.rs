@@ -9,7 +9,7 @@
 //! `cargo bench -p vibrobot-core --bench trig` (under a minute).
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion, Throughput};
-use vibrobot_core::trig::{sin_cos, sin_cos2};
+use vibrobot_hybrid::trig::{sin_cos, sin_cos2};
 
 const PAIRS: usize = 512;
 

@@ -13,28 +13,28 @@
 //! results by index.
 //!
 //! ```
-//! use vibrobot_core::sweep::{Axis, Grid, MAX_POINTS};
+//! use vibrobot_core::study::sweep::{Axis, Grid, MAX_POINTS};
 //! use vibrobot_core::{Params, RunOptions};
 //!
 //! let grid = Grid::new(
-//!     vec![Axis::parse("omega=10:60:6").unwrap(), Axis::parse("F=100:300:3").unwrap()],
+//!     vec![Axis::parse(&Params::default(), "omega=10:60:6").unwrap(), Axis::parse(&Params::default(), "F=100:300:3").unwrap()],
 //!     MAX_POINTS,
 //! )
 //! .unwrap();
 //! assert_eq!(grid.len(), 18);
 //! // Point 4 is (omega[1], F[1]) = (20, 200).
 //! assert_eq!(grid.values(4), vec![20.0, 200.0]);
-//! let base = Params { t_end: 1.0, ..Params::default() };
+//! let base = Params::default().with_values(&[("t_end", 1.0)]).unwrap();
 //! let summary = grid.evaluate(&base, &RunOptions::default(), 4).unwrap();
 //! assert_eq!(summary.t_end, 1.0);
 //! ```
 
 use thiserror::Error;
 
-use crate::analysis::{Summary, Value};
 use crate::error::{ParamError, SimError};
-use crate::params::{self, Params};
-use crate::simulate::{simulate, RunOptions};
+use crate::params::Params;
+use crate::run::measure::{Summary, Value};
+use crate::run::{simulate, RunOptions};
 
 /// A sweep's steady-speed window, `periods`: none given (each run's last half) or at least one
 /// excitation period. Whether the periods fit a point's run is that run's own check; zero
@@ -68,12 +68,12 @@ pub enum SweepError {
         spec: String,
     },
     /// The key is not a parameter.
-    #[error("`--grid {spec}`: unknown parameter `{key}`; known parameters: {}", params::keys().collect::<Vec<_>>().join(", "))]
+    #[error("`--grid {spec}`: {source}")]
     UnknownKey {
         /// The argument as given.
         spec: String,
-        /// The key as given.
-        key: String,
+        /// Names the key and the robot, with the robot's keys.
+        source: ParamError,
     },
     /// START or STOP is not a number.
     #[error("`--grid {spec}`: {part} `{text}` is not a number")]
@@ -158,7 +158,7 @@ pub enum SweepError {
 /// (`start > stop` gives a descending axis).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Axis {
-    /// Parameter key (one of [`params::PARAMS`]).
+    /// Parameter key (one of the robot's, [`Params::table`]).
     pub key: &'static str,
     /// First value.
     pub start: f64,
@@ -169,15 +169,21 @@ pub struct Axis {
 }
 
 impl Axis {
-    /// An axis, checked: known key, finite ends inside the parameter's domain, `count >= 1`,
-    /// distinct ends when `count > 1`.
-    pub fn new(key: &str, start: f64, stop: f64, count: u64) -> Result<Axis, SweepError> {
+    /// An axis over a parameter of `base`'s robot, checked: known key, finite ends inside the
+    /// parameter's domain, `count >= 1`, distinct ends when `count > 1`.
+    pub fn new(
+        base: &Params,
+        key: &str,
+        start: f64,
+        stop: f64,
+        count: u64,
+    ) -> Result<Axis, SweepError> {
         let spec = format!("{key}={start}:{stop}:{count}");
-        Self::checked(&spec, key, start, stop, count)
+        Self::checked(base, &spec, key, start, stop, count)
     }
 
-    /// Parse `KEY=START:STOP:COUNT` (the `--grid` argument).
-    pub fn parse(spec: &str) -> Result<Axis, SweepError> {
+    /// Parse `KEY=START:STOP:COUNT` (the `--grid` argument) over a parameter of `base`'s robot.
+    pub fn parse(base: &Params, spec: &str) -> Result<Axis, SweepError> {
         let bad = || SweepError::BadSpec {
             spec: spec.to_string(),
         };
@@ -190,10 +196,10 @@ impl Axis {
         if key.is_empty() {
             return Err(bad());
         }
-        if params::spec(key).is_none() {
+        if base.spec(key).is_none() {
             return Err(SweepError::UnknownKey {
                 spec: spec.to_string(),
-                key: key.to_string(),
+                source: base.unknown(key),
             });
         }
         let number = |part: &'static str, text: &str| {
@@ -212,19 +218,20 @@ impl Axis {
                 spec: spec.to_string(),
                 text: count.to_string(),
             })?;
-        Self::checked(spec, key, start, stop, count)
+        Self::checked(base, spec, key, start, stop, count)
     }
 
     fn checked(
+        base: &Params,
         spec: &str,
         key: &str,
         start: f64,
         stop: f64,
         count: u64,
     ) -> Result<Axis, SweepError> {
-        let param = params::spec(key).ok_or_else(|| SweepError::UnknownKey {
+        let (_, param) = base.spec(key).ok_or_else(|| SweepError::UnknownKey {
             spec: spec.to_string(),
-            key: key.to_string(),
+            source: base.unknown(key),
         })?;
         for (part, value) in [("START", start), ("STOP", stop)] {
             if !value.is_finite() {
@@ -249,7 +256,7 @@ impl Axis {
         }
         // Every domain is an interval, so checking the ends checks every value between them.
         let ends: &[f64] = if count == 1 { &[start] } else { &[start, stop] };
-        let mut probe = Params::default();
+        let mut probe = *base;
         for &v in ends {
             probe
                 .set(param.key, v)
@@ -273,18 +280,26 @@ impl Axis {
     /// If `i >= count`.
     pub fn value(&self, i: u64) -> f64 {
         assert!(i < self.count, "axis `{}` has no value {i}", self.key);
-        if i == 0 {
-            self.start
-        } else if i == self.count - 1 {
-            self.stop
-        } else {
-            self.start + i as f64 * ((self.stop - self.start) / (self.count - 1) as f64)
-        }
+        evenly_spaced(self.start, self.stop, self.count, i)
     }
 
     /// All values, in order.
     pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
         (0..self.count).map(|i| self.value(i))
+    }
+}
+
+/// Value `i` of `count` evenly spaced values from `start` to `stop`, both included:
+/// `start + i·((stop − start)/(count − 1))`, the last `stop` exactly (as `np.linspace`). The
+/// one rule of every evenly spaced axis (sweeps, the speed map), so that the same range gives
+/// the same runs everywhere.
+pub fn evenly_spaced(start: f64, stop: f64, count: u64, i: u64) -> f64 {
+    if i == 0 {
+        start
+    } else if i + 1 == count {
+        stop
+    } else {
+        start + i as f64 * ((stop - start) / (count - 1) as f64)
     }
 }
 
@@ -410,7 +425,7 @@ impl Grid {
         index: u64,
     ) -> Result<Summary, SimError> {
         let p = self.params(base, index)?;
-        simulate(&p, options, &mut ())
+        simulate(&p, options)
     }
 
     /// Column names of a sweep table: one per axis (the key; `grid_KEY` where the key is also
@@ -579,7 +594,10 @@ mod tests {
 
     fn grid(specs: &[&str]) -> Grid {
         Grid::new(
-            specs.iter().map(|s| Axis::parse(s).unwrap()).collect(),
+            specs
+                .iter()
+                .map(|s| Axis::parse(&Params::default(), s).unwrap())
+                .collect(),
             MAX_POINTS,
         )
         .unwrap()
@@ -587,23 +605,23 @@ mod tests {
 
     #[test]
     fn values_by_index_include_both_ends() {
-        let a = Axis::parse("omega=10:60:6").unwrap();
+        let a = Axis::parse(&Params::default(), "omega=10:60:6").unwrap();
         assert_eq!(
             a.values().collect::<Vec<_>>(),
             [10.0, 20.0, 30.0, 40.0, 50.0, 60.0]
         );
         // 0.1 + 9·(0.1/9)·… accumulates error; by index the last value is STOP exactly.
-        let a = Axis::parse("f1=0.1:0.2:10").unwrap();
+        let a = Axis::parse(&Params::default(), "f1=0.1:0.2:10").unwrap();
         assert_eq!(a.value(9), 0.2);
         assert_eq!(a.value(3), 0.1 + 3.0 * (0.1 / 9.0));
         // A descending axis.
-        let a = Axis::parse("F=300:50:6").unwrap();
+        let a = Axis::parse(&Params::default(), "F=300:50:6").unwrap();
         assert_eq!(
             a.values().collect::<Vec<_>>(),
             [300.0, 250.0, 200.0, 150.0, 100.0, 50.0]
         );
         // COUNT 1: START only (STOP may be anything finite).
-        let a = Axis::parse("F=120:999:1").unwrap();
+        let a = Axis::parse(&Params::default(), "F=120:999:1").unwrap();
         assert_eq!(a.values().collect::<Vec<_>>(), [120.0]);
     }
 
@@ -638,17 +656,12 @@ mod tests {
     #[test]
     fn a_point_is_exactly_a_simulation() {
         let g = grid(&["omega=10:60:6", "F=50:300:6"]);
-        let base = Params {
-            t_end: 1.0,
-            ..Params::default()
-        };
+        let base = Params::default().with_values(&[("t_end", 1.0)]).unwrap();
         let opts = RunOptions::default();
         // Index 25 = (omega[4], F[1]) = (50, 100).
         let from_grid = g.evaluate(&base, &opts, 25).unwrap();
-        let mut p = base;
-        p.omega = 50.0;
-        p.force = 100.0;
-        assert_eq!(from_grid, simulate(&p, &opts, &mut ()).unwrap());
+        let p = base.with_values(&[("omega", 50.0), ("F", 100.0)]).unwrap();
+        assert_eq!(from_grid, simulate(&p, &opts).unwrap());
     }
 
     #[test]
@@ -670,24 +683,26 @@ mod tests {
             ("ratio=0.5:1.5:3", "`ratio` = 1.5 is not allowed"),
             ("omega=5:5:3", "START equals STOP"),
         ] {
-            let e = Axis::parse(spec).unwrap_err().to_string();
+            let e = Axis::parse(&Params::default(), spec)
+                .unwrap_err()
+                .to_string();
             assert!(e.contains("--grid"), "{spec}: {e}");
             assert!(e.contains(needle), "{spec}: {e}");
         }
         // A descending grid is allowed, a single point needs only a valid START.
-        Axis::parse("omega=60:10:6").unwrap();
-        Axis::parse("omega=5:5:1").unwrap();
+        Axis::parse(&Params::default(), "omega=60:10:6").unwrap();
+        Axis::parse(&Params::default(), "omega=5:5:1").unwrap();
     }
 
     #[test]
     fn grid_size_and_duplicates_are_checked() {
-        let a = Axis::parse("omega=10:60:5000").unwrap();
-        let b = Axis::parse("F=50:300:2001").unwrap();
+        let a = Axis::parse(&Params::default(), "omega=10:60:5000").unwrap();
+        let b = Axis::parse(&Params::default(), "F=50:300:2001").unwrap();
         // 5000 · 2001 = 10 005 000 > 10 000 000.
         let e = Grid::new(vec![a, b], MAX_POINTS).unwrap_err();
         assert!(e.to_string().contains("10005000 points") && e.to_string().contains("--force"));
         assert_eq!(Grid::new(vec![a, b], u64::MAX).unwrap().len(), 10_005_000);
-        let huge = Axis::parse("F=1:2:18446744073709551615").unwrap();
+        let huge = Axis::parse(&Params::default(), "F=1:2:18446744073709551615").unwrap();
         let also_huge = Axis {
             key: "omega",
             ..huge

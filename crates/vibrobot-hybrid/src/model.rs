@@ -1,13 +1,10 @@
-//! Robot models as hybrid dynamical systems.
+//! Models as hybrid dynamical systems.
 //!
 //! A model is a piecewise-smooth ODE `ẋ = f(t, x, mode)` on a fixed-size state `[f64; N]`,
 //! together with, for each discrete mode, a small set of *guards* `g_k(t, x) ≥ 0` that hold
 //! while the mode is valid, and a transition rule applied when a guard reaches zero. The
 //! event-driven integrator ([`crate::integrate`]) knows nothing else about the physics, so a new
-//! robot design is one new file implementing [`HybridModel`] (and [`MobileRobot`] for the
-//! measurements).
-
-pub mod two_mass;
+//! robot design is one new file implementing [`HybridModel`].
 
 use std::fmt::Display;
 
@@ -73,41 +70,6 @@ pub trait HybridModel<const N: usize> {
     fn abs_scale(&self) -> [f64; N];
 }
 
-/// Budget of the mechanical energy over a run, J.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Energy {
-    /// Kinetic energy.
-    pub kinetic: f64,
-    /// Elastic energy of the springs.
-    pub elastic: f64,
-    /// Work done by the drive since the start.
-    pub drive_work: f64,
-    /// Energy dissipated by friction since the start.
-    pub friction_loss: f64,
-    /// Energy dissipated by viscous damping since the start.
-    pub damping_loss: f64,
-}
-
-/// What the measurements need to know of a mobile robot model.
-pub trait MobileRobot<const N: usize>: HybridModel<N> {
-    /// Platform (robot body) position, m.
-    fn platform_position(&self, x: &[f64; N]) -> f64;
-    /// Platform velocity, m/s.
-    fn platform_velocity(&self, x: &[f64; N]) -> f64;
-    /// Displacement of the exciting body relative to the platform, m.
-    fn relative_displacement(&self, x: &[f64; N]) -> f64;
-    /// Velocity of the exciting body relative to the platform, m/s.
-    fn relative_velocity(&self, x: &[f64; N]) -> f64;
-    /// Whether the platform is stuck to the ground in `mode`.
-    fn platform_stuck(&self, mode: Self::Mode) -> bool;
-    /// Whether the restricting spring (the impact stop) is engaged in `mode`.
-    fn stop_engaged(&self, mode: Self::Mode) -> bool;
-    /// Energy budget at a state.
-    fn energy(&self, t: f64, x: &[f64; N]) -> Energy;
-    /// Excitation period, s.
-    fn period(&self) -> f64;
-}
-
 /// Guard values with what guaranteed root isolation needs: rates, second derivatives, and a
 /// bound on the second derivative over the rest of the segment.
 ///
@@ -165,7 +127,7 @@ impl GuardBounds {
 /// Bounds on the seventh and eighth derivatives of each guard over a whole segment,
 /// `max |g⁽⁷⁾|` and `max |g⁽⁸⁾|` over `t ≥ t0`, in the lanes of [`GuardBounds`]: with them the
 /// root search certifies a long step from the guards at its two ends (see
-/// [`crate::integrate::closed_form`]). `+∞` where a segment gives none.
+/// [`crate::integrate::certified`]). `+∞` where a segment gives none.
 #[derive(Clone, Copy, Debug)]
 pub struct HighBounds {
     /// `max |g⁽⁷⁾|` per lane.

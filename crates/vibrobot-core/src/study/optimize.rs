@@ -1,7 +1,7 @@
-//! Design optimisation: the parameters, inside a box, whose run maximises (or minimises) a
+//! Design optimization: the parameters, inside a box, whose run maximises (or minimises) a
 //! measurement under constraints.
 //!
-//! The search ([`search`]) is generic over what it evaluates, so the same code that optimises
+//! The search ([`search`]) is generic over what it evaluates, so the same code that optimizes
 //! the robot is tested on objectives with known optima:
 //!
 //! 1. a **Latin hypercube** of starting points (one point in each of `n` slices of every
@@ -31,11 +31,10 @@
 //! `cost_of_transport`, `mean_power`).
 //!
 //! ```
-//! use vibrobot_core::optimise::{Objective, Problem, Range, Settings};
+//! use vibrobot_core::study::optimize::{Objective, Problem, Range, Settings};
 //! use vibrobot_core::{Params, RunOptions};
 //!
-//! let mut base = Params::default();
-//! base.t_end = 1.0;
+//! let base = Params::default().with_t_end(1.0);
 //! let problem = Problem::new(
 //!     base,
 //!     vec![Range::parse("omega=20:60").unwrap()],
@@ -55,14 +54,14 @@ use std::str::FromStr;
 
 use thiserror::Error;
 
-use crate::analysis::{Summary, Value};
 use crate::error::{ParamError, SimError};
 use crate::params::{self, Params};
-use crate::simulate::{simulate, RunOptions};
+use crate::run::measure::{Summary, Value};
+use crate::run::{simulate, RunOptions};
 
 /// Why a search cannot be set up. Every variant names the part of the input to fix.
 #[derive(Debug, Clone, PartialEq, Error)]
-pub enum OptimiseError {
+pub enum OptimizeError {
     /// A range is not `KEY=LO:HI`, or its bounds are not numbers.
     #[error(
         "range `{spec}` must have the form KEY=LO:HI with numbers LO < HI (for example `F=50:300`)"
@@ -113,6 +112,18 @@ pub enum OptimiseError {
         name: String,
         /// Where it was used (e.g. " in constraint `x<=1`"), or empty.
         context: String,
+    },
+    /// The objective or a constraint names a parameter of another robot.
+    #[error("{}`{name}` is not a parameter of the robot `{robot}`; its parameters: {}", constraint.as_ref().map_or(String::new(), |c| format!("constraint `{c}`: ")), known.join(", "))]
+    NotOfRobot {
+        /// The quantity's name.
+        name: &'static str,
+        /// The constraint that names it, or `None` for the objective.
+        constraint: Option<String>,
+        /// The robot's name.
+        robot: &'static str,
+        /// The robot's keys.
+        known: Vec<&'static str>,
     },
     /// A constraint is not `KEY<=VALUE` or `KEY>=VALUE`.
     #[error("constraint `{spec}` must have the form KEY<=VALUE or KEY>=VALUE (for example `max_rel_disp<=0.05`)")]
@@ -345,19 +356,19 @@ impl Default for Settings {
 
 /// Which part of the search produced a point.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Stage {
+pub enum Phase {
     /// The Latin-hypercube start.
     Initial,
     /// Nelder–Mead run number `k` (from 0).
     Local(u32),
 }
 
-impl fmt::Display for Stage {
+impl fmt::Display for Phase {
     /// `initial`, or `local<k>` for Nelder–Mead run `k` (the `stage` column of a history).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            Stage::Initial => write!(f, "initial"),
-            Stage::Local(k) => write!(f, "local{k}"),
+            Phase::Initial => write!(f, "initial"),
+            Phase::Local(k) => write!(f, "local{k}"),
         }
     }
 }
@@ -370,7 +381,7 @@ pub struct Trial {
     /// How it fared.
     pub assessment: Assessment,
     /// Who asked for it.
-    pub stage: Stage,
+    pub phase: Phase,
 }
 
 /// Everything a search evaluated, in order, and its best point.
@@ -431,31 +442,31 @@ impl Outcome {
 /// stops the search there, as if its budget were spent: the outcome holds the trials made and
 /// is marked [`Outcome::interrupted`] — how a front end ends a search on Ctrl-C without losing
 /// what it found. Stopped before the first trial, the search returns
-/// [`OptimiseError::Interrupted`].
+/// [`OptimizeError::Interrupted`].
 pub fn search<E>(
     bounds: &[(f64, f64)],
     sense: Sense,
     settings: &Settings,
     mut evaluate: E,
-) -> Result<Outcome, OptimiseError>
+) -> Result<Outcome, OptimizeError>
 where
     E: FnMut(&[Vec<f64>]) -> Vec<Assessment>,
 {
     let dim = bounds.len();
     if dim == 0 {
-        return Err(OptimiseError::NoRange);
+        return Err(OptimizeError::NoRange);
     }
     // The starting design plus one simplex.
     let least = 2 * dim + 2;
     if settings.budget < least {
-        return Err(OptimiseError::Budget {
+        return Err(OptimizeError::Budget {
             budget: settings.budget,
             least,
             dim,
         });
     }
     if settings.budget > MAX_BUDGET {
-        return Err(OptimiseError::BudgetTooLarge {
+        return Err(OptimizeError::BudgetTooLarge {
             budget: settings.budget,
             most: MAX_BUDGET,
         });
@@ -464,7 +475,7 @@ where
         .initial
         .unwrap_or((settings.budget / 2).max(dim + 1));
     if initial < 2 || initial > settings.budget {
-        return Err(OptimiseError::Initial {
+        return Err(OptimizeError::Initial {
             initial,
             budget: settings.budget,
         });
@@ -480,9 +491,9 @@ where
     };
     let mut rng = SplitMix64::new(settings.seed);
     let design = latin_hypercube(initial, dim, &mut rng);
-    s.evaluate_unit(&design, Stage::Initial);
+    s.evaluate_unit(&design, Phase::Initial);
     if s.trials.is_empty() {
-        return Err(OptimiseError::Interrupted);
+        return Err(OptimizeError::Interrupted);
     }
 
     // Starting points (after multi-level single linkage, Rinnooy Kan & Timmer 1987): the
@@ -521,14 +532,14 @@ where
         {
             continue;
         }
-        let Some(simplex) = s.simplex(leader, 0.5 * spacing, Stage::Local(runs)) else {
+        let Some(simplex) = s.simplex(leader, 0.5 * spacing, Phase::Local(runs)) else {
             break;
         };
         simplices.push(nelder_mead(
             &mut s,
             simplex,
             explore_xtol,
-            Stage::Local(runs),
+            Phase::Local(runs),
         ));
         runs += 1;
     }
@@ -541,10 +552,10 @@ where
         let before = s.best_index();
         let start = match simplex.take() {
             Some(v) => Some(v),
-            None => s.simplex(before, 2.0 * explore_xtol, Stage::Local(runs)),
+            None => s.simplex(before, 2.0 * explore_xtol, Phase::Local(runs)),
         };
         let Some(start) = start else { break };
-        nelder_mead(&mut s, start, settings.xtol, Stage::Local(runs));
+        nelder_mead(&mut s, start, settings.xtol, Phase::Local(runs));
         runs += 1;
         if s.best_index() == before {
             break;
@@ -602,7 +613,7 @@ impl<E: FnMut(&[Vec<f64>]) -> Vec<Assessment>> Search<'_, E> {
 
     /// Evaluate points of the unit cube (as many as the budget allows); returns the indices
     /// of their trials. A short batch from the evaluator ends the budget there.
-    fn evaluate_unit(&mut self, zs: &[Vec<f64>], stage: Stage) -> Vec<usize> {
+    fn evaluate_unit(&mut self, zs: &[Vec<f64>], phase: Phase) -> Vec<usize> {
         let zs = &zs[..zs.len().min(self.remaining())];
         let xs: Vec<Vec<f64>> = zs.iter().map(|z| self.to_problem(z)).collect();
         let assessed = (self.evaluate)(&xs);
@@ -619,7 +630,7 @@ impl<E: FnMut(&[Vec<f64>]) -> Vec<Assessment>> Search<'_, E> {
             self.trials.push(Trial {
                 x,
                 assessment,
-                stage,
+                phase,
             });
             self.unit.push(z.clone());
         }
@@ -674,7 +685,7 @@ impl<E: FnMut(&[Vec<f64>]) -> Vec<Assessment>> Search<'_, E> {
 
     /// A first simplex at trial `start`: it and one step of `length` along each axis (turned
     /// round where it would leave the box); `None` when the budget cannot pay for it.
-    fn simplex(&mut self, start: usize, length: f64, stage: Stage) -> Option<Vec<usize>> {
+    fn simplex(&mut self, start: usize, length: f64, phase: Phase) -> Option<Vec<usize>> {
         let dim = self.bounds.len();
         let z0 = &self.unit[start];
         let edges: Vec<Vec<f64>> = (0..dim)
@@ -689,7 +700,7 @@ impl<E: FnMut(&[Vec<f64>]) -> Vec<Assessment>> Search<'_, E> {
             })
             .collect();
         let mut simplex = vec![start];
-        simplex.extend(self.evaluate_unit(&edges, stage));
+        simplex.extend(self.evaluate_unit(&edges, phase));
         (simplex.len() == dim + 1).then_some(simplex)
     }
 
@@ -706,7 +717,7 @@ fn nelder_mead<E: FnMut(&[Vec<f64>]) -> Vec<Assessment>>(
     s: &mut Search<'_, E>,
     mut simplex: Vec<usize>,
     xtol: f64,
-    stage: Stage,
+    phase: Phase,
 ) -> Vec<usize> {
     let dim = s.bounds.len();
     let n = dim as f64;
@@ -736,13 +747,13 @@ fn nelder_mead<E: FnMut(&[Vec<f64>]) -> Vec<Assessment>>(
                 .collect()
         };
         let zw = point(s, worst);
-        let Some(&r) = s.evaluate_unit(&[clamp(toward(alpha, &zw))], stage).first() else {
+        let Some(&r) = s.evaluate_unit(&[clamp(toward(alpha, &zw))], phase).first() else {
             return simplex;
         };
         if s.better(r, simplex[0]) {
             // Expand.
             let Some(&e) = s
-                .evaluate_unit(&[clamp(toward(alpha * gamma, &zw))], stage)
+                .evaluate_unit(&[clamp(toward(alpha * gamma, &zw))], phase)
                 .first()
             else {
                 return simplex;
@@ -757,7 +768,7 @@ fn nelder_mead<E: FnMut(&[Vec<f64>]) -> Vec<Assessment>>(
         // Contract: outside if the reflection beat the worst, inside otherwise.
         let outside = s.better(r, worst);
         let coef = if outside { alpha * rho } else { -rho };
-        let Some(&c) = s.evaluate_unit(&[clamp(toward(coef, &zw))], stage).first() else {
+        let Some(&c) = s.evaluate_unit(&[clamp(toward(coef, &zw))], phase).first() else {
             return simplex;
         };
         let accepted = if outside {
@@ -779,7 +790,7 @@ fn nelder_mead<E: FnMut(&[Vec<f64>]) -> Vec<Assessment>>(
                     .collect()
             })
             .collect();
-        let new = s.evaluate_unit(&shrunk, stage);
+        let new = s.evaluate_unit(&shrunk, phase);
         if new.len() < dim {
             return simplex;
         }
@@ -792,7 +803,7 @@ fn nelder_mead<E: FnMut(&[Vec<f64>]) -> Vec<Assessment>>(
 /// One varied parameter and its range, `KEY=LO:HI`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Range {
-    /// Parameter key (as in [`params::PARAMS`]).
+    /// Parameter key (one of the library's, [`params::library_spec`]).
     pub key: &'static str,
     /// Lower bound.
     pub lo: f64,
@@ -802,23 +813,21 @@ pub struct Range {
 
 impl Range {
     /// Parse every one of `specs` ([`Range::parse`]); the first bad one is the error.
-    pub fn parse_all<S: AsRef<str>>(specs: &[S]) -> Result<Vec<Range>, OptimiseError> {
+    pub fn parse_all<S: AsRef<str>>(specs: &[S]) -> Result<Vec<Range>, OptimizeError> {
         specs.iter().map(|s| Range::parse(s.as_ref())).collect()
     }
 
     /// Parse `KEY=LO:HI`, checking the key, that `LO < HI` and that both lie in the
     /// parameter's domain.
-    pub fn parse(spec: &str) -> Result<Range, OptimiseError> {
-        let syntax = || OptimiseError::RangeSyntax {
+    pub fn parse(spec: &str) -> Result<Range, OptimizeError> {
+        let syntax = || OptimizeError::RangeSyntax {
             spec: spec.to_string(),
         };
         let (key, bounds) = spec.split_once('=').ok_or_else(syntax)?;
         let key = key.trim();
-        let param = params::spec(key).ok_or_else(|| OptimiseError::RangeKey {
+        let param = params::library_spec(key).ok_or_else(|| OptimizeError::RangeKey {
             spec: spec.to_string(),
-            source: ParamError::UnknownKey {
-                key: key.to_string(),
-            },
+            source: Params::default().unknown(key),
         })?;
         let (lo, hi) = bounds.split_once(':').ok_or_else(syntax)?;
         let number = |s: &str| s.trim().parse::<f64>().ok().filter(|v| v.is_finite());
@@ -826,7 +835,7 @@ impl Range {
             return Err(syntax());
         };
         if lo >= hi {
-            return Err(OptimiseError::EmptyRange {
+            return Err(OptimizeError::EmptyRange {
                 spec: spec.to_string(),
                 lo,
                 hi,
@@ -834,7 +843,7 @@ impl Range {
         }
         for v in [lo, hi] {
             if !param.domain.contains(v) {
-                return Err(OptimiseError::RangeDomain {
+                return Err(OptimizeError::RangeDomain {
                     spec: spec.to_string(),
                     source: ParamError::OutOfDomain {
                         key: param.key,
@@ -891,14 +900,14 @@ pub enum Quantity {
 pub fn known_quantities() -> Vec<&'static str> {
     let mut names: Vec<&'static str> = Summary::default().fields().map(|(n, _)| n).to_vec();
     names.extend(DERIVED.iter().map(|(n, _)| *n));
-    names.extend(params::keys().filter(|k| *k != "t_end"));
+    names.extend(params::library_keys().into_iter().filter(|k| *k != "t_end"));
     names
 }
 
 impl Quantity {
     /// The quantity called `name` (a measurement is preferred where a parameter has the same
     /// name: `t_end` is the time reached).
-    pub fn parse(name: &str) -> Result<Quantity, OptimiseError> {
+    pub fn parse(name: &str) -> Result<Quantity, OptimizeError> {
         let name = name.trim();
         if let Some((n, _)) = Summary::default()
             .fields()
@@ -913,9 +922,9 @@ impl Quantity {
             "mean_power" => return Ok(Quantity::MeanPower),
             _ => {}
         }
-        params::spec(name)
+        params::library_spec(name)
             .map(|s| Quantity::Parameter(s.key))
-            .ok_or_else(|| OptimiseError::UnknownQuantity {
+            .ok_or_else(|| OptimizeError::UnknownQuantity {
                 name: name.to_string(),
                 context: String::new(),
             })
@@ -934,14 +943,10 @@ impl Quantity {
     /// Its SI unit (`-` for dimensionless quantities and counts).
     pub fn unit(&self) -> &'static str {
         match self {
-            Quantity::Parameter(key) => params::spec(key).map_or("-", |s| s.unit),
-            Quantity::Measurement(name) => match *name {
-                "t_end" => "s",
-                "x1_end" | "x2_end" | "min_rel_disp" | "max_rel_disp" => "m",
-                "v1_end" | "v2_end" | "mean_speed" | "steady_speed" => "m/s",
-                "drive_work" | "friction_loss" | "damping_loss" => "J",
-                _ => "-",
-            },
+            Quantity::Parameter(key) => params::library_spec(key).map_or("-", |s| s.unit),
+            Quantity::Measurement(name) => {
+                crate::run::measure::measurement(name).map_or("-", |m| m.unit)
+            }
             Quantity::Efficiency => "m/J",
             Quantity::CostOfTransport => "-",
             Quantity::MeanPower => "W",
@@ -961,7 +966,7 @@ impl Quantity {
 
     /// Its value for a run of `p` that measured `s`.
     pub fn value(&self, p: &Params, s: &Summary) -> f64 {
-        let distance = s.x2_end - p.x2_0;
+        let distance = s.x2_end - p.robot().start_position(p);
         match self {
             Quantity::Measurement(name) => s
                 .fields()
@@ -978,7 +983,7 @@ impl Quantity {
             }
             Quantity::CostOfTransport => {
                 if s.drive_work > 0.0 && distance > 0.0 {
-                    s.drive_work / ((p.m + p.big_m) * p.g * distance)
+                    s.drive_work / (p.robot().total_weight(p) * distance)
                 } else {
                     f64::INFINITY
                 }
@@ -988,7 +993,7 @@ impl Quantity {
     }
 }
 
-/// What to optimise, and which way.
+/// What to optimize, and which way.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Objective {
     /// The quantity.
@@ -1000,7 +1005,7 @@ pub struct Objective {
 impl Objective {
     /// The objective `name`, in the direction given, or by default minimised for
     /// `cost_of_transport` and maximised for everything else.
-    pub fn parse(name: &str, sense: Option<Sense>) -> Result<Objective, OptimiseError> {
+    pub fn parse(name: &str, sense: Option<Sense>) -> Result<Objective, OptimizeError> {
         let quantity = Quantity::parse(name)?;
         let sense = sense.unwrap_or(if quantity == Quantity::CostOfTransport {
             Sense::Minimize
@@ -1032,25 +1037,25 @@ pub struct Constraint {
 }
 
 impl FromStr for Constraint {
-    type Err = OptimiseError;
+    type Err = OptimizeError;
 
-    fn from_str(spec: &str) -> Result<Constraint, OptimiseError> {
+    fn from_str(spec: &str) -> Result<Constraint, OptimizeError> {
         let (name, relation, bound) = if let Some((n, b)) = spec.split_once("<=") {
             (n, Relation::AtMost, b)
         } else if let Some((n, b)) = spec.split_once(">=") {
             (n, Relation::AtLeast, b)
         } else {
-            return Err(OptimiseError::ConstraintSyntax {
+            return Err(OptimizeError::ConstraintSyntax {
                 spec: spec.to_string(),
             });
         };
         if name.trim().is_empty() || bound.contains(['<', '>', '=']) {
-            return Err(OptimiseError::ConstraintSyntax {
+            return Err(OptimizeError::ConstraintSyntax {
                 spec: spec.to_string(),
             });
         }
         let quantity = Quantity::parse(name).map_err(|e| match e {
-            OptimiseError::UnknownQuantity { name, .. } => OptimiseError::UnknownQuantity {
+            OptimizeError::UnknownQuantity { name, .. } => OptimizeError::UnknownQuantity {
                 name,
                 context: format!(" in constraint `{spec}`"),
             },
@@ -1061,7 +1066,7 @@ impl FromStr for Constraint {
             .parse::<f64>()
             .ok()
             .filter(|b| b.is_finite())
-            .ok_or_else(|| OptimiseError::ConstraintBound {
+            .ok_or_else(|| OptimizeError::ConstraintBound {
                 spec: spec.to_string(),
                 bound: bound.trim().to_string(),
             })?;
@@ -1117,7 +1122,7 @@ impl Constraint {
 /// (4,096 corners).
 pub const MAX_CHECKED_CORNERS: usize = 12;
 
-/// The robot as an optimisation problem: base parameters, the varied ranges, the objective,
+/// The robot as an optimization problem: base parameters, the varied ranges, the objective,
 /// the constraints and how each point is simulated.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Problem {
@@ -1125,7 +1130,7 @@ pub struct Problem {
     pub base: Params,
     /// The varied parameters.
     pub ranges: Vec<Range>,
-    /// What to optimise.
+    /// What to optimize.
     pub objective: Objective,
     /// What must hold.
     pub constraints: Vec<Constraint>,
@@ -1142,13 +1147,36 @@ impl Problem {
         objective: Objective,
         constraints: Vec<Constraint>,
         options: RunOptions,
-    ) -> Result<Problem, OptimiseError> {
+    ) -> Result<Problem, OptimizeError> {
         if ranges.is_empty() {
-            return Err(OptimiseError::NoRange);
+            return Err(OptimizeError::NoRange);
         }
         for (i, r) in ranges.iter().enumerate() {
+            if base.spec(r.key).is_none() {
+                return Err(OptimizeError::RangeKey {
+                    spec: r.to_string(),
+                    source: base.unknown(r.key),
+                });
+            }
             if ranges[..i].iter().any(|o| o.key == r.key) {
-                return Err(OptimiseError::DuplicateRange { key: r.key });
+                return Err(OptimizeError::DuplicateRange { key: r.key });
+            }
+        }
+        let quantities = std::iter::once((&objective.quantity, None)).chain(
+            constraints
+                .iter()
+                .map(|c| (&c.quantity, Some(c.to_string()))),
+        );
+        for (quantity, constraint) in quantities {
+            if let Quantity::Parameter(key) = quantity {
+                if base.spec(key).is_none() {
+                    return Err(OptimizeError::NotOfRobot {
+                        name: key,
+                        constraint,
+                        robot: base.robot().name(),
+                        known: base.table().iter().map(|s| s.key).collect(),
+                    });
+                }
             }
         }
         Ok(Problem {
@@ -1196,7 +1224,7 @@ impl Problem {
             // t_end), so a box whose corners pass passes everywhere.
             let refused = self
                 .params_at(&x)
-                .and_then(|p| self.options.validate(&p).and(p.check_resolution()))
+                .and_then(|p| self.options.validate(&p).and(p.robot().check(&p)))
                 .err()?;
             Some((x, refused))
         })
@@ -1214,7 +1242,7 @@ impl Problem {
     /// Simulate point `x`.
     pub fn run(&self, x: &[f64]) -> Result<(Params, Summary), SimError> {
         let p = self.params_at(x)?;
-        let s = simulate(&p, &self.options, &mut ())?;
+        let s = simulate(&p, &self.options)?;
         Ok((p, s))
     }
 
@@ -1282,7 +1310,7 @@ impl Problem {
 
     /// Search the box, one simulation after another (a front end may pass its own parallel
     /// evaluator to [`search`] instead; the outcome is the same).
-    pub fn solve(&self, settings: &Settings) -> Result<Outcome, OptimiseError> {
+    pub fn solve(&self, settings: &Settings) -> Result<Outcome, OptimizeError> {
         search(&self.bounds(), self.objective.sense, settings, |xs| {
             xs.iter().map(|x| self.evaluate(x)).collect()
         })
@@ -1480,7 +1508,7 @@ mod tests {
             |_| vec![],
         )
         .unwrap_err();
-        assert!(matches!(e, OptimiseError::Budget { least: 4, .. }), "{e}");
+        assert!(matches!(e, OptimizeError::Budget { least: 4, .. }), "{e}");
     }
 
     #[test]
@@ -1533,7 +1561,7 @@ mod tests {
             |_| unreachable!("refused before any evaluation"),
         )
         .unwrap_err();
-        assert!(matches!(e, OptimiseError::BudgetTooLarge { .. }), "{e}");
+        assert!(matches!(e, OptimizeError::BudgetTooLarge { .. }), "{e}");
         assert!(e.to_string().contains("100001"), "{e}");
     }
 
@@ -1572,7 +1600,7 @@ mod tests {
             assert_eq!(out.best().assessment, out.trials[best].assessment);
         }
         let e = search(&bounds, Sense::Minimize, &settings, |_| vec![]).unwrap_err();
-        assert_eq!(e, OptimiseError::Interrupted);
+        assert_eq!(e, OptimizeError::Interrupted);
     }
 
     #[test]
@@ -1651,7 +1679,7 @@ mod tests {
             ..Summary::default()
         };
         assert_eq!(Quantity::Efficiency.value(&p, &s), 0.05);
-        let w = (p.m + p.big_m) * p.g;
+        let w = (0.25 + 5.5) * 9.81;
         assert_eq!(Quantity::CostOfTransport.value(&p, &s), 10.0 / (w * 0.5));
         assert_eq!(Quantity::MeanPower.value(&p, &s), 5.0);
         let backwards = Summary { x2_end: -0.5, ..s };
@@ -1687,21 +1715,19 @@ mod tests {
     }
 
     /// The speed over F at ω = 50 rad/s (2 s runs) has one high peak near F = 41 N; a sweep of
-    /// 2000 points (step 0.14 N) puts its top at 0.14464 m/s (measured). The optimiser, with
+    /// 2000 points (step 0.14 N) puts its top at 0.14464 m/s (measured). The optimizer, with
     /// 60 simulations, must do at least as well, at the same place.
     #[test]
     fn finds_the_top_of_a_speed_curve_that_a_fine_sweep_locates() {
-        let base = Params {
-            omega: 50.0,
-            t_end: 2.0,
-            ..Params::default()
-        };
+        let base = Params::default()
+            .with_values(&[("omega", 50.0), ("t_end", 2.0)])
+            .unwrap();
         let (lo, hi, n) = (20.0, 300.0, 2000);
         let (mut sweep_best, mut sweep_f) = (f64::NEG_INFINITY, 0.0);
         for i in 0..n {
             let f = lo + (hi - lo) * i as f64 / (n - 1) as f64;
-            let p = Params { force: f, ..base };
-            let s = simulate(&p, &RunOptions::default(), &mut ()).unwrap();
+            let p = base.with_values(&[("F", f)]).unwrap();
+            let s = simulate(&p, &RunOptions::default()).unwrap();
             if s.steady_speed > sweep_best {
                 (sweep_best, sweep_f) = (s.steady_speed, f);
             }
@@ -1732,10 +1758,7 @@ mod tests {
     /// search calls feasible satisfies every constraint when its run is measured again.
     #[test]
     fn reported_points_reproduce_and_satisfy_the_constraints() {
-        let base = Params {
-            t_end: 2.0,
-            ..Params::default()
-        };
+        let base = Params::default().with_values(&[("t_end", 2.0)]).unwrap();
         let problem = speed_problem(
             base,
             &["F=0:300", "omega=5:120"],
@@ -1757,7 +1780,7 @@ mod tests {
         for t in out.trials.iter().filter(|t| t.assessment.feasible()) {
             let (p, s) = problem.run(&t.x).unwrap();
             assert!(
-                s.max_rel_disp <= 0.1 && p.force <= 150.0 && s.impacts >= 1,
+                s.max_rel_disp <= 0.1 && p.drive("F") <= 150.0 && s.impacts >= 1,
                 "{t:?}"
             );
         }
@@ -1780,7 +1803,7 @@ mod tests {
             RunOptions::default(),
         )
         .unwrap_err();
-        assert_eq!(e, OptimiseError::DuplicateRange { key: "F" });
+        assert_eq!(e, OptimizeError::DuplicateRange { key: "F" });
     }
 
     #[test]
@@ -1789,11 +1812,9 @@ mod tests {
         // distance/drive_work is 0/0 at every point, and the cost of transport infinite.
         let problem = |objective: &str| {
             Problem::new(
-                Params {
-                    force: 0.0,
-                    t_end: 0.5,
-                    ..Params::default()
-                },
+                Params::default()
+                    .with_values(&[("F", 0.0), ("t_end", 0.5)])
+                    .unwrap(),
                 vec![Range::parse("omega=20:120").unwrap()],
                 Objective::parse(objective, None).unwrap(),
                 vec![],
@@ -1819,10 +1840,7 @@ mod tests {
         }
         // With a drive, the same search has an optimum.
         let p = Problem {
-            base: Params {
-                t_end: 0.5,
-                ..Params::default()
-            },
+            base: Params::default().with_values(&[("t_end", 0.5)]).unwrap(),
             ..problem("efficiency")
         };
         assert_eq!(p.undefined_objective(&p.solve(&settings).unwrap()), None);

@@ -4,8 +4,8 @@
 //! and keeps only a few numbers, so it costs no allocation and its memory does not grow with the
 //! simulated time.
 
-use crate::model::MobileRobot;
-use crate::observe::{Event, Flow, Observer, Piece};
+use crate::robot::MobileRobot;
+use vibrobot_hybrid::observe::{Event, Flow, Observer, Piece};
 
 /// What a run measured (SI units).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -26,7 +26,7 @@ pub struct Summary {
     pub steady_speed: f64,
     /// Number of excitation periods in the steady-speed window (0: the whole run was used).
     pub steady_periods: u32,
-    /// Number of restricting-spring engagements (open → engaged).
+    /// Number of restricting-spring engagements (open → engaged, either stop).
     pub impacts: u64,
     /// Number of integration segments (mode intervals).
     pub segments: u64,
@@ -47,8 +47,8 @@ pub struct Summary {
 }
 
 impl Summary {
-    /// Every measurement as `(name, value)`, in a fixed order: the columns of sweep tables
-    /// and the fields of JSON output.
+    /// Every measurement as `(name, value)`, in the order of [`MEASUREMENTS`]: the columns of
+    /// sweep tables and the fields of JSON output.
     pub fn fields(&self) -> [(&'static str, Value); 17] {
         use Value::{Count, Real};
         [
@@ -71,6 +71,57 @@ impl Summary {
             ("energy_residual", Real(self.energy_residual)),
         ]
     }
+}
+
+/// One measurement of a run: its name (the JSON field, the sweep column, the Python
+/// attribute), meaning and unit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MeasurementSpec {
+    /// Name.
+    pub name: &'static str,
+    /// What it measures.
+    pub meaning: &'static str,
+    /// SI unit, `-` for ratios and counts.
+    pub unit: &'static str,
+}
+
+const fn m(name: &'static str, meaning: &'static str, unit: &'static str) -> MeasurementSpec {
+    MeasurementSpec {
+        name,
+        meaning,
+        unit,
+    }
+}
+
+/// Every measurement, in the order of [`Summary::fields`]: the one table of their names and
+/// units that every front end reads.
+pub static MEASUREMENTS: [MeasurementSpec; 17] = [
+    m("t_end", "simulated time", "s"),
+    m("x1_end", "final body position", "m"),
+    m("v1_end", "final body velocity", "m/s"),
+    m("x2_end", "final platform position", "m"),
+    m("v2_end", "final platform velocity", "m/s"),
+    m("mean_speed", "mean platform speed", "m/s"),
+    m("steady_speed", "steady platform speed", "m/s"),
+    m("steady_periods", "periods in the steady window", "-"),
+    m("impacts", "restricting-spring engagements", "-"),
+    m("segments", "integration segments", "-"),
+    m("min_rel_disp", "smallest x1 - x2", "m"),
+    m("max_rel_disp", "largest x1 - x2", "m"),
+    m(
+        "stick_fraction",
+        "fraction of time the platform sticks",
+        "-",
+    ),
+    m("drive_work", "work of the drive", "J"),
+    m("friction_loss", "friction loss", "J"),
+    m("damping_loss", "damping loss", "J"),
+    m("energy_residual", "energy balance residual", "-"),
+];
+
+/// The measurement called `name`.
+pub fn measurement(name: &str) -> Option<&'static MeasurementSpec> {
+    MEASUREMENTS.iter().find(|m| m.name == name)
 }
 
 /// One measured value: a real number or a count.
@@ -213,7 +264,8 @@ impl<const N: usize, M: MobileRobot<N>> Observer<N, M::Mode> for Measure<'_, N, 
             };
             let near_end = t1 - 1e-9 * (t1 - t0);
             if w(near_end, &mut xs) < 0.0 {
-                let t_ext = crate::event::locate(t0, w0.abs(), near_end, |t| w(t, &mut xs));
+                let t_ext =
+                    vibrobot_hybrid::event::locate(t0, w0.abs(), near_end, |t| w(t, &mut xs));
                 piece.eval_motion(t_ext, &mut xs);
                 self.see_u(&xs);
             }
@@ -278,5 +330,17 @@ impl<const N: usize, M: MobileRobot<N>> Observer<N, M::Mode> for Measure<'_, N, 
             damping_loss: e.damping_loss,
             energy_residual: balance / reference,
         });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_table_names_every_field_in_order() {
+        let names: Vec<_> = Summary::default().fields().map(|(n, _)| n).to_vec();
+        let table: Vec<_> = MEASUREMENTS.iter().map(|m| m.name).collect();
+        assert_eq!(names, table);
     }
 }

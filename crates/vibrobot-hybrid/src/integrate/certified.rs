@@ -356,7 +356,7 @@ fn next_up(t: f64) -> f64 {
     }
 }
 
-/// How a segment's start is decided (see [`first_crossing`]).
+/// How a segment's start is decided (see [`first_certified_crossing`]).
 #[derive(Clone, Copy, Debug)]
 pub struct Start {
     /// The probe time over which degenerate starts are decided, s.
@@ -390,7 +390,7 @@ impl Start {
 /// that is not positive and whose rate stays negative over the whole probe (`g' + K·probe < 0`)
 /// is no such case: it is crossing at `t0` itself (two contacts' velocities reaching zero at
 /// the same instant), and the mode ends at `t0`.
-pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
+pub fn first_certified_crossing<const N: usize, S: ClosedSegment<N>>(
     seg: &S,
     t0: f64,
     t_end: f64,
@@ -416,7 +416,7 @@ pub fn first_crossing<const N: usize, S: ClosedSegment<N>>(
     })
 }
 
-/// [`first_crossing`] over `L` lanes; the crossing's `guard` is its lane.
+/// [`first_certified_crossing`] over `L` lanes; the crossing's `guard` is its lane.
 fn lanes<const L: usize, const N: usize, S: ClosedSegment<N>>(
     seg: &S,
     t0: f64,
@@ -910,7 +910,7 @@ mod tests {
             }
             let expected = first_root_by_grid(&seg, t_end);
             let mut n = 0;
-            let found = first_crossing(
+            let found = first_certified_crossing(
                 &seg,
                 0.0,
                 t_end,
@@ -1036,7 +1036,7 @@ mod tests {
     fn finds_a_transversal_root_to_an_ulp() {
         // cos(2t) = 0.5 first at t = π/6.
         let mut n = 0;
-        let c = first_crossing(
+        let c = first_certified_crossing(
             &Cosine {
                 omega: 2.0,
                 level: 0.5,
@@ -1065,7 +1065,7 @@ mod tests {
                 omega: 1.0,
                 level: -(1.0 - eps),
             };
-            let c = first_crossing(
+            let c = first_certified_crossing(
                 &seg,
                 0.0,
                 4.0,
@@ -1085,7 +1085,7 @@ mod tests {
         }
         // And a near miss (minimum just above zero) is not an event.
         let mut n = 0;
-        assert!(first_crossing(
+        assert!(first_certified_crossing(
             &Cosine {
                 omega: 1.0,
                 level: -(1.0 + 1e-9)

@@ -16,7 +16,7 @@
 //! `Z = Q − i·P`, `P = A·(Ω² − ω²)/D`, `Q = −A·2ζω/D`, `D = (Ω² − ω²)² + (2ζω)²`.
 //! Every derivative is the same sum with `Y_k·λ_k^j` and `Z·(iω)^j`, and since `Re λ ≤ 0`,
 //! `|u^{(j)}(t')| ≤ Σ_k |Y_k|·|λ_k|^j·e^{Re λ_k·τ} + |Z|·ω^j` for every `t' ≥ t`: the bounds the
-//! guaranteed root isolation of [`crate::integrate::closed_form`] needs.
+//! guaranteed root isolation of [`crate::integrate::certified`] needs.
 //!
 //! Products of two such sums integrate in closed form (`∫₀^τ e^{qs} ds = (e^{qτ} − 1)/q`), which
 //! gives the viscous loss `∫ u'^2 dt` and the drive's work `∫ A'·sin θ · u' dt` exactly. The

@@ -16,11 +16,11 @@
 //! The scheme is of first order where the contact state changes and of second order between;
 //! its agreement with the event-driven integrator as `h → 0` is a test.
 
-use crate::error::SimError;
+use crate::error::RunError;
 use crate::friction::{self, Contact};
 use crate::integrate::RunStats;
 use crate::model::HybridModel;
-use crate::observe::{Event, Flow, Observer, Span};
+use crate::observe::{Event, Flow, Observer, Stretch};
 
 /// What Moreau–Jean time-stepping needs of a model with `D` degrees of freedom, each carrying
 /// one frictional contact.
@@ -67,7 +67,7 @@ impl MoreauJean {
         x0: [f64; N],
         t_end: f64,
         observer: &mut O,
-    ) -> Result<(RunStats, [f64; N], M::Mode), SimError>
+    ) -> Result<(RunStats, [f64; N], M::Mode), RunError>
     where
         M: MoreauJeanModel<N, D>,
         O: Observer<N, M::Mode>,
@@ -124,7 +124,7 @@ impl MoreauJean {
             model.join(&q_new, &v_new, &mut x_new);
             model.accumulate(t_m, &q_m, &v_m, h, friction_power, &mut x_new);
             if !x_new.iter().all(|c| c.is_finite()) {
-                return Err(SimError::NonFinite {
+                return Err(RunError::NonFinite {
                     t: t_next,
                     mode: mode.to_string(),
                 });
@@ -135,7 +135,7 @@ impl MoreauJean {
             let t_old = t;
             let mut flow = observer.piece(
                 mode,
-                &Span {
+                &Stretch {
                     t0: t,
                     t1: t_next,
                     x0: &x,

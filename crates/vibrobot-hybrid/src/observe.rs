@@ -45,7 +45,7 @@ pub trait Piece<const N: usize> {
     }
 }
 
-/// How a [`Span`] is evaluated inside: any `Fn(t, out)` (dense output, linear interpolation),
+/// How a [`Stretch`] is evaluated inside: any `Fn(t, out)` (dense output, linear interpolation),
 /// or a type that also has a cheaper motion-only evaluation (a closed-form segment).
 pub trait Interpolant<const N: usize> {
     /// State at `t`.
@@ -64,7 +64,7 @@ impl<const N: usize, F: Fn(f64, &mut [f64; N])> Interpolant<N> for F {
 
 /// A piece given by its two ends and an interpolant (the integrators' pieces: dense output,
 /// closed form, linear interpolation).
-pub struct Span<'a, const N: usize, F> {
+pub struct Stretch<'a, const N: usize, F> {
     /// Start time, s.
     pub t0: f64,
     /// End time, s.
@@ -77,7 +77,7 @@ pub struct Span<'a, const N: usize, F> {
     pub interp: F,
 }
 
-impl<const N: usize, F: Interpolant<N>> Piece<N> for Span<'_, N, F> {
+impl<const N: usize, F: Interpolant<N>> Piece<N> for Stretch<'_, N, F> {
     fn t0(&self) -> f64 {
         self.t0
     }
@@ -162,6 +162,30 @@ impl<const N: usize, Mo: Copy, A: Observer<N, Mo> + ?Sized> Observer<N, Mo> for 
     }
     fn finish(&mut self, t: f64, x: &[f64; N], mode: Mo) {
         (**self).finish(t, x, mode)
+    }
+}
+
+/// An observer that may be absent (`None` observes nothing).
+impl<const N: usize, Mo: Copy, A: Observer<N, Mo>> Observer<N, Mo> for Option<A> {
+    #[inline]
+    fn start(&mut self, t: f64, x: &[f64; N], mode: Mo) -> Flow {
+        self.as_mut()
+            .map_or(Flow::Continue, |o| o.start(t, x, mode))
+    }
+    #[inline]
+    fn piece<P: Piece<N>>(&mut self, mode: Mo, piece: &P) -> Flow {
+        self.as_mut()
+            .map_or(Flow::Continue, |o| o.piece(mode, piece))
+    }
+    #[inline]
+    fn event(&mut self, event: &Event<N, Mo>) -> Flow {
+        self.as_mut().map_or(Flow::Continue, |o| o.event(event))
+    }
+    #[inline]
+    fn finish(&mut self, t: f64, x: &[f64; N], mode: Mo) {
+        if let Some(o) = self {
+            o.finish(t, x, mode)
+        }
     }
 }
 

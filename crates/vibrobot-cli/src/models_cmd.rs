@@ -1,0 +1,30 @@
+//! `vibrobot models [--json]`: the robots of the library, by name.
+
+use vibrobot_core::robots::ROBOTS;
+
+use crate::Failure;
+
+/// Arguments of `vibrobot models`.
+#[derive(clap::Args)]
+pub struct ModelsArgs {
+    /// Print a JSON list of objects with `name` and `summary`.
+    #[arg(long)]
+    json: bool,
+}
+
+/// `vibrobot models`.
+pub fn models(args: ModelsArgs) -> Result<(), Failure> {
+    if args.json {
+        let list: Vec<serde_json::Value> = ROBOTS
+            .iter()
+            .map(|r| serde_json::json!({ "name": r.name(), "summary": r.summary() }))
+            .collect();
+        println!("{}", serde_json::Value::Array(list));
+    } else {
+        let width = ROBOTS.iter().map(|r| r.name().len()).max().unwrap_or(0);
+        for r in ROBOTS {
+            println!("{:<width$}  {}", r.name(), r.summary());
+        }
+    }
+    Ok(())
+}

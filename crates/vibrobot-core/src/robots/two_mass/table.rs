@@ -1,0 +1,480 @@
+//! The two-mass robots' parameters: the tables of `paper` and `two-sided`, and the typed
+//! values the model reads.
+//!
+//! `paper`'s defaults are the paper's input data (Korendiy 2018, "Numerical solving…"
+//! section), the embedded default scenario. `two-sided` has the same keys and four more, for
+//! the rear stop, whose defaults are the front stop's (`delta`, `ratio`, `c1`, `mu1`).
+//! Both tables list the keys in the order of the model notes' table, the rear stop's before
+//! `t_end`; the model reads them by position ([`Mechanics::from_params`]).
+
+use crate::error::{Num, ParamError, Sig};
+use crate::params::{Domain, Group, ParamSpec, Params};
+
+/// The least length of a run's fastest natural time scale, in steps of its clock: the time
+/// between two neighbouring doubles at `t_end`. Finer motion than `1/RESOLUTION` of a clock
+/// step cannot be followed — an engagement of a stop stiff enough to last a few clock steps
+/// turns to round-off (the energy balance fails by 1e-3 at a contact of ≈ 170 steps, and a
+/// contact shorter than a step stalls the run), so such parameters are refused.
+pub const RESOLUTION: f64 = 1e4;
+
+/// The paper's keys before `t_end`: bodies, springs and the front stop, drive, friction,
+/// initial state.
+const PAPER: &[ParamSpec] = &[
+    ParamSpec {
+        key: "m",
+        meaning: "exciting (inner) body mass",
+        default: 0.25,
+        unit: "kg",
+        domain: Domain::Positive,
+        group: Group::Bodies,
+    },
+    ParamSpec {
+        key: "M",
+        meaning: "platform mass (without the inner body)",
+        default: 5.5,
+        unit: "kg",
+        domain: Domain::Positive,
+        group: Group::Bodies,
+    },
+    ParamSpec {
+        key: "c",
+        meaning: "main spring stiffness",
+        default: 100.0,
+        unit: "N/m",
+        domain: Domain::NonNegative,
+        group: Group::Springs,
+    },
+    ParamSpec {
+        key: "c1",
+        meaning: "restricting spring stiffness",
+        default: 3000.0,
+        unit: "N/m",
+        domain: Domain::NonNegative,
+        group: Group::Springs,
+    },
+    ParamSpec {
+        key: "mu",
+        meaning: "viscous damping of the main spring",
+        default: 0.0,
+        unit: "N*s/m",
+        domain: Domain::NonNegative,
+        group: Group::Springs,
+    },
+    ParamSpec {
+        key: "mu1",
+        meaning: "viscous damping of the restricting spring",
+        default: 0.0,
+        unit: "N*s/m",
+        domain: Domain::NonNegative,
+        group: Group::Springs,
+    },
+    ParamSpec {
+        key: "delta",
+        meaning: "clearance (free length of the main spring)",
+        default: 0.04,
+        unit: "m",
+        domain: Domain::Positive,
+        group: Group::Springs,
+    },
+    ParamSpec {
+        key: "ratio",
+        meaning: "fraction of delta at which the restricting spring engages",
+        default: 0.85,
+        unit: "-",
+        domain: Domain::UnitInterval,
+        group: Group::Springs,
+    },
+    ParamSpec {
+        key: "F",
+        meaning: "excitation amplitude",
+        default: 100.0,
+        unit: "N",
+        domain: Domain::NonNegative,
+        group: Group::Drive,
+    },
+    ParamSpec {
+        key: "omega",
+        meaning: "excitation circular frequency",
+        default: 30.0,
+        unit: "rad/s",
+        domain: Domain::Positive,
+        group: Group::Drive,
+    },
+    ParamSpec {
+        key: "xi",
+        meaning: "excitation initial phase",
+        default: 0.0,
+        unit: "rad",
+        domain: Domain::Any,
+        group: Group::Drive,
+    },
+    ParamSpec {
+        key: "f1",
+        meaning: "friction coefficient platform-ground",
+        default: 0.17,
+        unit: "-",
+        domain: Domain::NonNegative,
+        group: Group::Friction,
+    },
+    ParamSpec {
+        key: "f2",
+        meaning: "friction coefficient body-platform",
+        default: 0.17,
+        unit: "-",
+        domain: Domain::NonNegative,
+        group: Group::Friction,
+    },
+    ParamSpec {
+        key: "g",
+        meaning: "gravitational acceleration",
+        default: 9.81,
+        unit: "m/s^2",
+        domain: Domain::NonNegative,
+        group: Group::Friction,
+    },
+    ParamSpec {
+        key: "x1_0",
+        meaning: "initial body position",
+        default: 0.0,
+        unit: "m",
+        domain: Domain::Any,
+        group: Group::Initial,
+    },
+    ParamSpec {
+        key: "v1_0",
+        meaning: "initial body velocity",
+        default: 0.0,
+        unit: "m/s",
+        domain: Domain::Any,
+        group: Group::Initial,
+    },
+    ParamSpec {
+        key: "x2_0",
+        meaning: "initial platform position",
+        default: 0.0,
+        unit: "m",
+        domain: Domain::Any,
+        group: Group::Initial,
+    },
+    ParamSpec {
+        key: "v2_0",
+        meaning: "initial platform velocity",
+        default: 0.0,
+        unit: "m/s",
+        domain: Domain::Any,
+        group: Group::Initial,
+    },
+];
+
+/// The rear stop's keys.
+const REAR: &[ParamSpec] = &[
+    ParamSpec {
+        key: "delta2",
+        meaning: "rear clearance (behind the body)",
+        default: 0.04,
+        unit: "m",
+        domain: Domain::Positive,
+        group: Group::Springs,
+    },
+    ParamSpec {
+        key: "ratio2",
+        meaning: "fraction of delta2 at which the rear spring engages",
+        default: 0.85,
+        unit: "-",
+        domain: Domain::UnitInterval,
+        group: Group::Springs,
+    },
+    ParamSpec {
+        key: "c2",
+        meaning: "rear restricting spring stiffness",
+        default: 3000.0,
+        unit: "N/m",
+        domain: Domain::NonNegative,
+        group: Group::Springs,
+    },
+    ParamSpec {
+        key: "mu2",
+        meaning: "viscous damping of the rear restricting spring",
+        default: 0.0,
+        unit: "N*s/m",
+        domain: Domain::NonNegative,
+        group: Group::Springs,
+    },
+];
+
+/// The simulated time.
+const T_END: ParamSpec = ParamSpec {
+    key: "t_end",
+    meaning: "simulated time",
+    default: 5.0,
+    unit: "s",
+    domain: Domain::Positive,
+    group: Group::Run,
+};
+
+/// `paper`'s table: equation (8), one stop in front of the body.
+pub static PAPER_TABLE: [ParamSpec; 19] = table::<19>(PAPER, &[]);
+
+/// `two-sided`'s table: `paper`'s keys and the rear stop's.
+pub static TWO_SIDED_TABLE: [ParamSpec; 23] = table::<23>(PAPER, REAR);
+
+/// `head`, then `rear`, then `t_end`.
+const fn table<const L: usize>(head: &[ParamSpec], rear: &[ParamSpec]) -> [ParamSpec; L] {
+    let mut out = [T_END; L];
+    let mut i = 0;
+    while i < head.len() {
+        out[i] = head[i];
+        i += 1;
+    }
+    let mut j = 0;
+    while j < rear.len() {
+        out[i + j] = rear[j];
+        j += 1;
+    }
+    out
+}
+
+/// Physical and run parameters of a two-mass vibro-impact robot, in SI units: equation (8) of
+/// the paper and, for `two-sided`, the rear stop (`c2 = mu2 = 0` where there is none).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mechanics {
+    /// Exciting (inner) body mass `m`, kg.
+    pub m: f64,
+    /// Platform mass `M` (without the inner body), kg.
+    pub big_m: f64,
+    /// Main spring stiffness `c`, N/m.
+    pub c: f64,
+    /// Front restricting ("impact") spring stiffness `c1`, N/m.
+    pub c1: f64,
+    /// Viscous damping of the main spring `mu`, N·s/m.
+    pub mu: f64,
+    /// Viscous damping of the front restricting spring `mu1`, N·s/m.
+    pub mu1: f64,
+    /// Clearance Δ (free length of the main spring), m.
+    pub delta: f64,
+    /// Fraction of Δ at which the front restricting spring engages, –.
+    pub ratio: f64,
+    /// Excitation amplitude `F`, N.
+    pub force: f64,
+    /// Excitation circular frequency ω, rad/s.
+    pub omega: f64,
+    /// Excitation initial phase ξ, rad.
+    pub xi: f64,
+    /// Friction coefficient platform–ground `f1`, –.
+    pub f1: f64,
+    /// Friction coefficient body–platform `f2`, –.
+    pub f2: f64,
+    /// Gravitational acceleration `g`, m/s².
+    pub g: f64,
+    /// Initial body position `x1(0)`, m.
+    pub x1_0: f64,
+    /// Initial body velocity `ẋ1(0)`, m/s.
+    pub v1_0: f64,
+    /// Initial platform position `x2(0)`, m.
+    pub x2_0: f64,
+    /// Initial platform velocity `ẋ2(0)`, m/s.
+    pub v2_0: f64,
+    /// Rear clearance Δ2, m.
+    pub delta2: f64,
+    /// Fraction of Δ2 at which the rear restricting spring engages (`u ≤ −ratio2·Δ2`), –.
+    pub ratio2: f64,
+    /// Rear restricting spring stiffness `c2`, N/m (0 with `mu2 = 0`: no rear stop).
+    pub c2: f64,
+    /// Viscous damping of the rear restricting spring `mu2`, N·s/m.
+    pub mu2: f64,
+    /// Simulated time, s.
+    pub t_end: f64,
+}
+
+impl Default for Mechanics {
+    /// The paper's input data.
+    fn default() -> Self {
+        Mechanics::from_params(&Params::default())
+    }
+}
+
+impl Mechanics {
+    /// The values of a two-mass robot's parameters (`paper` or `two-sided`), by position in
+    /// their tables.
+    pub fn from_params(p: &Params) -> Self {
+        debug_assert!(Mechanics::is_two_mass(p), "a two-mass robot's parameters");
+        let v = p.values();
+        let rear = if v.len() == TWO_SIDED_TABLE.len() {
+            [v[18], v[19], v[20], v[21]]
+        } else {
+            [0.04, 0.85, 0.0, 0.0]
+        };
+        Mechanics {
+            m: v[0],
+            big_m: v[1],
+            c: v[2],
+            c1: v[3],
+            mu: v[4],
+            mu1: v[5],
+            delta: v[6],
+            ratio: v[7],
+            force: v[8],
+            omega: v[9],
+            xi: v[10],
+            f1: v[11],
+            f2: v[12],
+            g: v[13],
+            x1_0: v[14],
+            v1_0: v[15],
+            x2_0: v[16],
+            v2_0: v[17],
+            delta2: rear[0],
+            ratio2: rear[1],
+            c2: rear[2],
+            mu2: rear[3],
+            t_end: p.t_end(),
+        }
+    }
+
+    /// Whether `p` are a two-mass robot's parameters (`paper`'s or `two-sided`'s table).
+    pub fn is_two_mass(p: &Params) -> bool {
+        let t = p.table();
+        std::ptr::eq(t, &PAPER_TABLE[..]) || std::ptr::eq(t, &TWO_SIDED_TABLE[..])
+    }
+
+    /// Whether there is a rear stop: a spring or a damper behind the body.
+    pub fn has_rear_stop(&self) -> bool {
+        self.c2 != 0.0 || self.mu2 != 0.0
+    }
+
+    /// The stiffer stop's key and stiffness: `c1`, or `c2` where the rear one is stiffer.
+    fn stiffer_stop(&self) -> (&'static str, f64) {
+        if self.c2 > self.c1 {
+            ("c2", self.c2)
+        } else {
+            ("c1", self.c1)
+        }
+    }
+
+    /// The reduced mass `mM/(m + M)` of the relative motion, kg: the least mass any mode's
+    /// relative motion has (the body on a sliding platform).
+    pub fn reduced_mass(&self) -> f64 {
+        self.m * self.big_m / (self.m + self.big_m)
+    }
+
+    /// The fastest natural angular frequency of the relative motion, `√((c + c1)/μ)` with the
+    /// reduced mass μ and the stiffer stop (engaged, the platform sliding), rad/s.
+    pub fn fastest_natural_frequency(&self) -> f64 {
+        ((self.c + self.stiffer_stop().1) / self.reduced_mass()).sqrt()
+    }
+
+    /// Whether the fastest natural time scale `1/Ω` ([`Mechanics::fastest_natural_frequency`])
+    /// spans at least [`RESOLUTION`] steps of the clock at `t_end`. The error names the stiffer
+    /// spring and the most it may be with these masses. Assumes valid fields.
+    pub fn check_resolution(&self) -> Result<(), ParamError> {
+        // The next double after t_end (> 0) is one unit of its last place up.
+        let step = f64::from_bits(self.t_end.to_bits() + 1) - self.t_end;
+        let least = RESOLUTION * step;
+        let omega = self.fastest_natural_frequency();
+        if 1.0 / omega >= least {
+            return Ok(());
+        }
+        let mu = self.reduced_mass();
+        let (stop, stop_c) = self.stiffer_stop();
+        let stiffness = self.c + stop_c;
+        let (key, value, bound) = match self.furthest_towards_unresolved() {
+            "t_end" => {
+                // The clock's step at t is 2^(e − 52) for t in [2^e, 2^(e+1)): the longest
+                // run keeps it at most 1/(RESOLUTION·Ω).
+                let e = (1.0 / (RESOLUTION * omega)).log2().floor() + 52.0;
+                let longest = e.exp2() * 2.0;
+                (
+                    "t_end",
+                    self.t_end,
+                    format!("less than {} s with these springs and masses", Sig(longest)),
+                )
+            }
+            mass @ ("m" | "M") => {
+                // μ = mM/(m + M) at least stiffness·least²: for m, m ≥ μ_min·M/(M − μ_min).
+                let mu_min = stiffness * least * least;
+                let (value, other) = if mass == "m" {
+                    (self.m, self.big_m)
+                } else {
+                    (self.big_m, self.m)
+                };
+                let bound = if other > mu_min {
+                    format!(
+                        "at least {} kg with these springs and t_end",
+                        Sig(mu_min * other / (other - mu_min))
+                    )
+                } else {
+                    "softer springs, heavier masses or a shorter run".to_string()
+                };
+                (mass, value, bound)
+            }
+            spring => {
+                let (value, other) = if spring == stop {
+                    (stop_c, self.c)
+                } else {
+                    (self.c, stop_c)
+                };
+                let most = mu / (least * least) - other;
+                let bound = if most > 0.0 {
+                    format!("at most {} N/m with these masses and t_end", Sig(most))
+                } else {
+                    "softer springs, heavier masses or a shorter run".to_string()
+                };
+                (spring, value, bound)
+            }
+        };
+        Err(ParamError::Combination {
+            key,
+            value,
+            expected: format!(
+                "{bound}: the fastest vibration, √((c + {stop})/μ) with the reduced mass \
+                 μ = mM/(m + M) = {} kg, would have a time scale of {} s, shorter than \
+                 {RESOLUTION:e} steps of the run's clock at t_end = {} s ({} s each)",
+                Sig(mu),
+                Sig(1.0 / omega),
+                Num(self.t_end),
+                Sig(step)
+            ),
+        })
+    }
+
+    /// The parameter whose departure from the paper's data most shortens the fastest time
+    /// scale against the clock's step: by the factor each contributes to `RESOLUTION·step·Ω`
+    /// (`√` of a stiffness's ratio, `√` of a mass's inverse ratio, t_end's ratio).
+    fn furthest_towards_unresolved(&self) -> &'static str {
+        let default = |key: &str| {
+            TWO_SIDED_TABLE
+                .iter()
+                .find(|s| s.key == key)
+                .expect("a key of the table")
+                .default
+        };
+        let (stop, stop_c) = self.stiffer_stop();
+        let factors = [
+            (stop, (stop_c / default(stop)).sqrt()),
+            ("c", (self.c / default("c")).sqrt()),
+            ("m", (default("m") / self.m).sqrt()),
+            ("M", (default("M") / self.big_m).sqrt()),
+            ("t_end", self.t_end / default("t_end")),
+        ];
+        factors
+            .iter()
+            .fold(factors[0], |best, &f| if f.1 > best.1 { f } else { best })
+            .0
+    }
+
+    /// Excitation period 2π/ω, s.
+    pub fn period(&self) -> f64 {
+        std::f64::consts::TAU / self.omega
+    }
+
+    /// Engagement threshold of the front restricting spring, `ratio·Δ`, m.
+    pub fn gap(&self) -> f64 {
+        self.ratio * self.delta
+    }
+
+    /// Engagement threshold of the rear restricting spring, `ratio2·Δ2`, m (it engages at
+    /// `u ≤ −gap2`).
+    pub fn gap2(&self) -> f64 {
+        self.ratio2 * self.delta2
+    }
+}

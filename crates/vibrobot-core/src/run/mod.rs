@@ -1,0 +1,582 @@
+//! One run of any robot, from parameters to measurements: the run layer.
+//!
+//! A [`RunRequest`] (parameters, options, an optional drive schedule, what to record) goes
+//! through [`run`], which checks it, cuts the drive into [`Leg`]s and hands it to the robot
+//! ([`crate::robot::Robot::run`]), whose model type meets the one generic [`pipeline`]: a
+//! chain of integrator runs, one per leg, observed as one run by the measurements
+//! ([`measure`]), the recorder ([`record`]) and a front end's [`Watch`]. A plain run is a
+//! drive of one constant leg; a scheduled one has more ([`schedule`]) — the same code path.
+//!
+//! ```
+//! use vibrobot_core::{simulate, Params, RunOptions};
+//! let summary = simulate(&Params::default(), &RunOptions::default()).unwrap();
+//! // Equation (8) with the paper's input data: the platform drifts backwards (model notes).
+//! assert!((summary.x2_end - (-0.0320523)).abs() < 1e-6);
+//! ```
+
+pub mod measure;
+pub mod record;
+pub mod schedule;
+
+use vibrobot_hybrid::integrate::{EventDriven, MoreauJean, RunStats};
+use vibrobot_hybrid::observe::{Event, Flow, Observer, Piece};
+
+use crate::error::{Num, ParamError, SimError};
+use crate::params::Params;
+use crate::robot::RobotModel;
+use measure::{steady_window, Measure, Summary};
+use record::{Recorder, Trajectory};
+use schedule::{Leg, Schedule, DRIVE_CHANGE};
+
+/// How to integrate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Method {
+    /// Event-driven: every mode switch located (the reference method).
+    EventDriven(EventDriven),
+    /// Moreau–Jean time-stepping with a fixed step.
+    TimeStep(MoreauJean),
+}
+
+impl Default for Method {
+    fn default() -> Self {
+        Method::EventDriven(EventDriven::default())
+    }
+}
+
+/// The integration methods by name, as every front end spells them.
+pub const METHODS: [&str; 3] = ["event", "adaptive", "timestep"];
+
+/// The step of `timestep` where none is given, s.
+pub const DEFAULT_DT: f64 = 1e-5;
+
+/// An option of a method: the relative tolerance, the step, the step limit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MethodOption {
+    /// `rtol`.
+    Rtol,
+    /// `dt`.
+    Dt,
+    /// `max_steps`.
+    MaxSteps,
+}
+
+/// A method and options that do not go together, or a method that does not exist. Front ends
+/// spell the options their own way (`--max-steps`, `max_steps=`).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum MethodError {
+    /// Not one of [`METHODS`].
+    #[error("unknown method `{name}`: expected one of event, adaptive, timestep")]
+    Unknown {
+        /// The name as given.
+        name: String,
+    },
+    /// An option the method does not take.
+    #[error("{option:?} = {value} is not an option of the method `{method}`")]
+    Unused {
+        /// The option.
+        option: MethodOption,
+        /// Its value.
+        value: f64,
+        /// The method's name.
+        method: &'static str,
+    },
+}
+
+impl Method {
+    /// The method called `name` ([`METHODS`]) with its options where given, their defaults
+    /// elsewhere: `event` (closed-form segments where the modes have them) and `adaptive`
+    /// (DOP853 segments only) take `rtol` and `max_steps`, `timestep` takes `dt`
+    /// ([`DEFAULT_DT`]).
+    pub fn from_name(
+        name: &str,
+        rtol: Option<f64>,
+        dt: Option<f64>,
+        max_steps: Option<u64>,
+    ) -> Result<Method, MethodError> {
+        let unused = |option, value, method| {
+            Err(MethodError::Unused {
+                option,
+                value,
+                method,
+            })
+        };
+        match name {
+            "event" | "adaptive" => {
+                let method = if name == "event" { "event" } else { "adaptive" };
+                if let Some(dt) = dt {
+                    return unused(MethodOption::Dt, dt, method);
+                }
+                let defaults = EventDriven::default();
+                Ok(Method::EventDriven(EventDriven {
+                    rtol: rtol.unwrap_or(defaults.rtol),
+                    closed_form: name == "event",
+                    max_steps: max_steps.unwrap_or(defaults.max_steps),
+                    ..defaults
+                }))
+            }
+            "timestep" => {
+                if let Some(r) = rtol {
+                    return unused(MethodOption::Rtol, r, "timestep");
+                }
+                if let Some(n) = max_steps {
+                    return unused(MethodOption::MaxSteps, n as f64, "timestep");
+                }
+                Ok(Method::TimeStep(MoreauJean {
+                    dt: dt.unwrap_or(DEFAULT_DT),
+                }))
+            }
+            other => Err(MethodError::Unknown {
+                name: other.to_string(),
+            }),
+        }
+    }
+
+    /// Its name in [`METHODS`].
+    pub fn name(&self) -> &'static str {
+        match self {
+            Method::EventDriven(ed) if ed.closed_form => "event",
+            Method::EventDriven(_) => "adaptive",
+            Method::TimeStep(_) => "timestep",
+        }
+    }
+}
+
+/// Options of a run (besides the model parameters).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RunOptions {
+    /// Integration method.
+    pub method: Method,
+    /// Whole excitation periods at the end of the run over which the steady speed is measured;
+    /// `None`: the last half of the run.
+    pub steady_periods: Option<u32>,
+}
+
+/// A count for a message: whole below a billion, in scientific notation above.
+fn count(x: f64) -> String {
+    if x < 1e9 {
+        format!("{}", x.ceil())
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// The most steps a time-stepping run may take (`t_end/dt`).
+pub const MAX_TIME_STEPS: f64 = 1e10;
+
+/// Smallest and largest relative tolerance accepted.
+pub const RTOL_RANGE: (f64, f64) = (1e-14, 1e-3);
+
+impl RunOptions {
+    /// Check the options against the parameters.
+    pub fn validate(&self, p: &Params) -> Result<(), ParamError> {
+        match self.method {
+            Method::EventDriven(ed) => {
+                if !(ed.rtol >= RTOL_RANGE.0 && ed.rtol <= RTOL_RANGE.1) {
+                    return Err(ParamError::BadOption {
+                        name: "rtol",
+                        value: ed.rtol,
+                        expected: format!("a number in [{:e}, {:e}]", RTOL_RANGE.0, RTOL_RANGE.1),
+                    });
+                }
+                // Every excitation period takes at least one step (a mode switch, or the step
+                // bound of an eighth of a period): a run that cannot fit is refused up front
+                // instead of failing at its step limit after minutes.
+                let periods = p.t_end() / p.period();
+                if ed.max_steps == 0 || periods > ed.max_steps as f64 {
+                    return Err(ParamError::BadOption {
+                        name: "max-steps",
+                        value: ed.max_steps as f64,
+                        expected: format!(
+                            "at least 1, and at least the {} excitation periods of \
+                             t_end = {} s (one step each at the very least)",
+                            count(periods),
+                            Num(p.t_end())
+                        ),
+                    });
+                }
+            }
+            Method::TimeStep(ts) => {
+                if !(ts.dt > 0.0 && ts.dt <= p.t_end()) {
+                    return Err(ParamError::BadOption {
+                        name: "dt",
+                        value: ts.dt,
+                        expected: format!("a step size in (0, t_end = {}] s", p.t_end()),
+                    });
+                }
+                let steps = p.t_end() / ts.dt;
+                if steps > MAX_TIME_STEPS {
+                    return Err(ParamError::BadOption {
+                        name: "dt",
+                        value: ts.dt,
+                        expected: format!(
+                            "a step size of at least t_end/{MAX_TIME_STEPS:e} = {} s \
+                             (this one takes {} steps)",
+                            Num(p.t_end() / MAX_TIME_STEPS),
+                            count(steps)
+                        ),
+                    });
+                }
+            }
+        }
+        if let Err(available) = steady_window(0.0, p.t_end(), p.period(), self.steady_periods) {
+            let expected = if available == 0 {
+                format!(
+                    "none: the run (t_end = {} s) holds no whole excitation period ({:.6} s); \
+                     lengthen t_end or leave it out",
+                    Num(p.t_end()),
+                    p.period()
+                )
+            } else {
+                format!("a whole number of periods in 1..={available} (the run holds {available} excitation periods)")
+            };
+            return Err(ParamError::BadOption {
+                name: "steady-periods",
+                value: self.steady_periods.unwrap_or(0) as f64,
+                expected,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// A front end's hook into a run: called once per piece of trajectory, it may stop the run
+/// (Ctrl-C, a stop flag). A stopped run ends without error, its measurements taken where it
+/// stopped ([`RunStats::stopped`]).
+pub trait Watch {
+    /// Whether to go on.
+    fn poll(&mut self) -> Flow;
+}
+
+impl<F: FnMut() -> Flow> Watch for F {
+    fn poll(&mut self) -> Flow {
+        self()
+    }
+}
+
+/// One run to make.
+#[derive(Clone, Copy, Debug)]
+pub struct RunRequest<'a> {
+    /// The robot and its parameters.
+    pub params: Params,
+    /// How to integrate and measure.
+    pub options: RunOptions,
+    /// A drive that changes in time; `None`: the parameters' `F·sin(ω·t + ξ)` throughout.
+    pub schedule: Option<&'a Schedule>,
+    /// Record the trajectory every `spacing` seconds (and at every mode switch); `None`:
+    /// record nothing.
+    pub record: Option<f64>,
+    /// Sample the platform's position at the start of every drive cycle
+    /// ([`RunOutput::cycles`]).
+    pub cycles: bool,
+}
+
+impl<'a> RunRequest<'a> {
+    /// A run of `params` with `options`, recording nothing.
+    pub fn new(params: Params, options: RunOptions) -> Self {
+        RunRequest {
+            params,
+            options,
+            schedule: None,
+            record: None,
+            cycles: false,
+        }
+    }
+
+    /// The drive of this run as legs ([`Schedule::legs`], or one constant leg).
+    pub fn legs(&self) -> Vec<Leg> {
+        match self.schedule {
+            Some(s) => s.legs(&self.params),
+            None => vec![Leg::constant(&self.params)],
+        }
+    }
+
+    /// The spacing of a recording dense enough to draw this run: 200 samples per period of its
+    /// fastest drive, at least 2,000 in all, at most [`record::MAX_SAMPLES`].
+    pub fn default_spacing(&self) -> f64 {
+        record::default_spacing(schedule::shortest_period(&self.legs()), self.params.t_end())
+    }
+}
+
+/// What a run produced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunOutput {
+    /// The measurements.
+    pub summary: Summary,
+    /// The integrator's statistics.
+    pub stats: RunStats,
+    /// The recorded trajectory, where one was asked for.
+    pub trajectory: Option<Trajectory>,
+    /// `(t, platform position)` at the start of every drive cycle reached, where asked for.
+    pub cycles: Vec<(f64, f64)>,
+}
+
+/// Check `request` and run it: the options before the clock's resolution, so that a run far
+/// too long for its step budget is refused for that (`max-steps`, `dt`), not for springs
+/// its clock cannot resolve. `watch` may stop the run.
+pub fn run(request: &RunRequest, watch: Option<&mut dyn Watch>) -> Result<RunOutput, SimError> {
+    checked(request, |legs| {
+        request.params.robot().run(request, legs, watch)
+    })
+}
+
+/// Check `request` and hand its drive's legs to `go`.
+fn checked<R>(
+    request: &RunRequest,
+    go: impl FnOnce(&[Leg]) -> Result<R, SimError>,
+) -> Result<R, SimError> {
+    let p = &request.params;
+    p.validate_fields()?;
+    // A plain run's one leg on the stack: a run that records nothing allocates nothing.
+    let (one, many);
+    let legs: &[Leg] = match request.schedule {
+        Some(s) => {
+            many = s.legs(p);
+            &many
+        }
+        None => {
+            one = [Leg::constant(p)];
+            &one
+        }
+    };
+    request.options.validate(&at_end(p, legs))?;
+    p.robot().check(p)?;
+    if let Some(spacing) = request.record {
+        record::check_spacing(spacing, p.t_end())?;
+    }
+    go(legs)
+}
+
+/// The parameters with the drive's frequency at `t_end` (the steady speed is measured over
+/// whole periods of it).
+fn at_end(p: &Params, legs: &[Leg]) -> Params {
+    let last = legs.last().expect("t_end > 0 gives a leg");
+    p.with("omega", last.omega_at(p.t_end()))
+        .expect("every robot has the drive's keys")
+}
+
+/// Simulate the robot with `params`, measuring the run.
+pub fn simulate(params: &Params, options: &RunOptions) -> Result<Summary, SimError> {
+    simulate_with_stats(params, options).map(|(s, _)| s)
+}
+
+/// As [`simulate`], also returning the integrator's statistics.
+pub fn simulate_with_stats(
+    params: &Params,
+    options: &RunOptions,
+) -> Result<(Summary, RunStats), SimError> {
+    run(&RunRequest::new(*params, *options), None).map(|o| (o.summary, o.stats))
+}
+
+/// Passes one run of a chain to the observer of the whole chain: the first run's start as the
+/// start, every later run's start as a [`DRIVE_CHANGE`] event, and no finish (the chain
+/// finishes once).
+struct Link<'a, O, Mo> {
+    inner: &'a mut O,
+    previous: Option<Mo>,
+}
+
+impl<const N: usize, Mo: Copy, O: Observer<N, Mo>> Observer<N, Mo> for Link<'_, O, Mo> {
+    fn start(&mut self, t: f64, x: &[f64; N], mode: Mo) -> Flow {
+        match self.previous {
+            None => self.inner.start(t, x, mode),
+            Some(from) => self.inner.event(&Event {
+                t,
+                x: *x,
+                from,
+                to: mode,
+                guard: DRIVE_CHANGE,
+            }),
+        }
+    }
+    fn piece<P: Piece<N>>(&mut self, mode: Mo, piece: &P) -> Flow {
+        self.inner.piece(mode, piece)
+    }
+    fn event(&mut self, event: &Event<N, Mo>) -> Flow {
+        self.inner.event(event)
+    }
+}
+
+/// A [`Watch`] as an observer: polled once per piece.
+struct Watched<'a, 'w>(Option<&'a mut (dyn Watch + 'w)>);
+
+impl<const N: usize, Mo: Copy> Observer<N, Mo> for Watched<'_, '_> {
+    #[inline]
+    fn piece<P: Piece<N>>(&mut self, _mode: Mo, _piece: &P) -> Flow {
+        match &mut self.0 {
+            Some(w) => w.poll(),
+            None => Flow::Continue,
+        }
+    }
+}
+
+/// Run a checked `request` with the model type `M` over `legs`: the one pipeline of every
+/// robot ([`crate::robot::Robot::run`]). Each leg is one integrator run of the model built
+/// for it ([`RobotModel::driven`]); the state carries over, the contacts at rest are
+/// re-decided for the new drive, and observers see one run with a [`DRIVE_CHANGE`] event at
+/// each change.
+pub fn pipeline<const N: usize, const K: usize, M: RobotModel<N, K>>(
+    request: &RunRequest,
+    legs: &[Leg],
+    watch: Option<&mut dyn Watch>,
+) -> Result<RunOutput, SimError> {
+    pipeline_with::<N, K, M, ()>(request, legs, watch, &mut ())
+}
+
+/// Check `request` as [`run`] does and run it with the model type `M` (which must be the
+/// robot's), reporting it also to `observer`: for tests and studies that need the model's
+/// own states, modes and events.
+pub fn observe<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observer<N, M::Mode>>(
+    request: &RunRequest,
+    observer: &mut O,
+) -> Result<RunOutput, SimError> {
+    checked(request, |legs| {
+        pipeline_with::<N, K, M, O>(request, legs, None, observer)
+    })
+}
+
+/// [`pipeline`] with an extra observer.
+fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observer<N, M::Mode>>(
+    request: &RunRequest,
+    legs: &[Leg],
+    mut watch: Option<&mut dyn Watch>,
+    observer: &mut O,
+) -> Result<RunOutput, SimError> {
+    let p = &request.params;
+    let options = &request.options;
+    let t_end = p.t_end();
+    let (window_start, periods) =
+        steady_window(0.0, t_end, at_end(p, legs).period(), options.steady_periods)
+            .expect("validated");
+    // The first leg's model measures the whole run (the measurements read the state and the
+    // energy, which no drive changes); later legs build theirs as they start. Nothing is
+    // allocated unless a recording or the cycles are asked for.
+    let first = M::driven(p, &legs[0]);
+    let mut measure = Measure::new(&first, window_start, periods);
+    let mut recorder = request.record.map(Recorder::<N, M::Mode>::new);
+    // Where each leg's rows start in the recording: a row is drawn by the model in force.
+    let mut first_rows = Vec::new();
+    let mut cycles: Vec<(f64, f64)> = Vec::new();
+    let cycle_times = if request.cycles {
+        schedule::cycle_starts(legs)
+    } else {
+        Vec::new()
+    };
+    let mut sampler = request.cycles.then(|| {
+        let model = &first;
+        let cycles = &mut cycles;
+        let times = &cycle_times;
+        AtTimes::new(times, move |t, x: &[f64; N]| {
+            cycles.push((t, model.platform_position(x)))
+        })
+    });
+    let mut x = first.initial_state();
+    let mut total = RunStats::default();
+    let mut mode = None;
+    for (k, leg) in legs.iter().enumerate() {
+        let later;
+        let model = if k == 0 {
+            &first
+        } else {
+            later = M::driven(p, leg);
+            &later
+        };
+        if let Some(r) = &recorder {
+            first_rows.push(r.rows.len());
+        }
+        let mut watched = Watched(watch.as_deref_mut());
+        let mut observers = (
+            &mut measure,
+            (
+                recorder.as_mut(),
+                (sampler.as_mut(), (&mut watched, &mut *observer)),
+            ),
+        );
+        let mut link = Link {
+            inner: &mut observers,
+            previous: mode,
+        };
+        let (stats, x_end, m) = match options.method {
+            Method::EventDriven(ed) => ed.run_closed_form(model, leg.t0, x, leg.t1, &mut link)?,
+            Method::TimeStep(mj) => mj.run(model, leg.t0, x, leg.t1, &mut link)?,
+        };
+        total.steps += stats.steps;
+        total.rejected += stats.rejected;
+        total.closed_form_evals += stats.closed_form_evals;
+        total.events += stats.events + u64::from(mode.is_some());
+        total.t_end = stats.t_end;
+        total.stopped = stats.stopped;
+        x = x_end;
+        mode = Some(m);
+        if stats.stopped {
+            break;
+        }
+    }
+    total.segments = total.events + 1;
+    let mode = mode.expect("one leg at least");
+    measure.finish(total.t_end, &x, mode);
+    observer.finish(total.t_end, &x, mode);
+    let trajectory = recorder.map(|mut rec| {
+        rec.finish(total.t_end, &x, mode);
+        let robot = p.robot();
+        let mut out = Trajectory::new(robot.columns());
+        let mut values = Vec::with_capacity(out.values.len());
+        let mut leg = 0;
+        let mut model = M::driven(p, &legs[0]);
+        for (i, row) in rec.rows.iter().enumerate() {
+            while leg + 1 < first_rows.len() && i >= first_rows[leg + 1] {
+                leg += 1;
+                model = M::driven(p, &legs[leg]);
+            }
+            values.clear();
+            model.row(row.t, &row.x, row.mode, &mut values);
+            out.push(row.t, &values, model.mode_code(row.mode), row.event);
+        }
+        out
+    });
+    Ok(RunOutput {
+        summary: measure.summary().expect("finish was called"),
+        stats: total,
+        trajectory,
+        cycles,
+    })
+}
+
+/// Calls `sink(t, x)` at given times (in increasing order) as the run passes them.
+struct AtTimes<'a, F> {
+    times: &'a [f64],
+    next: usize,
+    sink: F,
+}
+
+impl<'a, F> AtTimes<'a, F> {
+    fn new(times: &'a [f64], sink: F) -> Self {
+        AtTimes {
+            times,
+            next: 0,
+            sink,
+        }
+    }
+}
+
+impl<const N: usize, Mo: Copy, F: FnMut(f64, &[f64; N])> Observer<N, Mo> for AtTimes<'_, F> {
+    fn start(&mut self, t: f64, x: &[f64; N], _mode: Mo) -> Flow {
+        if self.times.first() == Some(&t) {
+            (self.sink)(t, x);
+            self.next = 1;
+        }
+        Flow::Continue
+    }
+
+    fn piece<P: Piece<N>>(&mut self, _mode: Mo, piece: &P) -> Flow {
+        let mut x = [0.0; N];
+        while let Some(&t) = self.times.get(self.next) {
+            if t > piece.t1() {
+                break;
+            }
+            piece.eval(t, &mut x);
+            (self.sink)(t, &x);
+            self.next += 1;
+        }
+        Flow::Continue
+    }
+}

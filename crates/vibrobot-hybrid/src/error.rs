@@ -1,0 +1,48 @@
+//! Why a run of a hybrid model stopped short: where (t, mode) and why.
+
+use thiserror::Error;
+
+/// A run that could not be completed: where (t, mode) and why.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum RunError {
+    /// Events accumulate at a point in time (Zeno behaviour or chattering).
+    #[error("Zeno behaviour: {count} events within {span:.3e} s at t = {t:.12} s in mode {mode}")]
+    Zeno {
+        /// Time at which the accumulation was detected, s.
+        t: f64,
+        /// Mode the system was in.
+        mode: String,
+        /// Number of events in the accumulation.
+        count: usize,
+        /// Time spanned by those events, s.
+        span: f64,
+    },
+    /// The step size became too small to make progress.
+    #[error("step size underflow: h = {h:.3e} s at t = {t:.12} s in mode {mode}")]
+    StepUnderflow {
+        /// Time, s.
+        t: f64,
+        /// Step size that was rejected, s.
+        h: f64,
+        /// Mode the system was in.
+        mode: String,
+    },
+    /// The run needed more steps than allowed.
+    #[error("step limit of {limit} reached at t = {t:.12} s in mode {mode}")]
+    StepLimit {
+        /// Time reached, s.
+        t: f64,
+        /// The limit.
+        limit: u64,
+        /// Mode the system was in.
+        mode: String,
+    },
+    /// The state stopped being finite.
+    #[error("state became non-finite at t = {t:.12} s in mode {mode}")]
+    NonFinite {
+        /// Time, s.
+        t: f64,
+        /// Mode the system was in.
+        mode: String,
+    },
+}
