@@ -1,7 +1,8 @@
 //! Base case of the paper (5 s simulated, recording off, one thread): closed-form segments
-//! against numeric (adaptive DOP853) segments and Moreau–Jean, measured in the same run, plus a
-//! long steady run (1000 excitation periods) to show the cost per period, and the floor of the
-//! closed-form path: its segments built and their guards evaluated with no search at all.
+//! against numeric (adaptive DOP853) segments and Moreau–Jean, measured in the same run, and the
+//! same data on the two-sided robot; plus a long steady run (1000 excitation periods) to show
+//! the cost per period, and the floor of the closed-form path: its segments built and their
+//! guards evaluated with no search at all.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use vibrobot_core::hybrid::integrate::certified::{first_certified_crossing, Start};
@@ -35,6 +36,12 @@ fn base_case(c: &mut Criterion) {
     });
     c.bench_function("base 5 s/Moreau-Jean dt 1e-5", |b| {
         b.iter(|| simulate(black_box(&p), &timestep).unwrap())
+    });
+    // The same data on the robot with a rear stop: both stops engage (88 impacts and 460
+    // segments in 5 s, against the paper robot's 27 and 167).
+    let two_sided = Params::of("two-sided").unwrap();
+    c.bench_function("two-sided 5 s/closed form", |b| {
+        b.iter(|| simulate(black_box(&two_sided), &closed).unwrap())
     });
 }
 

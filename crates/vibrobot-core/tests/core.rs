@@ -470,8 +470,14 @@ fn grazing_contacts_are_caught_by_both_paths() {
 fn closed_form_and_numeric_agree_on_the_base_case() {
     // Two independent solutions of the same segments: the closed form, and DOP853 at rtol 1e-12
     // (itself within 3e-12 m of rtol 1e-10's answer). Required: 1e-9 m on x2(5 s).
-    let p = Params::default();
-    let (a, b) = (run(&p, &closed()), run(&p, &event(1e-12)));
+    paths_agree(&Params::default());
+}
+
+/// The closed form and DOP853 at rtol 1e-12 on `p`: 1e-9 m on x2 at `t_end`, the same impacts
+/// and segments, and the closed form's energy balance exact up to round-off (1e-12 of the
+/// drive's work).
+fn paths_agree(p: &Params) {
+    let (a, b) = (run(p, &closed()), run(p, &event(1e-12)));
     assert!(
         (a.x2_end - b.x2_end).abs() < 1e-9,
         "{} vs {}",
@@ -479,8 +485,19 @@ fn closed_form_and_numeric_agree_on_the_base_case() {
         b.x2_end
     );
     assert_eq!((a.impacts, a.segments), (b.impacts, b.segments));
-    // The closed form's energy balance is exact up to round-off.
     assert!(a.energy_residual.abs() < 1e-12, "{}", a.energy_residual);
+}
+
+/// A property-test runner of `cases` cases from a fixed seed: the same points on every run.
+fn deterministic_runner(cases: u32) -> proptest::test_runner::TestRunner {
+    use proptest::test_runner::{Config, RngAlgorithm, TestRng, TestRunner};
+    TestRunner::new_with_rng(
+        Config {
+            cases,
+            ..Config::default()
+        },
+        TestRng::deterministic_rng(RngAlgorithm::ChaCha),
+    )
 }
 
 #[test]
@@ -488,16 +505,7 @@ fn closed_form_and_numeric_agree_on_random_parameters() {
     // Property test with a fixed seed: 24 parameter points across the design space, 1 s each,
     // damping included; the two paths must agree to 1e-9 m on x2 and find the same events.
     use proptest::prelude::*;
-    use proptest::test_runner::{Config, TestRunner};
-    let mut runner = TestRunner::new_with_rng(
-        Config {
-            cases: 24,
-            ..Config::default()
-        },
-        proptest::test_runner::TestRng::deterministic_rng(
-            proptest::test_runner::RngAlgorithm::ChaCha,
-        ),
-    );
+    let mut runner = deterministic_runner(24);
     let point = (
         20.0..300.0f64,
         10.0..60.0f64,
@@ -931,14 +939,7 @@ fn two_sided_base_case_agrees_across_paths_and_limits_the_stroke() {
         b.x2_end,
         c.x2_end
     );
-    let one_second = p.with_t_end(1.0);
-    let (a1, b1) = (run(&one_second, &closed()), run(&one_second, &event(1e-12)));
-    assert!(
-        (a1.x2_end - b1.x2_end).abs() < 1e-9,
-        "{} vs {}",
-        a1.x2_end,
-        b1.x2_end
-    );
+    paths_agree(&p.with_t_end(1.0));
     // Impacts count engagements of either stop: every second switch of each is an engagement.
     assert_eq!(
         a.impacts as usize,
@@ -956,16 +957,7 @@ fn two_sided_base_case_agrees_across_paths_and_limits_the_stroke() {
 fn two_sided_damped_base_case_agrees_across_paths_over_the_whole_run() {
     // With the paper's "small damping" reading of the main spring (mu = 0.5 N·s/m) the motion
     // settles and the paths stay together: 1e-9 m on x2(5 s) (measured 7e-13 m).
-    let p = two_sided(&[("mu", 0.5)]);
-    let (a, b) = (run(&p, &closed()), run(&p, &event(1e-12)));
-    assert!(
-        (a.x2_end - b.x2_end).abs() < 1e-9,
-        "{} vs {}",
-        a.x2_end,
-        b.x2_end
-    );
-    assert_eq!((a.impacts, a.segments), (b.impacts, b.segments));
-    assert!(a.energy_residual.abs() < 1e-12, "{}", a.energy_residual);
+    paths_agree(&two_sided(&[("mu", 0.5)]));
 }
 
 #[test]
@@ -974,16 +966,7 @@ fn two_sided_closed_form_and_numeric_agree_where_both_stops_engage() {
     // damping), 1 s each: the paths agree to 1e-9 m on x2 and find the same segments; at least
     // half of the points engage both stops.
     use proptest::prelude::*;
-    use proptest::test_runner::{Config, TestRunner};
-    let mut runner = TestRunner::new_with_rng(
-        Config {
-            cases: 24,
-            ..Config::default()
-        },
-        proptest::test_runner::TestRng::deterministic_rng(
-            proptest::test_runner::RngAlgorithm::ChaCha,
-        ),
-    );
+    let mut runner = deterministic_runner(24);
     let point = (
         (50.0..300.0f64, 20.0..60.0f64, 0.0..1.0f64, 0.0..1.0f64),
         (
