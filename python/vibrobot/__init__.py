@@ -740,9 +740,7 @@ class Optimum:
         self._stages = stages
         self._columns = [np.frombuffer(c, dtype=np.float64) for c in columns]
         self.params = params
-        self.constraints = [
-            {"constraint": c, "value": v, "satisfied": ok} for c, v, ok in fields["constraints"]
-        ]
+        self.constraints = [dict(c) for c in fields["constraints"]]
         for k, v in fields.items():
             if k != "constraints":
                 setattr(self, k, v)
@@ -890,6 +888,10 @@ class Drive:
 
     def __init__(self, fields: Dict[str, Any], params: Params):
         columns = fields.pop("speed_map")
+        # The map's axes `(lo, hi, points)` and reachable range `(min, max)` as tuples.
+        fields["map"] = {
+            k: tuple(v) if isinstance(v, list) else v for k, v in fields["map"].items()
+        }
         self._fields = fields
         self._columns = [np.frombuffer(c, dtype=np.float64) for c in columns]
         self.params = params

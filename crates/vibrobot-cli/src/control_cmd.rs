@@ -17,12 +17,14 @@ use anyhow::Context;
 use clap::ValueEnum;
 use rayon::prelude::*;
 use vibrobot_core::params::Params;
+use vibrobot_core::report;
 use vibrobot_core::study::control::{
     check_inputs, Axis, Grid, MapPoint, Prefer, Solution, SpeedMap, TRIES,
 };
 use vibrobot_core::study::optimize::Range;
 use vibrobot_core::RunOptions;
 
+use crate::output;
 use crate::scenario::{self, ScenarioArgs};
 use crate::{check_out_dir, Failure};
 use vibrobot_plot::{HeatMap, Level, Mark};
@@ -299,27 +301,13 @@ pub fn control(args: ControlArgs) -> Result<(), Failure> {
     let relative_error = solution.relative_error();
     let g = &map.grid;
     if args.json {
-        let axis = |a: &Axis| serde_json::json!([a.lo, a.hi, a.points]);
-        let v = serde_json::json!({
-            "F": solution.force,
-            "omega": solution.omega,
-            "target_speed": solution.target,
-            "predicted_speed": solution.predicted_speed,
-            "achieved_speed": solution.achieved_speed,
-            "relative_error": finite(relative_error),
-            "mean_power": finite(solution.power),
-            "prefer": prefer.name(),
-            "verifying_simulations": solution.simulations,
-            "map": {
-                "F": axis(&g.force),
-                "omega": axis(&g.omega),
-                "reachable": [min, max],
-                "cached": source.cached,
-                "cache_file": source.file.as_ref().map(|f| f.display().to_string()),
-                "simulations": source.simulations,
-            },
-        });
-        println!("{v}");
+        let origin = report::MapSource {
+            cached: source.cached,
+            file: source.file.as_ref().map(|f| f.display().to_string()),
+            simulations: source.simulations,
+        };
+        let report = report::control_report(&solution, &map, prefer, &origin);
+        println!("{}", output::json(&report));
     } else {
         let preference = match prefer {
             Prefer::MinForce => "the least force",
@@ -368,10 +356,6 @@ pub fn control(args: ControlArgs) -> Result<(), Failure> {
         println!("verification      {} simulation(s)", solution.simulations);
     }
     Ok(())
-}
-
-fn finite(v: f64) -> serde_json::Value {
-    serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, serde_json::Value::Number)
 }
 
 /// Draw the map's steady speed as a heat map into `dir`, over ω (across) and F (up) as a

@@ -11,6 +11,7 @@ use std::time::Instant;
 use anyhow::Context;
 use rayon::prelude::*;
 use vibrobot_core::params::Params;
+use vibrobot_core::report::optimize_report;
 use vibrobot_core::study::optimize::{
     self, Constraint, Objective, OptimizeError, Outcome, Phase, Problem, Range, Sense, Settings,
 };
@@ -180,45 +181,9 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
     }
     let failed = outcome.failed();
     if args.json {
-        let mut obj = serde_json::Map::new();
-        let mut point = serde_json::Map::new();
-        for (r, v) in problem.ranges.iter().zip(&best.x) {
-            point.insert(r.key.to_string(), number(*v));
-        }
-        obj.insert("best".into(), point.into());
-        obj.insert("objective".into(), number(best.assessment.objective));
-        obj.insert(
-            "objective_name".into(),
-            problem.objective.quantity.name().into(),
-        );
-        obj.insert("sense".into(), problem.objective.sense.name().into());
-        obj.insert("feasible".into(), best.assessment.feasible().into());
-        obj.insert("violation".into(), number(best.assessment.violation));
-        let measurements = match (&summary, &stats) {
-            (Some(s), Some(st)) => {
-                serde_json::from_str(&output::report(s, st, "event", true)).expect("valid JSON")
-            }
-            _ => serde_json::Value::Null,
-        };
-        obj.insert("measurements".into(), measurements);
-        let constraints: Vec<serde_json::Value> = problem
-            .constraints
-            .iter()
-            .map(|c| {
-                let checked = summary.as_ref().map(|s| c.check(&params, s));
-                serde_json::json!({
-                    "constraint": c.to_string(),
-                    "value": checked.map(|(v, _)| number(v)),
-                    "satisfied": checked.is_some_and(|(_, holds)| holds),
-                })
-            })
-            .collect();
-        obj.insert("constraints".into(), constraints.into());
-        obj.insert("simulations".into(), outcome.trials.len().into());
-        obj.insert("failed_simulations".into(), failed.into());
-        obj.insert("local_runs".into(), outcome.local_runs.into());
-        obj.insert("seed".into(), settings.seed.into());
-        println!("{}", serde_json::Value::Object(obj));
+        let rerun = summary.as_ref().zip(stats.as_ref());
+        let report = optimize_report(&problem, &outcome, settings.seed, &params, rerun);
+        println!("{}", output::json(&report));
     } else {
         print!(
             "{}",
@@ -270,10 +235,6 @@ fn staircase(points: impl Iterator<Item = (f64, f64)>) -> (Vec<f64>, Vec<f64>) {
         y.push(py);
     }
     (x, y)
-}
-
-fn number(v: f64) -> serde_json::Value {
-    serde_json::Number::from_f64(v).map_or(serde_json::Value::Null, serde_json::Value::Number)
 }
 
 fn human(

@@ -6,38 +6,24 @@ use std::path::Path;
 
 use anyhow::{Context, Result};
 use vibrobot_core::hybrid::integrate::RunStats;
+use vibrobot_core::report::{run_report, Report};
 use vibrobot_core::run::record::Trajectory;
-use vibrobot_core::{Summary, Value};
+use vibrobot_core::Summary;
 
 use vibrobot_plot::{LinePlot, Series, Style};
 
-/// One JSON object: every measurement, then `extra` fields.
-pub fn json(summary: &Summary, extra: &[(&str, serde_json::Value)]) -> String {
-    let mut obj = serde_json::Map::new();
-    for (name, v) in summary.fields() {
-        let value = match v {
-            Value::Real(x) => serde_json::Number::from_f64(x)
-                .map_or(serde_json::Value::Null, serde_json::Value::Number),
-            Value::Count(n) => serde_json::Value::from(n),
-        };
-        obj.insert(name.to_string(), value);
-    }
-    for (k, v) in extra {
-        obj.insert(k.to_string(), v.clone());
-    }
-    serde_json::Value::Object(obj).to_string()
+/// A report as one line of JSON (keys in the order serde_json's maps keep: sorted).
+pub fn json(report: &Report) -> String {
+    serde_json::to_value(report)
+        .expect("a report is plain data")
+        .to_string()
 }
 
 /// What `simulate` prints for a run: one JSON object (every measurement, then the method and
 /// the integrator's step counts) with `json`, else the human summary.
 pub fn report(summary: &Summary, stats: &RunStats, method: &str, json: bool) -> String {
     if json {
-        let extra = [
-            ("method", serde_json::Value::from(method)),
-            ("steps", serde_json::Value::from(stats.steps)),
-            ("rejected_steps", serde_json::Value::from(stats.rejected)),
-        ];
-        format!("{}\n", self::json(summary, &extra))
+        format!("{}\n", self::json(&run_report(summary, stats, method)))
     } else {
         human(summary)
     }

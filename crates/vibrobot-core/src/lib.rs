@@ -12,7 +12,8 @@
 //! * [`run`] — one run of any robot: options, a drive that may change in time
 //!   ([`run::schedule`]), the measurements ([`run::measure`]) and the recording
 //!   ([`run::record`]), all through one pipeline;
-//! * [`study`] — many runs: sweeps, optimization, speed control.
+//! * [`study`] — many runs: sweeps, optimization, speed control;
+//! * [`report`] — what a run or a study tells its caller, built once for every front end.
 //!
 //! ```
 //! use vibrobot_core::{simulate, Params, RunOptions};
@@ -27,6 +28,7 @@
 
 pub mod error;
 pub mod params;
+pub mod report;
 pub mod robot;
 pub mod robots;
 pub mod run;

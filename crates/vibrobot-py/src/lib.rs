@@ -20,10 +20,12 @@ use interrupt::{interruptible, stopped, StopFlag, Watch};
 use pyo3::create_exception;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict};
+use pyo3::types::{PyBytes, PyDict, PyList};
 use rayon::prelude::*;
 use vibrobot_core::error::Num;
-use vibrobot_core::hybrid::integrate::RunStats;
+use vibrobot_core::report::{
+    control_report, optimize_report, run_report, Field, MapSource, Report,
+};
 use vibrobot_core::robot::ColumnKind;
 use vibrobot_core::robots::ROBOTS;
 use vibrobot_core::run::measure::MEASUREMENTS;
@@ -174,29 +176,32 @@ fn check_param(py: Python<'_>, model: &str, key: &str, value: f64) -> PyResult<f
     Ok(value)
 }
 
-fn measurements<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    for (name, v) in s.fields() {
-        match v {
-            Value::Real(x) => d.set_item(name, x)?,
-            Value::Count(n) => d.set_item(name, n)?,
+/// A report of the core ([`vibrobot_core::report`]) as Python objects: an object as a dict,
+/// a list as a list, numbers, counts, text, flags and `None` as themselves.
+fn field_object<'py>(py: Python<'py>, field: &Field) -> PyResult<Bound<'py, PyAny>> {
+    Ok(match field {
+        Field::Null => py.None().into_bound(py),
+        Field::Bool(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        Field::Real(x) => x.into_pyobject(py)?.into_any(),
+        Field::Count(n) => n.into_pyobject(py)?.into_any(),
+        Field::Text(t) => t.into_pyobject(py)?.into_any(),
+        Field::List(items) => {
+            let list = PyList::empty(py);
+            for item in items {
+                list.append(field_object(py, item)?)?;
+            }
+            list.into_any()
         }
-    }
-    Ok(d)
+        Field::Object(r) => report_dict(py, r)?.into_any(),
+    })
 }
 
-/// A run's measurements with the integrator's `method`, `steps` and `rejected_steps`: the
-/// object `vibrobot simulate --json` prints.
-fn report<'py>(
-    py: Python<'py>,
-    s: &Summary,
-    stats: &RunStats,
-    method: &str,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = measurements(py, s)?;
-    d.set_item("method", method)?;
-    d.set_item("steps", stats.steps)?;
-    d.set_item("rejected_steps", stats.rejected)?;
+/// A report as a dict, its fields in order.
+fn report_dict<'py>(py: Python<'py>, report: &Report) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, field) in &report.0 {
+        d.set_item(name, field_object(py, field)?)?;
+    }
     Ok(d)
 }
 
@@ -287,7 +292,7 @@ fn simulate_run<'py>(
     let outcome = py.detach(|| run(&request, Some(&mut watch)));
     watch.result()?;
     let out = outcome.map_err(|e| from_sim_error(py, &e))?;
-    let d = report(py, &out.summary, &out.stats, method)?;
+    let d = report_dict(py, &run_report(&out.summary, &out.stats, method))?;
     let trajectory = out.trajectory.map(|tr| {
         let mut names = Vec::new();
         let mut columns = Vec::new();
@@ -644,40 +649,12 @@ fn optimize_run<'py>(
     {
         return Err(SimulationError::new_err(message));
     }
-    let failed = outcome.failed();
-    let d = PyDict::new(py);
-    let point = PyDict::new(py);
-    for (r, v) in problem.ranges.iter().zip(&best.x) {
-        point.set_item(r.key, v)?;
-    }
-    d.set_item("best", point)?;
-    d.set_item("objective", best.assessment.objective)?;
-    d.set_item("objective_name", problem.objective.quantity.name())?;
-    d.set_item("sense", problem.objective.sense.name())?;
-    d.set_item("feasible", best.assessment.feasible())?;
-    d.set_item("violation", best.assessment.violation)?;
-    let summary = rerun.ok();
-    match &summary {
-        Some((s, stats)) => d.set_item("measurements", report(py, s, stats, "event")?)?,
-        None => d.set_item("measurements", py.None())?,
-    }
-    let constraint_rows: Vec<(String, Option<f64>, bool)> = problem
-        .constraints
-        .iter()
-        .map(|c| {
-            let checked = summary.as_ref().map(|(s, _)| c.check(&best_params, s));
-            (
-                c.to_string(),
-                checked.map(|(v, _)| v),
-                checked.is_some_and(|(_, holds)| holds),
-            )
-        })
-        .collect();
-    d.set_item("constraints", constraint_rows)?;
-    d.set_item("simulations", outcome.trials.len())?;
-    d.set_item("failed_simulations", failed)?;
-    d.set_item("local_runs", outcome.local_runs)?;
-    d.set_item("seed", seed)?;
+    let rerun = rerun.ok();
+    let rerun = rerun.as_ref().map(|(s, stats)| (s, stats));
+    let d = report_dict(
+        py,
+        &optimize_report(&problem, &outcome, seed, &best_params, rerun),
+    )?;
     let stages: Vec<String> = outcome.trials.iter().map(|t| t.phase.to_string()).collect();
     let mut columns: Vec<Bound<'py, PyBytes>> = (0..problem.ranges.len())
         .map(|k| {
@@ -806,26 +783,13 @@ fn control_run<'py>(
     let solution = solution
         .expect("verified unless stopped, and a stop raises")
         .map_err(control_err)?;
-    let (min, max) = map.range().expect("a solution comes from a map with runs");
-    let d = PyDict::new(py);
-    d.set_item("F", solution.force)?;
-    d.set_item("omega", solution.omega)?;
-    d.set_item("target_speed", solution.target)?;
-    d.set_item("predicted_speed", solution.predicted_speed)?;
-    d.set_item("achieved_speed", solution.achieved_speed)?;
-    d.set_item("relative_error", solution.relative_error())?;
-    d.set_item("mean_power", solution.power)?;
-    d.set_item("prefer", prefer_value.name())?;
-    d.set_item("verifying_simulations", solution.simulations)?;
-    let m = PyDict::new(py);
-    let axis = |a: &control::Axis| (a.lo, a.hi, a.points);
-    m.set_item("F", axis(&map.grid.force))?;
-    m.set_item("omega", axis(&map.grid.omega))?;
-    m.set_item("reachable", (min, max))?;
-    m.set_item("cached", false)?;
-    m.set_item("cache_file", py.None())?;
-    m.set_item("simulations", map.grid.len())?;
-    d.set_item("map", m)?;
+    // Computed on every call: no cache.
+    let source = MapSource {
+        cached: false,
+        file: None,
+        simulations: map.grid.len(),
+    };
+    let d = report_dict(py, &control_report(&solution, &map, prefer_value, &source))?;
     let (fs, ws): (Vec<f64>, Vec<f64>) = (0..map.grid.len()).map(|i| map.grid.point(i)).unzip();
     let speeds: Vec<f64> = map.points.iter().map(|p| p.speed).collect();
     let powers: Vec<f64> = map.points.iter().map(|p| p.power).collect();
