@@ -606,7 +606,8 @@ GridSpec = Mapping[str, Union[Sequence[float], np.ndarray, float]]
 
 
 def _axes(robot: _Robot, grid: GridSpec, fixed: Mapping[str, Any]) -> List[Tuple[str, List[float]]]:
-    """``grid``'s axes as ``(key, values)``, each value checked as a parameter of ``robot``."""
+    """``grid``'s axes as ``(key, values)``, each value a number (the core checks the keys
+    and the values against ``robot``'s parameters)."""
     if not isinstance(grid, Mapping) or len(grid) == 0:
         raise _error("grid", "grid must be a non-empty dict {key: values}")
     axes = []
@@ -616,9 +617,7 @@ def _axes(robot: _Robot, grid: GridSpec, fixed: Mapping[str, Any]) -> List[Tuple
         arr = np.atleast_1d(np.asarray(values))
         if arr.ndim != 1:
             raise _error(key, f"grid key `{key}` needs a 1-D sequence of values")
-        if arr.size == 0:
-            raise _error(key, f"grid key `{key}` has no values")
-        axes.append((key, [_checked(robot, key, v) for v in arr.tolist()]))
+        axes.append((key, [_number(key, v) for v in arr.tolist()]))
     return axes
 
 
@@ -696,7 +695,8 @@ def grid_size(grid: GridSpec, *, model: Optional[str] = None) -> int:
     """Number of points of ``grid`` (the product of its axes' lengths); a grid that
     :func:`sweep` refuses for the robot ``model`` (default ``paper``) raises the same
     ParameterError."""
-    return _points(_axes(_robot(model), grid, {}))
+    robot = _robot(model)
+    return _core.grid_size(robot.name, _axes(robot, grid, {}))
 
 
 def _points(axes: List[Tuple[str, List[float]]]) -> int:

@@ -126,8 +126,9 @@ struct MapSource {
 const HEADER: &str = "# vibrobot speed map 1";
 const COLUMNS: &str = "F,omega,steady_speed,mean_power";
 
-fn axis_text(name: &str, a: &Axis) -> String {
-    format!("# {name}={}:{}:{}", a.lo, a.hi, a.points)
+/// A map axis's comment line, `# F=0:300:41` (the `--grid` form).
+fn axis_text(a: &Axis) -> String {
+    format!("# {a}")
 }
 
 /// The CSV text of a map.
@@ -135,8 +136,8 @@ fn map_text(map: &SpeedMap, key: u64) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "{HEADER}");
     let _ = writeln!(s, "# key={key:016x}");
-    let _ = writeln!(s, "{}", axis_text("F", &map.grid.force));
-    let _ = writeln!(s, "{}", axis_text("omega", &map.grid.omega));
+    let _ = writeln!(s, "{}", axis_text(&map.grid.force));
+    let _ = writeln!(s, "{}", axis_text(&map.grid.omega));
     let _ = writeln!(s, "{COLUMNS}");
     for (i, p) in map.points.iter().enumerate() {
         let (f, w) = map.grid.point(i);
@@ -151,8 +152,8 @@ fn read_map(text: &str, key: u64, grid: &Grid) -> Option<SpeedMap> {
     let expected = [
         HEADER.to_string(),
         format!("# key={key:016x}"),
-        axis_text("F", &grid.force),
-        axis_text("omega", &grid.omega),
+        axis_text(&grid.force),
+        axis_text(&grid.omega),
         COLUMNS.to_string(),
     ];
     for e in &expected {
@@ -180,7 +181,7 @@ fn read_map(text: &str, key: u64, grid: &Grid) -> Option<SpeedMap> {
         points.push(MapPoint { speed, power });
     }
     (points.len() == grid.len()).then_some(SpeedMap {
-        grid: *grid,
+        grid: grid.clone(),
         points,
     })
 }
@@ -350,7 +351,12 @@ pub fn control(args: ControlArgs) -> Result<(), Failure> {
         println!("mean drive power  {:.4} W", solution.power);
         println!(
             "speed map         {} x {} over F {}..{} N, omega {}..{} rad/s: {origin}",
-            g.force.points, g.omega.points, g.force.lo, g.force.hi, g.omega.lo, g.omega.hi
+            g.force.len(),
+            g.omega.len(),
+            g.force.first(),
+            g.force.last(),
+            g.omega.first(),
+            g.omega.last()
         );
         println!("reachable speeds  {min:+.6} .. {max:+.6} m/s");
         println!("verification      {} simulation(s)", solution.simulations);
@@ -370,9 +376,9 @@ fn draw_map(
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create output directory `{}`", dir.display()))?;
     let g = &map.grid;
-    let (nf, nw) = (g.force.points, g.omega.points);
-    let x: Vec<f64> = (0..nw).map(|i| g.omega.value(i)).collect();
-    let y: Vec<f64> = (0..nf).map(|j| g.force.value(j)).collect();
+    let (nf, nw) = (g.force.len() as usize, g.omega.len() as usize);
+    let x: Vec<f64> = g.omega.values().collect();
+    let y: Vec<f64> = g.force.values().collect();
     // The map's points run F fastest (Grid::point); the heat map wants z[j·nx + i] at
     // (ω_i, F_j).
     let z: Vec<f64> = (0..nf)

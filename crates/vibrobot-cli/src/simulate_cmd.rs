@@ -88,7 +88,7 @@ fn method(args: &SimulateArgs) -> Result<Method, Failure> {
                 bad_option("rtol", value, "no --rtol with --method timestep (use --dt)")
             }
             MethodOption::MaxSteps => bad_option(
-                "max-steps",
+                "max_steps",
                 value,
                 "no --max-steps with --method timestep (the step count is t_end/dt)",
             ),

@@ -31,7 +31,7 @@ use parquet::schema::types::Type;
 use serde_json::json;
 use vibrobot_core::params::Params;
 use vibrobot_core::robots::default_robot;
-use vibrobot_core::study::sweep::{measurement_fields, status, Axis, Grid, Layout, Shard};
+use vibrobot_core::study::sweep::{measurement_fields, status, Axis, Grid, Layout, Shard, Spacing};
 use vibrobot_core::{SimError, Summary, Value};
 
 /// Marks the metadata line of CSV parts and journals, and names the Parquet metadata key.
@@ -85,7 +85,12 @@ impl RunInfo {
             .grid
             .axes()
             .iter()
-            .map(|a| json!({"key": a.key, "start": a.start, "stop": a.stop, "count": a.count}))
+            .map(|a| match a.spacing() {
+                Spacing::Even { start, stop, count } => {
+                    json!({"key": a.key, "start": start, "stop": stop, "count": count})
+                }
+                Spacing::Values(values) => json!({"key": a.key, "values": values}),
+            })
             .collect();
         let base: serde_json::Map<String, serde_json::Value> = self
             .base
@@ -140,13 +145,23 @@ impl RunInfo {
         let mut axes = Vec::new();
         for a in v["grid"].as_array().context("metadata: no grid")? {
             let key = a["key"].as_str().context("metadata: axis without key")?;
-            axes.push(Axis::new(
-                &base,
-                key,
-                num(&a["start"], "start")?,
-                num(&a["stop"], "stop")?,
-                count(&a["count"], "count")?,
-            )?);
+            let axis = match a["values"].as_array() {
+                Some(values) => {
+                    let values = values
+                        .iter()
+                        .map(|v| num(v, "values"))
+                        .collect::<Result<Vec<_>>>()?;
+                    Axis::explicit(&base, key, values)?
+                }
+                None => Axis::new(
+                    &base,
+                    key,
+                    num(&a["start"], "start")?,
+                    num(&a["stop"], "stop")?,
+                    count(&a["count"], "count")?,
+                )?,
+            };
+            axes.push(axis);
         }
         let grid = Grid::new(axes, u64::MAX)?;
         for s in base.table() {

@@ -45,6 +45,28 @@ impl std::fmt::Display for Sig {
     }
 }
 
+/// A front end, for the spelling of options in messages: the command line writes
+/// `--steady-periods 3` and names the option `steady-periods`, Python writes
+/// `steady_periods=3`. The core names options in snake case (`steady_periods`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrontEnd {
+    /// The `vibrobot` command line.
+    Cli,
+    /// The Python package (keyword arguments).
+    Python,
+}
+
+impl FrontEnd {
+    /// The option `name` (snake case) as this front end names it in a message:
+    /// `steady-periods` on the command line, `steady_periods` in Python.
+    pub fn name(self, name: &str) -> String {
+        match self {
+            FrontEnd::Cli => name.replace('_', "-"),
+            FrontEnd::Python => name.to_string(),
+        }
+    }
+}
+
 /// A parameter or option that cannot be used.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum ParamError {
@@ -87,15 +109,47 @@ pub enum ParamError {
         expected: String,
     },
     /// A run option (not a model parameter) is invalid.
-    #[error("option `{name}` = {} is not allowed: expected {expected}", Num(*.value))]
+    #[error("{}", self.message(FrontEnd::Cli))]
     BadOption {
-        /// The option's name (as spelled on the command line).
+        /// The option's name, in snake case (each front end spells it: [`FrontEnd::name`]).
         name: &'static str,
         /// The offending value.
         value: f64,
         /// What is allowed.
         expected: String,
     },
+}
+
+impl ParamError {
+    /// The message with options spelled as `front` spells them (parameters are spelled alike
+    /// everywhere).
+    pub fn message(&self, front: FrontEnd) -> String {
+        match self {
+            ParamError::BadOption {
+                name,
+                value,
+                expected,
+            } => format!(
+                "option `{}` = {} is not allowed: expected {expected}",
+                front.name(name),
+                Num(*value)
+            ),
+            other => other.to_string(),
+        }
+    }
+
+    /// The parameter's key or the option's name (snake case) the error is about; `model` for
+    /// a robot that does not exist.
+    pub fn field(&self) -> String {
+        match self {
+            ParamError::UnknownKey { key, .. } => key.clone(),
+            ParamError::UnknownModel { .. } => "model".to_string(),
+            ParamError::OutOfDomain { key, .. } | ParamError::Combination { key, .. } => {
+                key.to_string()
+            }
+            ParamError::BadOption { name, .. } => name.to_string(),
+        }
+    }
 }
 
 /// A run that could not be completed.

@@ -206,9 +206,9 @@ pub fn control_report(
     let (min, max) = map.range().expect("a solution comes from a map with runs");
     let axis = |a: &Axis| {
         Field::List(vec![
-            Field::Real(a.lo),
-            Field::Real(a.hi),
-            Field::from(a.points),
+            Field::Real(a.first()),
+            Field::Real(a.last()),
+            Field::from(a.len()),
         ])
     };
     let mut m = Report::new();

@@ -22,7 +22,7 @@ use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
 use rayon::prelude::*;
-use vibrobot_core::error::Num;
+use vibrobot_core::error::FrontEnd;
 use vibrobot_core::report::{
     control_report, optimize_report, run_report, Field, MapSource, Report,
 };
@@ -36,7 +36,7 @@ use vibrobot_core::study::optimize::{
     self, Constraint, Objective, OptimizeError, Problem, Range, Sense, Settings,
 };
 use vibrobot_core::study::sweep::{
-    check_steady_periods, column_names, panic_status, status, MAX_POINTS,
+    check_steady_periods, panic_status, status, Axis, Grid as SweepGrid, SweepError, MAX_POINTS,
 };
 use vibrobot_core::study::MAX_THREADS;
 use vibrobot_core::{
@@ -66,37 +66,10 @@ fn param_error(py: Python<'_>, field: &str, message: String) -> PyErr {
     err
 }
 
-/// The parameter key or keyword argument a [`ParamError`] is about.
-fn param_field(e: &ParamError) -> String {
-    match e {
-        ParamError::UnknownKey { key, .. } => key.clone(),
-        ParamError::UnknownModel { .. } => "model".to_string(),
-        ParamError::OutOfDomain { key, .. } | ParamError::Combination { key, .. } => {
-            key.to_string()
-        }
-        // Options are spelled as on the command line (`steady-periods`); Python spells them
-        // as keyword arguments.
-        ParamError::BadOption { name, .. } => name.replace('-', "_"),
-    }
-}
-
+/// A [`ParamError`] as a `ParameterError` on its key or option, spelled for Python
+/// (`steady_periods`, not the command line's `steady-periods`).
 fn from_param_error(py: Python<'_>, e: &ParamError) -> PyErr {
-    let field = param_field(e);
-    let message = match e {
-        // The option as the keyword argument it is here (`steady_periods`, not the command
-        // line's `steady-periods`).
-        ParamError::BadOption {
-            name,
-            value,
-            expected,
-        } => format!(
-            "option `{field}` = {} is not allowed: expected {}",
-            Num(*value),
-            expected.replace(&format!("--{name}"), &format!("{field}="))
-        ),
-        _ => e.to_string(),
-    };
-    param_error(py, &field, message)
+    param_error(py, &e.field(), e.message(FrontEnd::Python))
 }
 
 fn from_sim_error(py: Python<'_>, e: &SimError) -> PyErr {
@@ -352,21 +325,13 @@ fn check_threads(py: Python<'_>, threads: Option<usize>) -> PyResult<()> {
 
 /// The outcome of one sweep point: its measurements, or the reason it has none.
 fn evaluate_point(
-    axes: &[(&'static str, Vec<f64>)],
+    grid: &SweepGrid,
     base: &Params,
     options: &RunOptions,
     index: u64,
     stop: &interrupt::Stop,
 ) -> Result<Summary, String> {
-    // Row-major, first axis slowest: the numbering of `vibrobot_core::sweep::Grid`.
-    let mut p = *base;
-    let mut rest = index;
-    for (key, values) in axes.iter().rev() {
-        let n = values.len() as u64;
-        p.set(key, values[(rest % n) as usize])
-            .map_err(|e| e.to_string())?;
-        rest /= n;
-    }
+    let p = grid.params(base, index).map_err(|e| e.to_string())?;
     // A panic inside a run becomes the point's status, as in `vibrobot sweep`.
     // A run stops at its next piece once Ctrl-C is pressed (its row is then dropped).
     let request = RunRequest::new(p, *options);
@@ -378,6 +343,36 @@ fn evaluate_point(
         Ok(failed) => Err(status(&failed)),
         Err(payload) => Err(panic_status(payload.as_ref())),
     }
+}
+
+/// A [`SweepError`] as a `ParameterError` on its key (or `grid`), spelled for Python.
+fn from_sweep_error(py: Python<'_>, e: &SweepError) -> PyErr {
+    param_error(py, &e.field(), e.message(FrontEnd::Python))
+}
+
+/// The core's grid of `axes` (`(key, values)`, first axis slowest) for the robot `model`'s
+/// parameters `base`, with at most `limit` points; a bad one raises `ParameterError` on its
+/// key (or `grid`).
+fn sweep_grid(
+    py: Python<'_>,
+    base: &Params,
+    axes: Vec<(String, Vec<f64>)>,
+    limit: u64,
+) -> PyResult<SweepGrid> {
+    let axes = axes
+        .into_iter()
+        .map(|(key, values)| Axis::explicit(base, &key, values))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| from_sweep_error(py, &e))?;
+    SweepGrid::new(axes, limit).map_err(|e| from_sweep_error(py, &e))
+}
+
+/// The number of points of the grid `axes` for the robot `model`, checked as a sweep checks
+/// it (every value in its parameter's domain), without the limit on points.
+#[pyfunction]
+fn grid_size(py: Python<'_>, model: &str, axes: Vec<(String, Vec<f64>)>) -> PyResult<u64> {
+    let base = robot_params(py, model)?;
+    Ok(sweep_grid(py, &base, axes, u64::MAX)?.len())
 }
 
 /// The columns of a sweep table.
@@ -402,51 +397,9 @@ fn sweep_points<'py>(
     force: bool,
 ) -> PyResult<SweepColumns<'py>> {
     let base = params_from(py, model, &base)?;
-    if axes.is_empty() {
-        return Err(param_error(
-            py,
-            "grid",
-            "a sweep needs at least one grid key".to_string(),
-        ));
-    }
-    let mut checked: Vec<(&'static str, Vec<f64>)> = Vec::with_capacity(axes.len());
-    for (key, values) in axes {
-        let (_, spec) = base
-            .spec(&key)
-            .ok_or_else(|| from_param_error(py, &base.unknown(&key)))?;
-        if checked.iter().any(|(k, _)| *k == spec.key) {
-            return Err(param_error(
-                py,
-                spec.key,
-                format!("grid key `{}` is given twice", spec.key),
-            ));
-        }
-        if values.is_empty() {
-            return Err(param_error(
-                py,
-                spec.key,
-                format!("grid key `{}` has no values", spec.key),
-            ));
-        }
-        let mut probe = base;
-        for &v in &values {
-            probe
-                .set(spec.key, v)
-                .map_err(|e| from_param_error(py, &e))?;
-        }
-        checked.push((spec.key, values));
-    }
-    let total = checked
-        .iter()
-        .try_fold(1u64, |n, (_, v)| n.checked_mul(v.len() as u64))
-        .ok_or_else(|| param_error(py, "grid", "the grid has more than 2^64 points".into()))?;
-    if total > MAX_POINTS && !force {
-        return Err(param_error(
-            py,
-            "grid",
-            format!("the grid has {total} points, more than {MAX_POINTS} (its table would take gigabytes); pass force=True to run it anyway"),
-        ));
-    }
+    let limit = if force { u64::MAX } else { MAX_POINTS };
+    let grid = sweep_grid(py, &base, axes, limit)?;
+    let total = grid.len();
     check_steady_periods(steady_periods).map_err(|e| from_param_error(py, &e))?;
     let indices: Vec<u64> = match indices {
         Some(ix) => {
@@ -473,34 +426,32 @@ fn sweep_points<'py>(
                 if stopped(stop) {
                     Err("interrupted".to_string())
                 } else {
-                    evaluate_point(&checked, &base, &options, i, stop)
+                    evaluate_point(&grid, &base, &options, i, stop)
                 }
             })
             .collect()
     };
     let outcomes = interruptible(py, threads, run)?;
 
-    let names = column_names(checked.iter().map(|(k, _)| *k));
-    let n_fields = names.len() - checked.len() - 1;
+    let names = grid.column_names();
+    let keys = grid.axes().len();
+    let n_fields = names.len() - keys - 1;
     let mut columns: Vec<Vec<f64>> = vec![Vec::with_capacity(indices.len()); names.len() - 1];
     let mut statuses = Vec::with_capacity(indices.len());
     for (&i, outcome) in indices.iter().zip(&outcomes) {
-        let mut rest = i;
-        for (k, (_, values)) in checked.iter().enumerate().rev() {
-            let n = values.len() as u64;
-            columns[k].push(values[(rest % n) as usize]);
-            rest /= n;
+        for (k, v) in grid.values(i).into_iter().enumerate() {
+            columns[k].push(v);
         }
         match outcome {
             Ok(s) => {
                 for (k, (_, v)) in s.fields().iter().enumerate() {
-                    columns[checked.len() + k].push(v.as_f64());
+                    columns[keys + k].push(v.as_f64());
                 }
                 statuses.push(status(&Ok(*s)));
             }
             Err(msg) => {
                 for k in 0..n_fields {
-                    columns[checked.len() + k].push(f64::NAN);
+                    columns[keys + k].push(f64::NAN);
                 }
                 statuses.push(msg.clone());
             }
@@ -605,7 +556,7 @@ fn optimize_run<'py>(
             "at the corner {} of the search box: {e}",
             problem.point_text(&x)
         );
-        return Err(param_error(py, &param_field(&e), message));
+        return Err(param_error(py, &e.field(), message));
     }
     let settings = Settings {
         budget,
@@ -692,22 +643,22 @@ fn optimize_run<'py>(
 /// reaches, or a failed verifying run, a `SimulationError`.
 fn from_control_error(py: Python<'_>, e: &ControlError) -> PyErr {
     let field = match e {
-        ControlError::BadInput { name, .. } => name.replace('-', "_"),
+        ControlError::BadInput { name, .. } => name.to_string(),
         ControlError::OutOfReach { .. } => "target_speed".to_string(),
         ControlError::NotADrive { .. } | ControlError::RangeTwice { .. } => "vary".to_string(),
         // `points`; the grid's checks of an axis (`vary F`, `vary omega`) are those of the
         // ranges, which `Range::parse` has made already.
-        ControlError::Grid(p) => match param_field(p) {
+        ControlError::Grid(p) => match p.field() {
             f if f.starts_with("vary") => "vary".to_string(),
             f => f,
         },
-        ControlError::LowestFrequency(p) => param_field(p),
-        ControlError::Sim(SimError::Param(p)) => param_field(p),
+        ControlError::LowestFrequency(p) => p.field(),
+        ControlError::Sim(SimError::Param(p)) => p.field(),
         ControlError::NotAchieved { .. } | ControlError::EmptyMap | ControlError::Sim(_) => {
             return SimulationError::new_err(e.to_string())
         }
     };
-    param_error(py, &field, e.to_string())
+    param_error(py, &field, e.message(FrontEnd::Python))
 }
 
 /// The drive `(F, ω)` for the steady speed `target`, as `vibrobot control --json`: a speed map
@@ -826,6 +777,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check_param, m)?)?;
     m.add_function(wrap_pyfunction!(simulate_run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_points, m)?)?;
+    m.add_function(wrap_pyfunction!(grid_size, m)?)?;
     m.add_function(wrap_pyfunction!(count_fields, m)?)?;
     m.add_function(wrap_pyfunction!(optimize_run, m)?)?;
     m.add_function(wrap_pyfunction!(control_run, m)?)?;

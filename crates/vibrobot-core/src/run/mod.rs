@@ -184,7 +184,7 @@ impl RunOptions {
                 let periods = p.t_end() / p.period();
                 if ed.max_steps == 0 || periods > ed.max_steps as f64 {
                     return Err(ParamError::BadOption {
-                        name: "max-steps",
+                        name: "max_steps",
                         value: ed.max_steps as f64,
                         expected: format!(
                             "at least 1, and at least the {} excitation periods of \
@@ -230,7 +230,7 @@ impl RunOptions {
                 format!("a whole number of periods in 1..={available} (the run holds {available} excitation periods)")
             };
             return Err(ParamError::BadOption {
-                name: "steady-periods",
+                name: "steady_periods",
                 value: self.steady_periods.unwrap_or(0) as f64,
                 expected,
             });

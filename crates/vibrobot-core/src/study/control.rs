@@ -22,10 +22,11 @@
 
 use thiserror::Error;
 
-use crate::error::{Num, ParamError, SimError};
+use crate::error::{FrontEnd, Num, ParamError, SimError};
 use crate::params::Params;
 use crate::run::{simulate, RunOptions};
 use crate::study::optimize::Range;
+pub use crate::study::sweep::Axis;
 
 /// Why a target speed cannot be reached.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -63,9 +64,9 @@ pub enum ControlError {
         achieved: f64,
     },
     /// The target or the tolerance is not a usable number.
-    #[error("option `{name}` = {} is not allowed: expected {expected}", Num(*.value))]
+    #[error("option `{}` = {} is not allowed: expected {expected}", FrontEnd::Cli.name(name), Num(*.value))]
     BadInput {
-        /// What it is (as spelled on the command line).
+        /// What it is (snake case; each front end spells it, [`FrontEnd::name`]).
         name: &'static str,
         /// The offending value.
         value: f64,
@@ -100,12 +101,34 @@ pub enum ControlError {
     Sim(#[from] SimError),
 }
 
+impl ControlError {
+    /// The message with options spelled as `front` spells them.
+    pub fn message(&self, front: FrontEnd) -> String {
+        match self {
+            ControlError::BadInput {
+                name,
+                value,
+                expected,
+            } => format!(
+                "option `{}` = {} is not allowed: expected {expected}",
+                front.name(name),
+                Num(*value)
+            ),
+            ControlError::Grid(p) | ControlError::Sim(SimError::Param(p)) => p.message(front),
+            ControlError::LowestFrequency(p) => {
+                format!("at the lowest frequency of the map: {}", p.message(front))
+            }
+            other => other.to_string(),
+        }
+    }
+}
+
 /// The target speed and the tolerance of its verification, checked: a finite speed, a
 /// relative tolerance in `(0, 1)`.
 fn check_target(target: f64, tolerance: f64) -> Result<(), ControlError> {
     if !target.is_finite() {
         return Err(ControlError::BadInput {
-            name: "target-speed",
+            name: "target_speed",
             value: target,
             expected: "a finite speed in m/s",
         });
@@ -141,26 +164,6 @@ pub fn check_inputs(
     check_target(target, tolerance)
 }
 
-/// One axis of the grid, values by index.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Axis {
-    /// First value.
-    pub lo: f64,
-    /// Last value (> `lo`).
-    pub hi: f64,
-    /// Number of values (≥ 2).
-    pub points: usize,
-}
-
-impl Axis {
-    /// Value number `i`, by the rule of every evenly spaced axis
-    /// ([`crate::study::sweep::evenly_spaced`]): the runs of a map are those of `sweep` over
-    /// the same range.
-    pub fn value(&self, i: usize) -> f64 {
-        crate::study::sweep::evenly_spaced(self.lo, self.hi, self.points as u64, i as u64)
-    }
-}
-
 /// The drive's ranges of a map where none is given: `F` from 0 to 300 N, `ω` from 10 to
 /// 60 rad/s (the paper's Fig. 8 and Tables 1–2 lie inside).
 pub const DEFAULT_RANGES: [(&str, f64, f64); 2] = [("F", 0.0, 300.0), ("omega", 10.0, 60.0)];
@@ -172,8 +175,10 @@ pub const TRIES: usize = 5;
 /// The grid points per axis a map may have: at least 2, at most 1,000 (a million runs).
 pub const POINTS: std::ops::RangeInclusive<usize> = 2..=1000;
 
-/// A grid over the drive amplitude `F` (N) and frequency `ω` (rad/s).
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// A grid over the drive amplitude `F` (N) and frequency `ω` (rad/s): two evenly spaced axes
+/// of the sweep's kind ([`Axis`]), so that a map's runs are those of `sweep` over the same
+/// ranges.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
     /// Amplitudes.
     pub force: Axis,
@@ -182,32 +187,36 @@ pub struct Grid {
 }
 
 impl Grid {
-    /// A grid, checked: ranges inside the parameters' domains (`F ≥ 0`, `ω > 0`), `lo < hi`,
-    /// at least 2 points per axis.
-    pub fn new(force: Axis, omega: Axis) -> Result<Grid, ParamError> {
-        for (name, axis, lowest) in [("F", force, 0.0), ("omega", omega, f64::MIN_POSITIVE)] {
-            let ok = axis.lo.is_finite() && axis.hi.is_finite() && axis.lo >= lowest;
-            if !ok || axis.lo >= axis.hi {
+    /// A grid of `(lo, hi, points)` for `F` and for `ω`, checked: ranges inside the
+    /// parameters' domains (`F ≥ 0`, `ω > 0`), `lo < hi`, at least 2 points per axis.
+    pub fn new(force: (f64, f64, usize), omega: (f64, f64, usize)) -> Result<Grid, ParamError> {
+        let axis = |key: &'static str, (lo, hi, points): (f64, f64, usize), lowest: f64| {
+            let ok = lo.is_finite() && hi.is_finite() && lo >= lowest;
+            if !ok || lo >= hi {
                 return Err(ParamError::BadOption {
-                    name: if name == "F" { "vary F" } else { "vary omega" },
-                    value: axis.lo,
+                    name: if key == "F" { "vary F" } else { "vary omega" },
+                    value: lo,
                     expected: format!(
-                        "a range LO:HI with {} <= LO < HI (got {}:{})",
-                        if name == "F" { "0" } else { "0 <" },
-                        axis.lo,
-                        axis.hi
+                        "a range LO:HI with {} <= LO < HI (got {lo}:{hi})",
+                        if key == "F" { "0" } else { "0 <" },
                     ),
                 });
             }
-            if axis.points < 2 {
+            if points < 2 {
                 return Err(ParamError::BadOption {
                     name: "points",
-                    value: axis.points as f64,
+                    value: points as f64,
                     expected: "at least 2 points per axis".to_string(),
                 });
             }
-        }
-        Ok(Grid { force, omega })
+            // Inside the domains checked above, which are those of every robot.
+            Ok(Axis::new(&Params::default(), key, lo, hi, points as u64)
+                .expect("a range checked against the drive's domains"))
+        };
+        Ok(Grid {
+            force: axis("F", force, 0.0)?,
+            omega: axis("omega", omega, f64::MIN_POSITIVE)?,
+        })
     }
 
     /// The grid of `points` per axis over the drive's `ranges` (each of `F` and `omega` at
@@ -215,16 +224,8 @@ impl Grid {
     /// [`Grid::new`] checks, with `points` in [`POINTS`].
     pub fn of_ranges(ranges: &[Range], points: usize) -> Result<Grid, ControlError> {
         let [(_, f_lo, f_hi), (_, w_lo, w_hi)] = DEFAULT_RANGES;
-        let mut force = Axis {
-            lo: f_lo,
-            hi: f_hi,
-            points,
-        };
-        let mut omega = Axis {
-            lo: w_lo,
-            hi: w_hi,
-            points,
-        };
+        let mut force = (f_lo, f_hi, points);
+        let mut omega = (w_lo, w_hi, points);
         for (i, r) in ranges.iter().enumerate() {
             if ranges[..i].iter().any(|o| o.key == r.key) {
                 return Err(ControlError::RangeTwice { key: r.key });
@@ -239,7 +240,7 @@ impl Grid {
                     })
                 }
             };
-            (axis.lo, axis.hi) = (r.lo, r.hi);
+            (axis.0, axis.1) = (r.lo, r.hi);
         }
         if !POINTS.contains(&points) {
             return Err(ControlError::Grid(ParamError::BadOption {
@@ -257,7 +258,7 @@ impl Grid {
 
     /// Number of points.
     pub fn len(&self) -> usize {
-        self.force.points * self.omega.points
+        (self.force.len() * self.omega.len()) as usize
     }
 
     /// Whether the grid has no points (never, for a checked grid).
@@ -267,8 +268,11 @@ impl Grid {
 
     /// `(F, ω)` of point `index` (`index = j·nF + i`: F varies fastest).
     pub fn point(&self, index: usize) -> (f64, f64) {
-        let nf = self.force.points;
-        (self.force.value(index % nf), self.omega.value(index / nf))
+        let nf = self.force.len() as usize;
+        (
+            self.force.value((index % nf) as u64),
+            self.omega.value((index / nf) as u64),
+        )
     }
 
     /// The parameters of point `index`: `base` with its `F` and `ω`.
@@ -434,8 +438,8 @@ impl SpeedMap {
                 values.push(v.to_bits());
             }
         }
-        for axis in [grid.force, grid.omega] {
-            values.extend([axis.lo.to_bits(), axis.hi.to_bits(), axis.points as u64]);
+        for axis in [&grid.force, &grid.omega] {
+            values.extend([axis.first().to_bits(), axis.last().to_bits(), axis.len()]);
         }
         values.push(options.steady_periods.map_or(u64::MAX, u64::from));
         // The method's settings, through their debug text (all plain numbers and flags).
@@ -460,12 +464,13 @@ impl SpeedMap {
     pub fn interpolate(&self, force: f64, omega: f64) -> MapPoint {
         let g = &self.grid;
         let cell = |axis: &Axis, v: f64| {
-            let u = (v - axis.lo) / (axis.hi - axis.lo) * (axis.points - 1) as f64;
-            let i = (u.floor().max(0.0) as usize).min(axis.points - 2);
+            let points = axis.len() as usize;
+            let u = (v - axis.first()) / (axis.last() - axis.first()) * (points - 1) as f64;
+            let i = (u.floor().max(0.0) as usize).min(points - 2);
             (i, (u - i as f64).clamp(0.0, 1.0))
         };
         let ((i, s), (j, t)) = (cell(&g.force, force), cell(&g.omega, omega));
-        let nf = g.force.points;
+        let nf = g.force.len() as usize;
         let at = |i: usize, j: usize| self.points[j * nf + i];
         let mix = |f: fn(&MapPoint) -> f64| {
             (1.0 - t) * ((1.0 - s) * f(&at(i, j)) + s * f(&at(i + 1, j)))
@@ -481,7 +486,7 @@ impl SpeedMap {
     /// speed crosses it, best first by `prefer`.
     pub fn candidates(&self, target: f64, prefer: Prefer) -> Vec<Candidate> {
         let g = &self.grid;
-        let (nf, nw) = (g.force.points, g.omega.points);
+        let (nf, nw) = (g.force.len() as usize, g.omega.len() as usize);
         let usable = |p: &MapPoint| p.speed.is_finite() && p.power.is_finite();
         let mut out = Vec::new();
         // On target at a grid point.
@@ -552,10 +557,10 @@ impl SpeedMap {
                 target,
                 min,
                 max,
-                f_lo: g.force.lo,
-                f_hi: g.force.hi,
-                w_lo: g.omega.lo,
-                w_hi: g.omega.hi,
+                f_lo: g.force.first(),
+                f_hi: g.force.last(),
+                w_lo: g.omega.first(),
+                w_hi: g.omega.last(),
             });
         }
         let allowed = if target == 0.0 {
@@ -684,19 +689,7 @@ mod tests {
 
     /// A map of a known function: speed = F·ω/1000, power = F.
     fn plane() -> SpeedMap {
-        let grid = Grid::new(
-            Axis {
-                lo: 0.0,
-                hi: 100.0,
-                points: 11,
-            },
-            Axis {
-                lo: 10.0,
-                hi: 50.0,
-                points: 5,
-            },
-        )
-        .unwrap();
+        let grid = Grid::new((0.0, 100.0, 11), (10.0, 50.0, 5)).unwrap();
         let points = (0..grid.len())
             .map(|i| {
                 let (f, w) = grid.point(i);
@@ -710,15 +703,16 @@ mod tests {
     }
 
     #[test]
-    fn grid_values_are_computed_by_index() {
-        let a = Axis {
-            lo: 0.1,
-            hi: 0.7,
-            points: 7,
-        };
+    fn grid_values_are_computed_by_index_as_a_sweep_computes_them() {
+        let g = Grid::new((0.1, 0.7, 7), (10.0, 60.0, 100)).unwrap();
+        let a = &g.force;
         assert_eq!(a.value(0), 0.1);
         assert_eq!(a.value(6), 0.7);
-        assert_eq!(a.value(3), 0.1 + 3.0 * (0.7 - 0.1) / 6.0);
+        assert_eq!(a.value(3), 0.1 + 3.0 * ((0.7 - 0.1) / 6.0));
+        // The runs of a map are those of `sweep --grid omega=10:60:100` (the two rules of
+        // earlier versions differed in the last bit at 41 of the 98 interior values).
+        let sweep = Axis::parse(&Params::default(), "omega=10:60:100").unwrap();
+        assert!(g.omega.values().eq(sweep.values()));
         let g = plane().grid;
         assert_eq!(g.point(0), (0.0, 10.0));
         assert_eq!(g.point(12), (10.0, 20.0));
@@ -743,21 +737,9 @@ mod tests {
         // Short runs (0.3 s) of a 3 × 2 grid: the points computed last to first, as a parallel
         // evaluator may finish them, make the same map as one run after another.
         let base = Params::default().with_values(&[("t_end", 0.3)]).unwrap();
-        let grid = Grid::new(
-            Axis {
-                lo: 50.0,
-                hi: 150.0,
-                points: 3,
-            },
-            Axis {
-                lo: 20.0,
-                hi: 40.0,
-                points: 2,
-            },
-        )
-        .unwrap();
+        let grid = Grid::new((50.0, 150.0, 3), (20.0, 40.0, 2)).unwrap();
         let options = RunOptions::default();
-        let plain = SpeedMap::compute(&base, grid, &options);
+        let plain = SpeedMap::compute(&base, grid.clone(), &options);
         let reversed = SpeedMap::compute_with(&base, grid, &options, |n, run| {
             let mut points: Vec<MapPoint> = (0..n).rev().map(run).collect();
             points.reverse();
@@ -799,8 +781,7 @@ mod tests {
         assert_eq!(SpeedMap::key(&q, &g, &o), k);
         let r = p.with_values(&[("m", 0.3)]).unwrap();
         assert_ne!(SpeedMap::key(&r, &g, &o), k);
-        let mut g2 = g;
-        g2.force.points = 12;
+        let g2 = Grid::new((0.0, 100.0, 12), (10.0, 50.0, 5)).unwrap();
         assert_ne!(SpeedMap::key(&p, &g2, &o), k);
         let o2 = RunOptions {
             steady_periods: Some(3),
@@ -811,7 +792,7 @@ mod tests {
 
     #[test]
     fn bad_grids_and_targets_are_refused() {
-        let ax = |lo, hi, points| Axis { lo, hi, points };
+        let ax = |lo, hi, points| (lo, hi, points);
         assert!(Grid::new(ax(10.0, 5.0, 3), ax(10.0, 20.0, 3)).is_err());
         assert!(Grid::new(ax(-1.0, 5.0, 3), ax(10.0, 20.0, 3)).is_err());
         assert!(Grid::new(ax(0.0, 5.0, 3), ax(0.0, 20.0, 3)).is_err());
@@ -847,19 +828,7 @@ mod tests {
     fn reaches_targets_inside_the_map_and_refuses_one_outside() {
         let base = Params::default().with_values(&[("t_end", 2.0)]).unwrap();
         let options = RunOptions::default();
-        let grid = Grid::new(
-            Axis {
-                lo: 0.0,
-                hi: 300.0,
-                points: 21,
-            },
-            Axis {
-                lo: 10.0,
-                hi: 60.0,
-                points: 21,
-            },
-        )
-        .unwrap();
+        let grid = Grid::new((0.0, 300.0, 21), (10.0, 60.0, 21)).unwrap();
         let map = SpeedMap::compute(&base, grid, &options);
         let (min, max) = map.range().unwrap();
         assert!(
@@ -895,8 +864,14 @@ mod tests {
     fn a_grid_of_ranges_keeps_the_defaults_it_is_not_given_and_refuses_the_rest() {
         let range = |s: &str| Range::parse(s).unwrap();
         let g = Grid::of_ranges(&[range("omega=20:40")], 5).unwrap();
-        assert_eq!((g.force.lo, g.force.hi, g.force.points), (0.0, 300.0, 5));
-        assert_eq!((g.omega.lo, g.omega.hi, g.omega.points), (20.0, 40.0, 5));
+        assert_eq!(
+            (g.force.first(), g.force.last(), g.force.len()),
+            (0.0, 300.0, 5)
+        );
+        assert_eq!(
+            (g.omega.first(), g.omega.last(), g.omega.len()),
+            (20.0, 40.0, 5)
+        );
         let twice = Grid::of_ranges(&[range("F=1:2"), range("F=3:4")], 5).unwrap_err();
         assert_eq!(twice, ControlError::RangeTwice { key: "F" });
         let other = Grid::of_ranges(&[range("m=1:2")], 5).unwrap_err();
@@ -922,7 +897,7 @@ mod tests {
             matches!(
                 e,
                 ControlError::BadInput {
-                    name: "target-speed",
+                    name: "target_speed",
                     ..
                 }
             ),

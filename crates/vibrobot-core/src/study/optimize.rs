@@ -1912,7 +1912,7 @@ mod tests {
             matches!(
                 e,
                 ParamError::BadOption {
-                    name: "steady-periods",
+                    name: "steady_periods",
                     ..
                 }
             ),

@@ -29,9 +29,7 @@
 //! assert_eq!(summary.t_end, 1.0);
 //! ```
 
-use thiserror::Error;
-
-use crate::error::{ParamError, SimError};
+use crate::error::{FrontEnd, ParamError, SimError};
 use crate::params::Params;
 use crate::run::measure::{Summary, Value};
 use crate::run::{simulate, RunOptions};
@@ -42,7 +40,7 @@ use crate::run::{simulate, RunOptions};
 pub fn check_steady_periods(periods: Option<u32>) -> Result<(), ParamError> {
     match periods {
         Some(0) => Err(ParamError::BadOption {
-            name: "steady-periods",
+            name: "steady_periods",
             value: 0.0,
             expected:
                 "at least 1 whole excitation period, or none given (the last half of each run)"
@@ -58,17 +56,16 @@ pub const MAX_POINTS: u64 = 10_000_000;
 /// The `status` of a point whose run finished.
 pub const STATUS_OK: &str = "ok";
 
-/// A grid or shard that cannot be used. Every message names the flag to fix.
-#[derive(Debug, Clone, PartialEq, Error)]
+/// A grid or shard that cannot be used. Every message names the option to fix, as the front
+/// end spells it ([`SweepError::message`]).
+#[derive(Debug, Clone, PartialEq)]
 pub enum SweepError {
     /// Not of the form `KEY=START:STOP:COUNT`.
-    #[error("`--grid {spec}` must have the form KEY=START:STOP:COUNT (for example `--grid omega=10:60:51`)")]
     BadSpec {
         /// The argument as given.
         spec: String,
     },
     /// The key is not a parameter.
-    #[error("`--grid {spec}`: {source}")]
     UnknownKey {
         /// The argument as given.
         spec: String,
@@ -76,7 +73,6 @@ pub enum SweepError {
         source: ParamError,
     },
     /// START or STOP is not a number.
-    #[error("`--grid {spec}`: {part} `{text}` is not a number")]
     NotNumber {
         /// The argument as given.
         spec: String,
@@ -86,7 +82,6 @@ pub enum SweepError {
         text: String,
     },
     /// START or STOP is NaN or infinite.
-    #[error("`--grid {spec}`: {part} = {value} is not allowed: grid ends must be finite numbers")]
     NonFinite {
         /// The argument as given.
         spec: String,
@@ -96,7 +91,6 @@ pub enum SweepError {
         value: f64,
     },
     /// COUNT is not a whole number of at least 1.
-    #[error("`--grid {spec}`: COUNT `{text}` must be a whole number >= 1")]
     BadCount {
         /// The argument as given.
         spec: String,
@@ -104,7 +98,6 @@ pub enum SweepError {
         text: String,
     },
     /// START equals STOP but COUNT asks for several (identical) points.
-    #[error("`--grid {spec}`: START equals STOP, so the {count} points would all be the same; use COUNT 1 (or `--set`)")]
     EmptyRange {
         /// The argument as given.
         spec: String,
@@ -112,7 +105,6 @@ pub enum SweepError {
         count: u64,
     },
     /// A grid end lies outside the parameter's domain.
-    #[error("`--grid {spec}`: {source}")]
     OutOfDomain {
         /// The argument as given.
         spec: String,
@@ -120,16 +112,18 @@ pub enum SweepError {
         source: ParamError,
     },
     /// The same key on two axes.
-    #[error("`--grid {key}=...` is given twice; each parameter can have one axis")]
     DuplicateKey {
         /// The key.
         key: &'static str,
     },
     /// No axis at all.
-    #[error("a sweep needs at least one `--grid KEY=START:STOP:COUNT`")]
     NoAxes,
+    /// An axis of listed values with none.
+    NoValues {
+        /// The key.
+        key: &'static str,
+    },
     /// More points than the limit.
-    #[error("the grid ({shape}) has {points} points, more than {limit}; pass `--force` to run it anyway")]
     TooManyPoints {
         /// The axis counts, `100 x 100`.
         shape: String,
@@ -139,13 +133,11 @@ pub enum SweepError {
         limit: u64,
     },
     /// Not of the form `I/N`.
-    #[error("`--shard {spec}` must have the form I/N with whole numbers, 0 <= I < N (for example `--shard 0/4`)")]
     BadShard {
         /// The argument as given.
         spec: String,
     },
     /// The shard index is not below the shard count.
-    #[error("`--shard {index}/{count}`: the shard index must be below N = {count} (shards are numbered from 0 to N-1)")]
     ShardIndex {
         /// I.
         index: u64,
@@ -154,18 +146,116 @@ pub enum SweepError {
     },
 }
 
-/// One axis of a grid: `count` values of parameter `key` from `start` to `stop`, both included
-/// (`start > stop` gives a descending axis).
-#[derive(Clone, Copy, Debug, PartialEq)]
+impl SweepError {
+    /// The message, with the options spelled as `front` spells them: `--grid omega=…` and
+    /// `--force` on the command line; in Python, where a grid is a dict of values, the key
+    /// and `force=True`.
+    pub fn message(&self, front: FrontEnd) -> String {
+        let cli = front == FrontEnd::Cli;
+        match self {
+            SweepError::BadSpec { spec } => format!(
+                "`--grid {spec}` must have the form KEY=START:STOP:COUNT (for example `--grid omega=10:60:51`)"
+            ),
+            SweepError::UnknownKey { spec, source } | SweepError::OutOfDomain { spec, source } => {
+                if cli {
+                    format!("`--grid {spec}`: {source}")
+                } else {
+                    source.message(front)
+                }
+            }
+            SweepError::NotNumber { spec, part, text } => {
+                format!("`--grid {spec}`: {part} `{text}` is not a number")
+            }
+            SweepError::NonFinite { spec, part, value } => format!(
+                "`--grid {spec}`: {part} = {value} is not allowed: grid ends must be finite numbers"
+            ),
+            SweepError::BadCount { spec, text } => {
+                format!("`--grid {spec}`: COUNT `{text}` must be a whole number >= 1")
+            }
+            SweepError::EmptyRange { spec, count } => format!(
+                "`--grid {spec}`: START equals STOP, so the {count} points would all be the same; use COUNT 1 (or `--set`)"
+            ),
+            SweepError::DuplicateKey { key } if cli => {
+                format!("`--grid {key}=...` is given twice; each parameter can have one axis")
+            }
+            SweepError::DuplicateKey { key } => format!("grid key `{key}` is given twice"),
+            SweepError::NoAxes if cli => {
+                "a sweep needs at least one `--grid KEY=START:STOP:COUNT`".to_string()
+            }
+            SweepError::NoAxes => "a sweep needs at least one grid key".to_string(),
+            SweepError::NoValues { key } => format!("grid key `{key}` has no values"),
+            SweepError::TooManyPoints {
+                shape,
+                points,
+                limit,
+            } => format!(
+                "the grid ({shape}) has {points} points, more than {limit}; pass {} to run it anyway",
+                if cli { "`--force`" } else { "force=True" }
+            ),
+            SweepError::BadShard { spec } => format!(
+                "`--shard {spec}` must have the form I/N with whole numbers, 0 <= I < N (for example `--shard 0/4`)"
+            ),
+            SweepError::ShardIndex { index, count } => format!(
+                "`--shard {index}/{count}`: the shard index must be below N = {count} (shards are numbered from 0 to N-1)"
+            ),
+        }
+    }
+
+    /// The option or parameter at fault, as `front` names it: the key of an axis, else
+    /// `grid` (`shard` for a shard).
+    pub fn field(&self) -> String {
+        match self {
+            SweepError::UnknownKey { source, .. } | SweepError::OutOfDomain { source, .. } => {
+                source.field()
+            }
+            SweepError::DuplicateKey { key } | SweepError::NoValues { key } => key.to_string(),
+            SweepError::BadShard { .. } | SweepError::ShardIndex { .. } => "shard".to_string(),
+            _ => "grid".to_string(),
+        }
+    }
+}
+
+impl std::fmt::Display for SweepError {
+    /// The command line's message ([`SweepError::message`]).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message(FrontEnd::Cli))
+    }
+}
+
+impl std::error::Error for SweepError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            SweepError::UnknownKey { source, .. } | SweepError::OutOfDomain { source, .. } => {
+                Some(source)
+            }
+            _ => None,
+        }
+    }
+}
+
+/// One axis of a grid: the values of parameter `key`, evenly spaced or listed.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Axis {
     /// Parameter key (one of the robot's, [`Params::table`]).
     pub key: &'static str,
-    /// First value.
-    pub start: f64,
-    /// Last value.
-    pub stop: f64,
-    /// Number of values, at least 1 (with 1, the axis holds `start` only).
-    pub count: u64,
+    spacing: Spacing,
+}
+
+/// The values of an [`Axis`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum Spacing {
+    /// `count` values from `start` to `stop`, both included ([`evenly_spaced`];
+    /// `start > stop` gives a descending axis).
+    Even {
+        /// First value.
+        start: f64,
+        /// Last value.
+        stop: f64,
+        /// Number of values, at least 1 (with 1, the axis holds `start` only).
+        count: u64,
+    },
+    /// The values given, in their order (at least one).
+    Values(Vec<f64>),
 }
 
 impl Axis {
@@ -256,36 +346,77 @@ impl Axis {
         }
         // Every domain is an interval, so checking the ends checks every value between them.
         let ends: &[f64] = if count == 1 { &[start] } else { &[start, stop] };
-        let mut probe = *base;
-        for &v in ends {
-            probe
-                .set(param.key, v)
-                .map_err(|source| SweepError::OutOfDomain {
-                    spec: spec.to_string(),
-                    source,
-                })?;
-        }
+        check_values(base, spec, param.key, ends)?;
         Ok(Axis {
             key: param.key,
-            start,
-            stop,
-            count,
+            spacing: Spacing::Even { start, stop, count },
         })
     }
 
-    /// The `i`-th value, `start + i·(stop − start)/(count − 1)`; the last is `stop` exactly.
+    /// An axis of listed values of a parameter of `base`'s robot, checked: a known key, at
+    /// least one value, each inside the parameter's domain (Python's grids, which hold any
+    /// values).
+    pub fn explicit(base: &Params, key: &str, values: Vec<f64>) -> Result<Axis, SweepError> {
+        let spec = format!("{key}=[...]");
+        let (_, param) = base.spec(key).ok_or_else(|| SweepError::UnknownKey {
+            spec: spec.clone(),
+            source: base.unknown(key),
+        })?;
+        if values.is_empty() {
+            return Err(SweepError::NoValues { key: param.key });
+        }
+        check_values(base, &spec, param.key, &values)?;
+        Ok(Axis {
+            key: param.key,
+            spacing: Spacing::Values(values),
+        })
+    }
+
+    /// The values' spacing.
+    pub fn spacing(&self) -> &Spacing {
+        &self.spacing
+    }
+
+    /// Number of values.
+    pub fn len(&self) -> u64 {
+        match &self.spacing {
+            Spacing::Even { count, .. } => *count,
+            Spacing::Values(v) => v.len() as u64,
+        }
+    }
+
+    /// Whether the axis has no values (never, for a checked axis).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The first value.
+    pub fn first(&self) -> f64 {
+        self.value(0)
+    }
+
+    /// The last value.
+    pub fn last(&self) -> f64 {
+        self.value(self.len() - 1)
+    }
+
+    /// The `i`-th value: evenly spaced, `start + i·((stop − start)/(count − 1))` with the last
+    /// `stop` exactly ([`evenly_spaced`]), or the `i`-th listed value.
     ///
     /// # Panics
     ///
-    /// If `i >= count`.
+    /// If `i >= len()`.
     pub fn value(&self, i: u64) -> f64 {
-        assert!(i < self.count, "axis `{}` has no value {i}", self.key);
-        evenly_spaced(self.start, self.stop, self.count, i)
+        assert!(i < self.len(), "axis `{}` has no value {i}", self.key);
+        match &self.spacing {
+            Spacing::Even { start, stop, count } => evenly_spaced(*start, *stop, *count, i),
+            Spacing::Values(v) => v[i as usize],
+        }
     }
 
     /// All values, in order.
     pub fn values(&self) -> impl Iterator<Item = f64> + '_ {
-        (0..self.count).map(|i| self.value(i))
+        (0..self.len()).map(|i| self.value(i))
     }
 }
 
@@ -303,14 +434,33 @@ pub fn evenly_spaced(start: f64, stop: f64, count: u64, i: u64) -> f64 {
     }
 }
 
+/// Every value of `values` inside the domain of `key` (set into a copy of `base`); the error
+/// names the axis `spec`.
+fn check_values(base: &Params, spec: &str, key: &str, values: &[f64]) -> Result<(), SweepError> {
+    let mut probe = *base;
+    for &v in values {
+        probe
+            .set(key, v)
+            .map_err(|source| SweepError::OutOfDomain {
+                spec: spec.to_string(),
+                source,
+            })?;
+    }
+    Ok(())
+}
+
 impl std::fmt::Display for Axis {
-    /// The `--grid` form, `KEY=START:STOP:COUNT`.
+    /// The `--grid` form, `KEY=START:STOP:COUNT`; listed values as `KEY=[v, …]`.
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "{}={}:{}:{}",
-            self.key, self.start, self.stop, self.count
-        )
+        match &self.spacing {
+            Spacing::Even { start, stop, count } => {
+                write!(f, "{}={}:{}:{}", self.key, start, stop, count)
+            }
+            Spacing::Values(v) => {
+                let listed: Vec<String> = v.iter().map(|x| x.to_string()).collect();
+                write!(f, "{}=[{}]", self.key, listed.join(", "))
+            }
+        }
     }
 }
 
@@ -335,14 +485,14 @@ impl Grid {
         }
         let len = axes
             .iter()
-            .try_fold(1u64, |n, a| n.checked_mul(a.count))
+            .try_fold(1u64, |n, a| n.checked_mul(a.len()))
             .filter(|&n| n <= max_points);
         let Some(len) = len else {
-            let exact = axes.iter().try_fold(1u64, |n, a| n.checked_mul(a.count));
+            let exact = axes.iter().try_fold(1u64, |n, a| n.checked_mul(a.len()));
             return Err(SweepError::TooManyPoints {
                 shape: axes
                     .iter()
-                    .map(|a| a.count.to_string())
+                    .map(|a| a.len().to_string())
                     .collect::<Vec<_>>()
                     .join(" x "),
                 points: exact.map_or("more than 2^64".to_string(), |n| n.to_string()),
@@ -377,8 +527,8 @@ impl Grid {
         let mut rest = index;
         let mut c = vec![0; self.axes.len()];
         for (k, a) in self.axes.iter().enumerate().rev() {
-            c[k] = rest % a.count;
-            rest /= a.count;
+            c[k] = rest % a.len();
+            rest /= a.len();
         }
         c
     }
@@ -391,10 +541,10 @@ impl Grid {
         }
         let mut index = 0u64;
         for (a, &c) in self.axes.iter().zip(coordinates) {
-            if c >= a.count {
+            if c >= a.len() {
                 return None;
             }
-            index = index * a.count + c;
+            index = index * a.len() + c;
         }
         Some(index)
     }
@@ -699,19 +849,56 @@ mod tests {
         let a = Axis::parse(&Params::default(), "omega=10:60:5000").unwrap();
         let b = Axis::parse(&Params::default(), "F=50:300:2001").unwrap();
         // 5000 · 2001 = 10 005 000 > 10 000 000.
-        let e = Grid::new(vec![a, b], MAX_POINTS).unwrap_err();
+        let e = Grid::new(vec![a.clone(), b.clone()], MAX_POINTS).unwrap_err();
         assert!(e.to_string().contains("10005000 points") && e.to_string().contains("--force"));
-        assert_eq!(Grid::new(vec![a, b], u64::MAX).unwrap().len(), 10_005_000);
+        // Python spells the option its own way.
+        assert!(
+            e.message(FrontEnd::Python).contains("pass force=True"),
+            "{e}"
+        );
+        assert_eq!(e.field(), "grid");
+        assert_eq!(
+            Grid::new(vec![a.clone(), b], u64::MAX).unwrap().len(),
+            10_005_000
+        );
         let huge = Axis::parse(&Params::default(), "F=1:2:18446744073709551615").unwrap();
         let also_huge = Axis {
             key: "omega",
-            ..huge
+            ..huge.clone()
         };
         let e = Grid::new(vec![huge, also_huge], u64::MAX).unwrap_err();
         assert!(e.to_string().contains("more than 2^64"), "{e}");
-        let e = Grid::new(vec![a, a], MAX_POINTS).unwrap_err();
+        let e = Grid::new(vec![a.clone(), a], MAX_POINTS).unwrap_err();
         assert!(e.to_string().contains("`--grid omega=...` is given twice"));
+        assert_eq!(
+            e.message(FrontEnd::Python),
+            "grid key `omega` is given twice"
+        );
         assert_eq!(Grid::new(vec![], MAX_POINTS), Err(SweepError::NoAxes));
+    }
+
+    #[test]
+    fn an_axis_of_listed_values_is_checked_like_an_evenly_spaced_one() {
+        let base = Params::default();
+        let a = Axis::explicit(&base, "F", vec![300.0, 10.0, 50.0]).unwrap();
+        assert_eq!(a.values().collect::<Vec<_>>(), [300.0, 10.0, 50.0]);
+        assert_eq!((a.len(), a.first(), a.last()), (3, 300.0, 50.0));
+        assert_eq!(a.to_string(), "F=[300, 10, 50]");
+        let e = Axis::explicit(&base, "F", vec![]).unwrap_err();
+        assert_eq!(
+            (e.field(), e.to_string()),
+            ("F".into(), "grid key `F` has no values".into())
+        );
+        let e = Axis::explicit(&base, "omega", vec![30.0, 0.0]).unwrap_err();
+        assert_eq!(e.field(), "omega");
+        assert!(
+            e.message(FrontEnd::Python)
+                .starts_with("parameter `omega` = 0"),
+            "{e}"
+        );
+        let e = Axis::explicit(&base, "c2", vec![1.0]).unwrap_err();
+        assert_eq!(e.field(), "c2");
+        assert!(e.message(FrontEnd::Python).contains("`paper`"), "{e}");
     }
 
     #[test]
