@@ -16,12 +16,12 @@ use std::time::Instant;
 use anyhow::Context;
 use clap::ValueEnum;
 use rayon::prelude::*;
-use vibrobot_core::params::Params;
 use vibrobot_core::report;
 use vibrobot_core::study::control::{
     check_inputs, Axis, Grid, MapPoint, Prefer, Solution, SpeedMap, TRIES,
 };
 use vibrobot_core::study::optimize::Range;
+use vibrobot_core::Params;
 use vibrobot_core::RunOptions;
 
 use crate::output;

@@ -1,6 +1,6 @@
 //! `vibrobot models [--json]`: the robots of the library, by name.
 
-use vibrobot_core::robots::ROBOTS;
+use vibrobot_core::robots;
 
 use crate::Failure;
 
@@ -15,14 +15,13 @@ pub struct ModelsArgs {
 /// `vibrobot models`.
 pub fn models(args: ModelsArgs) -> Result<(), Failure> {
     if args.json {
-        let list: Vec<serde_json::Value> = ROBOTS
-            .iter()
+        let list: Vec<serde_json::Value> = robots::all()
             .map(|r| serde_json::json!({ "name": r.name(), "summary": r.summary() }))
             .collect();
         println!("{}", serde_json::Value::Array(list));
     } else {
-        let width = ROBOTS.iter().map(|r| r.name().len()).max().unwrap_or(0);
-        for r in ROBOTS {
+        let width = robots::all().map(|r| r.name().len()).max().unwrap_or(0);
+        for r in robots::all() {
             println!("{:<width$}  {}", r.name(), r.summary());
         }
     }

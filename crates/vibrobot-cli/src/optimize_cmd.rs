@@ -10,11 +10,11 @@ use std::time::Instant;
 
 use anyhow::Context;
 use rayon::prelude::*;
-use vibrobot_core::params::Params;
 use vibrobot_core::report::optimize_report;
 use vibrobot_core::study::optimize::{
     self, Constraint, Objective, OptimizeError, Outcome, Phase, Problem, Range, Sense, Settings,
 };
+use vibrobot_core::Params;
 use vibrobot_core::{simulate_with_stats, RunOptions};
 
 use crate::output;

@@ -1,7 +1,8 @@
 //! `vibrobot params [--model NAME]`: a robot's parameters, grouped, with their meanings,
 //! defaults and units (the robot's own table).
 
-use vibrobot_core::params::{Group, Params};
+use vibrobot_core::params::Group;
+use vibrobot_core::Params;
 
 use crate::Failure;
 

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use anyhow::{Context, Result};
-use vibrobot_core::params::Params;
+use vibrobot_core::Params;
 use vibrobot_core::robots::two_mass::Mechanics;
 use vibrobot_core::study::sweep::{measurement_fields, Axis, Grid, MAX_POINTS, STATUS_OK};
 use vibrobot_core::{run as run_one, RunOptions, RunRequest};

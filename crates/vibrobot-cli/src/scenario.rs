@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use vibrobot_core::params::Params;
 use vibrobot_core::ParamError;
+use vibrobot_core::Params;
 
 /// Why a scenario could not be assembled. All of these are the user's input to fix.
 #[derive(Debug, thiserror::Error)]

@@ -15,13 +15,14 @@ use anyhow::{anyhow, Context, Result};
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
-use vibrobot_core::params::{self, Params};
+use vibrobot_core::robots::library_spec;
 use vibrobot_core::run::measure::measurement;
 use vibrobot_core::study::sweep::{
     check_steady_periods, measurement_fields, Axis, Grid, Layout, Shard, SweepError, MAX_POINTS,
     STATUS_OK,
 };
 use vibrobot_core::study::{check_threads, MAX_THREADS};
+use vibrobot_core::Params;
 use vibrobot_core::RunOptions;
 
 use crate::scenario::{self, ScenarioArgs};
@@ -552,7 +553,7 @@ fn with_unit(text: &str, unit: &str) -> String {
 
 /// Axis label of a grid key: meaning, key and unit.
 pub fn key_label(key: &str) -> String {
-    let spec = params::library_spec(key).expect("grid keys are parameters");
+    let spec = library_spec(key).expect("grid keys are parameters");
     with_unit(&format!("{} {key}", spec.meaning), spec.unit)
 }
 

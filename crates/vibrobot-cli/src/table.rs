@@ -29,9 +29,9 @@ use parquet::file::writer::SerializedFileWriter;
 use parquet::record::Field;
 use parquet::schema::types::Type;
 use serde_json::json;
-use vibrobot_core::params::Params;
 use vibrobot_core::robots::default_robot;
 use vibrobot_core::study::sweep::{measurement_fields, status, Axis, Grid, Layout, Shard, Spacing};
+use vibrobot_core::Params;
 use vibrobot_core::{SimError, Summary, Value};
 
 /// Marks the metadata line of CSV parts and journals, and names the Parquet metadata key.

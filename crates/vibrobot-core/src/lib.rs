@@ -35,10 +35,10 @@ pub mod run;
 pub mod study;
 
 pub use error::{ParamError, SimError};
-pub use params::Params;
-pub use robot::Robot;
+pub use robot::{Params, Robot};
+pub use robots::{run, simulate, simulate_with_stats};
 pub use run::measure::{Summary, Value};
-pub use run::{run, simulate, simulate_with_stats, Method, RunOptions, RunOutput, RunRequest};
+pub use run::{Method, RunOptions, RunOutput, RunRequest};
 /// The hybrid-system layer this crate is built on.
 pub use vibrobot_hybrid as hybrid;
 

@@ -12,7 +12,7 @@
 
 use vibrobot_hybrid::integrate::RunStats;
 
-use crate::params::Params;
+use crate::robot::Params;
 use crate::run::measure::{Summary, Value};
 use crate::study::control::{Axis, Prefer, Solution, SpeedMap};
 use crate::study::optimize::{Outcome, Problem};

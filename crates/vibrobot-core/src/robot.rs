@@ -1,63 +1,19 @@
-//! The robot interface: what every command needs of a robot, above its hybrid model.
+//! The robot interface: what front ends, studies and runs see of a robot, and its values.
 //!
-//! Two levels, one for each side of the run:
+//! * [`Robot`] is a robot of the library as front ends and studies see it, chosen by name
+//!   ([`crate::robots`]): its parameter table, the checks of its values together, the columns
+//!   of its trajectory. It is object-safe, so that a sweep, a search or a front end holds
+//!   `&'static dyn Robot` and never names a model type.
+//! * [`Params`] is one robot's values, in the order of its table.
 //!
-//! * [`Robot`] is what front ends and studies see, chosen by name ([`crate::robots`]): its
-//!   parameter table, the checks of its values together, the columns of its trajectory, and
-//!   one run from a [`Params`] to a [`RunOutput`]. It is object-safe, so that a sweep, a
-//!   search or a front end holds `&'static dyn Robot` and never names a model type.
-//! * [`RobotModel`] is what the run pipeline ([`crate::run`]) needs of the concrete hybrid
-//!   model behind it: the model for one leg of the drive, its initial state, its
-//!   measurements ([`MobileRobot`]) and its trajectory row. A robot's [`Robot::run`] is one
-//!   line: [`crate::run::pipeline`] over its model type.
-//!
-//! The measurements every robot reports are those of a mobile robot ([`crate::run::measure`]):
-//! they need only the platform's position and velocity, the exciting body's position and
-//! velocity relative to it, whether the platform sticks, whether a stop is engaged, and the
-//! energy budget.
+//! The run pipeline's view of the concrete hybrid model behind a robot is
+//! [`crate::run::RobotModel`]; the library pairs each robot with the pipeline of its model
+//! ([`crate::robots::ROBOTS`]). Robot and values live in one file because each names the other
+//! (a `Params` holds its robot; a robot checks its `Params`); nothing here knows the run layer,
+//! which stands above.
 
-use vibrobot_hybrid::integrate::moreau_jean::MoreauJeanModel;
-use vibrobot_hybrid::model::{ClosedForm, HybridModel};
-
-use crate::error::{ParamError, SimError};
-use crate::params::{ParamSpec, Params};
-use crate::run::schedule::Leg;
-use crate::run::{RunOutput, RunRequest, Watch};
-
-/// Budget of the mechanical energy over a run, J.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Energy {
-    /// Kinetic energy.
-    pub kinetic: f64,
-    /// Elastic energy of the springs.
-    pub elastic: f64,
-    /// Work done by the drive since the start.
-    pub drive_work: f64,
-    /// Energy dissipated by friction since the start.
-    pub friction_loss: f64,
-    /// Energy dissipated by viscous damping since the start.
-    pub damping_loss: f64,
-}
-
-/// What the measurements need to know of a mobile robot model.
-pub trait MobileRobot<const N: usize>: HybridModel<N> {
-    /// Platform (robot body) position, m.
-    fn platform_position(&self, x: &[f64; N]) -> f64;
-    /// Platform velocity, m/s.
-    fn platform_velocity(&self, x: &[f64; N]) -> f64;
-    /// Displacement of the exciting body relative to the platform, m.
-    fn relative_displacement(&self, x: &[f64; N]) -> f64;
-    /// Velocity of the exciting body relative to the platform, m/s.
-    fn relative_velocity(&self, x: &[f64; N]) -> f64;
-    /// Whether the platform is stuck to the ground in `mode`.
-    fn platform_stuck(&self, mode: Self::Mode) -> bool;
-    /// Whether the restricting spring (the impact stop) is engaged in `mode`.
-    fn stop_engaged(&self, mode: Self::Mode) -> bool;
-    /// Energy budget at a state.
-    fn energy(&self, t: f64, x: &[f64; N]) -> Energy;
-    /// Excitation period, s.
-    fn period(&self) -> f64;
-}
+use crate::error::ParamError;
+use crate::params::{ParamSpec, DRIVE_KEYS, MAX_PARAMS, T_END};
 
 /// What a column of a recorded trajectory holds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -116,28 +72,143 @@ pub trait Robot:
     fn start_position(&self, p: &Params) -> f64;
     /// The columns of its recorded trajectory, in the order of `trajectory.csv`.
     fn columns(&self) -> &'static [Column];
-    /// One run of `request` (validated by [`crate::run::run`]) over the drive's `legs`.
-    fn run(
-        &self,
-        request: &RunRequest,
-        legs: &[Leg],
-        watch: Option<&mut dyn Watch>,
-    ) -> Result<RunOutput, SimError>;
 }
 
-/// What the run pipeline needs of a robot's hybrid model: `N` state components, `K`
-/// generalised coordinates for time-stepping.
-pub trait RobotModel<const N: usize, const K: usize>:
-    MobileRobot<N> + ClosedForm<N> + MoreauJeanModel<N, K> + Sized
-{
-    /// The model for one leg of the drive: a constant leg is the plain model (`F`, `ω` of the
-    /// leg, its phase carried in `ξ`); a changing one drives with the leg itself.
-    fn driven(p: &Params, leg: &Leg) -> Self;
-    /// The state at the start of a run, from the parameters.
-    fn initial_state(&self) -> [f64; N];
-    /// The mode's code in a trajectory's `mode` column.
-    fn mode_code(&self, mode: <Self as HybridModel<N>>::Mode) -> String;
-    /// The [`ColumnKind::Value`] columns of a recorded instant, in the order of
-    /// [`Robot::columns`].
-    fn row(&self, t: f64, x: &[f64; N], mode: <Self as HybridModel<N>>::Mode, out: &mut Vec<f64>);
+/// One robot's parameter values, in the order of its table.
+#[derive(Clone, Copy)]
+pub struct Params {
+    robot: &'static dyn Robot,
+    values: [f64; MAX_PARAMS],
+}
+
+impl PartialEq for Params {
+    fn eq(&self, other: &Self) -> bool {
+        self.robot.name() == other.robot.name() && self.values == other.values
+    }
+}
+
+impl std::fmt::Debug for Params {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let mut m = f.debug_map();
+        m.entry(&"model", &self.robot.name());
+        for (spec, v) in self.iter() {
+            m.entry(&spec.key, &v);
+        }
+        m.finish()
+    }
+}
+
+impl Params {
+    /// `robot` with its defaults.
+    pub fn new(robot: &'static dyn Robot) -> Params {
+        let table = robot.table();
+        assert!(
+            table.len() <= MAX_PARAMS && table.last().map(|s| s.key) == Some(T_END),
+            "a robot's table holds at most {MAX_PARAMS} parameters and ends with `{T_END}`"
+        );
+        let mut values = [0.0; MAX_PARAMS];
+        for (v, spec) in values.iter_mut().zip(table) {
+            *v = spec.default;
+        }
+        Params { robot, values }
+    }
+
+    /// The robot these values are for.
+    pub fn robot(&self) -> &'static dyn Robot {
+        self.robot
+    }
+
+    /// The robot's table.
+    pub fn table(&self) -> &'static [ParamSpec] {
+        self.robot.table()
+    }
+
+    /// The position and description of `key` in the robot's table.
+    pub fn spec(&self, key: &str) -> Option<(usize, &'static ParamSpec)> {
+        self.table().iter().enumerate().find(|(_, s)| s.key == key)
+    }
+
+    /// The error for a key this robot does not have.
+    pub fn unknown(&self, key: &str) -> ParamError {
+        ParamError::UnknownKey {
+            key: key.to_string(),
+            robot: self.robot.name(),
+            known: self.table().iter().map(|s| s.key).collect(),
+        }
+    }
+
+    /// Set one parameter by key, checking the key and the value's domain.
+    pub fn set(&mut self, key: &str, value: f64) -> Result<(), ParamError> {
+        let (i, spec) = self.spec(key).ok_or_else(|| self.unknown(key))?;
+        spec.check(value)?;
+        self.values[i] = value;
+        Ok(())
+    }
+
+    /// Read one parameter by key.
+    pub fn get(&self, key: &str) -> Option<f64> {
+        self.spec(key).map(|(i, _)| self.values[i])
+    }
+
+    /// The values in table order.
+    pub fn values(&self) -> &[f64] {
+        &self.values[..self.table().len()]
+    }
+
+    /// Every parameter with its value, in table order.
+    pub fn iter(&self) -> impl Iterator<Item = (&'static ParamSpec, f64)> + '_ {
+        self.table().iter().zip(self.values().iter().copied())
+    }
+
+    /// The simulated time, s.
+    pub fn t_end(&self) -> f64 {
+        self.values[self.table().len() - 1]
+    }
+
+    /// The same parameters with the simulated time `t_end` (unchecked: see
+    /// [`Params::validate`]).
+    pub fn with_t_end(mut self, t_end: f64) -> Params {
+        self.values[self.table().len() - 1] = t_end;
+        self
+    }
+
+    /// The same parameters with `key` set to `value`, unchecked (for values a study derives
+    /// from checked ones, such as the drive of a schedule's stage); `None` where the robot has
+    /// no such key.
+    pub fn with(mut self, key: &str, value: f64) -> Option<Params> {
+        let (i, _) = self.spec(key)?;
+        self.values[i] = value;
+        Some(self)
+    }
+
+    /// The same parameters with each `(key, value)` set ([`Params::set`]).
+    pub fn with_values(mut self, pairs: &[(&str, f64)]) -> Result<Params, ParamError> {
+        for &(key, value) in pairs {
+            self.set(key, value)?;
+        }
+        Ok(self)
+    }
+
+    /// A drive parameter (`F`, `omega`, `xi`), which every robot has.
+    pub fn drive(&self, key: &str) -> f64 {
+        debug_assert!(DRIVE_KEYS.contains(&key));
+        self.get(key).expect("every robot has the drive's keys")
+    }
+
+    /// Excitation period 2π/ω, s.
+    pub fn period(&self) -> f64 {
+        std::f64::consts::TAU / self.drive("omega")
+    }
+
+    /// Check every field ([`Params::validate_fields`]), then the robot's checks of the values
+    /// together ([`Robot::check`]).
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.validate_fields()?;
+        self.robot.check(self)
+    }
+
+    /// Check every field's domain.
+    pub fn validate_fields(&self) -> Result<(), ParamError> {
+        self.iter().try_for_each(|(spec, v)| spec.check(v))
+    }
 }

@@ -27,7 +27,7 @@ use vibrobot_core::report::{
     control_report, optimize_report, run_report, Field, MapSource, Report,
 };
 use vibrobot_core::robot::ColumnKind;
-use vibrobot_core::robots::ROBOTS;
+use vibrobot_core::robots;
 use vibrobot_core::run::measure::MEASUREMENTS;
 use vibrobot_core::run::schedule::{Change, Schedule, Stage};
 use vibrobot_core::run::{MethodError, MethodOption, METHODS};
@@ -121,7 +121,7 @@ fn param_specs(py: Python<'_>, model: &str) -> PyResult<Vec<ParamSpecTuple>> {
 /// The robots of the library: `(name, summary)`, the default first.
 #[pyfunction]
 fn models() -> Vec<(&'static str, &'static str)> {
-    ROBOTS.iter().map(|r| (r.name(), r.summary())).collect()
+    robots::all().map(|r| (r.name(), r.summary())).collect()
 }
 
 /// Every measurement of a run: `(name, meaning, unit)`, in the order of `simulate --json`.

@@ -1,30 +1,61 @@
-//! The robots of the library, each in a folder of its own, listed once in [`ROBOTS`].
+//! The robots of the library, each in a folder of its own, listed once in [`ROBOTS`], and the
+//! runs of any of them by name.
 //!
 //! * [`two_mass`] — the paper's two-mass robot (`paper`, the default) and the same robot with
 //!   a rear stop (`two-sided`): one model, two parameter tables.
 //!
-//! A new robot is a folder implementing [`crate::robot::RobotModel`] for its hybrid model and
-//! [`crate::robot::Robot`] for its table, plus one line in [`ROBOTS`]; every command reaches it
-//! by name.
+//! A new robot is a folder implementing [`crate::run::RobotModel`] for its hybrid model and
+//! [`Robot`] for its table, plus one line in [`ROBOTS`] that pairs it with the pipeline of
+//! its model; every command reaches it by name. [`run`] is the one entry of every run: it
+//! checks the request ([`crate::run::checked`]) and hands it to the robot's pipeline.
 
 pub mod two_mass;
 
-use crate::error::ParamError;
-use crate::robot::Robot;
+use crate::error::{ParamError, SimError};
+use crate::params::ParamSpec;
+use crate::robot::{Params, Robot};
+use crate::run::measure::Summary;
+use crate::run::schedule::Leg;
+use crate::run::{checked, pipeline, RunOptions, RunOutput, RunRequest, Watch};
+use vibrobot_hybrid::integrate::RunStats;
+
+/// A run of a checked request over its drive's legs: a robot's pipeline
+/// ([`crate::run::pipeline`] over its model type).
+pub type Runner = fn(&RunRequest, &[Leg], Option<&mut dyn Watch>) -> Result<RunOutput, SimError>;
+
+/// A robot of the library and the pipeline of its model.
+pub struct Entry {
+    /// The robot.
+    pub robot: &'static dyn Robot,
+    /// Its runs.
+    pub run: Runner,
+}
 
 /// Every robot of the library, the default first.
-pub static ROBOTS: &[&'static dyn Robot] = &[&two_mass::PAPER, &two_mass::TWO_SIDED];
+pub static ROBOTS: &[Entry] = &[
+    Entry {
+        robot: &two_mass::PAPER,
+        run: pipeline::<{ two_mass::DIM }, 2, two_mass::TwoMass>,
+    },
+    Entry {
+        robot: &two_mass::TWO_SIDED,
+        run: pipeline::<{ two_mass::DIM }, 2, two_mass::TwoMass>,
+    },
+];
+
+/// The library's robots, in the order of [`ROBOTS`].
+pub fn all() -> impl Iterator<Item = &'static dyn Robot> {
+    ROBOTS.iter().map(|e| e.robot)
+}
 
 /// The robot of the embedded default scenario: the paper's.
 pub fn default_robot() -> &'static dyn Robot {
-    ROBOTS[0]
+    ROBOTS[0].robot
 }
 
 /// The robot named `name`.
 pub fn by_name(name: &str) -> Result<&'static dyn Robot, ParamError> {
-    ROBOTS
-        .iter()
-        .copied()
+    all()
         .find(|r| r.name() == name)
         .ok_or_else(|| ParamError::UnknownModel {
             name: name.to_string(),
@@ -34,5 +65,139 @@ pub fn by_name(name: &str) -> Result<&'static dyn Robot, ParamError> {
 
 /// The robots' names, in the order of [`ROBOTS`].
 pub fn names() -> Vec<&'static str> {
-    ROBOTS.iter().map(|r| r.name()).collect()
+    all().map(|r| r.name()).collect()
+}
+
+impl Default for Params {
+    /// The default robot (the paper's) with its defaults: the embedded default scenario.
+    fn default() -> Self {
+        Params::new(default_robot())
+    }
+}
+
+impl Params {
+    /// The robot named `name` ([`by_name`]) with its defaults.
+    pub fn of(name: &str) -> Result<Params, ParamError> {
+        by_name(name).map(Params::new)
+    }
+}
+
+/// Check `request` and run it on its robot's pipeline; `watch` may stop the run.
+pub fn run(request: &RunRequest, watch: Option<&mut dyn Watch>) -> Result<RunOutput, SimError> {
+    let robot = request.params.robot();
+    let entry = ROBOTS
+        .iter()
+        .find(|e| std::ptr::addr_eq(e.robot, robot))
+        .expect("a robot of the library");
+    checked(request, |legs| (entry.run)(request, legs, watch))
+}
+
+/// Simulate the robot with `params`, measuring the run.
+pub fn simulate(params: &Params, options: &RunOptions) -> Result<Summary, SimError> {
+    simulate_with_stats(params, options).map(|(s, _)| s)
+}
+
+/// As [`simulate`], also returning the integrator's statistics.
+pub fn simulate_with_stats(
+    params: &Params,
+    options: &RunOptions,
+) -> Result<(Summary, RunStats), SimError> {
+    run(&RunRequest::new(*params, *options), None).map(|o| (o.summary, o.stats))
+}
+
+/// The description of `key` in the first robot's table that has it ([`ROBOTS`]).
+/// A key means the same, with the same unit and domain, in every robot that has it (a test
+/// holds every table to this), so a key can be parsed before the robot is known; whether the
+/// chosen robot has it is [`Params::spec`]'s to say.
+pub fn library_spec(key: &str) -> Option<&'static ParamSpec> {
+    all().find_map(|r| r.table().iter().find(|s| s.key == key))
+}
+
+/// Every key of the library's robots, each once, in the order of their tables.
+pub fn library_keys() -> Vec<&'static str> {
+    let mut keys: Vec<&'static str> = Vec::new();
+    for robot in all() {
+        for s in robot.table() {
+            if !keys.contains(&s.key) {
+                keys.push(s.key);
+            }
+        }
+    }
+    keys
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::params::{DRIVE_DOMAINS, DRIVE_KEYS, T_END};
+
+    #[test]
+    fn set_and_get_round_trip_every_key_of_every_robot() {
+        for robot in all() {
+            let mut p = Params::new(robot);
+            let keys: Vec<_> = p.table().iter().map(|s| s.key).collect();
+            for (i, key) in keys.iter().enumerate() {
+                let v = 0.5 + i as f64 * 0.01;
+                p.set(key, v).unwrap();
+                assert_eq!(p.get(key), Some(v), "{}: {key}", robot.name());
+            }
+            assert_eq!(p.t_end(), p.get(T_END).unwrap());
+        }
+    }
+
+    #[test]
+    fn every_table_ends_with_t_end_and_has_the_drive() {
+        for robot in all() {
+            let p = Params::new(robot);
+            assert_eq!(p.table().last().unwrap().key, T_END, "{}", robot.name());
+            for key in DRIVE_KEYS {
+                assert!(p.get(key).is_some(), "{}: {key}", robot.name());
+            }
+            for (key, domain) in DRIVE_DOMAINS {
+                assert_eq!(
+                    p.spec(key).unwrap().1.domain,
+                    domain,
+                    "{}: {key}",
+                    robot.name()
+                );
+            }
+            p.validate().unwrap();
+        }
+    }
+
+    #[test]
+    fn a_key_means_the_same_in_every_robot() {
+        for robot in all() {
+            for spec in robot.table() {
+                assert_eq!(library_spec(spec.key), Some(spec), "{}", robot.name());
+            }
+        }
+    }
+
+    #[test]
+    fn bad_values_name_the_key() {
+        let mut p = Params::default();
+        for (key, v) in [
+            ("m", 0.0),
+            ("c", -1.0),
+            ("ratio", 1.5),
+            ("ratio", 0.0),
+            ("omega", f64::NAN),
+            ("F", f64::INFINITY),
+        ] {
+            let e = p.set(key, v).unwrap_err().to_string();
+            assert!(e.contains(&format!("`{key}`")), "{e}");
+        }
+        let e = p.set("mass", 1.0).unwrap_err().to_string();
+        assert!(e.contains("mass") && e.contains("omega"), "{e}");
+    }
+
+    #[test]
+    fn a_key_of_another_robot_names_the_key_and_the_robot() {
+        let e = Params::default().set("c2", 10.0).unwrap_err().to_string();
+        assert!(e.contains("`c2`") && e.contains("`paper`"), "{e}");
+        let mut p = Params::of("two-sided").unwrap();
+        p.set("c2", 10.0).unwrap();
+        assert_eq!(p.get("c2"), Some(10.0));
+    }
 }

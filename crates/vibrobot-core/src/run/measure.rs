@@ -4,8 +4,43 @@
 //! and keeps only a few numbers, so it costs no allocation and its memory does not grow with the
 //! simulated time.
 
-use crate::robot::MobileRobot;
+use vibrobot_hybrid::model::HybridModel;
 use vibrobot_hybrid::observe::{Event, Flow, Observer, Piece};
+
+/// Budget of the mechanical energy over a run, J.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Energy {
+    /// Kinetic energy.
+    pub kinetic: f64,
+    /// Elastic energy of the springs.
+    pub elastic: f64,
+    /// Work done by the drive since the start.
+    pub drive_work: f64,
+    /// Energy dissipated by friction since the start.
+    pub friction_loss: f64,
+    /// Energy dissipated by viscous damping since the start.
+    pub damping_loss: f64,
+}
+
+/// What the measurements need to know of a mobile robot model.
+pub trait MobileRobot<const N: usize>: HybridModel<N> {
+    /// Platform (robot body) position, m.
+    fn platform_position(&self, x: &[f64; N]) -> f64;
+    /// Platform velocity, m/s.
+    fn platform_velocity(&self, x: &[f64; N]) -> f64;
+    /// Displacement of the exciting body relative to the platform, m.
+    fn relative_displacement(&self, x: &[f64; N]) -> f64;
+    /// Velocity of the exciting body relative to the platform, m/s.
+    fn relative_velocity(&self, x: &[f64; N]) -> f64;
+    /// Whether the platform is stuck to the ground in `mode`.
+    fn platform_stuck(&self, mode: Self::Mode) -> bool;
+    /// Whether the restricting spring (the impact stop) is engaged in `mode`.
+    fn stop_engaged(&self, mode: Self::Mode) -> bool;
+    /// Energy budget at a state.
+    fn energy(&self, t: f64, x: &[f64; N]) -> Energy;
+    /// Excitation period, s.
+    fn period(&self) -> f64;
+}
 
 /// What a run measured (SI units).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]

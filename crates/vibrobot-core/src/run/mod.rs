@@ -1,8 +1,8 @@
 //! One run of any robot, from parameters to measurements: the run layer.
 //!
 //! A [`RunRequest`] (parameters, options, an optional drive schedule, what to record) goes
-//! through [`run`], which checks it, cuts the drive into [`Leg`]s and hands it to the robot
-//! ([`crate::robot::Robot::run`]), whose model type meets the one generic [`pipeline`]: a
+//! through [`checked`], which checks it and cuts the drive into [`Leg`]s, to the one generic
+//! [`pipeline`] of the robot's model type ([`crate::robots::run`] picks it by robot): a
 //! chain of integrator runs, one per leg, observed as one run by the measurements
 //! ([`measure`]), the recorder ([`record`]) and a front end's [`Watch`]. A plain run is a
 //! drive of one constant leg; a scheduled one has more ([`schedule`]) — the same code path.
@@ -18,13 +18,14 @@ pub mod measure;
 pub mod record;
 pub mod schedule;
 
+use vibrobot_hybrid::integrate::moreau_jean::MoreauJeanModel;
 use vibrobot_hybrid::integrate::{EventDriven, MoreauJean, RunStats};
+use vibrobot_hybrid::model::{ClosedForm, HybridModel};
 use vibrobot_hybrid::observe::{Event, Flow, Observer, Piece};
 
 use crate::error::{Num, ParamError, SimError};
-use crate::params::Params;
-use crate::robot::RobotModel;
-use measure::{steady_window, Measure, Summary};
+use crate::robot::Params;
+use measure::{steady_window, Measure, MobileRobot, Summary};
 use record::{Recorder, Trajectory};
 use schedule::{Leg, Schedule, DRIVE_CHANGE};
 
@@ -310,17 +311,10 @@ pub struct RunOutput {
     pub cycles: Vec<(f64, f64)>,
 }
 
-/// Check `request` and run it: the options before the clock's resolution, so that a run far
-/// too long for its step budget is refused for that (`max-steps`, `dt`), not for springs
-/// its clock cannot resolve. `watch` may stop the run.
-pub fn run(request: &RunRequest, watch: Option<&mut dyn Watch>) -> Result<RunOutput, SimError> {
-    checked(request, |legs| {
-        request.params.robot().run(request, legs, watch)
-    })
-}
-
-/// Check `request` and hand its drive's legs to `go`.
-fn checked<R>(
+/// Check `request` and hand its drive's legs to `go`: the options before the clock's
+/// resolution, so that a run far too long for its step budget is refused for that
+/// (`max-steps`, `dt`), not for springs its clock cannot resolve.
+pub fn checked<R>(
     request: &RunRequest,
     go: impl FnOnce(&[Leg]) -> Result<R, SimError>,
 ) -> Result<R, SimError> {
@@ -354,17 +348,21 @@ fn at_end(p: &Params, legs: &[Leg]) -> Params {
         .expect("every robot has the drive's keys")
 }
 
-/// Simulate the robot with `params`, measuring the run.
-pub fn simulate(params: &Params, options: &RunOptions) -> Result<Summary, SimError> {
-    simulate_with_stats(params, options).map(|(s, _)| s)
-}
-
-/// As [`simulate`], also returning the integrator's statistics.
-pub fn simulate_with_stats(
-    params: &Params,
-    options: &RunOptions,
-) -> Result<(Summary, RunStats), SimError> {
-    run(&RunRequest::new(*params, *options), None).map(|o| (o.summary, o.stats))
+/// What the run pipeline needs of a robot's hybrid model: `N` state components, `K`
+/// generalised coordinates for time-stepping.
+pub trait RobotModel<const N: usize, const K: usize>:
+    MobileRobot<N> + ClosedForm<N> + MoreauJeanModel<N, K> + Sized
+{
+    /// The model for one leg of the drive: a constant leg is the plain model (`F`, `ω` of the
+    /// leg, its phase carried in `ξ`); a changing one drives with the leg itself.
+    fn driven(p: &Params, leg: &Leg) -> Self;
+    /// The state at the start of a run, from the parameters.
+    fn initial_state(&self) -> [f64; N];
+    /// The mode's code in a trajectory's `mode` column.
+    fn mode_code(&self, mode: <Self as HybridModel<N>>::Mode) -> String;
+    /// The [`crate::robot::ColumnKind::Value`] columns of a recorded instant, in the order of
+    /// [`crate::robot::Robot::columns`].
+    fn row(&self, t: f64, x: &[f64; N], mode: <Self as HybridModel<N>>::Mode, out: &mut Vec<f64>);
 }
 
 /// Passes one run of a chain to the observer of the whole chain: the first run's start as the
@@ -410,7 +408,7 @@ impl<const N: usize, Mo: Copy> Observer<N, Mo> for Watched<'_, '_> {
 }
 
 /// Run a checked `request` with the model type `M` over `legs`: the one pipeline of every
-/// robot ([`crate::robot::Robot::run`]). Each leg is one integrator run of the model built
+/// robot (paired with each in [`crate::robots::ROBOTS`]). Each leg is one integrator run of the model built
 /// for it ([`RobotModel::driven`]); the state carries over, the contacts at rest are
 /// re-decided for the new drive, and observers see one run with a [`DRIVE_CHANGE`] event at
 /// each change.
@@ -422,7 +420,7 @@ pub fn pipeline<const N: usize, const K: usize, M: RobotModel<N, K>>(
     pipeline_with::<N, K, M, ()>(request, legs, watch, &mut ())
 }
 
-/// Check `request` as [`run`] does and run it with the model type `M` (which must be the
+/// Check `request` as [`checked`] does and run it with the model type `M` (which must be the
 /// robot's), reporting it also to `observer`: for tests and studies that need the model's
 /// own states, modes and events.
 pub fn observe<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observer<N, M::Mode>>(

@@ -22,7 +22,8 @@
 use thiserror::Error;
 
 use crate::error::ParamError;
-use crate::params::Params;
+use crate::params::DRIVE_DOMAINS;
+use crate::robot::Params;
 
 /// `Event::guard` of a change of the drive (not a guard of the model).
 pub const DRIVE_CHANGE: usize = usize::MAX - 1;
@@ -187,10 +188,20 @@ impl Schedule {
             previous = s.until;
             for (key, value) in [("F", s.force), ("omega", s.omega)] {
                 if let Some(v) = value {
-                    // The drive's keys have the same domains in every robot.
-                    let (_, spec) = Params::default().spec(key).expect("drive parameter");
-                    spec.check(v)
-                        .map_err(|source| ScheduleError::Value { stage, source })?;
+                    let (key, domain) = DRIVE_DOMAINS
+                        .into_iter()
+                        .find(|(k, _)| *k == key)
+                        .expect("a drive parameter");
+                    if !domain.contains(v) {
+                        return Err(ScheduleError::Value {
+                            stage,
+                            source: ParamError::OutOfDomain {
+                                key,
+                                value: v,
+                                expected: domain.describe(),
+                            },
+                        });
+                    }
                 }
             }
         }
@@ -298,8 +309,9 @@ pub fn shortest_period(legs: &[Leg]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::robots::run;
     use crate::run::record::Trajectory;
-    use crate::run::{run, Method, RunOptions, RunOutput, RunRequest};
+    use crate::run::{Method, RunOptions, RunOutput, RunRequest};
     use vibrobot_hybrid::integrate::RunStats;
 
     /// A run of `p` driven by `schedule` (none: the plain drive), recording every `spacing`.

@@ -23,8 +23,9 @@
 use thiserror::Error;
 
 use crate::error::{FrontEnd, Num, ParamError, SimError};
-use crate::params::Params;
-use crate::run::{simulate, RunOptions};
+use crate::robot::Params;
+use crate::robots::simulate;
+use crate::run::RunOptions;
 use crate::study::optimize::Range;
 pub use crate::study::sweep::Axis;
 

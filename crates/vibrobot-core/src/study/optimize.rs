@@ -55,9 +55,11 @@ use std::str::FromStr;
 use thiserror::Error;
 
 use crate::error::{ParamError, SimError};
-use crate::params::{self, Params};
+use crate::robot::Params;
+use crate::robots::simulate;
+use crate::robots::{library_keys, library_spec};
 use crate::run::measure::{Summary, Value};
-use crate::run::{simulate, RunOptions};
+use crate::run::RunOptions;
 
 /// Why a search cannot be set up. Every variant names the part of the input to fix.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -803,7 +805,7 @@ fn nelder_mead<E: FnMut(&[Vec<f64>]) -> Vec<Assessment>>(
 /// One varied parameter and its range, `KEY=LO:HI`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Range {
-    /// Parameter key (one of the library's, [`params::library_spec`]).
+    /// Parameter key (one of the library's, [`library_spec`]).
     pub key: &'static str,
     /// Lower bound.
     pub lo: f64,
@@ -825,7 +827,7 @@ impl Range {
         };
         let (key, bounds) = spec.split_once('=').ok_or_else(syntax)?;
         let key = key.trim();
-        let param = params::library_spec(key).ok_or_else(|| OptimizeError::RangeKey {
+        let param = library_spec(key).ok_or_else(|| OptimizeError::RangeKey {
             spec: spec.to_string(),
             source: Params::default().unknown(key),
         })?;
@@ -900,7 +902,7 @@ pub enum Quantity {
 pub fn known_quantities() -> Vec<&'static str> {
     let mut names: Vec<&'static str> = Summary::default().fields().map(|(n, _)| n).to_vec();
     names.extend(DERIVED.iter().map(|(n, _)| *n));
-    names.extend(params::library_keys().into_iter().filter(|k| *k != "t_end"));
+    names.extend(library_keys().into_iter().filter(|k| *k != "t_end"));
     names
 }
 
@@ -922,7 +924,7 @@ impl Quantity {
             "mean_power" => return Ok(Quantity::MeanPower),
             _ => {}
         }
-        params::library_spec(name)
+        library_spec(name)
             .map(|s| Quantity::Parameter(s.key))
             .ok_or_else(|| OptimizeError::UnknownQuantity {
                 name: name.to_string(),
@@ -943,7 +945,7 @@ impl Quantity {
     /// Its SI unit (`-` for dimensionless quantities and counts).
     pub fn unit(&self) -> &'static str {
         match self {
-            Quantity::Parameter(key) => params::library_spec(key).map_or("-", |s| s.unit),
+            Quantity::Parameter(key) => library_spec(key).map_or("-", |s| s.unit),
             Quantity::Measurement(name) => {
                 crate::run::measure::measurement(name).map_or("-", |m| m.unit)
             }

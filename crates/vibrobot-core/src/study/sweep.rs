@@ -30,9 +30,10 @@
 //! ```
 
 use crate::error::{FrontEnd, ParamError, SimError};
-use crate::params::Params;
+use crate::robot::Params;
+use crate::robots::simulate;
 use crate::run::measure::{Summary, Value};
-use crate::run::{simulate, RunOptions};
+use crate::run::RunOptions;
 
 /// A sweep's steady-speed window, `periods`: none given (each run's last half) or at least one
 /// excitation period. Whether the periods fit a point's run is that run's own check; zero

@@ -64,11 +64,12 @@ pub mod table;
 use std::cell::Cell;
 use std::fmt;
 
-use crate::error::{ParamError, SimError};
-use crate::params::{ParamSpec, Params};
-use crate::robot::{Column, ColumnKind, Energy, MobileRobot, Robot, RobotModel};
+use crate::error::ParamError;
+use crate::params::ParamSpec;
+use crate::robot::{Column, ColumnKind, Params, Robot};
+use crate::run::measure::{Energy, MobileRobot};
 use crate::run::schedule::Leg;
-use crate::run::{RunOutput, RunRequest, Watch};
+use crate::run::RobotModel;
 pub use table::Mechanics;
 use vibrobot_hybrid::friction::{self, Contact};
 use vibrobot_hybrid::model::{Guards, HybridModel};
@@ -840,15 +841,6 @@ impl Robot for TwoMassRobot {
 
     fn columns(&self) -> &'static [Column] {
         &COLUMNS
-    }
-
-    fn run(
-        &self,
-        request: &RunRequest,
-        legs: &[Leg],
-        watch: Option<&mut dyn Watch>,
-    ) -> Result<RunOutput, SimError> {
-        crate::run::pipeline::<DIM, 2, TwoMass>(request, legs, watch)
     }
 }
 

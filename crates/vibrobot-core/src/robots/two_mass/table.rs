@@ -8,7 +8,8 @@
 //! `t_end`; the model reads them by position ([`Mechanics::from_params`]).
 
 use crate::error::{Num, ParamError, Sig};
-use crate::params::{Domain, Group, ParamSpec, Params};
+use crate::params::{Domain, Group, ParamSpec};
+use crate::robot::Params;
 
 /// The least length of a run's fastest natural time scale, in steps of its clock: the time
 /// between two neighbouring doubles at `t_end`. Finer motion than `1/RESOLUTION` of a clock
