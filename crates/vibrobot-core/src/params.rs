@@ -122,7 +122,8 @@ pub struct ParamSpec {
 }
 
 impl ParamSpec {
-    /// Whether `value` is allowed, as the error [`Params::set`] gives where it is not.
+    /// Whether `value` is allowed, as the error [`crate::robot::Params::set`] gives where it is
+    /// not.
     pub fn check(&self, value: f64) -> Result<(), ParamError> {
         if self.domain.contains(value) {
             Ok(())

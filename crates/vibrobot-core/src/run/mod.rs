@@ -408,8 +408,8 @@ impl<const N: usize, Mo: Copy> Observer<N, Mo> for Watched<'_, '_> {
 }
 
 /// Run a checked `request` with the model type `M` over `legs`: the one pipeline of every
-/// robot (paired with each in [`crate::robots::ROBOTS`]). Each leg is one integrator run of the model built
-/// for it ([`RobotModel::driven`]); the state carries over, the contacts at rest are
+/// robot (paired with each in [`crate::robots::ROBOTS`]). Each leg is one integrator run of
+/// the model built for it ([`RobotModel::driven`]); the state carries over, the contacts at rest are
 /// re-decided for the new drive, and observers see one run with a [`DRIVE_CHANGE`] event at
 /// each change.
 pub fn pipeline<const N: usize, const K: usize, M: RobotModel<N, K>>(

@@ -10,7 +10,7 @@
 //!
 //! A run is a chain of runs, one per [`Leg`] of the drive (a time interval in which `F` and
 //! `ω` are constant or linear), each of the robot's model built for its leg
-//! ([`crate::robot::RobotModel::driven`], in the one pipeline [`crate::run::pipeline`]): a
+//! ([`crate::run::RobotModel::driven`], in the one pipeline [`crate::run::pipeline`]): a
 //! constant leg is the plain model with `ξ` shifted to carry the phase, so it keeps the
 //! closed-form segments; a ramp has no closed form (a chirp) and is integrated numerically. A
 //! run without a schedule is one constant leg. At a leg's end the state carries over, the contacts at rest are
