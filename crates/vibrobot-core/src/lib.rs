@@ -9,7 +9,7 @@
 //!   default) and `two-sided` (the same with a rear stop);
 //! * [`robot`] — the interface every robot offers: its parameter table ([`params`]), checks,
 //!   trajectory columns and one run;
-//! * [`run`] — one run of any robot: options, a drive that may change in time
+//! * [`run`](mod@run) — one run of any robot: options, a drive that may change in time
 //!   ([`run::schedule`]), the measurements ([`run::measure`]) and the recording
 //!   ([`run::record`]), all through one pipeline;
 //! * [`study`] — many runs: sweeps, optimization, speed control;
