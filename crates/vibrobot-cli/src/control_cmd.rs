@@ -24,9 +24,9 @@ use vibrobot_core::study::optimize::Range;
 use vibrobot_core::Params;
 use vibrobot_core::RunOptions;
 
+use crate::failure::{check_out_dir, Failure};
 use crate::output;
 use crate::scenario::{self, ScenarioArgs};
-use crate::{check_out_dir, Failure};
 use vibrobot_plot::{HeatMap, Level, Mark};
 
 /// Arguments of `vibrobot control`.
@@ -243,7 +243,10 @@ fn speed_map(
     if let Some(path) = file {
         match write_atomically(&path, &map_text(&map, key)) {
             Ok(()) => source.file = Some(path),
-            Err(e) => eprintln!("warning: speed map not cached: {}", crate::cause_chain(&e)),
+            Err(e) => eprintln!(
+                "warning: speed map not cached: {}",
+                crate::failure::cause_chain(&e)
+            ),
         }
     }
     (map, source)

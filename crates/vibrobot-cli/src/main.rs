@@ -6,6 +6,7 @@
 
 mod control_cmd;
 mod count;
+mod failure;
 mod models_cmd;
 mod optimize_cmd;
 mod output;
@@ -21,7 +22,8 @@ mod table;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use vibrobot_core::{ParamError, SimError};
+
+use failure::{cause_chain, Failure};
 
 #[derive(Parser)]
 #[command(
@@ -54,37 +56,6 @@ enum Command {
     Control(control_cmd::ControlArgs),
 }
 
-/// Refuses an `--out` folder that is an existing file, before any work (the folder itself
-/// is made when the results are written). `what` says what the folder is for.
-pub(crate) fn check_out_dir(dir: Option<&std::path::Path>, what: &str) -> Result<(), Failure> {
-    match dir {
-        Some(d) if d.exists() && !d.is_dir() => Err(Failure::Input(anyhow::anyhow!(
-            "`--out {}`: a file of that name exists; --out names a folder for {what}",
-            d.display()
-        ))),
-        _ => Ok(()),
-    }
-}
-
-/// A failure, classified for the exit code.
-pub(crate) enum Failure {
-    /// Bad input: exit 2.
-    Input(anyhow::Error),
-    /// The run or the output failed: exit 1.
-    Run(anyhow::Error),
-    /// Stopped by a signal, work kept: exit 130.
-    Interrupted(anyhow::Error),
-}
-
-impl From<SimError> for Failure {
-    fn from(e: SimError) -> Self {
-        match e {
-            SimError::Param(p) => Failure::Input(p.into()),
-            other => Failure::Run(other.into()),
-        }
-    }
-}
-
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
@@ -112,30 +83,4 @@ fn main() -> ExitCode {
             ExitCode::from(130)
         }
     }
-}
-
-/// The error and its causes, each cause once: the library errors already name their source in
-/// their own message, so a cause whose text is already there is not repeated.
-fn cause_chain(e: &anyhow::Error) -> String {
-    let mut message = e.to_string();
-    for cause in e.chain().skip(1) {
-        let text = cause.to_string();
-        if !message.contains(&text) {
-            message.push_str(": ");
-            message.push_str(&text);
-        }
-    }
-    message
-}
-
-/// A run option that cannot be used, as an input failure.
-pub(crate) fn bad_option(name: &'static str, value: f64, expected: &str) -> Failure {
-    Failure::Input(
-        ParamError::BadOption {
-            name,
-            value,
-            expected: expected.to_string(),
-        }
-        .into(),
-    )
 }

@@ -2,7 +2,7 @@
 
 use vibrobot_core::robots;
 
-use crate::Failure;
+use crate::failure::Failure;
 
 /// Arguments of `vibrobot models`.
 #[derive(clap::Args)]

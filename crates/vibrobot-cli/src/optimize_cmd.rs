@@ -17,10 +17,10 @@ use vibrobot_core::study::optimize::{
 use vibrobot_core::Params;
 use vibrobot_core::{simulate_with_stats, RunOptions};
 
+use crate::failure::{check_out_dir, Failure};
 use crate::output;
 use crate::scenario::{self, ScenarioArgs};
 use crate::signals::watch_signals;
-use crate::{check_out_dir, Failure};
 use vibrobot_plot::{LinePlot, Series, Style};
 
 /// Arguments of `vibrobot optimize`.

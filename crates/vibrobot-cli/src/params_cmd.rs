@@ -4,7 +4,7 @@
 use vibrobot_core::params::Group;
 use vibrobot_core::Params;
 
-use crate::Failure;
+use crate::failure::Failure;
 
 /// Arguments of `vibrobot params`.
 #[derive(clap::Args)]

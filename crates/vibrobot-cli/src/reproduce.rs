@@ -20,11 +20,11 @@ use vibrobot_core::study::sweep::{measurement_fields, Axis, Grid, MAX_POINTS, ST
 use vibrobot_core::Params;
 use vibrobot_core::{run as run_one, RunOptions, RunRequest};
 
+use crate::failure::{check_out_dir, Failure};
 use crate::output::write_trajectory_plots;
 use crate::scenario::ModelArg;
 use crate::sweep_cmd::{evaluate, key_label};
 use crate::table::Row;
-use crate::{check_out_dir, Failure};
 use vibrobot_plot::{LinePlot, Series, Style};
 
 /// Arguments of `vibrobot reproduce`.

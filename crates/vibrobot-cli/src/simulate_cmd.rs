@@ -8,8 +8,9 @@ use clap::ValueEnum;
 use vibrobot_core::run::{MethodError, MethodOption};
 use vibrobot_core::{run, Method, RunOptions, RunRequest};
 
+use crate::failure::{bad_option, check_out_dir, Failure};
 use crate::scenario::{self, ModelArg};
-use crate::{bad_option, check_out_dir, output, schedule, Failure};
+use crate::{output, schedule};
 
 #[derive(Clone, Copy, ValueEnum)]
 enum MethodArg {

@@ -25,10 +25,10 @@ use vibrobot_core::study::{check_threads, MAX_THREADS};
 use vibrobot_core::Params;
 use vibrobot_core::RunOptions;
 
+use crate::failure::Failure;
 use crate::scenario::{self, ScenarioArgs};
 use crate::signals::watch_signals;
 use crate::table::{describe, sibling, Format, Journal, JournalError, Row, RunInfo, Table};
-use crate::Failure;
 use vibrobot_plot::{HeatMap, LinePlot, Series, Style};
 
 /// How shards slice the grid.
