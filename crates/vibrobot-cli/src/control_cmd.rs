@@ -24,7 +24,7 @@ use vibrobot_core::study::optimize::Range;
 use vibrobot_core::Params;
 use vibrobot_core::RunOptions;
 
-use crate::failure::{check_out_dir, Failure};
+use crate::failure::{check_out_dir, input, Failure};
 use crate::output;
 use crate::scenario::{self, ScenarioArgs};
 use vibrobot_plot::{HeatMap, Level, Mark};
@@ -78,10 +78,6 @@ enum PreferArg {
     MinForce,
     /// The least mean drive power, drive_work / t_end.
     MinPower,
-}
-
-fn input(e: impl Into<anyhow::Error>) -> Failure {
-    Failure::Input(e.into())
 }
 
 /// The grid from the `--vary` ranges (only F and omega) and `--points`.

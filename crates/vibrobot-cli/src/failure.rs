@@ -59,3 +59,13 @@ pub fn cause_chain(e: &anyhow::Error) -> String {
     }
     message
 }
+
+/// Bad input: exit code 2.
+pub fn input(e: impl Into<anyhow::Error>) -> Failure {
+    Failure::Input(e.into())
+}
+
+/// A run or the output failed: exit code 1.
+pub fn run_err(e: impl Into<anyhow::Error>) -> Failure {
+    Failure::Run(e.into())
+}

@@ -7,10 +7,12 @@
 mod control_cmd;
 mod count;
 mod failure;
+mod merge_cmd;
 mod models_cmd;
 mod optimize_cmd;
 mod output;
 mod params_cmd;
+mod points;
 mod reproduce;
 mod scenario;
 mod schedule;
@@ -18,6 +20,7 @@ mod signals;
 mod simulate_cmd;
 mod sweep_cmd;
 mod table;
+mod table_plot;
 
 use std::process::ExitCode;
 
@@ -47,7 +50,7 @@ enum Command {
     /// Simulate every point of a grid over any parameters, in parallel, into CSV or Parquet.
     Sweep(sweep_cmd::SweepArgs),
     /// Join the part files of a sharded sweep into the file a single run writes.
-    Merge(sweep_cmd::MergeArgs),
+    Merge(merge_cmd::MergeArgs),
     /// Run the paper's cases and write a report of its values beside ours.
     Reproduce(reproduce::ReproduceArgs),
     /// Search a box of parameters for the best design under constraints.
@@ -63,7 +66,7 @@ fn main() -> ExitCode {
         Command::Params(args) => params_cmd::params(args),
         Command::Models(args) => models_cmd::models(args),
         Command::Sweep(args) => sweep_cmd::sweep(args),
-        Command::Merge(args) => sweep_cmd::merge(args),
+        Command::Merge(args) => merge_cmd::merge(args),
         Command::Reproduce(args) => reproduce::reproduce(args),
         Command::Optimize(args) => optimize_cmd::optimize(args),
         Command::Control(args) => control_cmd::control(args),

@@ -17,7 +17,7 @@ use vibrobot_core::study::optimize::{
 use vibrobot_core::Params;
 use vibrobot_core::{simulate_with_stats, RunOptions};
 
-use crate::failure::{check_out_dir, Failure};
+use crate::failure::{check_out_dir, input, Failure};
 use crate::output;
 use crate::scenario::{self, ScenarioArgs};
 use crate::signals::watch_signals;
@@ -57,10 +57,6 @@ pub struct OptimizeArgs {
     /// Also write history.csv and the convergence plot (PNG and SVG) into DIR.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
-}
-
-fn input(e: impl Into<anyhow::Error>) -> Failure {
-    Failure::Input(e.into())
 }
 
 /// Parse the arguments into a problem and settings (bad input: exit code 2).

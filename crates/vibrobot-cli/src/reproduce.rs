@@ -22,9 +22,10 @@ use vibrobot_core::{run as run_one, RunOptions, RunRequest};
 
 use crate::failure::{check_out_dir, Failure};
 use crate::output::write_trajectory_plots;
+use crate::points::evaluate;
 use crate::scenario::ModelArg;
-use crate::sweep_cmd::{evaluate, key_label};
 use crate::table::Row;
+use crate::table_plot::key_label;
 use vibrobot_plot::{LinePlot, Series, Style};
 
 /// Arguments of `vibrobot reproduce`.

@@ -750,6 +750,16 @@ fn csv_cell(s: &str) -> String {
     }
 }
 
+/// An `--out` that names a result: `FILE.csv` or `FILE.parquet`.
+pub fn check_out(out: &Path) -> anyhow::Result<Format> {
+    Format::of(out).ok_or_else(|| {
+        anyhow::anyhow!(
+            "`--out {}`: the result is written as CSV or Parquet; name it FILE.csv or FILE.parquet",
+            out.display()
+        )
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
