@@ -1452,7 +1452,8 @@ fn models_lists_the_robots_and_params_their_keys() {
         .iter()
         .map(|m| m["name"].as_str().unwrap())
         .collect();
-    assert_eq!(names, ["paper", "two-sided"]);
+    // The library's robots, the default first (a robot added later joins the list).
+    assert_eq!(names[..2], ["paper", "two-sided"]);
     assert!(v[1]["summary"]
         .as_str()
         .unwrap()

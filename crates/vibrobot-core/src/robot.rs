@@ -64,13 +64,18 @@ pub trait Robot:
     fn summary(&self) -> &'static str;
     /// Its parameters, ending with `t_end` ([`crate::params`]).
     fn table(&self) -> &'static [ParamSpec];
-    /// Checks of the values together, beyond each key's domain (every field is valid).
+    /// Checks of the values together, beyond each key's domain (every field is valid). A robot
+    /// must refuse here springs too stiff for the run's clock (the fastest vibration's time
+    /// scale under 10⁴ steps of the clock at `t_end`; the two-mass robots' check says which
+    /// parameter to change and how far), or such a run crawls to its step limit.
     fn check(&self, p: &Params) -> Result<(), ParamError>;
     /// The weight of the whole robot, N (the cost of transport's denominator per metre).
     fn total_weight(&self, p: &Params) -> f64;
     /// The platform's position at the start of a run, m.
     fn start_position(&self, p: &Params) -> f64;
-    /// The columns of its recorded trajectory, in the order of `trajectory.csv`.
+    /// The columns of its recorded trajectory, in the order of `trajectory.csv`: `t` first;
+    /// the mobile robot's plots draw the value columns `x1` (the body), `x2` (the platform)
+    /// and `v2` (its speed) against it, so a robot names those three so.
     fn columns(&self) -> &'static [Column];
 }
 

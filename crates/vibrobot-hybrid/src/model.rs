@@ -3,8 +3,9 @@
 //! A model is a piecewise-smooth ODE `ẋ = f(t, x, mode)` on a fixed-size state `[f64; N]`,
 //! together with, for each discrete mode, a small set of *guards* `g_k(t, x) ≥ 0` that hold
 //! while the mode is valid, and a transition rule applied when a guard reaches zero. The
-//! event-driven integrator ([`crate::integrate`]) knows nothing else about the physics, so a new
-//! robot design is one new file implementing [`HybridModel`].
+//! event-driven integrator ([`crate::integrate`]) knows nothing else about the physics: a model
+//! implements [`HybridModel`], and [`ClosedForm`] where some of its modes have closed-form
+//! solutions (a model with none says so with [`NoClosedForm`]).
 
 use std::fmt::Display;
 
@@ -188,4 +189,23 @@ pub trait ClosedForm<const N: usize>: HybridModel<N> {
     /// Called when `segment` ends at `t` (before the transition there): the model may keep
     /// what the segment knows of that instant. Does nothing by default.
     fn segment_ended(&self, _segment: &Self::Segment, _t: f64) {}
+}
+
+/// The segment type of a model without closed-form modes: its `ClosedForm` impl is
+/// `type Segment = NoClosedForm;` with a [`ClosedForm::closed_segment`] that returns `false`
+/// for every mode, so the integrator never evaluates a segment and integrates every one
+/// numerically (DOP853 with sampled guard location).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoClosedForm;
+
+impl<const N: usize> ClosedSegment<N> for NoClosedForm {
+    fn state(&self, _t: f64, _out: &mut [f64; N]) {
+        unreachable!("a model without closed forms builds no segment")
+    }
+    fn guard_ids(&self) -> &[usize] {
+        &[]
+    }
+    fn guards(&self, _t: f64, _out: &mut GuardBounds) {
+        unreachable!("a model without closed forms builds no segment")
+    }
 }

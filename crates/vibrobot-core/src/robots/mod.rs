@@ -5,8 +5,8 @@
 //!   a rear stop (`two-sided`): one model, two parameter tables.
 //!
 //! A new robot is a folder implementing [`crate::run::RobotModel`] for its hybrid model and
-//! [`Robot`] for its table, plus one line in [`ROBOTS`] that pairs it with the pipeline of
-//! its model; every command reaches it by name. [`run`] is the one entry of every run: it
+//! [`Robot`] for its table, plus its `pub mod` line and its [`Entry`] in [`ROBOTS`], which
+//! pairs it with the pipeline of its model; every command reaches it by name. [`run`] is the one entry of every run: it
 //! checks the request ([`crate::run::checked`]) and hands it to the robot's pipeline.
 
 pub mod two_mass;
@@ -167,9 +167,12 @@ mod tests {
 
     #[test]
     fn a_key_means_the_same_in_every_robot() {
+        // Meaning, unit, domain and group; a robot may have its own default.
         for robot in all() {
             for spec in robot.table() {
-                assert_eq!(library_spec(spec.key), Some(spec), "{}", robot.name());
+                let first = library_spec(spec.key).unwrap();
+                let what = |s: &ParamSpec| (s.key, s.meaning, s.unit, s.domain, s.group);
+                assert_eq!(what(first), what(spec), "{}", robot.name());
             }
         }
     }
