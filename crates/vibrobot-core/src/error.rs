@@ -65,6 +65,15 @@ impl FrontEnd {
             FrontEnd::Python => name.to_string(),
         }
     }
+
+    /// The message of an option `name` whose `value` is not allowed, with what is.
+    pub fn bad_option(self, name: &str, value: f64, expected: &str) -> String {
+        format!(
+            "option `{}` = {} is not allowed: expected {expected}",
+            self.name(name),
+            Num(value)
+        )
+    }
 }
 
 /// A parameter or option that cannot be used.
@@ -129,11 +138,7 @@ impl ParamError {
                 name,
                 value,
                 expected,
-            } => format!(
-                "option `{}` = {} is not allowed: expected {expected}",
-                front.name(name),
-                Num(*value)
-            ),
+            } => front.bad_option(name, *value, expected),
             other => other.to_string(),
         }
     }

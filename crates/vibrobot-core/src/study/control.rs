@@ -65,7 +65,7 @@ pub enum ControlError {
         achieved: f64,
     },
     /// The target or the tolerance is not a usable number.
-    #[error("option `{}` = {} is not allowed: expected {expected}", FrontEnd::Cli.name(name), Num(*.value))]
+    #[error("{}", FrontEnd::Cli.bad_option(name, *value, expected))]
     BadInput {
         /// What it is (snake case; each front end spells it, [`FrontEnd::name`]).
         name: &'static str,
@@ -110,11 +110,7 @@ impl ControlError {
                 name,
                 value,
                 expected,
-            } => format!(
-                "option `{}` = {} is not allowed: expected {expected}",
-                front.name(name),
-                Num(*value)
-            ),
+            } => front.bad_option(name, *value, expected),
             ControlError::Grid(p) | ControlError::Sim(SimError::Param(p)) => p.message(front),
             ControlError::LowestFrequency(p) => {
                 format!("at the lowest frequency of the map: {}", p.message(front))
