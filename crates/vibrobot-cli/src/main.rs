@@ -7,6 +7,7 @@
 mod control_cmd;
 mod count;
 mod failure;
+mod input_file;
 mod merge_cmd;
 mod models_cmd;
 mod optimize_cmd;

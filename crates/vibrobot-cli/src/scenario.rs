@@ -6,6 +6,8 @@ use std::path::Path;
 use vibrobot_core::ParamError;
 use vibrobot_core::Params;
 
+use crate::input_file::{read_small, InputFileError};
+
 /// Why a scenario could not be assembled. All of these are the user's input to fix.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
@@ -15,7 +17,7 @@ pub enum ScenarioError {
         /// File path as given.
         path: String,
         /// Underlying error.
-        source: std::io::Error,
+        source: InputFileError,
     },
     /// The scenario file is not valid TOML.
     #[error("scenario file `{path}` is not valid TOML: {message}")]
@@ -71,7 +73,7 @@ pub const MODEL_KEY: &str = "model";
 
 /// Read a scenario file as a TOML table.
 fn read_table(path: &Path) -> Result<toml::Table, ScenarioError> {
-    let text = std::fs::read_to_string(path).map_err(|source| ScenarioError::Read {
+    let text = read_small(path).map_err(|source| ScenarioError::Read {
         path: path.display().to_string(),
         source,
     })?;

@@ -26,6 +26,7 @@ use std::path::Path;
 use vibrobot_core::run::schedule::{Change, Leg, Schedule, Stage};
 use vibrobot_plot::{LinePlot, Series, Stack, Style};
 
+use crate::input_file::{read_small, InputFileError};
 use crate::output;
 
 /// Why a schedule file cannot be used. All of these are the user's input to fix.
@@ -37,7 +38,7 @@ pub enum ScheduleFileError {
         /// File path as given.
         path: String,
         /// Underlying error.
-        source: std::io::Error,
+        source: InputFileError,
     },
     /// Not valid TOML.
     #[error("schedule file `{path}` is not valid TOML: {message}")]
@@ -71,7 +72,7 @@ const KEYS: &str = "until, F, omega, ramp";
 /// Read and check a schedule file.
 pub fn read(path: &Path) -> Result<Schedule, ScheduleFileError> {
     let shown = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ScheduleFileError::Read {
+    let text = read_small(path).map_err(|source| ScheduleFileError::Read {
         path: shown.clone(),
         source,
     })?;

@@ -1733,3 +1733,36 @@ fn two_sided_runs_through_optimize_control_schedule_and_reproduce() {
     ok_in(d, &["reproduce", "--model", "two-sided", "--out", "rep"]);
     assert!(d.join("rep/REPORT.md").exists() && d.join("rep/table1.csv").exists());
 }
+
+#[test]
+fn a_scenario_or_schedule_that_is_not_a_small_regular_file_exits_2_at_once() {
+    // `simulate --json /dev/zero` used to read until memory ran out.
+    let dir = tempfile::tempdir().unwrap();
+    let big = dir.path().join("big.toml");
+    std::fs::write(&big, format!("omega = 30\n{}", "#".repeat(70_000))).unwrap();
+    let big = big.to_str().unwrap();
+    for (args, needle) in [
+        (
+            &["simulate", "--json", "/dev/zero"][..],
+            "not a regular file",
+        ),
+        (&["simulate", "--json", big], "more than 65536 bytes"),
+        (
+            &["simulate", "--schedule", "/dev/zero"],
+            "not a regular file",
+        ),
+        (
+            &["sweep", "/dev/zero", "--grid", "F=1:2:2", "--out", "x.csv"],
+            "not a regular file",
+        ),
+    ] {
+        let out = vibrobot()
+            .current_dir(dir.path())
+            .args(args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    }
+}

@@ -185,6 +185,10 @@ impl SweepError {
             }
             SweepError::NoAxes => "a sweep needs at least one grid key".to_string(),
             SweepError::NoValues { key } => format!("grid key `{key}` has no values"),
+            // Past the most a sweep can number, no option helps.
+            SweepError::TooManyPoints { shape, points, limit } if *limit == u64::MAX => {
+                format!("the grid ({shape}) has {points} points, more than a sweep can number")
+            }
             SweepError::TooManyPoints {
                 shape,
                 points,
@@ -869,6 +873,8 @@ mod tests {
         };
         let e = Grid::new(vec![huge, also_huge], u64::MAX).unwrap_err();
         assert!(e.to_string().contains("more than 2^64"), "{e}");
+        // With --force given, the advice to pass it would mislead.
+        assert!(!e.to_string().contains("--force"), "{e}");
         let e = Grid::new(vec![a.clone(), a], MAX_POINTS).unwrap_err();
         assert!(e.to_string().contains("`--grid omega=...` is given twice"));
         assert_eq!(
