@@ -750,14 +750,42 @@ fn csv_cell(s: &str) -> String {
     }
 }
 
-/// An `--out` that names a result: `FILE.csv` or `FILE.parquet`.
+/// An `--out` that names a result: `FILE.csv` or `FILE.parquet`, where a file can be written
+/// (checked before any work: not a folder, no file where a folder of its path should be).
 pub fn check_out(out: &Path) -> anyhow::Result<Format> {
-    Format::of(out).ok_or_else(|| {
+    let format = Format::of(out).ok_or_else(|| {
         anyhow::anyhow!(
             "`--out {}`: the result is written as CSV or Parquet; name it FILE.csv or FILE.parquet",
             out.display()
         )
-    })
+    })?;
+    check_writable("--out", out)?;
+    Ok(format)
+}
+
+/// Whether a file can be written at `path` (the option `flag` names it): not an existing
+/// folder, and no file where a folder of its path should be. Checked before any work, so that
+/// a sweep does not compute every point to fail at the end.
+pub fn check_writable(flag: &str, path: &Path) -> anyhow::Result<()> {
+    if path.is_dir() {
+        anyhow::bail!(
+            "`{flag} {}`: a folder of that name exists; name a file",
+            path.display()
+        );
+    }
+    for ancestor in path.ancestors().skip(1) {
+        if ancestor.as_os_str().is_empty() {
+            break;
+        }
+        if ancestor.exists() && !ancestor.is_dir() {
+            anyhow::bail!(
+                "`{flag} {}`: `{}` is a file, not a folder",
+                path.display(),
+                ancestor.display()
+            );
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

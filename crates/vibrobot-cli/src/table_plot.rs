@@ -10,7 +10,7 @@ use vibrobot_core::study::sweep::{measurement_fields, Grid, SweepError};
 use vibrobot_plot::{HeatMap, LinePlot, Series, Style};
 
 use crate::failure::{input, Failure};
-use crate::table::{Row, Table};
+use crate::table::{check_writable, Row, Table};
 
 /// The plot of a sweep's result.
 #[derive(clap::Args)]
@@ -39,6 +39,7 @@ pub fn check_plot(plot: &Path, grid: &Grid, field: &str) -> Result<(), Failure> 
             plot.display()
         )));
     }
+    check_writable("--plot", plot).map_err(input)?;
     if grid.axes().len() > 2 {
         return Err(input(anyhow!(
             "`--plot` draws one grid key (a line plot) or two (a heat map); this grid has {}",
@@ -85,6 +86,10 @@ pub fn field_axis_label(field: &str) -> String {
 
 /// Draw `field` of a table: a line plot with markers over one grid key, a heat map over two.
 pub fn plot_table(table: &Table, path: &Path, field: &str) -> Result<()> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| anyhow!("cannot create `{}`: {e}", dir.display()))?;
+    }
     let k = measurement_fields()
         .iter()
         .position(|(n, _)| *n == field)

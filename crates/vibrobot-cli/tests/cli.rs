@@ -1766,3 +1766,63 @@ fn a_scenario_or_schedule_that_is_not_a_small_regular_file_exits_2_at_once() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn a_sweep_output_that_cannot_be_written_was_found_only_after_the_work() {
+    // `sweep --out dir.csv` with a folder `dir.csv` computed every point and then failed,
+    // leaving its journal; now every output path is checked before the first run (exit 2).
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::create_dir(d.join("dir.csv")).unwrap();
+    std::fs::write(d.join("afile.csv"), "").unwrap();
+    for (extra, needle) in [
+        (&["--out", "dir.csv"][..], "a folder of that name exists"),
+        (
+            &["--out", "afile.csv/x.csv"],
+            "`afile.csv` is a file, not a folder",
+        ),
+        (
+            &["--out", "ok.csv", "--plot", "afile.csv/p.png"],
+            "`afile.csv` is a file",
+        ),
+    ] {
+        let out = vibrobot()
+            .current_dir(d)
+            .args(["sweep", "--grid", "F=50:300:3", "--t-end", "0.2"])
+            .args(extra)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{extra:?}: {err}");
+        assert!(err.contains(needle), "{extra:?}: {err}");
+        assert!(!d.join("dir.csv.journal").exists() && !d.join("ok.csv.journal").exists());
+    }
+    // A plot's folder is made as the result's is.
+    ok_in(
+        d,
+        &[
+            "sweep",
+            "--grid",
+            "F=50:300:3",
+            "--t-end",
+            "0.2",
+            "--out",
+            "r/s.csv",
+            "--plot",
+            "p/s.png",
+        ],
+    );
+    assert!(d.join("p/s.png").exists() && d.join("r/s.csv").exists());
+    // A COUNT past what a sweep can number says so.
+    let out = vibrobot()
+        .args([
+            "sweep",
+            "--grid",
+            "F=1:2:18446744073709551617",
+            "--out",
+            "x.csv",
+        ])
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&out.stderr).contains("more than a sweep can number"));
+}

@@ -170,6 +170,14 @@ impl SweepError {
             SweepError::NonFinite { spec, part, value } => format!(
                 "`--grid {spec}`: {part} = {value} is not allowed: grid ends must be finite numbers"
             ),
+            SweepError::BadCount { spec, text }
+                if text.bytes().all(|b| b.is_ascii_digit()) && !text.trim_start_matches('0').is_empty() =>
+            {
+                format!(
+                    "`--grid {spec}`: COUNT `{text}` is more than a sweep can number (at most {})",
+                    u64::MAX
+                )
+            }
             SweepError::BadCount { spec, text } => {
                 format!("`--grid {spec}`: COUNT `{text}` must be a whole number >= 1")
             }
