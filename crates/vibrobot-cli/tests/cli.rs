@@ -204,7 +204,8 @@ fn bad_input_exits_2_and_names_the_key() {
         // Runs that cannot fit their step budget are refused up front, not after minutes:
         // 1e300 s holds 4.8e300 excitation periods against 10⁸ steps; 5 s at dt = 1e-12 s is
         // 5e12 time steps against at most 1e10.
-        (vec!["--t-end".into(), "1e300".into()], "`max-steps`"),
+        // The step limit was not set: the run's length is named, with the limit.
+        (vec!["--t-end".into(), "1e300".into()], "`t_end` = 1e300"),
         (vec!["--max-steps".into(), "0".into()], "`max-steps`"),
         (vec!["--max-steps".into(), "-1".into()], "--max-steps"),
         (

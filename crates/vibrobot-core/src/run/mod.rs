@@ -23,7 +23,7 @@ use vibrobot_hybrid::integrate::{EventDriven, MoreauJean, RunStats};
 use vibrobot_hybrid::model::{ClosedForm, HybridModel};
 use vibrobot_hybrid::observe::{Event, Flow, Observer, Piece};
 
-use crate::error::{Num, ParamError, SimError};
+use crate::error::{Num, ParamError, Sig, SimError};
 use crate::robot::Params;
 use measure::{steady_window, Measure, MobileRobot, Summary};
 use record::{Recorder, Trajectory};
@@ -183,6 +183,22 @@ impl RunOptions {
                 // bound of an eighth of a period): a run that cannot fit is refused up front
                 // instead of failing at its step limit after minutes.
                 let periods = p.t_end() / p.period();
+                let default_limit = EventDriven::default().max_steps;
+                if ed.max_steps == default_limit && periods > ed.max_steps as f64 {
+                    // The limit was not chosen: the run's length is what is out of reach.
+                    return Err(ParamError::Combination {
+                        key: "t_end",
+                        value: p.t_end(),
+                        expected: format!(
+                            "at most {} s: the run would hold {} excitation periods, more than \
+                             the default step limit of {} steps (one per period at the very \
+                             least; the option max-steps raises it)",
+                            Sig(ed.max_steps as f64 * p.period()),
+                            count(periods),
+                            count(ed.max_steps as f64)
+                        ),
+                    });
+                }
                 if ed.max_steps == 0 || periods > ed.max_steps as f64 {
                     return Err(ParamError::BadOption {
                         name: "max_steps",
