@@ -1090,3 +1090,26 @@ fn grazing_on_the_rear_stop_is_caught_by_both_paths() {
         }
     }
 }
+
+#[test]
+fn without_a_drive_the_drive_does_no_work_at_all() {
+    // With F = 0 the closed form took the drive's work from the energy identity, which left
+    // its round-off (up to 3.9e-9 J): the work is now exactly zero, on every path, and the
+    // energy still balances to round-off. Starts far from rest, with and without damping,
+    // on both robots.
+    for p in [
+        params(&[("F", 0.0), ("v1_0", 2.0)]),
+        params(&[("F", 0.0), ("v1_0", 2.0), ("mu", 1.0)]),
+        two_sided(&[("F", 0.0), ("x1_0", 0.5)]),
+    ] {
+        for (path, o) in both_paths() {
+            let s = run(&p, &o);
+            assert_eq!(s.drive_work, 0.0, "{path}: {p:?}");
+            assert!(
+                s.energy_residual.abs() < 1e-9,
+                "{path}: {}",
+                s.energy_residual
+            );
+        }
+    }
+}

@@ -335,8 +335,13 @@ impl ClosedSegment<DIM> for Segment {
             (self.relative(t), 0.0)
         };
         let tau = t - self.t0;
-        // The drive's work ∫Fe·w dt from the energy identity of the relative motion.
-        let work = self.m_e * self.osc.forcing_work(u, w, square);
+        // The drive's work ∫Fe·w dt from the energy identity of the relative motion; without a
+        // drive it is exactly zero, not the identity's round-off (up to 4e-9 J was measured).
+        let work = if self.force == 0.0 {
+            0.0
+        } else {
+            self.m_e * self.osc.forcing_work(u, w, square)
+        };
         let (v2, x2) = self.platform(tau, u, w);
         let x0 = &self.x0;
         out[U] = u;
