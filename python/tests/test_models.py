@@ -243,3 +243,26 @@ def test_control_equals_the_cli_json_and_its_map(cli, tmp_path):
     pd.testing.assert_frame_equal(ours.speed_map, cached, check_dtype=False, check_exact=True)
     assert ours.params.model == "two-sided" and ours.params.c2 == 500.0
     assert vibrobot.simulate(ours.params, record=False).steady_speed == ours.achieved_speed
+
+
+def test_errors_pickle_as_the_package_classes():
+    # Their module was `_core`, which cannot be imported: a worker's ParameterError reached a
+    # Dask or multiprocessing caller as a PicklingError, or as a class no `except` catches.
+    import pickle
+
+    for error in (vibrobot.ParameterError("x"), vibrobot.SimulationError("y")):
+        back = pickle.loads(pickle.dumps(error))
+        assert type(back) is type(error) and str(back) == str(error)
+
+
+def test_a_varied_key_of_no_robot_is_named_with_the_chosen_robot():
+    # `vary` was checked against the paper's table whatever the model.
+    with pytest.raises(vibrobot.ParameterError) as e:
+        vibrobot.optimize({"omegaa": (10, 20)}, model="two-sided", budget=4)
+    assert e.value.field == "vary"
+    assert "`two-sided`" in str(e.value) and "delta2" in str(e.value), str(e.value)
+
+
+def test_a_failed_sweep_point_spells_options_as_python_does():
+    table = vibrobot.sweep({"omega": [20.0]}, model="two-sided", t_end=3, steady_periods=10**6)
+    assert "steady_periods" in table.status[0] and "steady-periods" not in table.status[0]

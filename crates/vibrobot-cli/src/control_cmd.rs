@@ -81,8 +81,8 @@ enum PreferArg {
 }
 
 /// The grid from the `--vary` ranges (only F and omega) and `--points`.
-fn grid(args: &ControlArgs) -> Result<Grid, Failure> {
-    let ranges = Range::parse_all(&args.vary).map_err(input)?;
+fn grid(args: &ControlArgs, base: &Params) -> Result<Grid, Failure> {
+    let ranges = Range::parse_all(base, &args.vary).map_err(input)?;
     scenario::refuse_set_of_varied(
         &args.scenario.sets(),
         &["F", "omega"],
@@ -261,7 +261,7 @@ fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
 /// Run `vibrobot control`.
 pub fn control(args: ControlArgs) -> Result<(), Failure> {
     let base = args.scenario.params().map_err(input)?;
-    let grid = grid(&args)?;
+    let grid = grid(&args, &base)?;
     check_out_dir(args.out.as_deref(), "the speed map's plot")?;
     let options = RunOptions {
         steady_periods: args.scenario.steady_periods,

@@ -10,6 +10,7 @@ use std::time::Instant;
 
 use anyhow::Context;
 use rayon::prelude::*;
+use vibrobot_core::error::FrontEnd;
 use vibrobot_core::report::optimize_report;
 use vibrobot_core::study::optimize::{
     self, Constraint, Objective, OptimizeError, Outcome, Phase, Problem, Range, Sense, Settings,
@@ -62,7 +63,7 @@ pub struct OptimizeArgs {
 /// Parse the arguments into a problem and settings (bad input: exit code 2).
 fn problem(args: &OptimizeArgs) -> Result<(Problem, Settings), Failure> {
     let base = args.scenario.params().map_err(input)?;
-    let ranges = Range::parse_all(&args.vary).map_err(input)?;
+    let ranges = Range::parse_all(&base, &args.vary).map_err(input)?;
     let varied: Vec<&str> = ranges.iter().map(|r| r.key).collect();
     scenario::refuse_set_of_varied(&args.scenario.sets(), &varied, "`--vary`").map_err(input)?;
     let sense = match (args.maximize, args.minimize) {
@@ -170,7 +171,7 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
         }
     }
     if let Some(message) = run_error
-        .and_then(|e| problem.all_failed(&outcome, &e))
+        .and_then(|e| problem.all_failed(&outcome, &e, FrontEnd::Cli))
         .or_else(|| problem.undefined_objective(&outcome))
     {
         return Err(Failure::Run(anyhow::anyhow!(message)));

@@ -52,8 +52,8 @@ fn main() {
     let problem = Problem::new(
         base,
         vec![
-            Range::parse(&format!("F={f_lo}:{f_hi}")).unwrap(),
-            Range::parse(&format!("omega={w_lo}:{w_hi}")).unwrap(),
+            Range::parse(&base, &format!("F={f_lo}:{f_hi}")).unwrap(),
+            Range::parse(&base, &format!("omega={w_lo}:{w_hi}")).unwrap(),
         ],
         Objective::parse("steady_speed", None).unwrap(),
         vec![format!("max_rel_disp<={stroke}").parse().unwrap()],

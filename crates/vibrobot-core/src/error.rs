@@ -169,6 +169,16 @@ pub enum SimError {
     Run(#[from] RunError),
 }
 
+impl SimError {
+    /// The message with options spelled as `front` spells them.
+    pub fn message(&self, front: FrontEnd) -> String {
+        match self {
+            SimError::Param(p) => p.message(front),
+            SimError::Run(r) => r.to_string(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

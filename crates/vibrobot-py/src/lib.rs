@@ -36,7 +36,8 @@ use vibrobot_core::study::optimize::{
     self, Constraint, Objective, OptimizeError, Problem, Range, Sense, Settings,
 };
 use vibrobot_core::study::sweep::{
-    check_steady_periods, panic_status, status, Axis, Grid as SweepGrid, SweepError, MAX_POINTS,
+    check_steady_periods, panic_status, status, status_spelled, Axis, Grid as SweepGrid,
+    SweepError, MAX_POINTS,
 };
 use vibrobot_core::study::MAX_THREADS;
 use vibrobot_core::{
@@ -45,13 +46,13 @@ use vibrobot_core::{
 };
 
 create_exception!(
-    _core,
+    vibrobot._core,
     ParameterError,
     PyValueError,
     "A parameter or option that cannot be used; `field` names it."
 );
 create_exception!(
-    _core,
+    vibrobot._core,
     SimulationError,
     PyRuntimeError,
     "A run that could not finish (Zeno behaviour, step-size underflow, step limit)."
@@ -340,7 +341,7 @@ fn evaluate_point(
     });
     match outcome {
         Ok(Ok(s)) => Ok(s),
-        Ok(failed) => Err(status(&failed)),
+        Ok(failed) => Err(status_spelled(&failed, FrontEnd::Python)),
         Err(payload) => Err(panic_status(payload.as_ref())),
     }
 }
@@ -462,8 +463,8 @@ fn sweep_points<'py>(
 }
 
 /// The `KEY=LO:HI` ranges `specs`, parsed; a bad one is a `ParameterError` on `vary`.
-fn ranges_from(py: Python<'_>, specs: &[String]) -> PyResult<Vec<Range>> {
-    Range::parse_all(specs).map_err(|e| from_optimize_error(py, &e))
+fn ranges_from(py: Python<'_>, base: &Params, specs: &[String]) -> PyResult<Vec<Range>> {
+    Range::parse_all(base, specs).map_err(|e| from_optimize_error(py, &e))
 }
 
 /// The keyword argument an [`OptimizeError`] is about.
@@ -522,7 +523,7 @@ fn optimize_run<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let base = params_from(py, model, &base)?;
     let optimize_err = |e: OptimizeError| from_optimize_error(py, &e);
-    let ranges = ranges_from(py, &vary)?;
+    let ranges = ranges_from(py, &base, &vary)?;
     let sense = match sense {
         None => None,
         Some(name) => Some(
@@ -595,7 +596,7 @@ fn optimize_run<'py>(
     if let Some(message) = rerun
         .as_ref()
         .err()
-        .and_then(|e| problem.all_failed(&outcome, e))
+        .and_then(|e| problem.all_failed(&outcome, e, FrontEnd::Python))
         .or_else(|| problem.undefined_objective(&outcome))
     {
         return Err(SimulationError::new_err(message));
@@ -684,7 +685,7 @@ fn control_run<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let base = params_from(py, model, &base)?;
     let control_err = |e: ControlError| from_control_error(py, &e);
-    let ranges = ranges_from(py, &vary)?;
+    let ranges = ranges_from(py, &base, &vary)?;
     let grid = Grid::of_ranges(&ranges, points).map_err(control_err)?;
     let prefer_value = [Prefer::MinForce, Prefer::MinPower]
         .into_iter()

@@ -859,7 +859,7 @@ mod tests {
 
     #[test]
     fn a_grid_of_ranges_keeps_the_defaults_it_is_not_given_and_refuses_the_rest() {
-        let range = |s: &str| Range::parse(s).unwrap();
+        let range = |s: &str| Range::parse(&Params::default(), s).unwrap();
         let g = Grid::of_ranges(&[range("omega=20:40")], 5).unwrap();
         assert_eq!(
             (g.force.first(), g.force.last(), g.force.len()),

@@ -37,7 +37,7 @@
 //! let base = Params::default().with_t_end(1.0);
 //! let problem = Problem::new(
 //!     base,
-//!     vec![Range::parse("omega=20:60").unwrap()],
+//!     vec![Range::parse(&base, "omega=20:60").unwrap()],
 //!     Objective::parse("steady_speed", None).unwrap(),
 //!     vec!["max_rel_disp<=0.5".parse().unwrap()],
 //!     RunOptions::default(),
@@ -54,7 +54,7 @@ use std::str::FromStr;
 
 use thiserror::Error;
 
-use crate::error::{ParamError, SimError};
+use crate::error::{FrontEnd, ParamError, SimError};
 use crate::robot::Params;
 use crate::robots::simulate;
 use crate::robots::{library_keys, library_spec};
@@ -814,22 +814,29 @@ pub struct Range {
 }
 
 impl Range {
-    /// Parse every one of `specs` ([`Range::parse`]); the first bad one is the error.
-    pub fn parse_all<S: AsRef<str>>(specs: &[S]) -> Result<Vec<Range>, OptimizeError> {
-        specs.iter().map(|s| Range::parse(s.as_ref())).collect()
+    /// Parse every one of `specs` ([`Range::parse`]) over `base`'s robot; the first bad one
+    /// is the error.
+    pub fn parse_all<S: AsRef<str>>(
+        base: &Params,
+        specs: &[S],
+    ) -> Result<Vec<Range>, OptimizeError> {
+        specs
+            .iter()
+            .map(|s| Range::parse(base, s.as_ref()))
+            .collect()
     }
 
-    /// Parse `KEY=LO:HI`, checking the key, that `LO < HI` and that both lie in the
-    /// parameter's domain.
-    pub fn parse(spec: &str) -> Result<Range, OptimizeError> {
+    /// Parse `KEY=LO:HI` over a parameter of `base`'s robot, checking the key (a key the robot
+    /// lacks names the robot), that `LO < HI` and that both lie in the parameter's domain.
+    pub fn parse(base: &Params, spec: &str) -> Result<Range, OptimizeError> {
         let syntax = || OptimizeError::RangeSyntax {
             spec: spec.to_string(),
         };
         let (key, bounds) = spec.split_once('=').ok_or_else(syntax)?;
         let key = key.trim();
-        let param = library_spec(key).ok_or_else(|| OptimizeError::RangeKey {
+        let (_, param) = base.spec(key).ok_or_else(|| OptimizeError::RangeKey {
             spec: spec.to_string(),
-            source: Params::default().unknown(key),
+            source: base.unknown(key),
         })?;
         let (lo, hi) = bounds.split_once(':').ok_or_else(syntax)?;
         let number = |s: &str| s.trim().parse::<f64>().ok().filter(|v| v.is_finite());
@@ -1272,12 +1279,18 @@ impl Problem {
     /// Where no simulation of a search succeeded, what to report instead of an optimum: every
     /// trial failed, and the best point's run failed with `error`. `None` where some run
     /// succeeded (then a failed best point is a matter of constraints, not of the box).
-    pub fn all_failed(&self, outcome: &Outcome, error: &SimError) -> Option<String> {
+    pub fn all_failed(
+        &self,
+        outcome: &Outcome,
+        error: &SimError,
+        front: FrontEnd,
+    ) -> Option<String> {
         (outcome.failed() == outcome.trials.len()).then(|| {
             format!(
-                "every one of the {} simulations failed; at {}: {error}",
+                "every one of the {} simulations failed; at {}: {}",
                 outcome.trials.len(),
-                self.point_text(&outcome.best().x)
+                self.point_text(&outcome.best().x),
+                error.message(front)
             )
         })
     }
@@ -1608,7 +1621,7 @@ mod tests {
     #[test]
     fn ranges_are_checked_and_errors_name_the_part() {
         assert_eq!(
-            Range::parse("F=50:300").unwrap(),
+            Range::parse(&Params::default(), "F=50:300").unwrap(),
             Range {
                 key: "F",
                 lo: 50.0,
@@ -1625,7 +1638,9 @@ mod tests {
             ("F=-1:10", "`F`"),
             ("F=1:inf", "KEY=LO:HI"),
         ] {
-            let e = Range::parse(spec).unwrap_err().to_string();
+            let e = Range::parse(&Params::default(), spec)
+                .unwrap_err()
+                .to_string();
             assert!(e.contains(needle), "{spec}: {e}");
             assert!(e.contains(spec), "{spec}: {e}");
         }
@@ -1708,7 +1723,10 @@ mod tests {
     fn speed_problem(base: Params, ranges: &[&str], constraints: &[&str]) -> Problem {
         Problem::new(
             base,
-            ranges.iter().map(|r| Range::parse(r).unwrap()).collect(),
+            ranges
+                .iter()
+                .map(|r| Range::parse(&Params::default(), r).unwrap())
+                .collect(),
             Objective::parse("steady_speed", None).unwrap(),
             constraints.iter().map(|c| c.parse().unwrap()).collect(),
             RunOptions::default(),
@@ -1797,8 +1815,8 @@ mod tests {
         let e = Problem::new(
             Params::default(),
             vec![
-                Range::parse("F=1:2").unwrap(),
-                Range::parse("F=3:4").unwrap(),
+                Range::parse(&Params::default(), "F=1:2").unwrap(),
+                Range::parse(&Params::default(), "F=3:4").unwrap(),
             ],
             Objective::parse("mean_speed", None).unwrap(),
             vec![],
@@ -1817,7 +1835,7 @@ mod tests {
                 Params::default()
                     .with_values(&[("F", 0.0), ("t_end", 0.5)])
                     .unwrap(),
-                vec![Range::parse("omega=20:120").unwrap()],
+                vec![Range::parse(&Params::default(), "omega=20:120").unwrap()],
                 Objective::parse(objective, None).unwrap(),
                 vec![],
                 RunOptions::default(),
@@ -1854,7 +1872,7 @@ mod tests {
         // step at t_end = 5 s (the limit is 3.031e21 N/m).
         let p = Problem::new(
             Params::default(),
-            vec![Range::parse("c1=1000:1e30").unwrap()],
+            vec![Range::parse(&Params::default(), "c1=1000:1e30").unwrap()],
             Objective::parse("steady_speed", None).unwrap(),
             vec![],
             RunOptions::default(),
@@ -1895,8 +1913,8 @@ mod tests {
             Problem::new(
                 Params::default(),
                 vec![
-                    Range::parse("F=50:300").unwrap(),
-                    Range::parse(omega).unwrap(),
+                    Range::parse(&Params::default(), "F=50:300").unwrap(),
+                    Range::parse(&Params::default(), omega).unwrap(),
                 ],
                 Objective::parse("steady_speed", None).unwrap(),
                 vec![],

@@ -628,9 +628,14 @@ pub fn measurement_fields() -> Vec<(&'static str, Value)> {
 
 /// The text of a point's `status` column: [`STATUS_OK`] or the error.
 pub fn status(outcome: &Result<Summary, SimError>) -> String {
+    status_spelled(outcome, FrontEnd::Cli)
+}
+
+/// [`status`] with options spelled as `front` spells them.
+pub fn status_spelled(outcome: &Result<Summary, SimError>, front: FrontEnd) -> String {
     match outcome {
         Ok(_) => STATUS_OK.to_string(),
-        Err(e) => e.to_string(),
+        Err(e) => e.message(front),
     }
 }
 
