@@ -190,11 +190,14 @@ impl RunOptions {
                         key: "t_end",
                         value: p.t_end(),
                         expected: format!(
-                            "at most {} s: the run would hold {} excitation periods, more than \
-                             the default step limit of {} steps (one per period at the very \
-                             least; the option max-steps raises it)",
+                            "at most {} s: the run would hold {} excitation periods (of {} s, \
+                             omega = {} rad/s at t_end), more than the default step limit of {} \
+                             steps (one per period at the very least; the option max-steps \
+                             raises it)",
                             Sig(ed.max_steps as f64 * p.period()),
                             count(periods),
+                            Sig(p.period()),
+                            Num(p.drive("omega")),
                             count(ed.max_steps as f64)
                         ),
                     });
