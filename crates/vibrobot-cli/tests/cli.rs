@@ -268,6 +268,14 @@ fn ok_in(dir: &std::path::Path, args: &[&str]) {
     );
 }
 
+/// Run `vibrobot` with `args` in `dir`, expecting bad input (exit code 2); its stderr.
+fn refused_in(dir: &std::path::Path, args: &[&str]) -> String {
+    let out = vibrobot().current_dir(dir).args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    err
+}
+
 /// Rows of a CSV result, header first (split on commas: these rows have no quoted cells).
 fn csv_rows(path: &std::path::Path) -> Vec<Vec<String>> {
     std::fs::read_to_string(path)
@@ -1505,13 +1513,7 @@ fn a_key_or_a_model_that_does_not_exist_exits_2_naming_it() {
         (&["reproduce", "--model", "nope", "--out", "r"], &["nope"]),
     ] {
         let dir = tempfile::tempdir().unwrap();
-        let out = vibrobot()
-            .current_dir(dir.path())
-            .args(args)
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        let err = refused_in(dir.path(), args);
         for n in needles {
             assert!(err.contains(n), "{args:?}: {err}");
         }
@@ -1757,13 +1759,7 @@ fn a_scenario_or_schedule_that_is_not_a_small_regular_file_exits_2_at_once() {
             "not a regular file",
         ),
     ] {
-        let out = vibrobot()
-            .current_dir(dir.path())
-            .args(args)
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        let err = refused_in(dir.path(), args);
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
@@ -1787,14 +1783,8 @@ fn a_sweep_output_that_cannot_be_written_was_found_only_after_the_work() {
             "`afile.csv` is a file",
         ),
     ] {
-        let out = vibrobot()
-            .current_dir(d)
-            .args(["sweep", "--grid", "F=50:300:3", "--t-end", "0.2"])
-            .args(extra)
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{extra:?}: {err}");
+        let sweep = ["sweep", "--grid", "F=50:300:3", "--t-end", "0.2"];
+        let err = refused_in(d, &[&sweep[..], extra].concat());
         assert!(err.contains(needle), "{extra:?}: {err}");
         assert!(!d.join("dir.csv.journal").exists() && !d.join("ok.csv.journal").exists());
     }

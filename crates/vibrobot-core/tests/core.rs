@@ -415,6 +415,50 @@ fn bisect(g: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
     b
 }
 
+/// The stop positions of a grazing test beyond (> 0) and short of (< 0) the body's extremum,
+/// m, and the tolerance on the switches' times, s, for each path: the closed form resolves
+/// grazes down to 1e-12 m within 1e-9 s, DOP853 to 1e-10 m within 1e-6 s.
+fn grazes(path: &str) -> (&'static [f64], f64) {
+    if path == "closed form" {
+        (&[1e-9, 1e-10, 1e-12, -1e-12, -1e-10, -1e-9], 1e-9)
+    } else {
+        (&[1e-9, 1e-10, -1e-10, -1e-9], 1e-6)
+    }
+}
+
+/// A stop `excess` beyond the extremum at `t_peak` of a guard `g` (`g(t_peak)` = `excess`
+/// past the stop) gives two `switches` at the roots of `g` around `t_peak` that bisection on
+/// the closed form finds (within `tol`); a stop short of the extremum gives none. The body is
+/// beyond the stop for about 2·√(2·excess/|ü|).
+fn assert_graze(
+    path: &str,
+    excess: f64,
+    tol: f64,
+    switches: &[f64],
+    g: impl Fn(f64) -> f64,
+    t_peak: f64,
+) {
+    if excess < 0.0 {
+        assert!(
+            switches.is_empty(),
+            "{path}, excess {excess:e}: {switches:?}"
+        );
+        return;
+    }
+    let half = 10.0 * (2.0 * excess / 2.0f64).sqrt().max(1e-7);
+    let expected = [
+        bisect(&g, t_peak - half, t_peak),
+        bisect(&g, t_peak, t_peak + half),
+    ];
+    assert_eq!(switches.len(), 2, "{path}, excess {excess:e}: {switches:?}");
+    for (got, want) in switches.iter().zip(expected) {
+        assert!(
+            (got - want).abs() < tol,
+            "{path}, excess {excess:e}: {got} vs {want}"
+        );
+    }
+}
+
 #[test]
 fn grazing_contacts_are_caught_by_both_paths() {
     // Put the stop `excess` below the first maximum of u(t): the body is beyond the gap for only
@@ -427,11 +471,7 @@ fn grazing_contacts_are_caught_by_both_paths() {
     let t_max = grid_bisection(du, 0.01, 1.0);
     let u_max = u(t_max);
     for (path, o) in both_paths() {
-        let (excesses, tol): (&[f64], f64) = if path == "closed form" {
-            (&[1e-9, 1e-10, 1e-12, -1e-12, -1e-10, -1e-9], 1e-9)
-        } else {
-            (&[1e-9, 1e-10, -1e-10, -1e-9], 1e-6)
-        };
+        let (excesses, tol) = grazes(path);
         for &excess in excesses {
             let mut p = p0;
             let ratio = mech(&p).ratio;
@@ -446,22 +486,7 @@ fn grazing_contacts_are_caught_by_both_paths() {
                 .filter(|e| e.guard == G_SPRING)
                 .map(|e| e.t)
                 .collect();
-            if excess < 0.0 {
-                assert!(spring.is_empty(), "{path}, excess {excess:e}: {spring:?}");
-                continue;
-            }
-            let half = 10.0 * (2.0 * excess / 2.0f64).sqrt().max(1e-7);
-            let expected = [
-                bisect(|t| u(t) - gap, t_max - half, t_max),
-                bisect(|t| u(t) - gap, t_max, t_max + half),
-            ];
-            assert_eq!(spring.len(), 2, "{path}, excess {excess:e}: {spring:?}");
-            for (got, want) in spring.iter().zip(expected) {
-                assert!(
-                    (got - want).abs() < tol,
-                    "{path}, excess {excess:e}: {got} vs {want}"
-                );
-            }
+            assert_graze(path, excess, tol, &spring, |t| u(t) - gap, t_max);
         }
     }
 }
@@ -1058,11 +1083,7 @@ fn grazing_on_the_rear_stop_is_caught_by_both_paths() {
     let u_min = u(t_min);
     assert!(u_min < 0.0, "{u_min}");
     for (path, o) in both_paths() {
-        let (excesses, tol): (&[f64], f64) = if path == "closed form" {
-            (&[1e-9, 1e-10, 1e-12, -1e-12, -1e-10, -1e-9], 1e-9)
-        } else {
-            (&[1e-9, 1e-10, -1e-10, -1e-9], 1e-6)
-        };
+        let (excesses, tol) = grazes(path);
         for &excess in excesses {
             let gap2 = -u_min - excess;
             let p = p0
@@ -1071,22 +1092,7 @@ fn grazing_on_the_rear_stop_is_caught_by_both_paths() {
             let gap2 = mech(&p).gap2();
             let (_, front, rear) = stop_events(&p, &o);
             assert!(front.is_empty(), "{path}: {front:?}");
-            if excess < 0.0 {
-                assert!(rear.is_empty(), "{path}, excess {excess:e}: {rear:?}");
-                continue;
-            }
-            let half = 10.0 * (2.0 * excess / 2.0f64).sqrt().max(1e-7);
-            let expected = [
-                bisect(|t| u(t) + gap2, t_min - half, t_min),
-                bisect(|t| u(t) + gap2, t_min, t_min + half),
-            ];
-            assert_eq!(rear.len(), 2, "{path}, excess {excess:e}: {rear:?}");
-            for (got, want) in rear.iter().zip(expected) {
-                assert!(
-                    (got - want).abs() < tol,
-                    "{path}, excess {excess:e}: {got} vs {want}"
-                );
-            }
+            assert_graze(path, excess, tol, &rear, |t| u(t) + gap2, t_min);
         }
     }
 }

@@ -39,7 +39,6 @@ use vibrobot_core::study::sweep::{
     check_steady_periods, panic_status, status, status_spelled, Axis, Grid as SweepGrid,
     SweepError, MAX_POINTS,
 };
-use vibrobot_core::study::MAX_THREADS;
 use vibrobot_core::{
     run, simulate_with_stats, Method, ParamError, Params, RunOptions, RunRequest, SimError,
     Summary, Value,
@@ -307,21 +306,12 @@ fn trajectory_columns(
         .collect())
 }
 
-/// `threads` as a worker count: 1 to [`MAX_THREADS`] (`None`: rayon's global pool, one per
-/// core).
+/// `threads` as a worker count: 1 to [`vibrobot_core::study::MAX_THREADS`] (`None`: rayon's
+/// global pool, one per core).
 fn check_threads(py: Python<'_>, threads: Option<usize>) -> PyResult<()> {
     vibrobot_core::study::check_threads(threads)
         .map(|_| ())
-        .map_err(|_| {
-            param_error(
-                py,
-                "threads",
-                format!(
-                    "option `threads` = {} is not allowed: expected 1 to {MAX_THREADS} worker threads",
-                    threads.unwrap_or(0)
-                ),
-            )
-        })
+        .map_err(|e| from_param_error(py, &e))
 }
 
 /// The outcome of one sweep point: its measurements, or the reason it has none.
