@@ -207,10 +207,10 @@ pub fn reproduce(args: ReproduceArgs) -> Result<(), Failure> {
         None => Params::default(),
     };
     // The cases and the report are the paper's: its two-mass robot, with or without a rear
-    // stop.
+    // stop, linear or not.
     if !Mechanics::is_two_mass(&paper) {
         return Err(Failure::Input(anyhow::anyhow!(
-            "`--model {}`: reproduce runs the paper's cases on a two-mass robot (paper or two-sided)",
+            "`--model {}`: reproduce runs the paper's cases on a two-mass robot (paper, two-sided or nonlinear)",
             paper.robot().name()
         )));
     }

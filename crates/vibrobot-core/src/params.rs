@@ -27,6 +27,19 @@ pub const DRIVE_DOMAINS: [(&str, Domain); 3] = [
     ("xi", Domain::Any),
 ];
 
+/// The least length of a run's fastest natural time scale, in steps of its clock: the time
+/// between two neighbouring doubles at `t_end`. Finer motion than `1/RESOLUTION` of a clock
+/// step cannot be followed — an engagement of a stop stiff enough to last a few clock steps
+/// turns to round-off (the energy balance fails by 1e-3 at a contact of ≈ 170 steps, and a
+/// contact shorter than a step stalls the run), so such parameters are refused.
+pub const RESOLUTION: f64 = 1e4;
+
+/// The step of a run's clock at `t_end > 0`: the distance to the next double, one unit of its
+/// last place.
+pub fn clock_step(t_end: f64) -> f64 {
+    f64::from_bits(t_end.to_bits() + 1) - t_end
+}
+
 /// What values a parameter accepts (beyond being finite).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Domain {

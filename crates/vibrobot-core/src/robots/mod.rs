@@ -1,8 +1,9 @@
 //! The robots of the library, each in a folder of its own, listed once in [`ROBOTS`], and the
 //! runs of any of them by name.
 //!
-//! * [`two_mass`] — the paper's two-mass robot (`paper`, the default) and the same robot with
-//!   a rear stop (`two-sided`): one model, two parameter tables.
+//! * [`two_mass`] — the paper's two-mass robot (`paper`, the default), the same robot with
+//!   a rear stop (`two-sided`), and with nonlinear springs and contacts and static and
+//!   direction-dependent friction (`nonlinear`): one model, three parameter tables.
 //!
 //! A new robot is a folder implementing [`crate::run::RobotModel`] for its hybrid model and
 //! [`Robot`] for its table, plus its `pub mod` line and its [`Entry`] in [`ROBOTS`], which
@@ -39,6 +40,10 @@ pub static ROBOTS: &[Entry] = &[
     },
     Entry {
         robot: &two_mass::TWO_SIDED,
+        run: pipeline::<{ two_mass::DIM }, 2, two_mass::TwoMass>,
+    },
+    Entry {
+        robot: &two_mass::NONLINEAR,
         run: pipeline::<{ two_mass::DIM }, 2, two_mass::TwoMass>,
     },
 ];

@@ -10,8 +10,9 @@
 //! ```
 //!
 //! The friction impulses `P` come from the same exact complementarity solver as the
-//! event-driven modes ([`crate::friction::solve`]), so a contact that sticks over a step has
-//! exactly zero velocity. The model's generalised coordinates are chosen so that every contact
+//! event-driven modes ([`crate::friction::solve_laws`]), so a contact that sticks over a step has
+//! exactly zero velocity. A contact at rest at a step's start holds up to its static limits,
+//! a sliding one up to its kinetic friction. The model's generalised coordinates are chosen so that every contact
 //! velocity is a generalised velocity (for the two-mass robot: `q = (u, x2)`, `v = (w, v2)`).
 //! The scheme is of first order where the contact state changes and of second order between;
 //! its agreement with the event-driven integrator as `h → 0` is a test.
@@ -33,8 +34,10 @@ pub trait MoreauJeanModel<const N: usize, const D: usize>: HybridModel<N> {
     fn inverse_mass(&self) -> [[f64; D]; D];
     /// Generalised non-friction forces.
     fn generalized_force(&self, t: f64, q: &[f64; D], v: &[f64; D]) -> [f64; D];
-    /// Coulomb bounds of the contacts, N.
-    fn friction_bounds(&self) -> [f64; D];
+    /// Friction laws of the contacts, forces in N ([`friction::Law`]): a step that starts
+    /// with a contact at rest holds it up to its static limits, one that starts with it
+    /// sliding up to its kinetic friction ([`friction::Law::moving`]).
+    fn friction_laws(&self) -> [friction::Law; D];
     /// Advance the model's quadratures (work, losses) over a step of size `h` whose midpoint
     /// is `(t_m, q_m, v_m)`, given the friction power (≤ 0) over the step.
     fn accumulate(
@@ -73,7 +76,7 @@ impl MoreauJean {
         O: Observer<N, M::Mode>,
     {
         let w = model.inverse_mass();
-        let bounds = model.friction_bounds();
+        let laws = model.friction_laws();
         let mut x = x0;
         let mut mode = model.initial_mode(t0, &mut x);
         let mut stats = RunStats {
@@ -87,7 +90,7 @@ impl MoreauJean {
             return Ok((stats, x, mode));
         }
         let n_steps = ((t_end - t0) / self.dt).ceil().max(1.0) as u64;
-        let mut hb = [0.0; D];
+        let mut hb = [friction::Law::coulomb(0.0); D];
         for k in 0..n_steps {
             // Step times by index, the last one landing exactly on t_end.
             let t_next = if k + 1 == n_steps {
@@ -101,7 +104,12 @@ impl MoreauJean {
             let mut q_m = [0.0; D];
             for i in 0..D {
                 q_m[i] = q[i] + 0.5 * h * v[i];
-                hb[i] = h * bounds[i];
+                let law = if v[i] == 0.0 {
+                    laws[i]
+                } else {
+                    laws[i].moving()
+                };
+                hb[i] = law.scaled(h);
             }
             let force = model.generalized_force(t_m, &q_m, &v);
             let mut y_free = v;
@@ -110,7 +118,7 @@ impl MoreauJean {
                     y_free[i] += h * w[i][j] * force[j];
                 }
             }
-            let sol = friction::solve(&w, &y_free, &hb);
+            let sol = friction::solve_laws(&w, &y_free, &hb);
             let v_new = sol.y;
             let mut q_new = [0.0; D];
             let mut v_m = [0.0; D];

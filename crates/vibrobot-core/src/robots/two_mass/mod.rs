@@ -71,7 +71,7 @@ use crate::run::measure::{Energy, MobileRobot};
 use crate::run::schedule::Leg;
 use crate::run::RobotModel;
 pub use table::Mechanics;
-use vibrobot_hybrid::friction::{self, Contact};
+use vibrobot_hybrid::friction::{self, Contact, Law};
 use vibrobot_hybrid::model::{Guards, HybridModel};
 use vibrobot_hybrid::oscillator::Equation;
 
@@ -190,10 +190,20 @@ pub struct TwoMass {
     gap2: f64,
     /// Whether there is a rear stop (a spring or a damper behind the body).
     rear: bool,
-    /// Friction bound body–platform, N.
+    /// Friction bound body–platform, N (the forward kinetic one; the closed-form segments,
+    /// which exist for plain Coulomb friction only, read it).
     b12: f64,
-    /// Friction bound platform–ground, N.
+    /// Friction bound platform–ground, N (as `b12`).
     b2: f64,
+    /// Friction laws body–platform and platform–ground (`b12`, `b2` both ways for plain
+    /// Coulomb friction).
+    laws: [Law; 2],
+    /// Whether the characteristics are linear and the friction plain Coulomb
+    /// ([`Mechanics::is_linear`]): closed-form segments.
+    linear: bool,
+    /// Whether the cubic spring or a Hertz contact acts (else the forces are the paper's
+    /// expressions, the same bits).
+    nonlinear_springs: bool,
     inv_m: f64,
     inv_big_m: f64,
     /// `1/(m + M)`, `κ = m/(m + M)` and the reduced mass `mM/(m + M)`: the platform's share of
@@ -247,12 +257,15 @@ impl TwoMass {
             rear: p.has_rear_stop(),
             b12: p.f2 * p.m * p.g,
             b2: p.f1 * (p.big_m + p.m) * p.g,
+            laws: [p.body_law(), p.ground_law()],
+            linear: p.is_linear(),
+            nonlinear_springs: p.c3 != 0.0 || p.kh1 != 0.0 || p.kh2 != 0.0,
             inv_m,
             inv_big_m,
             inv_total: 1.0 / (p.m + p.big_m),
             kappa: p.m / (p.m + p.big_m),
             reduced_mass: p.m * p.big_m / (p.m + p.big_m),
-            h_max: [h_max(p.c), h_max(p.c + p.c1), h_max(p.c + p.c2)],
+            h_max: [Stop::Open, Stop::Front, Stop::Rear].map(|s| h_max(p.tangent_stiffness(s))),
             ramp: None,
             equations: [[None; 2]; 3],
             phase_memo: Cell::new((f64::NAN, f64::NAN, f64::NAN)),
@@ -361,14 +374,40 @@ impl TwoMass {
     fn spring_force(&self, u: f64, w: f64, stop: Stop) -> f64 {
         let p = &self.p;
         let fs = p.c * u + p.mu * w;
-        match stop {
+        let linear = match stop {
             Stop::Open => fs,
             Stop::Front => fs + (p.c1 * (u - self.gap) + p.mu1 * w),
             Stop::Rear => fs + (p.c2 * (u + self.gap2) + p.mu2 * w),
+        };
+        if self.nonlinear_springs {
+            linear + self.nonlinear_force(u, w, stop).0
+        } else {
+            linear
         }
     }
 
-    /// Stiffness and damping of the relative motion with `stop` holding the body: `(k, d)`.
+    /// The nonlinear part of `Fs` (`nonlinear`): `(force, its elastic part)` of the cubic
+    /// spring `c3·u³` and the Hertz contact of the engaged stop with Hunt–Crossley damping,
+    /// `kh·δ^{3/2}·(1 + 3/2·α·δ̇)` at the penetration `δ` (`u − gap` in front, `−gap2 − u`
+    /// behind), never pulling (clipped at 0 where the damping would make it negative late in
+    /// the restitution).
+    #[inline]
+    fn nonlinear_force(&self, u: f64, w: f64, stop: Stop) -> (f64, f64) {
+        let p = &self.p;
+        let cubic = p.c3 * u * u * u;
+        let (hertz, elastic) = match stop {
+            Stop::Open => (0.0, 0.0),
+            Stop::Front => hunt_crossley(p.kh1, p.alpha, u - self.gap, w),
+            Stop::Rear => {
+                let (f, e) = hunt_crossley(p.kh2, p.alpha, -self.gap2 - u, -w);
+                (-f, -e)
+            }
+        };
+        (cubic + hertz, cubic + elastic)
+    }
+
+    /// Stiffness and damping of the relative motion's linear part with `stop` holding the
+    /// body: `(k, d)` (the closed-form segments' coefficients).
     #[inline]
     fn stiffness_damping(&self, stop: Stop) -> (f64, f64) {
         let p = &self.p;
@@ -377,6 +416,37 @@ impl TwoMass {
             Stop::Front => (p.c + p.c1, p.mu + p.mu1),
             Stop::Rear => (p.c + p.c2, p.mu + p.mu2),
         }
+    }
+
+    /// The rate `dFs/dt` of the spring force at `(u, w)` with the relative acceleration `dw`.
+    #[inline]
+    fn spring_rate(&self, u: f64, w: f64, dw: f64, stop: Stop) -> f64 {
+        let (stiff, damp) = self.stiffness_damping(stop);
+        let linear = stiff * w + damp * dw;
+        if !self.nonlinear_springs {
+            return linear;
+        }
+        let p = &self.p;
+        let hertz = match stop {
+            Stop::Open => 0.0,
+            Stop::Front => hunt_crossley_rate(p.kh1, p.alpha, u - self.gap, w, dw),
+            Stop::Rear => -hunt_crossley_rate(p.kh2, p.alpha, -self.gap2 - u, -w, -dw),
+        };
+        linear + 3.0 * p.c3 * u * u * w + hertz
+    }
+
+    /// The power dissipated in the springs and dampers at `(u, w)`, W: the viscous dampers'
+    /// `d·w²` and the Hunt–Crossley damping's `(F_H − kh·δ^{3/2})·δ̇` (≥ 0, also where the
+    /// contact force is clipped).
+    #[inline]
+    fn dissipation(&self, u: f64, w: f64, stop: Stop) -> f64 {
+        let (_, damping) = self.stiffness_damping(stop);
+        let viscous = damping * w * w;
+        if !self.nonlinear_springs {
+            return viscous;
+        }
+        let (force, elastic) = self.nonlinear_force(u, w, stop);
+        viscous + (force - elastic) * w
     }
 
     /// The stop that holds a body at `u` (the state at the start of a run, or a step of
@@ -408,8 +478,8 @@ impl TwoMass {
 
     #[inline]
     fn friction(&self, fe: f64, fs: f64, mode: Mode) -> (f64, f64) {
-        let t12_slip = -self.b12 * mode.body.sign();
-        let t2_slip = -self.b2 * mode.ground.sign();
+        let t12_slip = self.laws[0].sliding_force(mode.body);
+        let t2_slip = self.laws[1].sliding_force(mode.ground);
         match (mode.ground, mode.body) {
             (Contact::Stick, Contact::Stick) => (fs - fe, 0.0),
             (Contact::Stick, _) => (t12_slip, fe - fs + t12_slip),
@@ -424,9 +494,8 @@ impl TwoMass {
     /// reached the bound; the other contact is then re-decided against the new sliding force.
     fn settle(&self, t: f64, x: &[f64; DIM], stop: Stop, must_break: [bool; 2]) -> Mode {
         let vel = [x[W], x[V2]];
-        let mut free = [vel[0] == 0.0, vel[1] == 0.0];
-        let mut state = [Contact::slip(vel[0]), Contact::slip(vel[1])];
-        if free == [false, false] {
+        if vel[0] != 0.0 && vel[1] != 0.0 {
+            let state = [Contact::slip(vel[0]), Contact::slip(vel[1])];
             // Both contacts slide (a spring event between slips): nothing to decide, and no
             // drive to evaluate.
             return Mode {
@@ -441,28 +510,7 @@ impl TwoMass {
         // y = (ẇ, ẍ2) = W·(T12, T2) + y_free.
         let w = [[im + ibm, -ibm], [-ibm, ibm]];
         let y_free = [(fe - fs) * (im + ibm), -(fe - fs) * ibm];
-        let bounds = [self.b12, self.b2];
-        // At most one re-decision per contact.
-        for _ in 0..=2 {
-            let (decided, r) = solve_free(&w, &y_free, &bounds, free, state);
-            state = decided;
-            let mut changed = false;
-            for k in 0..2 {
-                if free[k]
-                    && must_break[k]
-                    && state[k] == Contact::Stick
-                    && r[k].abs() >= bounds[k] * (1.0 - 1e-9)
-                {
-                    // Friction opposes the sliding: the contact slides towards −sign(r).
-                    state[k] = Contact::slip(-r[k]);
-                    free[k] = false;
-                    changed = true;
-                }
-            }
-            if !changed {
-                break;
-            }
-        }
+        let state = friction::decide(&w, &y_free, &self.laws, vel, must_break);
         Mode {
             body: state[0],
             ground: state[1],
@@ -471,30 +519,28 @@ impl TwoMass {
     }
 }
 
-/// Solve the Coulomb problem for the contacts marked `free`, the others sliding as `state` says.
-fn solve_free(
-    w: &[[f64; 2]; 2],
-    y_free: &[f64; 2],
-    bounds: &[f64; 2],
-    free: [bool; 2],
-    mut state: [Contact; 2],
-) -> ([Contact; 2], [f64; 2]) {
-    let fixed_r = |k: usize| -bounds[k] * state[k].sign();
-    let mut r = [fixed_r(0), fixed_r(1)];
-    match free {
-        [false, false] => {}
-        [true, true] => {
-            let s = friction::solve(w, y_free, bounds);
-            return (s.state, s.r);
-        }
-        [true, false] | [false, true] => {
-            let (k, o) = if free[0] { (0, 1) } else { (1, 0) };
-            let s = friction::solve(&[[w[k][k]]], &[y_free[k] + w[k][o] * r[o]], &[bounds[k]]);
-            state[k] = s.state[0];
-            r[k] = s.r[0];
-        }
+/// A Hertz contact of stiffness `kh` with Hunt–Crossley damping `alpha` at penetration `d`
+/// closing at `dd`: `(F, kh·d^{3/2})` with `F = max(0, kh·d^{3/2}·(1 + 3/2·alpha·dd))`
+/// (Hunt & Crossley 1975: the damping `λ = 3/2·α·kh` of a contact whose restitution is
+/// `e ≈ 1 − α·v` at impact speed `v`); `(0, 0)` out of contact.
+#[inline]
+fn hunt_crossley(kh: f64, alpha: f64, d: f64, dd: f64) -> (f64, f64) {
+    if kh == 0.0 || d <= 0.0 {
+        return (0.0, 0.0);
     }
-    (state, r)
+    let elastic = kh * d * d.sqrt();
+    ((elastic * (1.0 + 1.5 * alpha * dd)).max(0.0), elastic)
+}
+
+/// The rate of [`hunt_crossley`]'s force, with the penetration's rate `dd` and acceleration
+/// `ddd`: 0 where it is clipped or out of contact.
+#[inline]
+fn hunt_crossley_rate(kh: f64, alpha: f64, d: f64, dd: f64, ddd: f64) -> f64 {
+    if kh == 0.0 || d <= 0.0 || 1.0 + 1.5 * alpha * dd <= 0.0 {
+        return 0.0;
+    }
+    let root = d.sqrt();
+    kh * (1.5 * root * dd * (1.0 + 1.5 * alpha * dd) + 1.5 * alpha * d * root * ddd)
 }
 
 impl HybridModel<DIM> for TwoMass {
@@ -516,14 +562,14 @@ impl HybridModel<DIM> for TwoMass {
                 (a1 - a2, a2)
             }
         };
-        let (_, damping) = self.stiffness_damping(mode.stop);
         dx[U] = w;
         dx[W] = dw;
         dx[X2] = v2;
         dx[V2] = dv2;
         dx[WORK] = fe * w;
-        dx[FRICTION_LOSS] = self.b12 * mode.body.sign() * w + self.b2 * mode.ground.sign() * v2;
-        dx[DAMPING_LOSS] = damping * w * w;
+        dx[FRICTION_LOSS] = self.laws[0].loss_coefficient(mode.body) * w
+            + self.laws[1].loss_coefficient(mode.ground) * v2;
+        dx[DAMPING_LOSS] = self.dissipation(u, w, mode.stop);
     }
 
     #[inline]
@@ -531,9 +577,10 @@ impl HybridModel<DIM> for TwoMass {
         const OFF: f64 = f64::INFINITY;
         let (fe, dfe) = self.excitation(t);
         let fs = self.spring_force(x[U], x[W], mode.stop);
-        let (stiff, damp) = self.stiffness_damping(mode.stop);
-        let dfs = stiff * x[W] + damp * dx[W];
+        let dfs = self.spring_rate(x[U], x[W], dx[W], mode.stop);
         let (t12, t2) = self.friction(fe, fs, mode);
+        // Holding limits: `s₋ − T ≥ 0` and `s₊ + T ≥ 0` (both the bound for plain Coulomb).
+        let [body_limit, ground_limit] = self.laws.map(|l| l.holding);
         out.len = 0;
         // Ground contact (guards 0, 1, 2).
         match mode.ground {
@@ -545,8 +592,8 @@ impl HybridModel<DIM> for TwoMass {
                     dfe - dfs
                 };
                 out.push(OFF, 0.0);
-                out.push(self.b2 - t2, -dt2);
-                out.push(self.b2 + t2, dt2);
+                out.push(ground_limit[1] - t2, -dt2);
+                out.push(ground_limit[0] + t2, dt2);
             }
             s => {
                 out.push(s.sign() * x[V2], s.sign() * dx[V2]);
@@ -560,8 +607,8 @@ impl HybridModel<DIM> for TwoMass {
                 // T12 = Fs − Fe + const, and Fs is frozen while w = 0.
                 let dt12 = -dfe;
                 out.push(OFF, 0.0);
-                out.push(self.b12 - t12, -dt12);
-                out.push(self.b12 + t12, dt12);
+                out.push(body_limit[1] - t12, -dt12);
+                out.push(body_limit[0] + t12, dt12);
             }
             s => {
                 out.push(s.sign() * x[W], s.sign() * dx[W]);
@@ -657,6 +704,13 @@ impl MobileRobot<DIM> for TwoMass {
             let under = (x[U] + self.gap2).min(0.0);
             elastic += 0.5 * p.c2 * under * under;
         }
+        if self.nonlinear_springs {
+            // ∫c3·u³ du = c3·u⁴/4; ∫kh·δ^{3/2} dδ = 2/5·kh·δ^{5/2}.
+            let under = (-self.gap2 - x[U]).max(0.0);
+            elastic += 0.25 * p.c3 * x[U].powi(4)
+                + 0.4 * p.kh1 * over * over * over.sqrt()
+                + 0.4 * p.kh2 * under * under * under.sqrt();
+        }
         Energy {
             kinetic: 0.5 * p.m * v1 * v1 + 0.5 * p.big_m * x[V2] * x[V2],
             elastic,
@@ -691,8 +745,8 @@ impl vibrobot_hybrid::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMas
         let (fe, _) = self.excitation(t);
         [fe - self.spring_force(q[0], v[0], self.stop_at(q[0])), 0.0]
     }
-    fn friction_bounds(&self) -> [f64; 2] {
-        [self.b12, self.b2]
+    fn friction_laws(&self) -> [Law; 2] {
+        self.laws
     }
     fn accumulate(
         &self,
@@ -704,10 +758,15 @@ impl vibrobot_hybrid::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMas
         x: &mut [f64; DIM],
     ) {
         let (fe, _) = self.excitation(t_m);
-        let (_, damping) = self.stiffness_damping(self.stop_at(q_m[0]));
         x[WORK] += h * fe * v_m[0];
         x[FRICTION_LOSS] -= h * friction_power;
-        x[DAMPING_LOSS] += h * damping * v_m[0] * v_m[0];
+        let stop = self.stop_at(q_m[0]);
+        x[DAMPING_LOSS] += if self.nonlinear_springs {
+            h * self.dissipation(q_m[0], v_m[0], stop)
+        } else {
+            let (_, damping) = self.stiffness_damping(stop);
+            h * damping * v_m[0] * v_m[0]
+        };
     }
     fn mode_from(&self, q: &[f64; 2], contacts: [Contact; 2]) -> Mode {
         Mode {
@@ -813,6 +872,18 @@ pub static TWO_SIDED: TwoMassRobot = TwoMassRobot {
     table: &table::TWO_SIDED_TABLE,
 };
 
+/// `nonlinear`: the two-mass robot with a cubic main spring, Hertz contacts at its stops,
+/// static and direction-dependent friction; one stop in front, and one behind where `c2`,
+/// `mu2` or `kh2` is set.
+pub static NONLINEAR: TwoMassRobot = TwoMassRobot {
+    name: "nonlinear",
+    summary: "the two-mass robot with a cubic main spring (c3), Hertz contacts with \
+              Hunt-Crossley damping at the stops (kh1, kh2, alpha), static friction (f1s, \
+              f2s) and direction-dependent friction (aniso1, aniso2); a rear stop where c2, \
+              mu2 or kh2 is set",
+    table: &table::NONLINEAR_TABLE,
+};
+
 impl Robot for TwoMassRobot {
     fn name(&self) -> &'static str {
         self.name
@@ -827,7 +898,9 @@ impl Robot for TwoMassRobot {
     }
 
     fn check(&self, p: &Params) -> Result<(), ParamError> {
-        Mechanics::from_params(p).check_resolution()
+        let m = Mechanics::from_params(p);
+        m.check_friction()?;
+        m.check_resolution()
     }
 
     fn total_weight(&self, p: &Params) -> f64 {

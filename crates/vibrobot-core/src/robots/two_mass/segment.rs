@@ -177,8 +177,9 @@ impl ClosedForm<DIM> for TwoMass {
     type Segment = Segment;
 
     fn closed_segment(&self, t0: f64, x0: &[f64; DIM], mode: Mode, seg: &mut Segment) -> bool {
-        // A drive that changes in time is a chirp: no closed form.
-        if self.ramp.is_some() {
+        // A drive that changes in time is a chirp, a nonlinear characteristic or a friction
+        // law beyond plain Coulomb has no closed form here.
+        if self.ramp.is_some() || !self.linear {
             return false;
         }
         let p = &self.p;

@@ -7,19 +7,29 @@
 //! Both tables list the keys in the order of the model notes' table, the rear stop's before
 //! `t_end`; the model reads them by position ([`Mechanics::from_params`]).
 
+use super::Stop;
 use crate::error::{Num, ParamError, Sig};
 use crate::params::{Domain, Group, ParamSpec};
 use crate::robot::Params;
+use vibrobot_hybrid::friction::Law;
 
-/// The least length of a run's fastest natural time scale, in steps of its clock: the time
-/// between two neighbouring doubles at `t_end`. Finer motion than `1/RESOLUTION` of a clock
-/// step cannot be followed — an engagement of a stop stiff enough to last a few clock steps
-/// turns to round-off (the energy balance fails by 1e-3 at a contact of ≈ 170 steps, and a
-/// contact shorter than a step stalls the run), so such parameters are refused.
-pub const RESOLUTION: f64 = 1e4;
+/// A contact's law from its kinetic and static bounds forwards and the backward ratio. The
+/// backward bounds are the forward ones times `ratio` (the same product, so `ratio = 1` gives
+/// the forward bits).
+fn law(kinetic: f64, holding: f64, ratio: f64) -> Law {
+    Law {
+        kinetic: [kinetic, kinetic * ratio],
+        holding: [holding, holding * ratio],
+    }
+}
+
+pub use crate::params::{clock_step, RESOLUTION};
 
 /// The paper's keys before `t_end`: bodies, springs and the front stop, drive, friction,
-/// initial state.
+/// initial state. Other robots take the keys they share from here (a key means the same in
+/// every robot), by position.
+pub const PAPER_KEYS: &[ParamSpec] = PAPER;
+
 const PAPER: &[ParamSpec] = &[
     ParamSpec {
         key: "m",
@@ -203,7 +213,79 @@ const REAR: &[ParamSpec] = &[
     },
 ];
 
-/// The simulated time.
+/// `nonlinear`'s keys beyond `two-sided`'s: the cubic main spring, the Hertz contacts at
+/// the stops, static and direction-dependent friction.
+const NONLINEAR: &[ParamSpec] = &[
+    ParamSpec {
+        key: "c3",
+        meaning: "cubic stiffness of the main spring (force c*u + c3*u^3)",
+        default: 1e4,
+        unit: "N/m^3",
+        domain: Domain::NonNegative,
+        group: Group::Springs,
+    },
+    ParamSpec {
+        key: "kh1",
+        meaning: "Hertz stiffness of the front stop (force kh1*d^1.5 at penetration d)",
+        default: 0.0,
+        unit: "N/m^1.5",
+        domain: Domain::NonNegative,
+        group: Group::Springs,
+    },
+    ParamSpec {
+        key: "kh2",
+        meaning: "Hertz stiffness of the rear stop",
+        default: 0.0,
+        unit: "N/m^1.5",
+        domain: Domain::NonNegative,
+        group: Group::Springs,
+    },
+    ParamSpec {
+        key: "alpha",
+        meaning: "Hunt-Crossley damping of the Hertz contacts (kh*d^1.5*(1 + 1.5*alpha*d'))",
+        default: 0.0,
+        unit: "s/m",
+        domain: Domain::NonNegative,
+        group: Group::Springs,
+    },
+    ParamSpec {
+        key: "f1s",
+        meaning: "static friction coefficient platform-ground (at least f1)",
+        default: 0.17,
+        unit: "-",
+        domain: Domain::NonNegative,
+        group: Group::Friction,
+    },
+    ParamSpec {
+        key: "f2s",
+        meaning: "static friction coefficient body-platform (at least f2)",
+        default: 0.17,
+        unit: "-",
+        domain: Domain::NonNegative,
+        group: Group::Friction,
+    },
+    ParamSpec {
+        key: "aniso1",
+        meaning: "backward-to-forward ratio of the platform-ground friction (static and kinetic)",
+        default: 1.0,
+        unit: "-",
+        domain: Domain::Positive,
+        group: Group::Friction,
+    },
+    ParamSpec {
+        key: "aniso2",
+        meaning: "backward-to-forward ratio of the body-platform friction (the body sliding \
+                  backwards on the platform)",
+        default: 1.0,
+        unit: "-",
+        domain: Domain::Positive,
+        group: Group::Friction,
+    },
+];
+
+/// The simulated time, the last key of every table.
+pub const T_END_KEY: ParamSpec = T_END;
+
 const T_END: ParamSpec = ParamSpec {
     key: "t_end",
     meaning: "simulated time",
@@ -217,21 +299,41 @@ const T_END: ParamSpec = ParamSpec {
 pub static PAPER_TABLE: [ParamSpec; 19] = table::<19>(PAPER, &[]);
 
 /// `two-sided`'s table: `paper`'s keys and the rear stop's.
-pub static TWO_SIDED_TABLE: [ParamSpec; 23] = table::<23>(PAPER, REAR);
+pub static TWO_SIDED_TABLE: [ParamSpec; 23] = table::<23>(PAPER, &[REAR]);
 
-/// `head`, then `rear`, then `t_end`.
-const fn table<const L: usize>(head: &[ParamSpec], rear: &[ParamSpec]) -> [ParamSpec; L] {
+/// `nonlinear`'s table: `two-sided`'s keys (its rear stop off: `c2 = 0`) and the
+/// nonlinear characteristics and friction laws.
+pub static NONLINEAR_TABLE: [ParamSpec; 31] = table::<31>(PAPER, &[REAR_OFF, NONLINEAR]);
+
+/// The rear stop's keys with no rear spring by default (`nonlinear` is one-sided unless
+/// `c2`, `mu2` or `kh2` is set).
+const REAR_OFF: &[ParamSpec] = &rear_off();
+
+const fn rear_off() -> [ParamSpec; 4] {
+    let mut out = [REAR[0], REAR[1], REAR[2], REAR[3]];
+    out[2].default = 0.0;
+    out
+}
+
+/// `head`, then each of `more`, then `t_end`.
+const fn table<const L: usize>(head: &[ParamSpec], more: &[&[ParamSpec]]) -> [ParamSpec; L] {
     let mut out = [T_END; L];
     let mut i = 0;
     while i < head.len() {
         out[i] = head[i];
         i += 1;
     }
-    let mut j = 0;
-    while j < rear.len() {
-        out[i + j] = rear[j];
-        j += 1;
+    let mut k = 0;
+    while k < more.len() {
+        let mut j = 0;
+        while j < more[k].len() {
+            out[i] = more[k][j];
+            i += 1;
+            j += 1;
+        }
+        k += 1;
     }
+    assert!(i + 1 == L, "the table's length");
     out
 }
 
@@ -283,6 +385,22 @@ pub struct Mechanics {
     pub c2: f64,
     /// Viscous damping of the rear restricting spring `mu2`, N·s/m.
     pub mu2: f64,
+    /// Cubic stiffness of the main spring `c3`, N/m³ (`nonlinear`; 0 elsewhere).
+    pub c3: f64,
+    /// Hertz stiffness of the front stop `kh1`, N/m^1.5.
+    pub kh1: f64,
+    /// Hertz stiffness of the rear stop `kh2`, N/m^1.5.
+    pub kh2: f64,
+    /// Hunt–Crossley damping factor of the Hertz contacts `alpha`, s/m.
+    pub alpha: f64,
+    /// Static friction coefficient platform–ground `f1s` (`f1` elsewhere), –.
+    pub f1s: f64,
+    /// Static friction coefficient body–platform `f2s` (`f2` elsewhere), –.
+    pub f2s: f64,
+    /// Backward-to-forward ratio of the platform–ground friction, –.
+    pub aniso1: f64,
+    /// Backward-to-forward ratio of the body–platform friction, –.
+    pub aniso2: f64,
     /// Simulated time, s.
     pub t_end: f64,
 }
@@ -295,15 +413,22 @@ impl Default for Mechanics {
 }
 
 impl Mechanics {
-    /// The values of a two-mass robot's parameters (`paper` or `two-sided`), by position in
-    /// their tables.
+    /// The values of a two-mass robot's parameters (`paper`, `two-sided` or `nonlinear`), by
+    /// position in their tables: each table extends the one before.
     pub fn from_params(p: &Params) -> Self {
         debug_assert!(Mechanics::is_two_mass(p), "a two-mass robot's parameters");
         let v = p.values();
-        let rear = if v.len() == TWO_SIDED_TABLE.len() {
+        let rear = if v.len() >= TWO_SIDED_TABLE.len() {
             [v[18], v[19], v[20], v[21]]
         } else {
             [0.04, 0.85, 0.0, 0.0]
+        };
+        // c3, kh1, kh2, alpha, f1s, f2s, aniso1, aniso2: linear springs and plain Coulomb
+        // friction where the table has none.
+        let more = if v.len() == NONLINEAR_TABLE.len() {
+            [v[22], v[23], v[24], v[25], v[26], v[27], v[28], v[29]]
+        } else {
+            [0.0, 0.0, 0.0, 0.0, v[11], v[12], 1.0, 1.0]
         };
         Mechanics {
             m: v[0],
@@ -328,6 +453,14 @@ impl Mechanics {
             ratio2: rear[1],
             c2: rear[2],
             mu2: rear[3],
+            c3: more[0],
+            kh1: more[1],
+            kh2: more[2],
+            alpha: more[3],
+            f1s: more[4],
+            f2s: more[5],
+            aniso1: more[6],
+            aniso2: more[7],
             t_end: p.t_end(),
         }
     }
@@ -335,12 +468,69 @@ impl Mechanics {
     /// Whether `p` are a two-mass robot's parameters (`paper`'s or `two-sided`'s table).
     pub fn is_two_mass(p: &Params) -> bool {
         let t = p.table();
-        std::ptr::eq(t, &PAPER_TABLE[..]) || std::ptr::eq(t, &TWO_SIDED_TABLE[..])
+        [&PAPER_TABLE[..], &TWO_SIDED_TABLE[..], &NONLINEAR_TABLE[..]]
+            .iter()
+            .any(|table| std::ptr::eq(t, *table))
     }
 
-    /// Whether there is a rear stop: a spring or a damper behind the body.
+    /// Whether there is a rear stop: a spring, a damper or a Hertz contact behind the body.
     pub fn has_rear_stop(&self) -> bool {
-        self.c2 != 0.0 || self.mu2 != 0.0
+        self.c2 != 0.0 || self.mu2 != 0.0 || self.kh2 != 0.0
+    }
+
+    /// Whether every characteristic is linear and the friction plain Coulomb: then every mode
+    /// has a closed form ([`super::segment`]).
+    pub fn is_linear(&self) -> bool {
+        self.c3 == 0.0
+            && self.kh1 == 0.0
+            && self.kh2 == 0.0
+            && self.f1s == self.f1
+            && self.f2s == self.f2
+            && self.aniso1 == 1.0
+            && self.aniso2 == 1.0
+    }
+
+    /// The friction law platform–ground: `f1·(M + m)·g` forwards, `aniso1` times that
+    /// backwards; static limits with `f1s` in place of `f1`.
+    pub fn ground_law(&self) -> Law {
+        // Products in the paper's order, (f1·(M + m))·g: the bits of the plain bound.
+        let total = self.big_m + self.m;
+        law(
+            self.f1 * total * self.g,
+            self.f1s * total * self.g,
+            self.aniso1,
+        )
+    }
+
+    /// The friction law body–platform: `f2·m·g` with the body sliding forwards on the
+    /// platform, `aniso2` times that backwards; static limits with `f2s`.
+    pub fn body_law(&self) -> Law {
+        law(
+            self.f2 * self.m * self.g,
+            self.f2s * self.m * self.g,
+            self.aniso2,
+        )
+    }
+
+    /// Static friction below kinetic is refused: `f1s ≥ f1`, `f2s ≥ f2`.
+    pub fn check_friction(&self) -> Result<(), ParamError> {
+        for (key, fs, kinetic, f) in [
+            ("f1s", self.f1s, "f1", self.f1),
+            ("f2s", self.f2s, "f2", self.f2),
+        ] {
+            if fs < f {
+                return Err(ParamError::Combination {
+                    key,
+                    value: fs,
+                    expected: format!(
+                        "at least {kinetic} = {}: the static friction coefficient is never \
+                         below the kinetic one (equal to it for plain Coulomb friction)",
+                        Num(f)
+                    ),
+                });
+            }
+        }
+        Ok(())
     }
 
     /// The stiffer stop's key and stiffness: `c1`, or `c2` where the rear one is stiffer.
@@ -359,17 +549,64 @@ impl Mechanics {
     }
 
     /// The fastest natural angular frequency of the relative motion, `√((c + c1)/μ)` with the
-    /// reduced mass μ and the stiffer stop (engaged, the platform sliding), rad/s.
+    /// reduced mass μ and the stiffer stop (engaged, the platform sliding), rad/s; with the
+    /// nonlinear characteristics, their tangent stiffness at the reference amplitudes of
+    /// [`Mechanics::tangent_stiffness`].
     pub fn fastest_natural_frequency(&self) -> f64 {
-        ((self.c + self.stiffer_stop().1) / self.reduced_mass()).sqrt()
+        (self.stiffest() / self.reduced_mass()).sqrt()
+    }
+
+    /// The largest [`Mechanics::tangent_stiffness`] of the stops' states, N/m.
+    fn stiffest(&self) -> f64 {
+        [Stop::Open, Stop::Front, Stop::Rear]
+            .map(|s| self.tangent_stiffness(s))
+            .into_iter()
+            .fold(0.0, f64::max)
+    }
+
+    /// The stiffness of the relative motion with `stop` holding the body, N/m: `c`, `c + c1`
+    /// or `c + c2` for linear springs. A cubic spring adds its tangent `3·c3·u*²` at the
+    /// amplitude `u* = max(gap, gap2, ∛(F*/c3))` where it alone would balance the force scale
+    /// `F* = F + c·Δ` (the drive and the main spring at the clearance); a Hertz contact adds
+    /// its tangent `3/2·kh·√δ*` at the penetration `δ* = (F*/kh)^{2/3}` where it balances
+    /// `F*`. These set the step bounds and the clock's check, never the motion.
+    pub fn tangent_stiffness(&self, stop: Stop) -> f64 {
+        let linear = match stop {
+            Stop::Open => self.c,
+            Stop::Front => self.c + self.c1,
+            Stop::Rear => self.c + self.c2,
+        };
+        if self.c3 == 0.0 && self.kh1 == 0.0 && self.kh2 == 0.0 {
+            return linear;
+        }
+        let scale = self.force + self.c * self.delta;
+        let cubic = if self.c3 > 0.0 {
+            let u = self.gap().max(self.gap2()).max((scale / self.c3).cbrt());
+            3.0 * self.c3 * u * u
+        } else {
+            0.0
+        };
+        let hertz = |kh: f64| {
+            if kh > 0.0 {
+                1.5 * kh * (scale / kh).powf(2.0 / 3.0).sqrt()
+            } else {
+                0.0
+            }
+        };
+        linear
+            + cubic
+            + match stop {
+                Stop::Open => 0.0,
+                Stop::Front => hertz(self.kh1),
+                Stop::Rear => hertz(self.kh2),
+            }
     }
 
     /// Whether the fastest natural time scale `1/Ω` ([`Mechanics::fastest_natural_frequency`])
     /// spans at least [`RESOLUTION`] steps of the clock at `t_end`. The error names the stiffer
     /// spring and the most it may be with these masses. Assumes valid fields.
     pub fn check_resolution(&self) -> Result<(), ParamError> {
-        // The next double after t_end (> 0) is one unit of its last place up.
-        let step = f64::from_bits(self.t_end.to_bits() + 1) - self.t_end;
+        let step = clock_step(self.t_end);
         let least = RESOLUTION * step;
         let omega = self.fastest_natural_frequency();
         if 1.0 / omega >= least {
@@ -377,7 +614,7 @@ impl Mechanics {
         }
         let mu = self.reduced_mass();
         let (stop, stop_c) = self.stiffer_stop();
-        let stiffness = self.c + stop_c;
+        let stiffness = self.stiffest();
         let (key, value, bound) = match self.furthest_towards_unresolved() {
             "t_end" => {
                 // The clock's step at t is 2^(e − 52) for t in [2^e, 2^(e+1)): the longest
