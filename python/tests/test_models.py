@@ -266,3 +266,21 @@ def test_a_varied_key_of_no_robot_is_named_with_the_chosen_robot():
 def test_a_failed_sweep_point_spells_options_as_python_does():
     table = vibrobot.sweep({"omega": [20.0]}, model="two-sided", t_end=3, steady_periods=10**6)
     assert "steady_periods" in table.status[0] and "steady-periods" not in table.status[0]
+
+
+@pytest.mark.parametrize("model", [name for name, _ in vibrobot.models()])
+def test_every_robot_simulates_as_the_cli_does(cli, tmp_path, model):
+    # `vibrobot simulate --model NAME --t-end 1 --json --out DIR` for every robot of the
+    # library: the same measurements to the last bit, the same trajectory columns and values,
+    # a finite result and a closed energy balance (the robots' defaults).
+    printed = cli("simulate", "--model", model, "--t-end", "1", "--json", "--out", tmp_path)
+    run = vibrobot.simulate(model=model, t_end=1)
+    summary = run.summary()
+    assert summary == json.loads(printed.stdout)
+    assert all(np.isfinite(v) for v in summary.values() if not isinstance(v, str))
+    assert abs(summary["energy_residual"]) < 1e-6
+    csv = pd.read_csv(tmp_path / "trajectory.csv", **EXACT)
+    assert list(csv.columns) == list(run.columns)
+    for name, _, _, kind in vibrobot.trajectory_columns(model):
+        if kind in ("time", "value"):
+            np.testing.assert_array_equal(getattr(run, name), csv[name].to_numpy(np.float64), err_msg=name)

@@ -1494,6 +1494,27 @@ fn models_lists_the_robots_and_params_their_keys() {
 }
 
 #[test]
+fn every_robot_listed_runs_its_defaults_with_a_finite_closed_result() {
+    // `vibrobot models --json` lists every robot; each one's defaults simulate to finite
+    // measurements whose energy balance closes (residual ≤ 1e-6 of the drive's work).
+    let v = json(&["models", "--json"]);
+    let robots = v.as_array().unwrap();
+    assert!(robots.len() >= 4, "{v}");
+    for robot in robots {
+        let name = robot["name"].as_str().unwrap();
+        let s = json(&["simulate", "--model", name, "--json"]);
+        for (field, value) in s.as_object().unwrap() {
+            if let Some(x) = value.as_f64() {
+                assert!(x.is_finite(), "{name}: {field} = {x}");
+            }
+        }
+        let residual = s["energy_residual"].as_f64().unwrap();
+        assert!(residual.abs() <= 1e-6, "{name}: residual {residual}");
+        assert!(s["drive_work"].as_f64().unwrap() > 0.0, "{name}");
+    }
+}
+
+#[test]
 fn a_key_or_a_model_that_does_not_exist_exits_2_naming_it() {
     for (args, needles) in [
         (

@@ -4,12 +4,15 @@
 //! * [`two_mass`] — the paper's two-mass robot (`paper`, the default), the same robot with
 //!   a rear stop (`two-sided`), and with nonlinear springs and contacts and static and
 //!   direction-dependent friction (`nonlinear`): one model, three parameter tables.
+//! * [`anisotropic`] — the paper's Fig. 1b: two bodies on a spring, moving by friction that
+//!   differs forwards and backwards.
 //!
 //! A new robot is a folder implementing [`crate::run::RobotModel`] for its hybrid model and
 //! [`Robot`] for its table, plus its `pub mod` line and its [`Entry`] in [`ROBOTS`], which
 //! pairs it with the pipeline of its model; every command reaches it by name. [`run`] is the one entry of every run: it
 //! checks the request ([`crate::run::checked`]) and hands it to the robot's pipeline.
 
+pub mod anisotropic;
 pub mod two_mass;
 
 use crate::error::{ParamError, SimError};
@@ -45,6 +48,10 @@ pub static ROBOTS: &[Entry] = &[
     Entry {
         robot: &two_mass::NONLINEAR,
         run: pipeline::<{ two_mass::DIM }, 2, two_mass::TwoMass>,
+    },
+    Entry {
+        robot: &anisotropic::ANISOTROPIC,
+        run: pipeline::<{ anisotropic::DIM }, 2, anisotropic::Anisotropic>,
     },
 ];
 
