@@ -332,7 +332,10 @@ fn a_sweep_point_equals_simulate_json_field_for_field() {
             .unwrap_or_else(|| panic!("{name}"));
         assert_eq!(cell.parse::<f64>().unwrap(), expected, "{name}");
     }
-    assert_eq!(header.len() - 3, 17);
+    assert_eq!(
+        header.len() - 3,
+        vibrobot_core::run::measure::MEASUREMENTS.len()
+    );
 }
 
 #[test]

@@ -285,9 +285,10 @@ mod tests {
             crate::simulate_with_stats(&Params::default(), &RunOptions::default()).unwrap();
         let r = run_report(&s, &stats, "event");
         let names: Vec<&str> = r.0.iter().map(|(n, _)| n.as_str()).collect();
-        assert_eq!(names.len(), 17 + 3);
+        // The 20 measurements of `MEASUREMENTS`, then the statistics.
+        assert_eq!(names.len(), 20 + 3);
         assert_eq!(names[..3], ["t_end", "x1_end", "v1_end"]);
-        assert_eq!(names[17..], ["method", "steps", "rejected_steps"]);
+        assert_eq!(names[20..], ["method", "steps", "rejected_steps"]);
         assert_eq!(r.get("impacts"), Some(&Field::Count(27)));
         assert_eq!(r.get("x2_end"), Some(&Field::Real(s.x2_end)));
     }

@@ -37,6 +37,17 @@ pub enum RunError {
         /// Mode the system was in.
         mode: String,
     },
+    /// The run entered a mode the model does not describe (a body lifting off the ground, an
+    /// armature striking its magnet): reported where it happens, never run through.
+    #[error("{what} at t = {t:.12} s in mode {mode}: the model does not describe what follows")]
+    Outside {
+        /// Time, s.
+        t: f64,
+        /// The mode the system was in before.
+        mode: String,
+        /// What happened.
+        what: &'static str,
+    },
     /// The state stopped being finite.
     #[error("state became non-finite at t = {t:.12} s in mode {mode}")]
     NonFinite {

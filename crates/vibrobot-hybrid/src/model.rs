@@ -10,7 +10,11 @@
 use std::fmt::Display;
 
 /// Most guards a mode may have.
-pub const MAX_GUARDS: usize = 8;
+pub const MAX_GUARDS: usize = 12;
+
+/// Most guards a closed-form segment may have: the lanes of [`GuardBounds`] that the certified
+/// root search runs over.
+pub const MAX_LANES: usize = 8;
 
 /// Guard values of one mode at one instant.
 #[derive(Clone, Copy, Debug)]
@@ -69,6 +73,14 @@ pub trait HybridModel<const N: usize> {
 
     /// Absolute error scale of each state component (added to the relative tolerance).
     fn abs_scale(&self) -> [f64; N];
+
+    /// `Some(what happened)` where `mode` lies outside what the model describes (a body lifting
+    /// off the ground, an armature striking its magnet): a run that enters it — by a guard, or
+    /// from its start — ends there with [`crate::error::RunError::Outside`]. `None` (every
+    /// mode inside) by default.
+    fn outside(&self, _mode: Self::Mode) -> Option<&'static str> {
+        None
+    }
 }
 
 /// Guard values with what guaranteed root isolation needs: rates, second derivatives, and a
@@ -79,29 +91,29 @@ pub trait HybridModel<const N: usize> {
 #[derive(Clone, Copy, Debug)]
 pub struct GuardBounds {
     /// Values `g(t)`; the mode is valid while all are ≥ 0.
-    pub g: [f64; MAX_GUARDS],
+    pub g: [f64; MAX_LANES],
     /// Rates `g'(t)`.
-    pub dg: [f64; MAX_GUARDS],
+    pub dg: [f64; MAX_LANES],
     /// Second derivatives `g''(t)`.
-    pub ddg: [f64; MAX_GUARDS],
+    pub ddg: [f64; MAX_LANES],
     /// `max |g''(t')|` over all `t' ≥ t` in the segment.
-    pub curvature: [f64; MAX_GUARDS],
+    pub curvature: [f64; MAX_LANES],
     /// `max |g'''(t')|` over all `t' ≥ t` in the segment.
-    pub third: [f64; MAX_GUARDS],
+    pub third: [f64; MAX_LANES],
     /// `g'''(t)` where the model provides it (0 otherwise): it sharpens the aim of the root
     /// search, never its guarantees.
-    pub d3g: [f64; MAX_GUARDS],
+    pub d3g: [f64; MAX_LANES],
 }
 
 impl Default for GuardBounds {
     fn default() -> Self {
         GuardBounds {
-            g: [f64::INFINITY; MAX_GUARDS],
-            dg: [0.0; MAX_GUARDS],
-            ddg: [0.0; MAX_GUARDS],
-            curvature: [0.0; MAX_GUARDS],
-            third: [0.0; MAX_GUARDS],
-            d3g: [0.0; MAX_GUARDS],
+            g: [f64::INFINITY; MAX_LANES],
+            dg: [0.0; MAX_LANES],
+            ddg: [0.0; MAX_LANES],
+            curvature: [0.0; MAX_LANES],
+            third: [0.0; MAX_LANES],
+            d3g: [0.0; MAX_LANES],
         }
     }
 }
@@ -132,16 +144,16 @@ impl GuardBounds {
 #[derive(Clone, Copy, Debug)]
 pub struct HighBounds {
     /// `max |g⁽⁷⁾|` per lane.
-    pub seventh: [f64; MAX_GUARDS],
+    pub seventh: [f64; MAX_LANES],
     /// `max |g⁽⁸⁾|` per lane.
-    pub eighth: [f64; MAX_GUARDS],
+    pub eighth: [f64; MAX_LANES],
 }
 
 impl Default for HighBounds {
     fn default() -> Self {
         HighBounds {
-            seventh: [f64::INFINITY; MAX_GUARDS],
-            eighth: [f64::INFINITY; MAX_GUARDS],
+            seventh: [f64::INFINITY; MAX_LANES],
+            eighth: [f64::INFINITY; MAX_LANES],
         }
     }
 }

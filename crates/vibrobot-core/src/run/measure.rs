@@ -7,19 +7,51 @@
 use vibrobot_hybrid::model::HybridModel;
 use vibrobot_hybrid::observe::{Event, Flow, Observer, Piece};
 
-/// Budget of the mechanical energy over a run, J.
+/// Budget of the energy over a run, J.
+///
+/// A prescribed force is its own source: its work is the energy put in. An electromagnetic
+/// drive is fed by its supply: the energy put in is electrical, part of it is lost in the
+/// coil's resistance, part stored in its magnetic field, and the rest is the drive's work on
+/// the bodies.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Energy {
     /// Kinetic energy.
     pub kinetic: f64,
-    /// Elastic energy of the springs.
+    /// Energy stored in the springs and, for a coil, its magnetic field.
     pub elastic: f64,
-    /// Work done by the drive since the start.
+    /// Work done by the drive on the bodies since the start.
     pub drive_work: f64,
+    /// Energy put in since the start: the drive's work for a prescribed force, the supply's
+    /// electrical energy for a coil.
+    pub input: f64,
     /// Energy dissipated by friction since the start.
     pub friction_loss: f64,
     /// Energy dissipated by viscous damping since the start.
     pub damping_loss: f64,
+    /// Energy dissipated in the coil's resistance since the start (0 without a coil).
+    pub copper_loss: f64,
+}
+
+impl Energy {
+    /// A budget whose drive is a prescribed force: the energy put in is the drive's work, and
+    /// there is no coil.
+    pub fn mechanical(
+        kinetic: f64,
+        elastic: f64,
+        drive_work: f64,
+        friction_loss: f64,
+        damping_loss: f64,
+    ) -> Energy {
+        Energy {
+            kinetic,
+            elastic,
+            drive_work,
+            input: drive_work,
+            friction_loss,
+            damping_loss,
+            copper_loss: 0.0,
+        }
+    }
 }
 
 /// What the measurements need to know of a mobile robot model.
@@ -77,14 +109,22 @@ pub struct Summary {
     pub friction_loss: f64,
     /// Energy lost to viscous damping, J.
     pub damping_loss: f64,
-    /// Energy balance `(W − D_friction − D_damping − ΔE) / |W|`, –.
+    /// Energy balance `(E_in − D_friction − D_damping − D_copper − ΔE) / |E_in|`, –.
     pub energy_residual: f64,
+    /// Energy put in `E_in`: the drive's work for a prescribed force, the supply's electrical
+    /// energy for a coil, J.
+    pub input_energy: f64,
+    /// Energy lost in a coil's resistance, J (0 without a coil).
+    pub copper_loss: f64,
+    /// The drive's share of the energy put in, `drive_work / input_energy` (1 for a prescribed
+    /// force that does positive work, 0 where no energy was put in), –.
+    pub drive_efficiency: f64,
 }
 
 impl Summary {
     /// Every measurement as `(name, value)`, in the order of [`MEASUREMENTS`]: the columns of
     /// sweep tables and the fields of JSON output.
-    pub fn fields(&self) -> [(&'static str, Value); 17] {
+    pub fn fields(&self) -> [(&'static str, Value); 20] {
         use Value::{Count, Real};
         [
             ("t_end", Real(self.t_end)),
@@ -104,6 +144,9 @@ impl Summary {
             ("friction_loss", Real(self.friction_loss)),
             ("damping_loss", Real(self.damping_loss)),
             ("energy_residual", Real(self.energy_residual)),
+            ("input_energy", Real(self.input_energy)),
+            ("copper_loss", Real(self.copper_loss)),
+            ("drive_efficiency", Real(self.drive_efficiency)),
         ]
     }
 }
@@ -130,7 +173,7 @@ const fn m(name: &'static str, meaning: &'static str, unit: &'static str) -> Mea
 
 /// Every measurement, in the order of [`Summary::fields`]: the one table of their names and
 /// units that every front end reads.
-pub static MEASUREMENTS: [MeasurementSpec; 17] = [
+pub static MEASUREMENTS: [MeasurementSpec; 20] = [
     m("t_end", "simulated time", "s"),
     m("x1_end", "final body position", "m"),
     m("v1_end", "final body velocity", "m/s"),
@@ -152,6 +195,17 @@ pub static MEASUREMENTS: [MeasurementSpec; 17] = [
     m("friction_loss", "friction loss", "J"),
     m("damping_loss", "damping loss", "J"),
     m("energy_residual", "energy balance residual", "-"),
+    m(
+        "input_energy",
+        "energy put in (drive work, or a coil's electrical energy)",
+        "J",
+    ),
+    m("copper_loss", "loss in a coil's resistance", "J"),
+    m(
+        "drive_efficiency",
+        "drive work per energy put in (electrical to mechanical)",
+        "-",
+    ),
 ];
 
 /// The measurement called `name`.
@@ -333,12 +387,13 @@ impl<const N: usize, M: MobileRobot<N>> Observer<N, M::Mode> for Measure<'_, N, 
             }
             _ => mean_speed,
         };
-        let balance = e.drive_work
+        let balance = e.input
             - e.friction_loss
             - e.damping_loss
+            - e.copper_loss
             - (e.kinetic + e.elastic - self.energy_start);
         let reference = e
-            .drive_work
+            .input
             .abs()
             .max(self.energy_start.abs())
             .max(f64::MIN_POSITIVE);
@@ -364,6 +419,13 @@ impl<const N: usize, M: MobileRobot<N>> Observer<N, M::Mode> for Measure<'_, N, 
             friction_loss: e.friction_loss,
             damping_loss: e.damping_loss,
             energy_residual: balance / reference,
+            input_energy: e.input,
+            copper_loss: e.copper_loss,
+            drive_efficiency: if e.input > 0.0 {
+                e.drive_work / e.input
+            } else {
+                0.0
+            },
         });
     }
 }

@@ -880,13 +880,13 @@ impl fmt::Display for Range {
 pub const DERIVED: [(&str, &str); 3] = [
     (
         "efficiency",
-        "distance travelled forwards per unit of drive work, (x2_end - x2_0)/drive_work, m/J",
+        "distance travelled forwards per unit of energy put in, (x2_end - x2_0)/input_energy, m/J",
     ),
     (
         "cost_of_transport",
-        "drive work per weight and distance, drive_work/((m + M)*g*(x2_end - x2_0)), - (+inf without forward motion)",
+        "energy put in per weight and distance, input_energy/((m + M)*g*(x2_end - x2_0)), - (+inf without forward motion)",
     ),
-    ("mean_power", "mean drive power, drive_work/t_end, W"),
+    ("mean_power", "mean power put in, input_energy/t_end, W"),
 ];
 
 /// Something a run has a value for: a parameter, a measurement or a derived figure.
@@ -896,12 +896,13 @@ pub enum Quantity {
     Measurement(&'static str),
     /// A parameter, by key.
     Parameter(&'static str),
-    /// `(x2_end − x2_0) / drive_work`, m/J; NaN while the drive has done no positive work.
+    /// `(x2_end − x2_0) / input_energy`, m/J (the energy put in: the drive's work for a
+    /// prescribed force, the wall-plug energy of a coil); NaN while no energy was put in.
     Efficiency,
-    /// `drive_work / ((m + M)·g·(x2_end − x2_0))`, dimensionless; `+∞` without forward motion
-    /// or positive work.
+    /// `input_energy / (weight·(x2_end − x2_0))`, dimensionless; `+∞` without forward motion
+    /// or energy put in.
     CostOfTransport,
-    /// `drive_work / t_end`, W.
+    /// `input_energy / t_end`, W.
     MeanPower,
 }
 
@@ -965,9 +966,9 @@ impl Quantity {
     /// Where its [`Quantity::value`] is not a finite number, and why.
     pub fn undefined_where(&self) -> &'static str {
         match self {
-            Quantity::Efficiency => "it is undefined where the drive does no work (drive_work = 0)",
+            Quantity::Efficiency => "it is undefined where no energy is put in (input_energy = 0)",
             Quantity::CostOfTransport => {
-                "it is infinite where the robot does not move forwards or the drive does no work"
+                "it is infinite where the robot does not move forwards or no energy is put in"
             }
             _ => "it is not a finite number there",
         }
@@ -984,20 +985,20 @@ impl Quantity {
                 .map_or(f64::NAN, |(_, v)| Value::as_f64(v)),
             Quantity::Parameter(key) => p.get(key).unwrap_or(f64::NAN),
             Quantity::Efficiency => {
-                if s.drive_work > 0.0 {
-                    distance / s.drive_work
+                if s.input_energy > 0.0 {
+                    distance / s.input_energy
                 } else {
                     f64::NAN
                 }
             }
             Quantity::CostOfTransport => {
-                if s.drive_work > 0.0 && distance > 0.0 {
-                    s.drive_work / (p.robot().total_weight(p) * distance)
+                if s.input_energy > 0.0 && distance > 0.0 {
+                    s.input_energy / (p.robot().total_weight(p) * distance)
                 } else {
                     f64::INFINITY
                 }
             }
-            Quantity::MeanPower => s.drive_work / s.t_end,
+            Quantity::MeanPower => s.input_energy / s.t_end,
         }
     }
 }
@@ -1689,10 +1690,13 @@ mod tests {
     #[test]
     fn derived_quantities_follow_their_definitions() {
         let p = Params::default();
+        // The energy put in (10 J), not the drive's work (8 J: a coil's supply also feeds its
+        // losses), is what efficiency, cost of transport and power count.
         let s = Summary {
             t_end: 2.0,
             x2_end: 0.5,
-            drive_work: 10.0,
+            drive_work: 8.0,
+            input_energy: 10.0,
             ..Summary::default()
         };
         assert_eq!(Quantity::Efficiency.value(&p, &s), 0.05);

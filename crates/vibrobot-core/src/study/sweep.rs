@@ -817,8 +817,8 @@ mod tests {
         let names = g.column_names();
         assert_eq!(names[..3], ["omega", "grid_t_end", "t_end"]);
         assert_eq!(names.last().unwrap(), "status");
-        // 2 grid columns + 17 measurements of Summary::fields + status.
-        assert_eq!(names.len(), 2 + 17 + 1);
+        // 2 grid columns + 20 measurements of Summary::fields + status.
+        assert_eq!(names.len(), 2 + 20 + 1);
     }
 
     #[test]

@@ -53,7 +53,7 @@
 //! event is placed just past the root.
 
 use crate::event::Crossing;
-use crate::model::{ClosedSegment, GuardBounds, HighBounds, MAX_GUARDS};
+use crate::model::{ClosedSegment, GuardBounds, HighBounds, MAX_LANES};
 
 /// Lengthening of a Newton step taken far from a root, so that it lands past a convex root
 /// instead of creeping.
@@ -408,7 +408,7 @@ pub fn first_certified_crossing<const N: usize, S: ClosedSegment<N>>(
         3 => lanes::<3, N, S>(seg, t0, t_end, start, work, evals),
         4 => lanes::<4, N, S>(seg, t0, t_end, start, work, evals),
         5 => lanes::<5, N, S>(seg, t0, t_end, start, work, evals),
-        _ => lanes::<MAX_GUARDS, N, S>(seg, t0, t_end, start, work, evals),
+        _ => lanes::<MAX_LANES, N, S>(seg, t0, t_end, start, work, evals),
     };
     lane.map(|c| Crossing {
         t: c.t,

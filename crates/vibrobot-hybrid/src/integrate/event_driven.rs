@@ -440,6 +440,13 @@ impl EventDriven {
         let mut t = t0;
         let mut x = x0;
         let mut mode = model.initial_mode(t, &mut x);
+        if let Some(what) = model.outside(mode) {
+            return Err(RunError::Outside {
+                t,
+                mode: mode.to_string(),
+                what,
+            });
+        }
         let zeno_n = self.zeno_events.clamp(2, 64);
         let mut recent = [f64::NEG_INFINITY; 64];
         let mut stopped = observer.start(t, &x, mode) == Flow::Stop;
@@ -450,6 +457,13 @@ impl EventDriven {
                 SegmentEnd::Crossing(c) => {
                     let from = mode;
                     mode = model.transition(t, &mut x, mode, c.guard);
+                    if let Some(what) = model.outside(mode) {
+                        return Err(RunError::Outside {
+                            t,
+                            mode: from.to_string(),
+                            what,
+                        });
+                    }
                     stats.events += 1;
                     stats.segments += 1;
                     let k = stats.events as usize;

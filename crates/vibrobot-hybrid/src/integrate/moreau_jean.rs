@@ -49,8 +49,9 @@ pub trait MoreauJeanModel<const N: usize, const D: usize>: HybridModel<N> {
         friction_power: f64,
         x: &mut [f64; N],
     );
-    /// The discrete mode of a state with the given contact states.
-    fn mode_from(&self, q: &[f64; D], contacts: [Contact; D]) -> Self::Mode;
+    /// The discrete mode at time `t` of a state with the given contact states (a mode outside
+    /// the model, [`HybridModel::outside`], ends the run).
+    fn mode_from(&self, t: f64, q: &[f64; D], contacts: [Contact; D]) -> Self::Mode;
 }
 
 /// Settings of Moreau–Jean time-stepping.
@@ -137,7 +138,14 @@ impl MoreauJean {
                     mode: mode.to_string(),
                 });
             }
-            let new_mode = model.mode_from(&q_new, sol.state);
+            let new_mode = model.mode_from(t_next, &q_new, sol.state);
+            if let Some(what) = model.outside(new_mode) {
+                return Err(RunError::Outside {
+                    t: t_next,
+                    mode: mode.to_string(),
+                    what,
+                });
+            }
             stats.steps += 1;
             let (x_old, h_step) = (&x, t_next - t);
             let t_old = t;

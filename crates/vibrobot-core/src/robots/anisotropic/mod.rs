@@ -442,7 +442,7 @@ impl MoreauJeanModel<DIM, 2> for Anisotropic {
         x[FRICTION_LOSS] -= h * friction_power;
         x[DAMPING_LOSS] += h * self.p.mu * ds * ds;
     }
-    fn mode_from(&self, _q: &[f64; 2], contacts: [Contact; 2]) -> Mode {
+    fn mode_from(&self, _t: f64, _q: &[f64; 2], contacts: [Contact; 2]) -> Mode {
         Mode {
             front: contacts[0],
             rear: contacts[1],
@@ -486,13 +486,13 @@ impl MobileRobot<DIM> for Anisotropic {
     fn energy(&self, _t: f64, x: &[f64; DIM]) -> Energy {
         let p = &self.p;
         let s = x[X1] - x[X2];
-        Energy {
-            kinetic: 0.5 * p.m1 * x[V1] * x[V1] + 0.5 * p.m2 * x[V2] * x[V2],
-            elastic: 0.5 * p.c * s * s,
-            drive_work: x[WORK],
-            friction_loss: x[FRICTION_LOSS],
-            damping_loss: x[DAMPING_LOSS],
-        }
+        Energy::mechanical(
+            0.5 * p.m1 * x[V1] * x[V1] + 0.5 * p.m2 * x[V2] * x[V2],
+            0.5 * p.c * s * s,
+            x[WORK],
+            x[FRICTION_LOSS],
+            x[DAMPING_LOSS],
+        )
     }
     fn period(&self) -> f64 {
         std::f64::consts::TAU / self.p.omega

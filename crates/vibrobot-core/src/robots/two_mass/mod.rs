@@ -465,7 +465,12 @@ impl TwoMass {
     /// Drive, spring and both friction forces in `mode` (holding forces where stuck).
     #[inline]
     pub fn forces(&self, t: f64, x: &[f64; DIM], mode: Mode) -> Forces {
-        let (fe, _) = self.excitation(t);
+        self.forces_driven(self.excitation(t).0, x, mode)
+    }
+
+    /// [`TwoMass::forces`] with the drive force `fe` on the body.
+    #[inline]
+    pub fn forces_driven(&self, fe: f64, x: &[f64; DIM], mode: Mode) -> Forces {
         let fs = self.spring_force(x[U], x[W], mode.stop);
         let (t12, t2) = self.friction(fe, fs, mode);
         Forces {
@@ -489,10 +494,18 @@ impl TwoMass {
     }
 
     /// Decide the contacts that are at rest (exactly zero relative velocity) together, given
-    /// the spring state; sliding contacts keep the sign of their velocity. `must_break[k]`
+    /// the spring state and the drive force on the body from `drive` (asked for only where a
+    /// contact is at rest); sliding contacts keep the sign of their velocity. `must_break[k]`
     /// forces contact k (0 body, 1 ground) out of sticking because its holding force has just
     /// reached the bound; the other contact is then re-decided against the new sliding force.
-    fn settle(&self, t: f64, x: &[f64; DIM], stop: Stop, must_break: [bool; 2]) -> Mode {
+    #[inline]
+    fn settle_driven(
+        &self,
+        drive: impl FnOnce() -> f64,
+        x: &[f64; DIM],
+        stop: Stop,
+        must_break: [bool; 2],
+    ) -> Mode {
         let vel = [x[W], x[V2]];
         if vel[0] != 0.0 && vel[1] != 0.0 {
             let state = [Contact::slip(vel[0]), Contact::slip(vel[1])];
@@ -504,7 +517,7 @@ impl TwoMass {
                 stop,
             };
         }
-        let (fe, _) = self.excitation(t);
+        let fe = drive();
         let fs = self.spring_force(x[U], x[W], stop);
         let (im, ibm) = (self.inv_m, self.inv_big_m);
         // y = (ẇ, ẍ2) = W·(T12, T2) + y_free.
@@ -543,12 +556,13 @@ fn hunt_crossley_rate(kh: f64, alpha: f64, d: f64, dd: f64, ddd: f64) -> f64 {
     kh * (1.5 * root * dd * (1.0 + 1.5 * alpha * dd) + 1.5 * alpha * d * root * ddd)
 }
 
-impl HybridModel<DIM> for TwoMass {
-    type Mode = Mode;
-
+/// The equations with the drive force given: what [`HybridModel`] for [`TwoMass`] runs with
+/// its `F·sin(ωt + ξ)` (or a leg's drive), and a drive of another kind (a coil's force) with
+/// its own.
+impl TwoMass {
+    /// The vector field of `mode` with the drive force `fe` on the body.
     #[inline]
-    fn rhs(&self, t: f64, x: &[f64; DIM], mode: Mode, dx: &mut [f64; DIM]) {
-        let (fe, _) = self.excitation(t);
+    pub fn rhs_driven(&self, fe: f64, x: &[f64; DIM], mode: Mode, dx: &mut [f64; DIM]) {
         let (u, w, v2) = (x[U], x[W], x[V2]);
         let fs = self.spring_force(u, w, mode.stop);
         let (t12, t2) = self.friction(fe, fs, mode);
@@ -572,10 +586,17 @@ impl HybridModel<DIM> for TwoMass {
         dx[DAMPING_LOSS] = self.dissipation(u, w, mode.stop);
     }
 
+    /// The guards of `mode` with the drive force `fe` and its rate `dfe`.
     #[inline]
-    fn guards(&self, t: f64, x: &[f64; DIM], dx: &[f64; DIM], mode: Mode, out: &mut Guards) {
+    pub fn guards_driven(
+        &self,
+        (fe, dfe): (f64, f64),
+        x: &[f64; DIM],
+        dx: &[f64; DIM],
+        mode: Mode,
+        out: &mut Guards,
+    ) {
         const OFF: f64 = f64::INFINITY;
-        let (fe, dfe) = self.excitation(t);
         let fs = self.spring_force(x[U], x[W], mode.stop);
         let dfs = self.spring_rate(x[U], x[W], dx[W], mode.stop);
         let (t12, t2) = self.friction(fe, fs, mode);
@@ -631,11 +652,21 @@ impl HybridModel<DIM> for TwoMass {
         }
     }
 
-    fn initial_mode(&self, t: f64, x: &mut [f64; DIM]) -> Mode {
-        self.settle(t, x, self.stop_at(x[U]), [false, false])
+    /// The mode consistent with `x` at the start of a run, the drive force from `drive`.
+    #[inline]
+    pub fn initial_mode_driven(&self, drive: impl FnOnce() -> f64, x: &mut [f64; DIM]) -> Mode {
+        self.settle_driven(drive, x, self.stop_at(x[U]), [false, false])
     }
 
-    fn transition(&self, t: f64, x: &mut [f64; DIM], mode: Mode, guard: usize) -> Mode {
+    /// The transition at guard `guard` of `mode`, the drive force from `drive`.
+    #[inline]
+    pub fn transition_driven(
+        &self,
+        drive: impl FnOnce() -> f64,
+        x: &mut [f64; DIM],
+        mode: Mode,
+        guard: usize,
+    ) -> Mode {
         let mut stop = mode.stop;
         let mut must_break = [false, false];
         match guard {
@@ -657,7 +688,29 @@ impl HybridModel<DIM> for TwoMass {
         if mode.ground == Contact::Stick {
             x[V2] = 0.0;
         }
-        self.settle(t, x, stop, must_break)
+        self.settle_driven(drive, x, stop, must_break)
+    }
+}
+
+impl HybridModel<DIM> for TwoMass {
+    type Mode = Mode;
+
+    #[inline]
+    fn rhs(&self, t: f64, x: &[f64; DIM], mode: Mode, dx: &mut [f64; DIM]) {
+        self.rhs_driven(self.excitation(t).0, x, mode, dx)
+    }
+
+    #[inline]
+    fn guards(&self, t: f64, x: &[f64; DIM], dx: &[f64; DIM], mode: Mode, out: &mut Guards) {
+        self.guards_driven(self.excitation(t), x, dx, mode, out)
+    }
+
+    fn initial_mode(&self, t: f64, x: &mut [f64; DIM]) -> Mode {
+        self.initial_mode_driven(|| self.excitation(t).0, x)
+    }
+
+    fn transition(&self, t: f64, x: &mut [f64; DIM], mode: Mode, guard: usize) -> Mode {
+        self.transition_driven(|| self.excitation(t).0, x, mode, guard)
     }
 
     fn max_step(&self, mode: Mode) -> f64 {
@@ -711,13 +764,13 @@ impl MobileRobot<DIM> for TwoMass {
                 + 0.4 * p.kh1 * over * over * over.sqrt()
                 + 0.4 * p.kh2 * under * under * under.sqrt();
         }
-        Energy {
-            kinetic: 0.5 * p.m * v1 * v1 + 0.5 * p.big_m * x[V2] * x[V2],
+        Energy::mechanical(
+            0.5 * p.m * v1 * v1 + 0.5 * p.big_m * x[V2] * x[V2],
             elastic,
-            drive_work: x[WORK],
-            friction_loss: x[FRICTION_LOSS],
-            damping_loss: x[DAMPING_LOSS],
-        }
+            x[WORK],
+            x[FRICTION_LOSS],
+            x[DAMPING_LOSS],
+        )
     }
     fn period(&self) -> f64 {
         self.p.period()
@@ -768,7 +821,7 @@ impl vibrobot_hybrid::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMas
             h * damping * v_m[0] * v_m[0]
         };
     }
-    fn mode_from(&self, q: &[f64; 2], contacts: [Contact; 2]) -> Mode {
+    fn mode_from(&self, _t: f64, q: &[f64; 2], contacts: [Contact; 2]) -> Mode {
         Mode {
             body: contacts[0],
             ground: contacts[1],
