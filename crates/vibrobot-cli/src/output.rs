@@ -105,9 +105,19 @@ pub fn human(summary: &Summary) -> String {
         "platform stuck      = {:.2} % of the time",
         100.0 * s.stick_fraction
     );
+    if s.copper_loss > 0.0 || s.input_energy != s.drive_work {
+        // A coil: the supply's energy, its copper loss, and the drive's share.
+        let _ = writeln!(
+            out,
+            "supply: energy in {:.4} J, copper loss {:.4} J, drive efficiency {:.2} %",
+            s.input_energy,
+            s.copper_loss,
+            100.0 * s.drive_efficiency
+        );
+    }
     let _ = writeln!(
         out,
-        "energy: drive work {:.4} J, friction loss {:.4} J, damping loss {:.4} J, residual {:.2e} of the work",
+        "energy: drive work {:.4} J, friction loss {:.4} J, damping loss {:.4} J, residual {:.2e} of the energy put in",
         s.drive_work, s.friction_loss, s.damping_loss, s.energy_residual
     );
     out

@@ -51,6 +51,14 @@ pub enum Domain {
     NonNegative,
     /// In the half-open interval (0, 1].
     UnitInterval,
+    /// One of the whole numbers `0..count`, each naming a choice (a waveform), described
+    /// for messages and listings by `names` ("one of 0 (sine), 1 (…)").
+    Choice {
+        /// How many choices.
+        count: u8,
+        /// The choices by number.
+        names: &'static str,
+    },
 }
 
 impl Domain {
@@ -62,6 +70,9 @@ impl Domain {
                 Domain::Positive => v > 0.0,
                 Domain::NonNegative => v >= 0.0,
                 Domain::UnitInterval => v > 0.0 && v <= 1.0,
+                Domain::Choice { count, .. } => {
+                    v >= 0.0 && v.fract() == 0.0 && v < f64::from(count)
+                }
             }
     }
 
@@ -72,6 +83,7 @@ impl Domain {
             Domain::Positive => "a finite number > 0",
             Domain::NonNegative => "a finite number >= 0",
             Domain::UnitInterval => "a number in (0, 1]",
+            Domain::Choice { names, .. } => names,
         }
     }
 }

@@ -130,3 +130,127 @@ fn a_spring_too_stiff_for_the_clock_is_refused_naming_c() {
     assert!(e.contains("`c`") && e.contains("at most"), "{e}");
     assert!(robots::by_name("anisotropic").is_ok());
 }
+
+fn electromagnetic(pairs: &[(&str, f64)]) -> Params {
+    Params::of("electromagnetic")
+        .unwrap()
+        .with_values(pairs)
+        .unwrap()
+}
+
+/// A run of `p` recorded every `spacing` seconds.
+fn recorded(p: &Params, o: &RunOptions, spacing: f64) -> vibrobot_core::run::RunOutput {
+    let request = vibrobot_core::run::RunRequest {
+        record: Some(spacing),
+        ..vibrobot_core::run::RunRequest::new(*p, *o)
+    };
+    vibrobot_core::run(&request, None).unwrap()
+}
+
+#[test]
+fn a_stiff_current_source_gives_the_prescribed_pull() {
+    // R = 1e4 ohm and F = R·2 A: the coil's time constant L/R ≤ 0.55 H / 1e4 ohm = 5.5e-5 s is
+    // 1.6e-3 of a radian at ω = 30 rad/s, and the back-EMF G·w·i is below 1e-3 of R·i, so the
+    // current follows U/R = 2·max(0, sin θ) A and the pull is ½·(U/R)²·G(s), G = L0·a/(a + s)²,
+    // to 1e-2 of its peak (measured 3.8e-4).
+    let p = electromagnetic(&[("R", 1e4), ("F", 2e4), ("t_end", 0.5)]);
+    let out = recorded(&p, &RunOptions::default(), 1e-4);
+    let tr = out.trajectory.unwrap();
+    let (u, fe, s) = (
+        tr.column("u").unwrap(),
+        tr.column("drive_force").unwrap(),
+        tr.column("gap").unwrap(),
+    );
+    let (t, voltage) = (tr.column("t").unwrap(), tr.column("voltage").unwrap());
+    let (l0, a) = (0.5, 0.005);
+    let mut worst: f64 = 0.0;
+    let mut peak: f64 = 0.0;
+    for k in 0..tr.len() {
+        let g = l0 * a / ((a + s[k]) * (a + s[k]));
+        let prescribed = 0.5 * (voltage[k] / 1e4).powi(2) * g;
+        worst = worst.max((fe[k] - prescribed).abs());
+        peak = peak.max(prescribed);
+        assert!((s[k] - (0.045 - u[k])).abs() < 1e-15);
+        let theta = 30.0 * t[k];
+        assert!((voltage[k] - 2e4 * theta.sin().max(0.0)).abs() < 1e-9 * 2e4);
+    }
+    eprintln!("pull: worst {worst} N of a peak {peak} N");
+    assert!(peak > 1.0 && worst < 1e-2 * peak, "{worst} of {peak}");
+}
+
+#[test]
+fn the_coils_energy_closes_the_balance_for_every_waveform() {
+    // E_in = D_copper + Δ(½·L·i²) + drive work, and the drive work feeds the mechanics: the
+    // whole balance over the energy put in is ≤ 1e-6 (measured ≤ 1e-9) for the event-driven
+    // runs; the copper loss is below the energy put in and the efficiency in (0, 1).
+    for wave in [0.0, 1.0, 2.0] {
+        let s = simulate(
+            &electromagnetic(&[("wave", wave), ("t_end", 2.0)]),
+            &RunOptions::default(),
+        )
+        .unwrap();
+        assert!(
+            s.energy_residual.abs() < 1e-6,
+            "wave {wave}: {}",
+            s.energy_residual
+        );
+        assert!(
+            s.copper_loss > 0.0 && s.copper_loss < s.input_energy,
+            "wave {wave}"
+        );
+        assert!(
+            s.drive_efficiency > 0.0 && s.drive_efficiency < 1.0,
+            "wave {wave}"
+        );
+        assert!(s.drive_work > 0.0 && s.impacts > 0, "wave {wave}: {s:?}");
+    }
+    // Without a coil (a prescribed force) the energy put in is the drive's work.
+    let paper = simulate(&Params::default(), &RunOptions::default()).unwrap();
+    assert_eq!(
+        (
+            paper.input_energy,
+            paper.copper_loss,
+            paper.drive_efficiency
+        ),
+        (paper.drive_work, 0.0, 1.0)
+    );
+}
+
+#[test]
+fn electromagnetic_event_driven_and_time_stepping_converge() {
+    // Reference: adaptive at rtol 1e-12 (the event method is numeric here too). Time-stepping
+    // advances the current by a midpoint step inside Moreau–Jean's: first order at contact
+    // changes, below 1e-5 m at dt = 1e-6 s over 1 s.
+    for wave in [1.0, 2.0] {
+        let p = electromagnetic(&[("wave", wave), ("t_end", 1.0)]);
+        let reference = simulate(&p, &adaptive(1e-12)).unwrap().x2_end;
+        let errs: Vec<f64> = [1e-4, 1e-5, 1e-6]
+            .iter()
+            .map(|&dt| (simulate(&p, &timestep(dt)).unwrap().x2_end - reference).abs())
+            .collect();
+        eprintln!("electromagnetic wave {wave}: x2 = {reference}, timestep errors {errs:?}");
+        assert!(errs[2] < 1e-5 && errs[2] < errs[0], "wave {wave}: {errs:?}");
+        let loose = simulate(&p, &adaptive(1e-9)).unwrap().x2_end;
+        assert!((loose - reference).abs() < 1e-6, "wave {wave}");
+    }
+}
+
+#[test]
+fn an_armature_that_strikes_its_magnet_ends_the_run_with_t_and_mode() {
+    // At 60 V the pull, growing as 1/(a + s)² while the gap closes, beats the front stop:
+    // the air gap s0 − u closes at t = 0.068358 s. Both methods report it, with the time and
+    // the mode, as an error (never a run through the magnet); time-stepping to within dt.
+    let p = electromagnetic(&[("F", 60.0)]);
+    let strike =
+        |o: &RunOptions| match simulate(&p, o) {
+            Err(vibrobot_core::SimError::Run(
+                vibrobot_core::hybrid::error::RunError::Outside { t, mode, what },
+            )) => (t, mode, what),
+            other => panic!("{other:?}"),
+        };
+    let (t, mode, what) = strike(&RunOptions::default());
+    assert!((t - 0.068358).abs() < 1e-5, "{t}");
+    assert!(what.contains("armature struck the magnet") && mode.contains("stop engaged"));
+    let (t_step, _, _) = strike(&timestep(1e-5));
+    assert!((t_step - t).abs() < 2e-5, "{t_step} vs {t}");
+}

@@ -6,6 +6,8 @@
 //!   direction-dependent friction (`nonlinear`): one model, three parameter tables.
 //! * [`anisotropic`] — the paper's Fig. 1b: two bodies on a spring, moving by friction that
 //!   differs forwards and backwards.
+//! * [`electromagnetic`] — the paper's robot driven by an electromagnet whose coil current is
+//!   a state, fed by a voltage supply.
 //!
 //! A new robot is a folder implementing [`crate::run::RobotModel`] for its hybrid model and
 //! [`Robot`] for its table, plus its `pub mod` line and its [`Entry`] in [`ROBOTS`], which
@@ -13,6 +15,7 @@
 //! checks the request ([`crate::run::checked`]) and hands it to the robot's pipeline.
 
 pub mod anisotropic;
+pub mod electromagnetic;
 pub mod two_mass;
 
 use crate::error::{ParamError, SimError};
@@ -52,6 +55,10 @@ pub static ROBOTS: &[Entry] = &[
     Entry {
         robot: &anisotropic::ANISOTROPIC,
         run: pipeline::<{ anisotropic::DIM }, 2, anisotropic::Anisotropic>,
+    },
+    Entry {
+        robot: &electromagnetic::ELECTROMAGNETIC,
+        run: pipeline::<{ electromagnetic::DIM }, 2, electromagnetic::Electromagnetic>,
     },
 ];
 
@@ -149,7 +156,11 @@ mod tests {
             let mut p = Params::new(robot);
             let keys: Vec<_> = p.table().iter().map(|s| s.key).collect();
             for (i, key) in keys.iter().enumerate() {
-                let v = 0.5 + i as f64 * 0.01;
+                // A value in every domain; a choice takes its last one.
+                let v = match p.spec(key).unwrap().1.domain {
+                    crate::params::Domain::Choice { count, .. } => f64::from(count - 1),
+                    _ => 0.5 + i as f64 * 0.01,
+                };
                 p.set(key, v).unwrap();
                 assert_eq!(p.get(key), Some(v), "{}: {key}", robot.name());
             }
@@ -179,11 +190,19 @@ mod tests {
 
     #[test]
     fn a_key_means_the_same_in_every_robot() {
-        // Meaning, unit, domain and group; a robot may have its own default.
+        // Meaning, unit, domain and group; a robot may have its own default. The drive's
+        // amplitude `F` is each robot's own (a force, a supply voltage): only its domain and
+        // group are the library's.
         for robot in all() {
             for spec in robot.table() {
                 let first = library_spec(spec.key).unwrap();
-                let what = |s: &ParamSpec| (s.key, s.meaning, s.unit, s.domain, s.group);
+                let what = |s: &ParamSpec| {
+                    if s.key == "F" {
+                        (s.key, "", "", s.domain, s.group)
+                    } else {
+                        (s.key, s.meaning, s.unit, s.domain, s.group)
+                    }
+                };
                 assert_eq!(what(first), what(spec), "{}", robot.name());
             }
         }

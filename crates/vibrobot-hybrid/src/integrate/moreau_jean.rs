@@ -32,8 +32,17 @@ pub trait MoreauJeanModel<const N: usize, const D: usize>: HybridModel<N> {
     fn join(&self, q: &[f64; D], v: &[f64; D], x: &mut [f64; N]);
     /// Inverse of the (constant) generalised mass matrix.
     fn inverse_mass(&self) -> [[f64; D]; D];
-    /// Generalised non-friction forces.
-    fn generalized_force(&self, t: f64, q: &[f64; D], v: &[f64; D]) -> [f64; D];
+    /// Generalised non-friction forces at the step's midpoint `(t, q)` with the velocities `v`
+    /// at its start; `x` is the state at the step's start and `h` the step (for a force that
+    /// depends on other state components, such as a coil's current).
+    fn generalized_force(
+        &self,
+        t: f64,
+        q: &[f64; D],
+        v: &[f64; D],
+        x: &[f64; N],
+        h: f64,
+    ) -> [f64; D];
     /// Friction laws of the contacts, forces in N ([`friction::Law`]): a step that starts
     /// with a contact at rest holds it up to its static limits, one that starts with it
     /// sliding up to its kinetic friction ([`friction::Law::moving`]).
@@ -112,7 +121,7 @@ impl MoreauJean {
                 };
                 hb[i] = law.scaled(h);
             }
-            let force = model.generalized_force(t_m, &q_m, &v);
+            let force = model.generalized_force(t_m, &q_m, &v, &x, h);
             let mut y_free = v;
             for i in 0..D {
                 for j in 0..D {

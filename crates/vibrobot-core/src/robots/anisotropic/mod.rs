@@ -420,7 +420,14 @@ impl MoreauJeanModel<DIM, 2> for Anisotropic {
     fn inverse_mass(&self) -> [[f64; 2]; 2] {
         [[self.inv_m[0], 0.0], [0.0, self.inv_m[1]]]
     }
-    fn generalized_force(&self, t: f64, q: &[f64; 2], v: &[f64; 2]) -> [f64; 2] {
+    fn generalized_force(
+        &self,
+        t: f64,
+        q: &[f64; 2],
+        v: &[f64; 2],
+        _x: &[f64; DIM],
+        _h: f64,
+    ) -> [f64; 2] {
         let x = [q[0], v[0], q[1], v[1], 0.0, 0.0, 0.0];
         self.applied(t, &x)
     }

@@ -652,6 +652,36 @@ impl TwoMass {
         }
     }
 
+    /// The spring and damper force `Fs` at `(u, w)` with the stop that holds a body at `u`
+    /// (time-stepping, where no mode is carried).
+    #[inline]
+    pub fn spring_force_at(&self, u: f64, w: f64) -> f64 {
+        self.spring_force(u, w, self.stop_at(u))
+    }
+
+    /// Time-stepping's quadratures over a step whose midpoint is `(q_m, v_m)` with the drive
+    /// force `fe` there ([`MoreauJeanModel::accumulate`]).
+    #[inline]
+    pub fn accumulate_driven(
+        &self,
+        fe: f64,
+        q_m: &[f64; 2],
+        v_m: &[f64; 2],
+        h: f64,
+        friction_power: f64,
+        x: &mut [f64; DIM],
+    ) {
+        x[WORK] += h * fe * v_m[0];
+        x[FRICTION_LOSS] -= h * friction_power;
+        let stop = self.stop_at(q_m[0]);
+        x[DAMPING_LOSS] += if self.nonlinear_springs {
+            h * self.dissipation(q_m[0], v_m[0], stop)
+        } else {
+            let (_, damping) = self.stiffness_damping(stop);
+            h * damping * v_m[0] * v_m[0]
+        };
+    }
+
     /// The mode consistent with `x` at the start of a run, the drive force from `drive`.
     #[inline]
     pub fn initial_mode_driven(&self, drive: impl FnOnce() -> f64, x: &mut [f64; DIM]) -> Mode {
@@ -792,11 +822,18 @@ impl vibrobot_hybrid::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMas
         let (im, ibm) = (self.inv_m, self.inv_big_m);
         [[im + ibm, -ibm], [-ibm, ibm]]
     }
-    fn generalized_force(&self, t: f64, q: &[f64; 2], v: &[f64; 2]) -> [f64; 2] {
+    fn generalized_force(
+        &self,
+        t: f64,
+        q: &[f64; 2],
+        v: &[f64; 2],
+        _x: &[f64; DIM],
+        _h: f64,
+    ) -> [f64; 2] {
         // Virtual work F1·δx1 + F2·δx2 with x1 = x2 + u: Q_u = F1 = Fe − Fs; Q_x2 = F1 + F2 = 0
         // (drive and springs are internal forces).
         let (fe, _) = self.excitation(t);
-        [fe - self.spring_force(q[0], v[0], self.stop_at(q[0])), 0.0]
+        [fe - self.spring_force_at(q[0], v[0]), 0.0]
     }
     fn friction_laws(&self) -> [Law; 2] {
         self.laws
@@ -810,16 +847,7 @@ impl vibrobot_hybrid::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMas
         friction_power: f64,
         x: &mut [f64; DIM],
     ) {
-        let (fe, _) = self.excitation(t_m);
-        x[WORK] += h * fe * v_m[0];
-        x[FRICTION_LOSS] -= h * friction_power;
-        let stop = self.stop_at(q_m[0]);
-        x[DAMPING_LOSS] += if self.nonlinear_springs {
-            h * self.dissipation(q_m[0], v_m[0], stop)
-        } else {
-            let (_, damping) = self.stiffness_damping(stop);
-            h * damping * v_m[0] * v_m[0]
-        };
+        self.accumulate_driven(self.excitation(t_m).0, q_m, v_m, h, friction_power, x)
     }
     fn mode_from(&self, _t: f64, q: &[f64; 2], contacts: [Contact; 2]) -> Mode {
         Mode {

@@ -417,7 +417,14 @@ impl Mechanics {
     /// position in their tables: each table extends the one before.
     pub fn from_params(p: &Params) -> Self {
         debug_assert!(Mechanics::is_two_mass(p), "a two-mass robot's parameters");
-        let v = p.values();
+        Mechanics::from_values(p.values(), p.t_end())
+    }
+
+    /// The values of a table that starts with the paper's keys ([`PAPER_KEYS`], in their
+    /// order), then has `two-sided`'s rear stop where it holds at least `two-sided`'s keys and
+    /// `nonlinear`'s keys where it is `nonlinear`'s; `t_end` given. A robot with its own keys
+    /// after the paper's (`electromagnetic`) passes only the paper's.
+    pub fn from_values(v: &[f64], t_end: f64) -> Self {
         let rear = if v.len() >= TWO_SIDED_TABLE.len() {
             [v[18], v[19], v[20], v[21]]
         } else {
@@ -461,7 +468,7 @@ impl Mechanics {
             f2s: more[5],
             aniso1: more[6],
             aniso2: more[7],
-            t_end: p.t_end(),
+            t_end,
         }
     }
 
