@@ -23,6 +23,7 @@
 
 use std::path::Path;
 
+use vibrobot_core::params::ParamSpec;
 use vibrobot_core::run::schedule::{Change, Leg, Schedule, Stage};
 use vibrobot_plot::{LinePlot, Series, Stack, Style};
 
@@ -155,11 +156,14 @@ pub fn parse(text: &str, path: &str) -> Result<Schedule, ScheduleFileError> {
 /// The schedule figure: the platform's mean speed over each drive cycle (`cycles`: the start
 /// of each and the platform's position there; the run ends at `end = (t_end, x2_end)`) above
 /// the drive's frequency and amplitude, on one time axis.
+/// `amplitude` is the robot's `F` (its unit for the label), `None` where its drive has no
+/// amplitude (then the panel is left out).
 pub fn draw(
     dir: &Path,
     legs: &[Leg],
     cycles: &[(f64, f64)],
     end: (f64, f64),
+    amplitude: Option<&ParamSpec>,
 ) -> anyhow::Result<Vec<String>> {
     let starts: Vec<f64> = cycles.iter().map(|c| c.0).collect();
     let x2: Vec<f64> = cycles.iter().map(|c| c.1).collect();
@@ -200,19 +204,31 @@ pub fn draw(
         points: vec![],
         style: Style::Lines,
     };
-    let stack = Stack {
-        panels: vec![
-            panel(
-                "Platform speed under the schedule (mean over each drive cycle) and the drive",
-                "",
-                "platform speed, m/s",
-                &t,
-                &v,
-            ),
-            panel("", "", "drive frequency omega, rad/s", &ts, &omega),
-            panel("", "time t, s", "drive amplitude F, N", &ts, &force),
-        ],
-    };
+    let amplitude_label = amplitude.map(|s| format!("drive amplitude F, {}", s.unit));
+    let mut panels = vec![
+        panel(
+            "Platform speed under the schedule (mean over each drive cycle) and the drive",
+            "",
+            "platform speed, m/s",
+            &t,
+            &v,
+        ),
+        panel(
+            "",
+            if amplitude_label.is_some() {
+                ""
+            } else {
+                "time t, s"
+            },
+            "drive frequency omega, rad/s",
+            &ts,
+            &omega,
+        ),
+    ];
+    if let Some(label) = &amplitude_label {
+        panels.push(panel("", "time t, s", label, &ts, &force));
+    }
+    let stack = Stack { panels };
     output::save_figure(dir, "schedule", |path| stack.write(path))
 }
 

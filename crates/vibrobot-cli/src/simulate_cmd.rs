@@ -133,9 +133,15 @@ pub fn simulate(args: SimulateArgs) -> Result<(), Failure> {
         if schedule.is_some() {
             let end = (out.summary.t_end, out.summary.x2_end);
             files.extend(
-                schedule::draw(dir, &request.legs(), &out.cycles, end)
-                    .context("drawing the schedule")
-                    .map_err(Failure::Run)?,
+                schedule::draw(
+                    dir,
+                    &request.legs(),
+                    &out.cycles,
+                    end,
+                    request.params.spec("F").map(|(_, s)| s),
+                )
+                .context("drawing the schedule")
+                .map_err(Failure::Run)?,
             );
         }
         for f in files {

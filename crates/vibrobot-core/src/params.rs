@@ -6,8 +6,10 @@
 //! The values of one robot are a [`crate::robot::Params`], read through its table.
 //!
 //! Every table ends with `t_end` (the simulated time, a run setting rather than a property of
-//! the robot), and every robot is driven by a force `F·sin(ω·t + ξ)` with the keys `F`,
-//! `omega` and `xi`, which schedules and the speed map vary.
+//! the robot). Every robot's drive has a frequency `omega` and a phase `xi`, and an amplitude
+//! `F` where it has one (a force `F·sin(ω·t + ξ)`, or a supply's voltage: `F`'s meaning and
+//! unit are the robot's; rotors have none, their force following from their speed), which
+//! schedules and the speed map vary.
 
 use crate::error::ParamError;
 

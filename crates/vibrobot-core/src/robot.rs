@@ -194,10 +194,11 @@ impl Params {
         Ok(self)
     }
 
-    /// A drive parameter (`F`, `omega`, `xi`), which every robot has.
+    /// A drive parameter (`omega`, `xi`, which every robot has, or `F`, which a robot whose
+    /// drive has an amplitude has).
     pub fn drive(&self, key: &str) -> f64 {
         debug_assert!(DRIVE_KEYS.contains(&key));
-        self.get(key).expect("every robot has the drive's keys")
+        self.get(key).expect("the drive's keys of the robot")
     }
 
     /// Excitation period 2π/ω, s.

@@ -254,3 +254,49 @@ fn an_armature_that_strikes_its_magnet_ends_the_run_with_t_and_mode() {
     let (t_step, _, _) = strike(&timestep(1e-5));
     assert!((t_step - t).abs() < 2e-5, "{t_step} vs {t}");
 }
+
+fn rotors(pairs: &[(&str, f64)]) -> Params {
+    Params::of("rotors").unwrap().with_values(pairs).unwrap()
+}
+
+#[test]
+fn a_body_lifts_off_where_its_rotor_outweighs_it() {
+    // The front rotor's vertical force me1·r1·ω²·sin(ω·t) = 0.5·0.1·20²·sin(20·t) = 20·sin(20·t)
+    // N reaches the body's weight m1·g = 9.81 N at t = asin(9.81/20)/20 = 0.025632 s: the
+    // normal force reaches 0 there. The run ends with that time, naming the body; time-
+    // stepping finds it within one step.
+    let p = rotors(&[("me1", 0.5), ("r1", 0.1), ("omega", 20.0)]);
+    let expected = (9.81f64 / 20.0).asin() / 20.0;
+    let lift =
+        |o: &RunOptions| match simulate(&p, o) {
+            Err(vibrobot_core::SimError::Run(
+                vibrobot_core::hybrid::error::RunError::Outside { t, what, .. },
+            )) => (t, what),
+            other => panic!("{other:?}"),
+        };
+    let (t, what) = lift(&RunOptions::default());
+    assert!((t - expected).abs() < 1e-9, "{t} vs {expected}");
+    assert!(what.contains("front body lifts off"), "{what}");
+    let (t_step, _) = lift(&timestep(1e-5));
+    assert!((t_step - expected).abs() <= 1e-5, "{t_step} vs {expected}");
+}
+
+#[test]
+fn rotors_adaptive_and_time_stepping_converge() {
+    // Reference: adaptive at rtol 1e-12; the normal forces, and so the friction limits, change
+    // in time. Time-stepping converges at first order where contacts change.
+    for n2 in [1.0, -1.0] {
+        let p = rotors(&[("n2", n2), ("t_end", 1.0)]);
+        let reference = simulate(&p, &adaptive(1e-12)).unwrap();
+        let errs: Vec<f64> = [1e-4, 1e-5, 1e-6]
+            .iter()
+            .map(|&dt| (simulate(&p, &timestep(dt)).unwrap().x2_end - reference.x2_end).abs())
+            .collect();
+        eprintln!(
+            "rotors n2 = {n2}: x2 = {}, timestep errors {errs:?}",
+            reference.x2_end
+        );
+        assert!(reference.x2_end > 0.001, "n2 = {n2}: {}", reference.x2_end);
+        assert!(errs[2] < 1e-5 && errs[2] < errs[0], "n2 = {n2}: {errs:?}");
+    }
+}

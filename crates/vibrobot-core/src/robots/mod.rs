@@ -4,8 +4,9 @@
 //! * [`two_mass`] — the paper's two-mass robot (`paper`, the default), the same robot with
 //!   a rear stop (`two-sided`), and with nonlinear springs and contacts and static and
 //!   direction-dependent friction (`nonlinear`): one model, three parameter tables.
-//! * [`anisotropic`] — the paper's Fig. 1b: two bodies on a spring, moving by friction that
-//!   differs forwards and backwards.
+//! * [`two_body`] — two bodies on the ground joined by a spring: the paper's Fig. 1b
+//!   (`anisotropic`: a drive force between them, friction that differs forwards and
+//!   backwards) and Fig. 1c (`rotors`: an unbalanced rotor on each body).
 //! * [`electromagnetic`] — the paper's robot driven by an electromagnet whose coil current is
 //!   a state, fed by a voltage supply.
 //!
@@ -14,8 +15,8 @@
 //! pairs it with the pipeline of its model; every command reaches it by name. [`run`] is the one entry of every run: it
 //! checks the request ([`crate::run::checked`]) and hands it to the robot's pipeline.
 
-pub mod anisotropic;
 pub mod electromagnetic;
+pub mod two_body;
 pub mod two_mass;
 
 use crate::error::{ParamError, SimError};
@@ -53,8 +54,12 @@ pub static ROBOTS: &[Entry] = &[
         run: pipeline::<{ two_mass::DIM }, 2, two_mass::TwoMass>,
     },
     Entry {
-        robot: &anisotropic::ANISOTROPIC,
-        run: pipeline::<{ anisotropic::DIM }, 2, anisotropic::Anisotropic>,
+        robot: &two_body::ANISOTROPIC,
+        run: pipeline::<{ two_body::DIM }, 2, two_body::TwoBody>,
+    },
+    Entry {
+        robot: &two_body::ROTORS,
+        run: pipeline::<{ two_body::DIM }, 2, two_body::TwoBody>,
     },
     Entry {
         robot: &electromagnetic::ELECTROMAGNETIC,
@@ -173,16 +178,19 @@ mod tests {
         for robot in all() {
             let p = Params::new(robot);
             assert_eq!(p.table().last().unwrap().key, T_END, "{}", robot.name());
+            // Every drive has a frequency and a phase; an amplitude `F` where its force is not
+            // set by its speed (rotors).
             for key in DRIVE_KEYS {
-                assert!(p.get(key).is_some(), "{}: {key}", robot.name());
-            }
-            for (key, domain) in DRIVE_DOMAINS {
-                assert_eq!(
-                    p.spec(key).unwrap().1.domain,
-                    domain,
+                assert!(
+                    p.get(key).is_some() || (key == "F" && robot.name() == "rotors"),
                     "{}: {key}",
                     robot.name()
                 );
+            }
+            for (key, domain) in DRIVE_DOMAINS {
+                if let Some((_, spec)) = p.spec(key) {
+                    assert_eq!(spec.domain, domain, "{}: {key}", robot.name());
+                }
             }
             p.validate().unwrap();
         }
@@ -190,18 +198,16 @@ mod tests {
 
     #[test]
     fn a_key_means_the_same_in_every_robot() {
-        // Meaning, unit, domain and group; a robot may have its own default. The drive's
-        // amplitude `F` is each robot's own (a force, a supply voltage): only its domain and
-        // group are the library's.
+        // Meaning, unit, domain and group; a robot may have its own default. The drive's keys
+        // say what they drive in each robot (a force, a supply, a rotor): their domain, group
+        // and — but for the amplitude `F`, a force or a voltage — unit are the library's.
         for robot in all() {
             for spec in robot.table() {
                 let first = library_spec(spec.key).unwrap();
-                let what = |s: &ParamSpec| {
-                    if s.key == "F" {
-                        (s.key, "", "", s.domain, s.group)
-                    } else {
-                        (s.key, s.meaning, s.unit, s.domain, s.group)
-                    }
+                let what = |s: &ParamSpec| match s.key {
+                    "F" => (s.key, "", "", s.domain, s.group),
+                    "omega" | "xi" => (s.key, "", s.unit, s.domain, s.group),
+                    _ => (s.key, s.meaning, s.unit, s.domain, s.group),
                 };
                 assert_eq!(what(first), what(spec), "{}", robot.name());
             }

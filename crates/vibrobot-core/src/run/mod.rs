@@ -339,6 +339,12 @@ pub fn checked<R>(
 ) -> Result<R, SimError> {
     let p = &request.params;
     p.validate_fields()?;
+    if let Some(s) = request.schedule {
+        if s.sets_amplitude() && p.spec("F").is_none() {
+            // The robot's drive has no amplitude (rotors: their speed sets their force).
+            return Err(p.unknown("F").into());
+        }
+    }
     // A plain run's one leg on the stack: a run that records nothing allocates nothing.
     let (one, many);
     let legs: &[Leg] = match request.schedule {

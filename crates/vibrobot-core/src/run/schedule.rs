@@ -98,9 +98,11 @@ pub struct Leg {
 }
 
 impl Leg {
-    /// The parameters' own drive over the whole run, `F·sin(ω·t + ξ)` from 0 to `t_end`.
+    /// The parameters' own drive over the whole run, `F·sin(ω·t + ξ)` from 0 to `t_end`
+    /// (amplitude 0 for a robot whose drive has none: its rotors' forces follow from their
+    /// speed).
     pub fn constant(p: &Params) -> Leg {
-        let (f, w) = (p.drive("F"), p.drive("omega"));
+        let (f, w) = (p.get("F").unwrap_or(0.0), p.drive("omega"));
         Leg {
             t0: 0.0,
             t1: p.t_end(),
@@ -169,6 +171,11 @@ impl Leg {
 }
 
 impl Schedule {
+    /// Whether a stage sets the drive's amplitude `F` (which a robot without one refuses).
+    pub fn sets_amplitude(&self) -> bool {
+        self.stages.iter().any(|s| s.force.is_some())
+    }
+
     /// A schedule, checked: stages end in increasing time after 0, amplitudes `≥ 0` and
     /// frequencies `> 0` (the domains of `F` and `omega`).
     pub fn new(stages: Vec<Stage>) -> Result<Schedule, ScheduleError> {
@@ -217,7 +224,12 @@ impl Schedule {
     /// the same values merged.
     pub fn legs(&self, p: &Params) -> Vec<Leg> {
         let mut legs: Vec<Leg> = Vec::new();
-        let (mut t, mut f, mut w, mut theta) = (0.0, p.drive("F"), p.drive("omega"), p.drive("xi"));
+        let (mut t, mut f, mut w, mut theta) = (
+            0.0,
+            p.get("F").unwrap_or(0.0),
+            p.drive("omega"),
+            p.drive("xi"),
+        );
         let ends = self
             .stages
             .iter()

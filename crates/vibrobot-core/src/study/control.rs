@@ -151,6 +151,11 @@ pub fn check_inputs(
     target: f64,
     tolerance: f64,
 ) -> Result<(), ControlError> {
+    // The map is over the drive's amplitude and frequency: a robot without an amplitude
+    // (rotors) has no map.
+    if base.spec("F").is_none() {
+        return Err(ControlError::Sim(SimError::Param(base.unknown("F"))));
+    }
     options
         .validate(&grid.params(base, 0))
         .map_err(ControlError::LowestFrequency)?;

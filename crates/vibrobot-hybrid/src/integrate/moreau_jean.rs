@@ -43,10 +43,11 @@ pub trait MoreauJeanModel<const N: usize, const D: usize>: HybridModel<N> {
         x: &[f64; N],
         h: f64,
     ) -> [f64; D];
-    /// Friction laws of the contacts, forces in N ([`friction::Law`]): a step that starts
-    /// with a contact at rest holds it up to its static limits, one that starts with it
-    /// sliding up to its kinetic friction ([`friction::Law::moving`]).
-    fn friction_laws(&self) -> [friction::Law; D];
+    /// Friction laws of the contacts at time `t` (a step's midpoint), forces in N
+    /// ([`friction::Law`]; normal forces may change in time): a step that starts with a
+    /// contact at rest holds it up to its static limits, one that starts with it sliding up to
+    /// its kinetic friction ([`friction::Law::moving`]).
+    fn friction_laws(&self, t: f64) -> [friction::Law; D];
     /// Advance the model's quadratures (work, losses) over a step of size `h` whose midpoint
     /// is `(t_m, q_m, v_m)`, given the friction power (≤ 0) over the step.
     fn accumulate(
@@ -86,7 +87,6 @@ impl MoreauJean {
         O: Observer<N, M::Mode>,
     {
         let w = model.inverse_mass();
-        let laws = model.friction_laws();
         let mut x = x0;
         let mut mode = model.initial_mode(t0, &mut x);
         let mut stats = RunStats {
@@ -111,6 +111,7 @@ impl MoreauJean {
             let h = t_next - t;
             let (q, v) = model.split(&x);
             let t_m = t + 0.5 * h;
+            let laws = model.friction_laws(t_m);
             let mut q_m = [0.0; D];
             for i in 0..D {
                 q_m[i] = q[i] + 0.5 * h * v[i];

@@ -549,8 +549,8 @@ impl MoreauJeanModel<DIM, 2> for Electromagnetic {
             0.0,
         ]
     }
-    fn friction_laws(&self) -> [Law; 2] {
-        self.mech.friction_laws()
+    fn friction_laws(&self, _t: f64) -> [Law; 2] {
+        self.mech.friction_laws(_t)
     }
     fn accumulate(
         &self,

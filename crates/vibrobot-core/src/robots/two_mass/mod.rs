@@ -835,7 +835,7 @@ impl vibrobot_hybrid::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMas
         let (fe, _) = self.excitation(t);
         [fe - self.spring_force_at(q[0], v[0]), 0.0]
     }
-    fn friction_laws(&self) -> [Law; 2] {
+    fn friction_laws(&self, _t: f64) -> [Law; 2] {
         self.laws
     }
     fn accumulate(
