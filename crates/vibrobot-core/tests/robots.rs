@@ -300,3 +300,56 @@ fn rotors_adaptive_and_time_stepping_converge() {
         assert!(errs[2] < 1e-5 && errs[2] < errs[0], "n2 = {n2}: {errs:?}");
     }
 }
+
+/// `two-sided` with damped stops (the direction-reversal study's robot, `docs/direction-reversal.md`).
+fn damped_two_sided(pairs: &[(&str, f64)]) -> Params {
+    Params::of("two-sided")
+        .unwrap()
+        .with_values(&[
+            ("mu", 1.0),
+            ("mu1", 10.0),
+            ("mu2", 10.0),
+            ("t_end", 10.0),
+            ("omega", 43.0),
+        ])
+        .unwrap()
+        .with_values(pairs)
+        .unwrap()
+}
+
+#[test]
+fn the_two_sided_robot_reverses_when_the_rear_stop_is_the_farther_one() {
+    // At ω = 43 rad/s (F = 100 N) the damped two-sided robot moves forwards with its rear stop
+    // the nearer (delta2 = 0.03 m < delta = 0.04 m) and backwards with it the farther
+    // (delta2 = 0.05 m). The values are this study's (the map over omega and delta2,
+    // docs/direction-reversal.md, at these points): +0.035408 m/s and −0.038285 m/s, pinned
+    // to 1e-6 m/s (a change of the model or the integrator shows here). Independent evidence for the
+    // sign: the equations are odd under x → −x with the stops swapped and the drive's phase
+    // shifted by π, so the mirrored robot (front clearance 0.03 m, rear 0.04 m, ξ = π) must
+    // move at exactly minus the first speed. With equal clearances the robot is its own
+    // mirror: both directions are attractors, and the drive's initial phase picks one — from
+    // rest at ξ = 0 it moves forwards (+0.040552 m/s, the map's value), at ξ = π backwards at
+    // exactly that speed.
+    let steady = |p: Params| simulate(&p, &RunOptions::default()).unwrap().steady_speed;
+    let nearer = steady(damped_two_sided(&[("delta2", 0.03)]));
+    let farther = steady(damped_two_sided(&[("delta2", 0.05)]));
+    eprintln!("reversal: nearer rear stop {nearer} m/s, farther {farther} m/s");
+    assert!((nearer - 0.035408).abs() < 1e-6, "{nearer}");
+    assert!((farther + 0.038285).abs() < 1e-6, "{farther}");
+    let mirrored = steady(damped_two_sided(&[
+        ("delta", 0.03),
+        ("delta2", 0.04),
+        ("xi", std::f64::consts::PI),
+    ]));
+    assert!((mirrored + nearer).abs() < 1e-6, "{mirrored} vs {nearer}");
+    let equal = steady(damped_two_sided(&[("delta2", 0.04)]));
+    let equal_mirrored = steady(damped_two_sided(&[
+        ("delta2", 0.04),
+        ("xi", std::f64::consts::PI),
+    ]));
+    assert!((equal - 0.040552).abs() < 1e-6, "{equal}");
+    assert!(
+        (equal + equal_mirrored).abs() < 1e-6,
+        "{equal} vs {equal_mirrored}"
+    );
+}
