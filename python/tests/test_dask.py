@@ -51,6 +51,27 @@ def test_a_two_sided_dask_sweep_equals_the_local_sweep(client, chunks):
     pd.testing.assert_frame_equal(vibrobot.dask.sweep(client, TWO_SIDED, p, chunks=chunks), local, check_exact=True)
 
 
+# A grid over one key of each robot beyond the two-mass family, and its drive's frequency.
+OTHERS = {
+    "nonlinear": "c3",
+    "anisotropic": "fb1",
+    "rotors": "me1",
+    "electromagnetic": "F",
+    "jumping": "F",
+}
+
+
+@pytest.mark.parametrize("model", sorted(OTHERS))
+def test_every_robot_sweeps_on_dask_as_it_does_locally(client, model):
+    key = OTHERS[model]
+    base = vibrobot.Params(model=model).to_dict()[key]
+    grid = {key: np.linspace(0.5 * base, base, 3) if base else [0.0, 1e3], "omega": [20.0, 30.0]}
+    local = vibrobot.sweep(grid, model=model, t_end=1)
+    remote = vibrobot.dask.sweep(client, grid, chunks=2, model=model, t_end=1)
+    pd.testing.assert_frame_equal(remote, local, check_exact=True)
+    assert (local["status"] == "ok").all(), local["status"].tolist()
+
+
 def test_the_work_is_spread_over_both_workers(client):
     assert len(client.scheduler_info()["workers"]) == 2
     remote = vibrobot.dask.sweep(client, GRID, chunks=3, steady_periods=2, t_end=1)

@@ -2,7 +2,7 @@
 //! against numeric (adaptive DOP853) segments and Moreau–Jean, measured in the same run, and the
 //! same data on the two-sided robot; plus a long steady run (1000 excitation periods) to show
 //! the cost per period, and the floor of the closed-form path: its segments built and their
-//! guards evaluated with no search at all.
+//! guards evaluated with no search at all; and every robot of the library with its defaults.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use vibrobot_core::hybrid::integrate::certified::{first_certified_crossing, Start};
@@ -180,9 +180,24 @@ fn floor(c: &mut Criterion) {
     group.finish();
 }
 
+/// Every robot of the library with its defaults (5 s simulated but where a table says
+/// otherwise), by the default method (`event`: closed-form segments where the model has them),
+/// next to the paper's: `models/NAME`.
+fn models(c: &mut Criterion) {
+    let mut group = c.benchmark_group("models");
+    for entry in vibrobot_core::robots::ROBOTS {
+        let p = Params::new(entry.robot);
+        let o = RunOptions::default();
+        group.bench_function(entry.robot.name(), |b| {
+            b.iter(|| simulate(black_box(&p), &o).unwrap())
+        });
+    }
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default().sample_size(20).measurement_time(std::time::Duration::from_secs(3));
-    targets = base_case, periods, floor
+    targets = base_case, periods, floor, models
 }
 criterion_main!(benches);

@@ -117,6 +117,16 @@ pub enum ParamError {
         /// What is allowed with the other parameters, and why.
         expected: String,
     },
+    /// An integration method that the robot's model does not support.
+    #[error("the method `{method}` does not apply to the robot `{robot}`: {why}")]
+    MethodNotApplicable {
+        /// The method's name.
+        method: &'static str,
+        /// The robot's name.
+        robot: &'static str,
+        /// Why, and what to use instead.
+        why: &'static str,
+    },
     /// A run option (not a model parameter) is invalid.
     #[error("{}", self.message(FrontEnd::Cli))]
     BadOption {
@@ -153,6 +163,7 @@ impl ParamError {
                 key.to_string()
             }
             ParamError::BadOption { name, .. } => name.to_string(),
+            ParamError::MethodNotApplicable { .. } => "method".to_string(),
         }
     }
 }

@@ -38,7 +38,16 @@ fn every_robot_runs_its_defaults_with_every_method_and_balances_its_energy() {
         let p = Params::new(entry.robot);
         let name = entry.robot.name();
         for o in [RunOptions::default(), adaptive(1e-10), timestep(1e-5)] {
-            let s = simulate(&p, &o).unwrap_or_else(|e| panic!("{name}: {e}"));
+            let s = match simulate(&p, &o) {
+                // A method that does not apply is refused before the run, naming the method.
+                Err(vibrobot_core::SimError::Param(
+                    vibrobot_core::ParamError::MethodNotApplicable { method, .. },
+                )) => {
+                    assert_eq!((name, method), ("jumping", "timestep"));
+                    continue;
+                }
+                other => other.unwrap_or_else(|e| panic!("{name}: {e}")),
+            };
             assert!(finite(&s), "{name} {}: {s:?}", o.method.name());
             let bound = if o.method.name() == "timestep" {
                 1e-4
@@ -352,4 +361,85 @@ fn the_two_sided_robot_reverses_when_the_rear_stop_is_the_farther_one() {
         (equal + equal_mirrored).abs() < 1e-6,
         "{equal} vs {equal_mirrored}"
     );
+}
+
+fn jumping(pairs: &[(&str, f64)]) -> Params {
+    Params::of("jumping").unwrap().with_values(pairs).unwrap()
+}
+
+/// The first mode switch of a recorded run: its time and the modes before and after.
+fn first_switch(p: &Params) -> (f64, String, String) {
+    let tr = recorded(p, &adaptive(1e-12), 1e-3).trajectory.unwrap();
+    let t = tr.column("t").unwrap();
+    let k = (1..tr.len())
+        .find(|&k| tr.modes[k] != tr.modes[k - 1])
+        .unwrap();
+    let code = |k: usize| tr.mode_codes[tr.modes[k] as usize].clone();
+    (t[k], code(k - 1), code(k))
+}
+
+#[test]
+fn a_body_dropped_on_its_legs_touches_down_after_the_free_fall_time() {
+    // No drive, the body raised so that its feet are 0.02 m above the ground: it falls freely
+    // and touches down at √(2·0.02/9.81) = 0.063855 s, to the event's location (1e-9 s).
+    let v = jumping(&[("F", 0.0)]);
+    let (s, _) = std::f64::consts::FRAC_PI_3.sin_cos();
+    let rest_delta = 1.0 * 9.81 * s / 5000.0;
+    let p = jumping(&[("F", 0.0), ("y_0", 0.02 + rest_delta * s), ("t_end", 0.1)]);
+    assert!(v.validate().is_ok());
+    let (t, from, _) = first_switch(&p);
+    assert_eq!(from, "flight");
+    let expected = (2.0 * 0.02 / 9.81f64).sqrt();
+    assert!((t - expected).abs() < 1e-9, "{t} vs {expected}");
+}
+
+#[test]
+fn on_stuck_feet_the_body_oscillates_along_the_legs_at_their_natural_frequency() {
+    // No drive, the body raised z = 0.2 mm above its rest on the legs. Along the legs
+    // z'' = −(c/m)·z; the feet's holding force T = −c·z·cot φ (at most 0.58 N) stays within
+    // ff·N = 0.2·(m·g − c·z) ≥ 1.76 N forwards and fb·N backwards, so they hold, and
+    // y = y_rest + 0.0002·cos(√(c/m)·t), √(c/m) = 70.71 rad/s. (At 1 mm the feet slide.)
+    let p = jumping(&[("F", 0.0), ("y_0", 0.0002), ("t_end", 0.5)]);
+    let out = recorded(&p, &adaptive(1e-12), 1e-3);
+    let tr = out.trajectory.unwrap();
+    let (t, y, x2) = (
+        tr.column("t").unwrap(),
+        tr.column("y").unwrap(),
+        tr.column("x2").unwrap(),
+    );
+    let s = std::f64::consts::FRAC_PI_3.sin();
+    let rest = (0.05 - 9.81 * s / 5000.0) * s;
+    let w = 5000f64.sqrt();
+    for k in 0..tr.len() {
+        assert!(
+            (y[k] - (rest + 0.0002 * (w * t[k]).cos())).abs() < 1e-10,
+            "t = {}",
+            t[k]
+        );
+        // Along the legs: x = y·cot φ − y(0)·cot φ.
+        let cot = std::f64::consts::FRAC_PI_3.cos() / s;
+        assert!((x2[k] - (y[k] - y[0]) * cot).abs() < 1e-12, "t = {}", t[k]);
+    }
+    assert_eq!(tr.mode_codes, ["stick"]);
+}
+
+#[test]
+fn jumping_moves_forwards_and_converges_as_the_tolerance_tightens() {
+    // The defaults jump forwards (touch-downs counted as impacts), and the adaptive runs at
+    // rtol 1e-9 and 1e-11 approach the run at 1e-12 (measured below 1e-8 m).
+    let p = jumping(&[("t_end", 1.0)]);
+    let reference = simulate(&p, &adaptive(1e-12)).unwrap();
+    assert!(
+        reference.x2_end > 0.05 && reference.impacts > 3,
+        "{reference:?}"
+    );
+    for rtol in [1e-9, 1e-11] {
+        let s = simulate(&p, &adaptive(rtol)).unwrap();
+        eprintln!(
+            "jumping rtol {rtol}: |dx2| = {}",
+            (s.x2_end - reference.x2_end).abs()
+        );
+        assert!((s.x2_end - reference.x2_end).abs() < 1e-6, "rtol {rtol}");
+    }
+    assert!(reference.energy_residual.abs() < 1e-9);
 }

@@ -7,6 +7,8 @@
 //! * [`two_body`] — two bodies on the ground joined by a spring: the paper's Fig. 1b
 //!   (`anisotropic`: a drive force between them, friction that differs forwards and
 //!   backwards) and Fig. 1c (`rotors`: an unbalanced rotor on each body).
+//! * [`jumping`] — the paper's Fig. 1a: a body on inclined elastic legs, jumping along the
+//!   support in stance and flight phases.
 //! * [`electromagnetic`] — the paper's robot driven by an electromagnet whose coil current is
 //!   a state, fed by a voltage supply.
 //!
@@ -16,6 +18,7 @@
 //! checks the request ([`crate::run::checked`]) and hands it to the robot's pipeline.
 
 pub mod electromagnetic;
+pub mod jumping;
 pub mod two_body;
 pub mod two_mass;
 
@@ -60,6 +63,10 @@ pub static ROBOTS: &[Entry] = &[
     Entry {
         robot: &two_body::ROTORS,
         run: pipeline::<{ two_body::DIM }, 2, two_body::TwoBody>,
+    },
+    Entry {
+        robot: &jumping::JUMPING,
+        run: pipeline::<{ jumping::DIM }, 2, jumping::Jumping>,
     },
     Entry {
         robot: &electromagnetic::ELECTROMAGNETIC,

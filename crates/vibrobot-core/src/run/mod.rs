@@ -378,6 +378,10 @@ fn at_end(p: &Params, legs: &[Leg]) -> Params {
 pub trait RobotModel<const N: usize, const K: usize>:
     MobileRobot<N> + ClosedForm<N> + MoreauJeanModel<N, K> + Sized
 {
+    /// Why Moreau–Jean time-stepping does not apply to this model, where it does not (a
+    /// contact whose normal force is not fixed: feet that leave the ground); `None` (it
+    /// applies) by default. A time-stepping run of such a model is refused before it starts.
+    const NO_TIME_STEPPING: Option<&'static str> = None;
     /// The model for one leg of the drive: a constant leg is the plain model (`F`, `ω` of the
     /// leg, its phase carried in `ξ`); a changing one drives with the leg itself.
     fn driven(p: &Params, leg: &Leg) -> Self;
@@ -466,6 +470,14 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
 ) -> Result<RunOutput, SimError> {
     let p = &request.params;
     let options = &request.options;
+    if let (Method::TimeStep(_), Some(why)) = (options.method, M::NO_TIME_STEPPING) {
+        return Err(ParamError::MethodNotApplicable {
+            method: "timestep",
+            robot: p.robot().name(),
+            why,
+        }
+        .into());
+    }
     let t_end = p.t_end();
     let (window_start, periods) =
         steady_window(0.0, t_end, at_end(p, legs).period(), options.steady_periods)
