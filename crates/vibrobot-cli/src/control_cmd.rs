@@ -76,7 +76,7 @@ pub struct ControlArgs {
 enum PreferArg {
     /// The least drive amplitude F.
     MinForce,
-    /// The least mean drive power, drive_work / t_end.
+    /// The least mean power put in, input_energy / t_end (the drive's work, or a coil's supply).
     MinPower,
 }
 
@@ -287,6 +287,7 @@ pub fn control(args: ControlArgs) -> Result<(), Failure> {
             dir,
             &map,
             base.t_end(),
+            amplitude_unit(&base),
             args.target_speed,
             solution.as_ref().ok(),
         )
@@ -335,8 +336,9 @@ pub fn control(args: ControlArgs) -> Result<(), Failure> {
             "target speed      {:+.6} m/s (preferring {preference})",
             solution.target
         );
+        let unit = amplitude_unit(&base);
         println!(
-            "drive             F = {:.4} N, omega = {:.4} rad/s",
+            "drive             F = {:.4} {unit}, omega = {:.4} rad/s",
             solution.force, solution.omega
         );
         println!(
@@ -347,9 +349,9 @@ pub fn control(args: ControlArgs) -> Result<(), Failure> {
             "achieved speed    {:+.6} m/s (verifying run, {miss})",
             solution.achieved_speed
         );
-        println!("mean drive power  {:.4} W", solution.power);
+        println!("mean power in     {:.4} W", solution.power);
         println!(
-            "speed map         {} x {} over F {}..{} N, omega {}..{} rad/s: {origin}",
+            "speed map         {} x {} over F {}..{} {unit}, omega {}..{} rad/s: {origin}",
             g.force.len(),
             g.omega.len(),
             g.force.first(),
@@ -363,12 +365,18 @@ pub fn control(args: ControlArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The unit of the robot's drive amplitude `F` (N for a force, V for a coil's supply).
+fn amplitude_unit(base: &Params) -> &'static str {
+    base.spec("F").map_or("N", |(_, s)| s.unit)
+}
+
 /// Draw the map's steady speed as a heat map into `dir`, over ω (across) and F (up) as a
 /// sweep over `omega` then `F` draws it, with the target speed's iso-line and the chosen drive.
 fn draw_map(
     dir: &Path,
     map: &SpeedMap,
     t_end: f64,
+    unit: &str,
     target: f64,
     chosen: Option<&Solution>,
 ) -> anyhow::Result<Vec<String>> {
@@ -386,8 +394,12 @@ fn draw_map(
     let title =
         format!("Steady platform speed over the drive frequency and amplitude ({t_end} s runs)");
     let level_label = format!("target {target:+} m/s");
-    let mark_label =
-        chosen.map(|s| format!("chosen: omega = {:.3} rad/s, F = {:.3} N", s.omega, s.force));
+    let mark_label = chosen.map(|s| {
+        format!(
+            "chosen: omega = {:.3} rad/s, F = {:.3} {unit}",
+            s.omega, s.force
+        )
+    });
     let marks: Vec<Mark> = chosen
         .iter()
         .zip(&mark_label)
@@ -400,7 +412,7 @@ fn draw_map(
     let plot = HeatMap {
         title: &title,
         x_label: "drive frequency omega, rad/s",
-        y_label: "drive amplitude F, N",
+        y_label: &format!("drive amplitude F, {unit}"),
         z_label: "steady speed, m/s",
         x: &x,
         y: &y,

@@ -387,7 +387,7 @@ fn fig8_plot(dir: &Path, name: &str, s: &Study, key: &str, readings: bool) -> Re
     };
     let title =
         format!("Fig. 8{panel}: platform speed, {fixed} ({what}; paper's table values as points)");
-    let x_label = key_label(key);
+    let x_label = key_label(&Params::default(), key);
     let series = columns
         .iter()
         .zip(&curves)

@@ -7,6 +7,7 @@ use anyhow::{anyhow, Result};
 use vibrobot_core::robots::library_spec;
 use vibrobot_core::run::measure::measurement;
 use vibrobot_core::study::sweep::{measurement_fields, Grid, SweepError};
+use vibrobot_core::Params;
 use vibrobot_plot::{HeatMap, LinePlot, Series, Style};
 
 use crate::failure::{input, Failure};
@@ -72,9 +73,14 @@ fn with_unit(text: &str, unit: &str) -> String {
     }
 }
 
-/// Axis label of a grid key: meaning, key and unit.
-pub fn key_label(key: &str) -> String {
-    let spec = library_spec(key).expect("grid keys are parameters");
+/// Axis label of a grid key: meaning, key and unit, as the robot of `base` has them (a drive's
+/// amplitude is a force or a voltage), else as the library does.
+pub fn key_label(base: &Params, key: &str) -> String {
+    let spec = base
+        .spec(key)
+        .map(|(_, s)| s)
+        .or_else(|| library_spec(key))
+        .expect("grid keys are parameters");
     with_unit(&format!("{} {key}", spec.meaning), spec.unit)
 }
 
@@ -113,7 +119,7 @@ pub fn plot_table(table: &Table, path: &Path, field: &str) -> Result<()> {
                 return Err(anyhow!("no point of the sweep finished: nothing to plot"));
             }
             let title = format!("{title} over {}", a.key);
-            let x_label = key_label(a.key);
+            let x_label = key_label(&table.info.base, a.key);
             let y_label = field_axis_label(field);
             LinePlot {
                 title: &title,
@@ -140,7 +146,10 @@ pub fn plot_table(table: &Table, path: &Path, field: &str) -> Result<()> {
                 z[c[1] as usize * nx + c[0] as usize] = value(r);
             }
             let title = format!("{title} over ({}, {})", a.key, b.key);
-            let (x_label, y_label) = (key_label(a.key), key_label(b.key));
+            let (x_label, y_label) = (
+                key_label(&table.info.base, a.key),
+                key_label(&table.info.base, b.key),
+            );
             let z_label = field_axis_label(field);
             HeatMap {
                 title: &title,
@@ -168,10 +177,15 @@ mod tests {
     #[test]
     fn labels_carry_units() {
         assert_eq!(
-            key_label("omega"),
+            key_label(&Params::default(), "omega"),
             "excitation circular frequency omega, rad/s"
         );
-        assert_eq!(key_label("f1"), "friction coefficient platform-ground f1");
+        assert_eq!(
+            key_label(&Params::default(), "f1"),
+            "friction coefficient platform-ground f1"
+        );
+        let coil = Params::of("electromagnetic").unwrap();
+        assert_eq!(key_label(&coil, "F"), "supply voltage amplitude F, V");
         assert_eq!(
             field_axis_label("mean_speed"),
             "mean platform speed (mean_speed), m/s"

@@ -234,5 +234,16 @@ fn static_friction_below_kinetic_is_refused_naming_both() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("`f1s`") && e.contains("f1 = 0.17"), "{e}");
+    // The default 0 follows f1: raising f1 alone is plain Coulomb friction at the new value.
+    let p = Params::of("nonlinear")
+        .unwrap()
+        .with_values(&[("f1", 0.3), ("c3", 0.0)])
+        .unwrap();
+    p.validate().unwrap();
+    let paper = Params::default().with_values(&[("f1", 0.3)]).unwrap();
+    assert_eq!(
+        run(&p, &RunOptions::default()),
+        run(&paper, &RunOptions::default())
+    );
     assert!(Mechanics::from_params(&Params::default()).is_linear());
 }

@@ -118,7 +118,9 @@ pub fn run(request: &RunRequest, watch: Option<&mut dyn Watch>) -> Result<RunOut
     let robot = request.params.robot();
     let entry = ROBOTS
         .iter()
-        .find(|e| std::ptr::addr_eq(e.robot, robot))
+        // By name, which is unique in the library (tested): robots without data are
+        // zero-sized statics, which may share an address.
+        .find(|e| e.robot.name() == robot.name())
         .expect("a robot of the library");
     checked(request, |legs| (entry.run)(request, legs, watch))
 }
@@ -161,6 +163,28 @@ pub fn library_keys() -> Vec<&'static str> {
 mod tests {
     use super::*;
     use crate::params::{DRIVE_DOMAINS, DRIVE_KEYS, T_END};
+
+    #[test]
+    fn names_are_unique_and_each_robot_runs_its_own_model() {
+        let names = names();
+        for (i, n) in names.iter().enumerate() {
+            assert!(!names[..i].contains(n), "{n} twice");
+        }
+        // Each robot's defaults run on its own pipeline: the columns of its trajectory.
+        for robot in all() {
+            let request = RunRequest {
+                record: Some(0.01),
+                ..RunRequest::new(Params::new(robot).with_t_end(0.05), RunOptions::default())
+            };
+            let out = run(&request, None).unwrap();
+            assert_eq!(
+                out.trajectory.unwrap().columns.as_ptr(),
+                robot.columns().as_ptr(),
+                "{}",
+                robot.name()
+            );
+        }
+    }
 
     #[test]
     fn set_and_get_round_trip_every_key_of_every_robot() {

@@ -1,7 +1,8 @@
 //! Speed control: the drive amplitude and frequency `(F, ω)` that move the robot at a target
 //! speed — the paper's "changing speed through F and ω alone".
 //!
-//! A [`SpeedMap`] holds the steady speed and the mean drive power (`drive_work / t_end`) of
+//! A [`SpeedMap`] holds the steady speed and the mean power put in (`input_energy / t_end`: the
+//! drive's work, or a coil's supply) of
 //! every point of a [`Grid`] over `(F, ω)` (values by index, `lo + i·(hi − lo)/(n − 1)`). It
 //! is computed once (a front end may compute the runs in parallel and cache the map: its
 //! [`SpeedMap::key`] identifies the fixed parameters, the grid and the run options) and then
@@ -295,7 +296,8 @@ impl Grid {
 pub struct MapPoint {
     /// Steady speed, m/s (NaN: the run failed).
     pub speed: f64,
-    /// Mean drive power `drive_work / t_end`, W (NaN: the run failed).
+    /// Mean power put in, `input_energy / t_end` (the drive's work for a prescribed force, the
+    /// supply's energy for a coil), W (NaN: the run failed).
     pub power: f64,
 }
 
@@ -311,7 +313,7 @@ impl MapPoint {
         match simulate(params, options) {
             Ok(s) => MapPoint {
                 speed: s.steady_speed,
-                power: s.drive_work / s.t_end,
+                power: s.input_energy / s.t_end,
             },
             Err(_) => MapPoint::FAILED,
         }
@@ -332,7 +334,7 @@ pub struct SpeedMap {
 pub enum Prefer {
     /// The least drive amplitude `F` (then the least power).
     MinForce,
-    /// The least mean drive power (then the least force).
+    /// The least mean power put in (then the least force).
     MinPower,
 }
 
@@ -374,7 +376,7 @@ pub struct Solution {
     pub predicted_speed: f64,
     /// The steady speed of the verifying run, m/s.
     pub achieved_speed: f64,
-    /// The mean drive power of the verifying run, W.
+    /// The mean power put in over the verifying run, W.
     pub power: f64,
     /// Verifying simulations made.
     pub simulations: usize,
@@ -405,7 +407,7 @@ fn fnv1a(values: impl IntoIterator<Item = u64>) -> u64 {
 
 /// Version of the map's definition; part of the key, so that caches of an older definition
 /// are not read.
-const MAP_VERSION: u64 = 2;
+const MAP_VERSION: u64 = 3;
 
 impl SpeedMap {
     /// Compute the map, one run after another.
@@ -577,7 +579,7 @@ impl SpeedMap {
             let s = simulate(&p, options)?;
             Ok(MapPoint {
                 speed: s.steady_speed,
-                power: s.drive_work / s.t_end,
+                power: s.input_energy / s.t_end,
             })
         };
         let mut closest: Option<(f64, f64, MapPoint)> = None;

@@ -718,6 +718,22 @@ impl Robot for ElectromagneticRobot {
                 ),
             });
         }
+        // A pulse must span the clock's resolution at t_end, or its edges merge.
+        let least = crate::params::RESOLUTION * crate::params::clock_step(p.t_end());
+        let period = std::f64::consts::TAU / m.omega;
+        if coil.wave == Wave::Pulse && coil.duty * period < least {
+            return Err(ParamError::Combination {
+                key: "duty",
+                value: coil.duty,
+                expected: format!(
+                    "at least {}: a pulse of duty·2π/omega = {} s is shorter than \
+                     {:e} steps of the run's clock at t_end",
+                    crate::error::Sig(least / period),
+                    crate::error::Sig(coil.duty * period),
+                    crate::params::RESOLUTION
+                ),
+            });
+        }
         m.check_friction()?;
         m.check_resolution()
     }

@@ -259,9 +259,13 @@ impl TwoBody {
         }
     }
 
-    /// The body whose normal force is not positive at `t`, if any.
+    /// The body whose normal force is not positive at `t`, if any: only rotors unload the
+    /// ground (with `g = 0` a pair pushed along the ground feels no friction at all).
     #[inline]
     fn lifted(&self, t: f64) -> Option<u8> {
+        if self.p.drive == Drive::Between {
+            return None;
+        }
         let (n, _) = self.normal(t);
         (0..2u8).find(|&k| n[usize::from(k)] <= 0.0)
     }
@@ -493,7 +497,7 @@ impl MobileRobot<DIM> for TwoBody {
 }
 
 /// The columns of a two-body robot's trajectory.
-pub static COLUMNS: [Column; 15] = [
+pub static COLUMNS: [Column; 16] = [
     Column {
         name: "t",
         meaning: "time",
@@ -524,6 +528,7 @@ pub static COLUMNS: [Column; 15] = [
     Column::value("front_friction", "friction T1 on the front body", "N"),
     Column::value("rear_friction", "friction T2 on the rear body", "N"),
     Column::value("front_normal", "normal force N1 on the front body", "N"),
+    Column::value("rear_normal", "normal force N2 on the rear body", "N"),
 ];
 
 impl RobotModel<DIM, 2> for TwoBody {
@@ -555,6 +560,7 @@ impl RobotModel<DIM, 2> for TwoBody {
             r[0],
             r[1],
             n[0],
+            n[1],
         ]);
     }
 }

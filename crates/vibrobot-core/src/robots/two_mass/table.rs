@@ -250,16 +250,16 @@ const NONLINEAR: &[ParamSpec] = &[
     },
     ParamSpec {
         key: "f1s",
-        meaning: "static friction coefficient platform-ground (at least f1)",
-        default: 0.17,
+        meaning: "static friction coefficient platform-ground, at least f1 (0: equal to f1, plain Coulomb friction)",
+        default: 0.0,
         unit: "-",
         domain: Domain::NonNegative,
         group: Group::Friction,
     },
     ParamSpec {
         key: "f2s",
-        meaning: "static friction coefficient body-platform (at least f2)",
-        default: 0.17,
+        meaning: "static friction coefficient body-platform, at least f2 (0: equal to f2, plain Coulomb friction)",
+        default: 0.0,
         unit: "-",
         domain: Domain::NonNegative,
         group: Group::Friction,
@@ -393,9 +393,11 @@ pub struct Mechanics {
     pub kh2: f64,
     /// Hunt–Crossley damping factor of the Hertz contacts `alpha`, s/m.
     pub alpha: f64,
-    /// Static friction coefficient platform–ground `f1s` (`f1` elsewhere), –.
+    /// Static friction coefficient platform–ground: `f1s`, or `f1` where `f1s` is 0 or the
+    /// table has none, –.
     pub f1s: f64,
-    /// Static friction coefficient body–platform `f2s` (`f2` elsewhere), –.
+    /// Static friction coefficient body–platform: `f2s`, or `f2` where `f2s` is 0 or the
+    /// table has none, –.
     pub f2s: f64,
     /// Backward-to-forward ratio of the platform–ground friction, –.
     pub aniso1: f64,
@@ -431,9 +433,19 @@ impl Mechanics {
             [0.04, 0.85, 0.0, 0.0]
         };
         // c3, kh1, kh2, alpha, f1s, f2s, aniso1, aniso2: linear springs and plain Coulomb
-        // friction where the table has none.
+        // friction where the table has none; a static coefficient of 0 is the kinetic one.
+        let static_or = |fs: f64, f: f64| if fs == 0.0 { f } else { fs };
         let more = if v.len() == NONLINEAR_TABLE.len() {
-            [v[22], v[23], v[24], v[25], v[26], v[27], v[28], v[29]]
+            [
+                v[22],
+                v[23],
+                v[24],
+                v[25],
+                static_or(v[26], v[11]),
+                static_or(v[27], v[12]),
+                v[28],
+                v[29],
+            ]
         } else {
             [0.0, 0.0, 0.0, 0.0, v[11], v[12], 1.0, 1.0]
         };
@@ -519,7 +531,8 @@ impl Mechanics {
         )
     }
 
-    /// Static friction below kinetic is refused: `f1s ≥ f1`, `f2s ≥ f2`.
+    /// Static friction below kinetic is refused: `f1s ≥ f1`, `f2s ≥ f2` (a static coefficient
+    /// given as 0 is the kinetic one).
     pub fn check_friction(&self) -> Result<(), ParamError> {
         for (key, fs, kinetic, f) in [
             ("f1s", self.f1s, "f1", self.f1),
@@ -530,8 +543,8 @@ impl Mechanics {
                     key,
                     value: fs,
                     expected: format!(
-                        "at least {kinetic} = {}: the static friction coefficient is never \
-                         below the kinetic one (equal to it for plain Coulomb friction)",
+                        "at least {kinetic} = {}, or 0 for the kinetic one: the static \
+                         friction coefficient is never below the kinetic one",
                         Num(f)
                     ),
                 });
@@ -569,6 +582,31 @@ impl Mechanics {
             .map(|s| self.tangent_stiffness(s))
             .into_iter()
             .fold(0.0, f64::max)
+    }
+
+    /// The nonlinear characteristic whose tangent stiffness (see
+    /// [`Mechanics::tangent_stiffness`]) exceeds the linear springs' in the stiffest state, if
+    /// any: its key, value and tangent stiffness.
+    fn dominant_nonlinearity(&self) -> Option<(&'static str, f64, f64)> {
+        let stops = [
+            (Stop::Open, self.c, ("c3", self.c3)),
+            (Stop::Front, self.c + self.c1, ("kh1", self.kh1)),
+            (Stop::Rear, self.c + self.c2, ("kh2", self.kh2)),
+        ];
+        let (stop, linear, hertz) = stops.into_iter().max_by(|a, b| {
+            self.tangent_stiffness(a.0)
+                .total_cmp(&self.tangent_stiffness(b.0))
+        })?;
+        let extra = self.tangent_stiffness(stop) - linear;
+        if extra <= linear {
+            return None;
+        }
+        let open = self.tangent_stiffness(Stop::Open) - self.c;
+        if stop == Stop::Open || open >= extra - open {
+            Some(("c3", self.c3, open))
+        } else {
+            Some((hertz.0, hertz.1, extra - open))
+        }
     }
 
     /// The stiffness of the relative motion with `stop` holding the body, N/m: `c`, `c + c1`
@@ -622,6 +660,26 @@ impl Mechanics {
         let mu = self.reduced_mass();
         let (stop, stop_c) = self.stiffer_stop();
         let stiffness = self.stiffest();
+        if let Some((key, value, tangent)) = self.dominant_nonlinearity() {
+            // A cubic spring or a Hertz contact stiffer than the linear springs: name it.
+            return Err(ParamError::Combination {
+                key,
+                value,
+                expected: format!(
+                    "a softer characteristic: its tangent stiffness {} N/m (at the amplitude \
+                     where it alone balances F + c·delta = {} N) makes the fastest vibration's \
+                     time scale {} s with the reduced mass μ = {} kg, shorter than \
+                     {RESOLUTION:e} steps of the run's clock at t_end = {} s; the stiffness \
+                     may be at most {} N/m with these masses",
+                    Sig(tangent),
+                    Sig(self.force + self.c * self.delta),
+                    Sig(1.0 / omega),
+                    Sig(mu),
+                    Num(self.t_end),
+                    Sig(mu / (least * least))
+                ),
+            });
+        }
         let (key, value, bound) = match self.furthest_towards_unresolved() {
             "t_end" => {
                 // The clock's step at t is 2^(e − 52) for t in [2^e, 2^(e+1)): the longest
