@@ -288,7 +288,7 @@ fn human(
             let _ = writeln!(out, "constraint {c}: {} = {v} ({ok})", c.quantity.name());
         }
         let _ = writeln!(out, "measurements at the best point:");
-        for line in output::human(s).lines() {
+        for line in output::human(s, &params.robot().words()).lines() {
             let _ = writeln!(out, "  {line}");
         }
     }

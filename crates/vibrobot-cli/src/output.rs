@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use vibrobot_core::hybrid::integrate::RunStats;
 use vibrobot_core::report::{run_report, Report};
 use vibrobot_core::run::record::Trajectory;
-use vibrobot_core::Summary;
+use vibrobot_core::{Summary, Words};
 
 use vibrobot_plot::{LinePlot, Series, Style};
 
@@ -21,11 +21,17 @@ pub fn json(report: &Report) -> String {
 
 /// What `simulate` prints for a run: one JSON object (every measurement, then the method and
 /// the integrator's step counts) with `json`, else the human summary.
-pub fn report(summary: &Summary, stats: &RunStats, method: &str, json: bool) -> String {
+pub fn report(
+    summary: &Summary,
+    stats: &RunStats,
+    method: &str,
+    json: bool,
+    words: &Words,
+) -> String {
     if json {
         format!("{}\n", self::json(&run_report(summary, stats, method)))
     } else {
-        human(summary)
+        human(summary, words)
     }
 }
 
@@ -59,20 +65,20 @@ pub fn figure_files<E: std::error::Error + Send + Sync + 'static>(
     Ok(written)
 }
 
-/// A short summary for people.
-pub fn human(summary: &Summary) -> String {
+/// A short summary for people, the robot's parts named by `words`.
+pub fn human(summary: &Summary, words: &Words) -> String {
     let s = summary;
     let mut out = String::new();
     let _ = writeln!(out, "simulated {:.6} s", s.t_end);
     let _ = writeln!(
         out,
-        "platform  x2(t_end) = {:+.7} m, v2 = {:+.6} m/s",
-        s.x2_end, s.v2_end
+        "{:<9} x2(t_end) = {:+.7} m, v2 = {:+.6} m/s",
+        words.platform, s.x2_end, s.v2_end
     );
     let _ = writeln!(
         out,
-        "body      x1(t_end) = {:+.7} m, v1 = {:+.6} m/s",
-        s.x1_end, s.v1_end
+        "{:<9} x1(t_end) = {:+.7} m, v1 = {:+.6} m/s",
+        words.body, s.x1_end, s.v1_end
     );
     let _ = writeln!(out, "mean speed          = {:+.6} m/s", s.mean_speed);
     let window = if s.steady_periods > 0 {
@@ -96,13 +102,14 @@ pub fn human(summary: &Summary) -> String {
     );
     let _ = writeln!(
         out,
-        "impacts             = {} (restricting-spring engagements)",
-        s.impacts
+        "impacts             = {} ({})",
+        s.impacts, words.impacts
     );
     let _ = writeln!(out, "segments            = {}", s.segments);
     let _ = writeln!(
         out,
-        "platform stuck      = {:.2} % of the time",
+        "{:<19} = {:.2} % of the time",
+        format!("{} stuck", words.platform),
         100.0 * s.stick_fraction
     );
     if s.copper_loss > 0.0 || s.input_energy != s.drive_work {
@@ -124,7 +131,7 @@ pub fn human(summary: &Summary) -> String {
 }
 
 /// Write a recorded trajectory as `dir/trajectory.csv` (the robot's columns) and its plots.
-pub fn write_trajectory(dir: &Path, trajectory: &Trajectory) -> Result<Vec<String>> {
+pub fn write_trajectory(dir: &Path, trajectory: &Trajectory, words: &Words) -> Result<Vec<String>> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create output directory `{}`", dir.display()))?;
     let csv_path = dir.join("trajectory.csv");
@@ -139,20 +146,44 @@ pub fn write_trajectory(dir: &Path, trajectory: &Trajectory) -> Result<Vec<Strin
     }
     w.flush()?;
     let mut written = vec![csv_path.display().to_string()];
-    let titles = [
-        "Displacements of the body and the platform (paper's Fig. 4)",
-        "Platform displacement",
-        "Platform speed (paper's Fig. 5)",
-    ];
+    let (titles, names) = figure_words(words);
+    let titles = [titles[0].as_str(), titles[1].as_str(), titles[2].as_str()];
     let column = |name: &str| {
         trajectory
             .column(name)
             .with_context(|| format!("the trajectory has no column `{name}`"))
     };
     let series = [column("t")?, column("x1")?, column("x2")?, column("v2")?];
-    let names = write_trajectory_plots(dir, "", titles, series, &["png", "svg"])?;
+    let names = write_trajectory_plots(dir, "", titles, &names, series, &["png", "svg"])?;
     written.extend(names.iter().map(|n| dir.join(n).display().to_string()));
     Ok(written)
+}
+
+/// The trajectory figures' titles and the legend names of `x1` and `x2`: the paper's figures
+/// for the two-mass robots, the robot's own words for the others.
+pub fn figure_words(words: &Words) -> ([String; 3], [String; 2]) {
+    let (p, b) = (words.platform, words.body);
+    let capital = |s: &str| {
+        let mut s = s.to_string();
+        if let Some(first) = s.get_mut(0..1) {
+            first.make_ascii_uppercase();
+        }
+        s
+    };
+    let titles = if words.paper_figures {
+        [
+            "Displacements of the body and the platform (paper's Fig. 4)".to_string(),
+            "Platform displacement".to_string(),
+            "Platform speed (paper's Fig. 5)".to_string(),
+        ]
+    } else {
+        [
+            format!("Displacements of the {b} and the {p}"),
+            format!("{} displacement", capital(p)),
+            format!("{} speed", capital(p)),
+        ]
+    };
+    (titles, [format!("{b} x1"), format!("{p} x2")])
 }
 
 /// Draw the trajectory figures `{prefix}displacements` (body and platform),
@@ -162,9 +193,14 @@ pub fn write_trajectory_plots(
     dir: &Path,
     prefix: &str,
     titles: [&str; 3],
+    names: &[String; 2],
     [t, x1, x2, v2]: [&[f64]; 4],
     exts: &[&str],
 ) -> Result<Vec<String>> {
+    let platform_label = names[1].as_str();
+    let speed_label = format!("{} speed", names[1].trim_end_matches(" x2"));
+    let y_position = format!("{} displacement x2, m", names[1].trim_end_matches(" x2"));
+    let y_speed = format!("{} speed dx2/dt, m/s", names[1].trim_end_matches(" x2"));
     let figures = [
         (
             "displacements",
@@ -174,12 +210,12 @@ pub fn write_trajectory_plots(
                 y_label: "displacement, m",
                 series: vec![
                     Series {
-                        label: "body x1",
+                        label: &names[0],
                         x: t,
                         y: x1,
                     },
                     Series {
-                        label: "platform x2",
+                        label: platform_label,
                         x: t,
                         y: x2,
                     },
@@ -193,9 +229,9 @@ pub fn write_trajectory_plots(
             LinePlot {
                 title: titles[1],
                 x_label: "time t, s",
-                y_label: "platform displacement x2, m",
+                y_label: &y_position,
                 series: vec![Series {
-                    label: "platform x2",
+                    label: platform_label,
                     x: t,
                     y: x2,
                 }],
@@ -208,9 +244,9 @@ pub fn write_trajectory_plots(
             LinePlot {
                 title: titles[2],
                 x_label: "time t, s",
-                y_label: "platform speed dx2/dt, m/s",
+                y_label: &y_speed,
                 series: vec![Series {
-                    label: "platform speed",
+                    label: &speed_label,
                     x: t,
                     y: v2,
                 }],

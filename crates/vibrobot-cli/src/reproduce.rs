@@ -432,10 +432,12 @@ fn trajectory_plots(
         format!("Platform displacement, {what}"),
         format!("Platform speed, {what} (paper's Fig. {fig_v})"),
     ];
+    let (_, names) = crate::output::figure_words(&p.robot().words());
     write_trajectory_plots(
         dir,
         &format!("{stem}_"),
         [&titles[0], &titles[1], &titles[2]],
+        &names,
         [t, x1, x2, v2],
         &["png"],
     )

@@ -127,7 +127,7 @@ pub fn simulate(args: SimulateArgs) -> Result<(), Failure> {
     let out = run(&request, None)?;
     if let Some(dir) = &args.out {
         let trajectory = out.trajectory.as_ref().expect("recorded");
-        let mut files = output::write_trajectory(dir, trajectory)
+        let mut files = output::write_trajectory(dir, trajectory, &request.params.robot().words())
             .context("writing the trajectory")
             .map_err(Failure::Run)?;
         if schedule.is_some() {
@@ -150,7 +150,13 @@ pub fn simulate(args: SimulateArgs) -> Result<(), Failure> {
     }
     print!(
         "{}",
-        output::report(&out.summary, &out.stats, options.method.name(), args.json)
+        output::report(
+            &out.summary,
+            &out.stats,
+            options.method.name(),
+            args.json,
+            &request.params.robot().words()
+        )
     );
     Ok(())
 }

@@ -35,7 +35,7 @@ pub mod run;
 pub mod study;
 
 pub use error::{ParamError, SimError};
-pub use robot::{Params, Robot};
+pub use robot::{Params, Robot, Words};
 pub use robots::{run, simulate, simulate_with_stats};
 pub use run::measure::{Summary, Value};
 pub use run::{Method, RunOptions, RunOutput, RunRequest};

@@ -54,6 +54,30 @@ impl Column {
     }
 }
 
+/// What a robot's measurements and plots call its parts: the mobile robot's "platform"
+/// (`x2`, whose speed is measured), its "body" (`x1`), and what its impacts count.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Words {
+    /// The part whose position and speed are the robot's (`x2`).
+    pub platform: &'static str,
+    /// The other part (`x1`).
+    pub body: &'static str,
+    /// What `impacts` counts.
+    pub impacts: &'static str,
+    /// Whether the plots are the paper's figures (the two-mass robots).
+    pub paper_figures: bool,
+}
+
+impl Words {
+    /// The two-mass robots' words.
+    pub const TWO_MASS: Words = Words {
+        platform: "platform",
+        body: "body",
+        impacts: "restricting-spring engagements",
+        paper_figures: true,
+    };
+}
+
 /// A robot of the library, as front ends and studies see it.
 pub trait Robot:
     Send + Sync + std::panic::RefUnwindSafe + std::panic::UnwindSafe + 'static
@@ -73,6 +97,10 @@ pub trait Robot:
     fn total_weight(&self, p: &Params) -> f64;
     /// The platform's position at the start of a run, m.
     fn start_position(&self, p: &Params) -> f64;
+    /// What its measurements and plots call its parts ([`Words::TWO_MASS`] by default).
+    fn words(&self) -> Words {
+        Words::TWO_MASS
+    }
     /// The columns of its recorded trajectory, in the order of `trajectory.csv`: `t` first;
     /// the mobile robot's plots draw the value columns `x1` (the body), `x2` (the platform)
     /// and `v2` (its speed) against it, so a robot names those three so.

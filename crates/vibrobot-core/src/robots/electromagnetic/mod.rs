@@ -747,4 +747,10 @@ impl Robot for ElectromagneticRobot {
     fn columns(&self) -> &'static [Column] {
         &COLUMNS
     }
+    fn words(&self) -> crate::robot::Words {
+        crate::robot::Words {
+            paper_figures: false,
+            ..crate::robot::Words::TWO_MASS
+        }
+    }
 }

@@ -750,4 +750,12 @@ impl Robot for JumpingRobot {
     fn columns(&self) -> &'static [Column] {
         &COLUMNS
     }
+    fn words(&self) -> crate::robot::Words {
+        crate::robot::Words {
+            platform: "body",
+            body: "legs",
+            impacts: "touch-downs",
+            paper_figures: false,
+        }
+    }
 }

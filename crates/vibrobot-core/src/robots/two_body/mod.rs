@@ -632,4 +632,12 @@ impl Robot for TwoBodyRobot {
     fn columns(&self) -> &'static [Column] {
         &COLUMNS
     }
+    fn words(&self) -> crate::robot::Words {
+        crate::robot::Words {
+            platform: "rear body",
+            body: "front body",
+            impacts: "none: no stops",
+            paper_figures: false,
+        }
+    }
 }
