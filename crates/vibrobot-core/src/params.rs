@@ -149,6 +149,30 @@ pub struct ParamSpec {
 }
 
 impl ParamSpec {
+    /// A parameter's description.
+    pub const fn new(
+        key: &'static str,
+        meaning: &'static str,
+        default: f64,
+        unit: &'static str,
+        domain: Domain,
+        group: Group,
+    ) -> ParamSpec {
+        ParamSpec {
+            key,
+            meaning,
+            default,
+            unit,
+            domain,
+            group,
+        }
+    }
+
+    /// The same parameter with another robot's default (a key means the same everywhere).
+    pub const fn with_default(self, default: f64) -> ParamSpec {
+        ParamSpec { default, ..self }
+    }
+
     /// Whether `value` is allowed, as the error [`crate::robot::Params::set`] gives where it is
     /// not.
     pub fn check(&self, value: f64) -> Result<(), ParamError> {

@@ -43,6 +43,32 @@ pub struct Column {
 }
 
 impl Column {
+    /// The first column of every trajectory: `t`, the time.
+    pub const TIME: Column = Column {
+        name: "t",
+        meaning: "time",
+        unit: "s",
+        kind: ColumnKind::Time,
+    };
+
+    /// The `event` column of every trajectory.
+    pub const EVENT: Column = Column {
+        name: "event",
+        meaning: "1 where the row is a mode switch",
+        unit: "-",
+        kind: ColumnKind::Event,
+    };
+
+    /// The `mode` column, its codes described by `meaning`.
+    pub const fn mode(meaning: &'static str) -> Self {
+        Column {
+            name: "mode",
+            meaning,
+            unit: "-",
+            kind: ColumnKind::Mode,
+        }
+    }
+
     /// A column of real values.
     pub const fn value(name: &'static str, meaning: &'static str, unit: &'static str) -> Self {
         Column {

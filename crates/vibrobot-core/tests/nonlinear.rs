@@ -3,31 +3,15 @@
 //!
 //! Every test states the number it expects and where that number comes from.
 
-use vibrobot_core::hybrid::integrate::{EventDriven, MoreauJean};
+mod common;
+
+use common::{adaptive, timestep};
 use vibrobot_core::hybrid::model::HybridModel;
 use vibrobot_core::robots::two_mass::{Mechanics, TwoMass, DIM};
-use vibrobot_core::{simulate, Method, Params, RunOptions, Summary};
+use vibrobot_core::{simulate, Params, RunOptions, Summary};
 
 fn nonlinear(pairs: &[(&str, f64)]) -> Params {
     Params::of("nonlinear").unwrap().with_values(pairs).unwrap()
-}
-
-fn adaptive(rtol: f64) -> RunOptions {
-    RunOptions {
-        method: Method::EventDriven(EventDriven {
-            rtol,
-            closed_form: false,
-            ..EventDriven::default()
-        }),
-        steady_periods: None,
-    }
-}
-
-fn timestep(dt: f64) -> RunOptions {
-    RunOptions {
-        method: Method::TimeStep(MoreauJean { dt }),
-        steady_periods: None,
-    }
 }
 
 fn run(p: &Params, o: &RunOptions) -> Summary {

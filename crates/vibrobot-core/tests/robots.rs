@@ -3,27 +3,11 @@
 //!
 //! Every test states the number it expects and where that number comes from.
 
-use vibrobot_core::hybrid::integrate::{EventDriven, MoreauJean};
+mod common;
+
+use common::{adaptive, timestep};
 use vibrobot_core::robots::{self, ROBOTS};
-use vibrobot_core::{simulate, Method, Params, RunOptions, Summary};
-
-fn adaptive(rtol: f64) -> RunOptions {
-    RunOptions {
-        method: Method::EventDriven(EventDriven {
-            rtol,
-            closed_form: false,
-            ..EventDriven::default()
-        }),
-        steady_periods: None,
-    }
-}
-
-fn timestep(dt: f64) -> RunOptions {
-    RunOptions {
-        method: Method::TimeStep(MoreauJean { dt }),
-        steady_periods: None,
-    }
-}
+use vibrobot_core::{simulate, Params, RunOptions, Summary};
 
 fn finite(s: &Summary) -> bool {
     s.fields().iter().all(|(_, v)| v.as_f64().is_finite())

@@ -221,3 +221,24 @@ impl<const N: usize> ClosedSegment<N> for NoClosedForm {
         unreachable!("a model without closed forms builds no segment")
     }
 }
+
+/// Implement [`ClosedForm`] for a model none of whose modes has a closed form:
+/// `no_closed_form!(Model, N)` gives it `type Segment = NoClosedForm` and a
+/// [`ClosedForm::closed_segment`] that always returns `false`.
+#[macro_export]
+macro_rules! no_closed_form {
+    ($model:ty, $n:expr) => {
+        impl $crate::model::ClosedForm<$n> for $model {
+            type Segment = $crate::model::NoClosedForm;
+            fn closed_segment(
+                &self,
+                _t0: f64,
+                _x0: &[f64; $n],
+                _mode: <Self as $crate::model::HybridModel<$n>>::Mode,
+                _segment: &mut $crate::model::NoClosedForm,
+            ) -> bool {
+                false
+            }
+        }
+    };
+}

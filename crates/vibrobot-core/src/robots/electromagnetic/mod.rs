@@ -55,7 +55,7 @@ use crate::run::schedule::Leg;
 use crate::run::RobotModel;
 use vibrobot_hybrid::friction::{Contact, Law};
 use vibrobot_hybrid::integrate::moreau_jean::MoreauJeanModel;
-use vibrobot_hybrid::model::{ClosedForm, Guards, HybridModel, NoClosedForm};
+use vibrobot_hybrid::model::{Guards, HybridModel};
 
 /// The two-mass robot's state size: its components come first.
 const MECH: usize = two_mass::DIM;
@@ -86,24 +86,6 @@ pub enum Wave {
 
 const WAVES: &str = "one of 0 (sine), 1 (half-wave rectified sine), 2 (pulse train)";
 
-const fn spec(
-    key: &'static str,
-    meaning: &'static str,
-    default: f64,
-    unit: &'static str,
-    domain: Domain,
-    group: Group,
-) -> ParamSpec {
-    ParamSpec {
-        key,
-        meaning,
-        default,
-        unit,
-        domain,
-        group,
-    }
-}
-
 /// The paper's keys with this robot's defaults and the amplitude `F` as a voltage.
 const fn paper_keys() -> [ParamSpec; 18] {
     let mut out = [T_END_KEY; 18];
@@ -115,7 +97,7 @@ const fn paper_keys() -> [ParamSpec; 18] {
     // A stiffer stop than the paper's (its 3000 N/m lets the body swing 0.9 m past the gap,
     // through any magnet), and the supply's amplitude and frequency.
     out[3].default = 3e4;
-    out[8] = spec(
+    out[8] = ParamSpec::new(
         "F",
         "supply voltage amplitude",
         40.0,
@@ -131,7 +113,7 @@ const PAPER_PART: [ParamSpec; 18] = paper_keys();
 
 /// The coil's keys.
 const COIL: [ParamSpec; 7] = [
-    spec(
+    ParamSpec::new(
         "R",
         "coil resistance",
         10.0,
@@ -139,7 +121,7 @@ const COIL: [ParamSpec; 7] = [
         Domain::NonNegative,
         Group::Drive,
     ),
-    spec(
+    ParamSpec::new(
         "L0",
         "coil inductance the air gap adds when closed (L = Linf + L0*a/(a + s))",
         0.5,
@@ -147,7 +129,7 @@ const COIL: [ParamSpec; 7] = [
         Domain::NonNegative,
         Group::Drive,
     ),
-    spec(
+    ParamSpec::new(
         "Linf",
         "coil inductance with the air gap wide open (leakage)",
         0.05,
@@ -155,7 +137,7 @@ const COIL: [ParamSpec; 7] = [
         Domain::Positive,
         Group::Drive,
     ),
-    spec(
+    ParamSpec::new(
         "gap_scale",
         "air-gap length a over which the inductance falls by half",
         0.005,
@@ -163,7 +145,7 @@ const COIL: [ParamSpec; 7] = [
         Domain::Positive,
         Group::Drive,
     ),
-    spec(
+    ParamSpec::new(
         "s0",
         "air gap between armature and magnet with the body at u = 0",
         0.045,
@@ -171,7 +153,7 @@ const COIL: [ParamSpec; 7] = [
         Domain::Positive,
         Group::Drive,
     ),
-    spec(
+    ParamSpec::new(
         "wave",
         "supply waveform: 0 sine, 1 half-wave rectified sine, 2 pulse train",
         1.0,
@@ -182,7 +164,7 @@ const COIL: [ParamSpec; 7] = [
         },
         Group::Drive,
     ),
-    spec(
+    ParamSpec::new(
         "duty",
         "on fraction of each period of the pulse train",
         0.3,
@@ -514,12 +496,7 @@ impl HybridModel<DIM> for Electromagnetic {
     }
 }
 
-impl ClosedForm<DIM> for Electromagnetic {
-    type Segment = NoClosedForm;
-    fn closed_segment(&self, _: f64, _: &[f64; DIM], _: Mode, _: &mut NoClosedForm) -> bool {
-        false
-    }
-}
+vibrobot_hybrid::no_closed_form!(Electromagnetic, DIM);
 
 impl MoreauJeanModel<DIM, 2> for Electromagnetic {
     fn split(&self, x: &[f64; DIM]) -> ([f64; 2], [f64; 2]) {

@@ -54,14 +54,14 @@ use std::fmt;
 
 use crate::error::{Num, ParamError, Sig};
 use crate::params::{clock_step, Domain, Group, ParamSpec, RESOLUTION};
-use crate::robot::{Column, ColumnKind, Params, Robot};
+use crate::robot::{Column, Params, Robot};
 use crate::robots::two_mass::table::{PAPER_KEYS, T_END_KEY};
 use crate::run::measure::{Energy, MobileRobot};
 use crate::run::schedule::Leg;
 use crate::run::RobotModel;
 use vibrobot_hybrid::friction::{Contact, Law};
 use vibrobot_hybrid::integrate::moreau_jean::MoreauJeanModel;
-use vibrobot_hybrid::model::{ClosedForm, Guards, HybridModel, NoClosedForm};
+use vibrobot_hybrid::model::{Guards, HybridModel};
 
 /// State component: the body's horizontal position, m.
 pub const X: usize = 0;
@@ -81,34 +81,12 @@ pub const DAMPING_LOSS: usize = 6;
 /// State size.
 pub const DIM: usize = 7;
 
-const fn spec(
-    key: &'static str,
-    meaning: &'static str,
-    default: f64,
-    unit: &'static str,
-    domain: Domain,
-    group: Group,
-) -> ParamSpec {
-    ParamSpec {
-        key,
-        meaning,
-        default,
-        unit,
-        domain,
-        group,
-    }
-}
-
-const fn shared(spec: ParamSpec, default: f64) -> ParamSpec {
-    ParamSpec { default, ..spec }
-}
-
 /// The table of `jumping`. Defaults: a 1 kg body on legs of 5 cm at 60° with an undamped
 /// 5000 N/m elastic element (its vibration on the stuck foot √(c/m) = 71 rad/s), driven at 15 N (1.5
 /// times its weight), 50 rad/s, 30° behind the legs (drive at 30° to the ground), the feet
 /// sliding forwards at 0.2 and backwards at 0.6.
 pub static TABLE: [ParamSpec; 13] = [
-    spec(
+    ParamSpec::new(
         "mass",
         "body mass",
         1.0,
@@ -116,8 +94,8 @@ pub static TABLE: [ParamSpec; 13] = [
         Domain::Positive,
         Group::Bodies,
     ),
-    shared(PAPER_KEYS[2], 5000.0),
-    spec(
+    PAPER_KEYS[2].with_default(5000.0),
+    ParamSpec::new(
         "leg",
         "free length of the legs' elastic elements, foot to body along the legs",
         0.05,
@@ -125,7 +103,7 @@ pub static TABLE: [ParamSpec; 13] = [
         Domain::Positive,
         Group::Springs,
     ),
-    spec(
+    ParamSpec::new(
         "phi",
         "inclination of the legs to the support (below pi/2: leaning forwards)",
         std::f64::consts::FRAC_PI_3,
@@ -133,7 +111,7 @@ pub static TABLE: [ParamSpec; 13] = [
         Domain::Positive,
         Group::Springs,
     ),
-    spec(
+    ParamSpec::new(
         "phi1",
         "inclination of the drive's line of action to the legs",
         -std::f64::consts::FRAC_PI_6,
@@ -141,10 +119,10 @@ pub static TABLE: [ParamSpec; 13] = [
         Domain::Any,
         Group::Drive,
     ),
-    shared(PAPER_KEYS[8], 15.0),
-    shared(PAPER_KEYS[9], 50.0),
-    shared(PAPER_KEYS[10], 0.0),
-    spec(
+    PAPER_KEYS[8].with_default(15.0),
+    PAPER_KEYS[9].with_default(50.0),
+    PAPER_KEYS[10].with_default(0.0),
+    ParamSpec::new(
         "ff",
         "friction coefficient of the feet on the ground, sliding forwards",
         0.2,
@@ -152,7 +130,7 @@ pub static TABLE: [ParamSpec; 13] = [
         Domain::NonNegative,
         Group::Friction,
     ),
-    spec(
+    ParamSpec::new(
         "fb",
         "friction coefficient of the feet on the ground, sliding backwards",
         0.6,
@@ -161,7 +139,7 @@ pub static TABLE: [ParamSpec; 13] = [
         Group::Friction,
     ),
     PAPER_KEYS[13],
-    spec(
+    ParamSpec::new(
         "y_0",
         "initial height above the rest height on the legs (0: at rest, loaded by its weight)",
         0.0,
@@ -169,7 +147,7 @@ pub static TABLE: [ParamSpec; 13] = [
         Domain::Any,
         Group::Initial,
     ),
-    shared(T_END_KEY, 2.0),
+    T_END_KEY.with_default(2.0),
 ];
 
 /// The values of `jumping`'s parameters.
@@ -506,12 +484,7 @@ impl HybridModel<DIM> for Jumping {
     }
 }
 
-impl ClosedForm<DIM> for Jumping {
-    type Segment = NoClosedForm;
-    fn closed_segment(&self, _: f64, _: &[f64; DIM], _: Mode, _: &mut NoClosedForm) -> bool {
-        false
-    }
-}
+vibrobot_hybrid::no_closed_form!(Jumping, DIM);
 
 /// Never run: [`RobotModel::NO_TIME_STEPPING`] refuses time-stepping first.
 impl MoreauJeanModel<DIM, 2> for Jumping {
@@ -589,12 +562,7 @@ impl MobileRobot<DIM> for Jumping {
 
 /// The columns of `jumping`'s trajectory.
 pub static COLUMNS: [Column; 14] = [
-    Column {
-        name: "t",
-        meaning: "time",
-        unit: "s",
-        kind: ColumnKind::Time,
-    },
+    Column::TIME,
     Column::value(
         "x1",
         "foot position (in flight where it would touch down)",
@@ -606,18 +574,8 @@ pub static COLUMNS: [Column; 14] = [
     Column::value("y", "body height (of the legs' attachment)", "m"),
     Column::value("vy", "body velocity, vertical", "m/s"),
     Column::value("compression", "the legs' compression L0 - y/sin(phi)", "m"),
-    Column {
-        name: "mode",
-        meaning: "stance with the foot stick, slip+ or slip-, or flight",
-        unit: "-",
-        kind: ColumnKind::Mode,
-    },
-    Column {
-        name: "event",
-        meaning: "1 where the row is a mode switch",
-        unit: "-",
-        kind: ColumnKind::Event,
-    },
+    Column::mode("stance with the foot stick, slip+ or slip-, or flight"),
+    Column::EVENT,
     Column::value("drive_force", "drive force F*sin(omega*t + xi)", "N"),
     Column::value("leg_force", "the legs' axial force P", "N"),
     Column::value("normal", "the ground's normal force N", "N"),

@@ -58,14 +58,14 @@ use std::fmt;
 
 use crate::error::{Num, ParamError, Sig};
 use crate::params::{clock_step, ParamSpec, RESOLUTION};
-use crate::robot::{Column, ColumnKind, Params, Robot};
+use crate::robot::{Column, Params, Robot};
 use crate::run::measure::{Energy, MobileRobot};
 use crate::run::schedule::Leg;
 use crate::run::RobotModel;
 pub use table::{Drive, Values, ANISOTROPIC_TABLE, ROTORS_TABLE};
 use vibrobot_hybrid::friction::{self, Contact, Law};
 use vibrobot_hybrid::integrate::moreau_jean::MoreauJeanModel;
-use vibrobot_hybrid::model::{ClosedForm, Guards, HybridModel, NoClosedForm};
+use vibrobot_hybrid::model::{Guards, HybridModel};
 
 /// State component: body 1's position, m.
 pub const X1: usize = 0;
@@ -400,12 +400,7 @@ impl HybridModel<DIM> for TwoBody {
     }
 }
 
-impl ClosedForm<DIM> for TwoBody {
-    type Segment = NoClosedForm;
-    fn closed_segment(&self, _: f64, _: &[f64; DIM], _: Mode, _: &mut NoClosedForm) -> bool {
-        false
-    }
-}
+vibrobot_hybrid::no_closed_form!(TwoBody, DIM);
 
 impl MoreauJeanModel<DIM, 2> for TwoBody {
     fn split(&self, x: &[f64; DIM]) -> ([f64; 2], [f64; 2]) {
@@ -498,30 +493,15 @@ impl MobileRobot<DIM> for TwoBody {
 
 /// The columns of a two-body robot's trajectory.
 pub static COLUMNS: [Column; 16] = [
-    Column {
-        name: "t",
-        meaning: "time",
-        unit: "s",
-        kind: ColumnKind::Time,
-    },
+    Column::TIME,
     Column::value("x1", "front body position", "m"),
     Column::value("v1", "front body velocity", "m/s"),
     Column::value("x2", "rear body position", "m"),
     Column::value("v2", "rear body velocity", "m/s"),
     Column::value("xc", "centre of mass position", "m"),
     Column::value("vc", "centre of mass velocity", "m/s"),
-    Column {
-        name: "mode",
-        meaning: "contacts front/rear with the ground: stick, slip+ or slip-",
-        unit: "-",
-        kind: ColumnKind::Mode,
-    },
-    Column {
-        name: "event",
-        meaning: "1 where the row is a mode switch",
-        unit: "-",
-        kind: ColumnKind::Event,
-    },
+    Column::mode("contacts front/rear with the ground: stick, slip+ or slip-"),
+    Column::EVENT,
     Column::value("front_drive", "drive force D1 on the front body", "N"),
     Column::value("rear_drive", "drive force D2 on the rear body", "N"),
     Column::value("spring_force", "spring and damper force Fs (tension)", "N"),

@@ -8,31 +8,8 @@ use crate::params::{Domain, Group, ParamSpec};
 use crate::robot::Params;
 use crate::robots::two_mass::table::{PAPER_KEYS, T_END_KEY};
 
-const fn spec(
-    key: &'static str,
-    meaning: &'static str,
-    default: f64,
-    unit: &'static str,
-    domain: Domain,
-    group: Group,
-) -> ParamSpec {
-    ParamSpec {
-        key,
-        meaning,
-        default,
-        unit,
-        domain,
-        group,
-    }
-}
-
-/// A key shared with the two-mass robots, with this robot's default.
-const fn shared(spec: ParamSpec, default: f64) -> ParamSpec {
-    ParamSpec { default, ..spec }
-}
-
 const fn friction(key: &'static str, meaning: &'static str, default: f64) -> ParamSpec {
-    spec(
+    ParamSpec::new(
         key,
         meaning,
         default,
@@ -42,7 +19,7 @@ const fn friction(key: &'static str, meaning: &'static str, default: f64) -> Par
     )
 }
 
-const M1: ParamSpec = spec(
+const M1: ParamSpec = ParamSpec::new(
     "m1",
     "front body mass (with its rotor, if any)",
     0.5,
@@ -50,7 +27,7 @@ const M1: ParamSpec = spec(
     Domain::Positive,
     Group::Bodies,
 );
-const M2: ParamSpec = spec(
+const M2: ParamSpec = ParamSpec::new(
     "m2",
     "rear body mass (with its rotor, if any)",
     1.0,
@@ -86,17 +63,17 @@ const FB2: ParamSpec = friction(
 pub static ANISOTROPIC_TABLE: [ParamSpec; 13] = [
     M1,
     M2,
-    shared(PAPER_KEYS[2], 200.0),
-    shared(PAPER_KEYS[4], 0.5),
-    shared(PAPER_KEYS[8], 5.0),
-    shared(PAPER_KEYS[9], 15.0),
-    shared(PAPER_KEYS[10], 0.0),
+    PAPER_KEYS[2].with_default(200.0),
+    PAPER_KEYS[4].with_default(0.5),
+    PAPER_KEYS[8].with_default(5.0),
+    PAPER_KEYS[9].with_default(15.0),
+    PAPER_KEYS[10].with_default(0.0),
     FF1,
     FB1,
     FF2,
     FB2,
     PAPER_KEYS[13],
-    shared(T_END_KEY, 5.0),
+    T_END_KEY.with_default(5.0),
 ];
 
 /// The table of `rotors`. `omega` and `xi` are the front rotor's speed and phase; the rear
@@ -106,11 +83,11 @@ pub static ANISOTROPIC_TABLE: [ParamSpec; 13] = [
 /// together at 25 rad/s (3.1 N each, a third of a body's weight: both stay on the ground), the
 /// rear one a quarter turn behind; friction 0.2 forwards and 0.4 backwards under both.
 pub static ROTORS_TABLE: [ParamSpec; 18] = [
-    shared(M1, 1.0),
+    M1.with_default(1.0),
     M2,
-    shared(PAPER_KEYS[2], 400.0),
-    shared(PAPER_KEYS[4], 0.5),
-    spec(
+    PAPER_KEYS[2].with_default(400.0),
+    PAPER_KEYS[4].with_default(0.5),
+    ParamSpec::new(
         "omega",
         "front rotor's speed (the drive's circular frequency)",
         25.0,
@@ -118,7 +95,7 @@ pub static ROTORS_TABLE: [ParamSpec; 18] = [
         Domain::Positive,
         Group::Drive,
     ),
-    spec(
+    ParamSpec::new(
         "xi",
         "front rotor's initial angle from the horizontal, forwards",
         0.0,
@@ -126,7 +103,7 @@ pub static ROTORS_TABLE: [ParamSpec; 18] = [
         Domain::Any,
         Group::Drive,
     ),
-    spec(
+    ParamSpec::new(
         "me1",
         "front rotor's unbalanced mass",
         0.1,
@@ -134,7 +111,7 @@ pub static ROTORS_TABLE: [ParamSpec; 18] = [
         Domain::NonNegative,
         Group::Drive,
     ),
-    spec(
+    ParamSpec::new(
         "r1",
         "front rotor's unbalance radius",
         0.05,
@@ -142,7 +119,7 @@ pub static ROTORS_TABLE: [ParamSpec; 18] = [
         Domain::NonNegative,
         Group::Drive,
     ),
-    spec(
+    ParamSpec::new(
         "me2",
         "rear rotor's unbalanced mass",
         0.1,
@@ -150,7 +127,7 @@ pub static ROTORS_TABLE: [ParamSpec; 18] = [
         Domain::NonNegative,
         Group::Drive,
     ),
-    spec(
+    ParamSpec::new(
         "r2",
         "rear rotor's unbalance radius",
         0.05,
@@ -158,7 +135,7 @@ pub static ROTORS_TABLE: [ParamSpec; 18] = [
         Domain::NonNegative,
         Group::Drive,
     ),
-    spec(
+    ParamSpec::new(
         "n2",
         "rear rotor's speed over the front one's (negative: turning the other way)",
         1.0,
@@ -166,7 +143,7 @@ pub static ROTORS_TABLE: [ParamSpec; 18] = [
         Domain::Any,
         Group::Drive,
     ),
-    spec(
+    ParamSpec::new(
         "phi2",
         "rear rotor's initial angle from the horizontal, forwards",
         -std::f64::consts::FRAC_PI_2,
@@ -174,12 +151,12 @@ pub static ROTORS_TABLE: [ParamSpec; 18] = [
         Domain::Any,
         Group::Drive,
     ),
-    shared(FF1, 0.2),
-    shared(FB1, 0.4),
-    shared(FF2, 0.2),
-    shared(FB2, 0.4),
+    FF1.with_default(0.2),
+    FB1.with_default(0.4),
+    FF2.with_default(0.2),
+    FB2.with_default(0.4),
     PAPER_KEYS[13],
-    shared(T_END_KEY, 5.0),
+    T_END_KEY.with_default(5.0),
 ];
 
 /// What drives the pair.

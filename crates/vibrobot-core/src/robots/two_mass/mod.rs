@@ -66,7 +66,7 @@ use std::fmt;
 
 use crate::error::ParamError;
 use crate::params::ParamSpec;
-use crate::robot::{Column, ColumnKind, Params, Robot};
+use crate::robot::{Column, Params, Robot};
 use crate::run::measure::{Energy, MobileRobot};
 use crate::run::schedule::Leg;
 use crate::run::RobotModel;
@@ -860,29 +860,14 @@ impl vibrobot_hybrid::integrate::moreau_jean::MoreauJeanModel<DIM, 2> for TwoMas
 
 /// The columns of a two-mass robot's trajectory (`trajectory.csv`, Python's arrays).
 pub static COLUMNS: [Column; 12] = [
-    Column {
-        name: "t",
-        meaning: "time",
-        unit: "s",
-        kind: ColumnKind::Time,
-    },
+    Column::TIME,
     Column::value("x1", "body position", "m"),
     Column::value("v1", "body velocity", "m/s"),
     Column::value("x2", "platform position", "m"),
     Column::value("v2", "platform velocity", "m/s"),
     Column::value("u", "body position relative to the platform, x1 - x2", "m"),
-    Column {
-        name: "mode",
-        meaning: "contacts ground/body and the stop: stick, slip+ or slip-; open, engaged or rear",
-        unit: "-",
-        kind: ColumnKind::Mode,
-    },
-    Column {
-        name: "event",
-        meaning: "1 where the row is a mode switch",
-        unit: "-",
-        kind: ColumnKind::Event,
-    },
+    Column::mode("contacts ground/body and the stop: stick, slip+ or slip-; open, engaged or rear"),
+    Column::EVENT,
     Column::value("drive_force", "drive force Fe on the body", "N"),
     Column::value(
         "spring_force",
