@@ -46,9 +46,9 @@
 //! limits `fb·N − T ≥ 0`, `ff·N + T ≥ 0`; 3 the normal force `N ≥ 0` (lift-off); 4 in flight
 //! the foot's height `y − L0·sin φ ≥ 0` (touch-down). Every segment is numeric. Moreau–Jean
 //! time-stepping does not apply (its contacts have fixed normal forces). The measurements'
-//! platform is the body (`x2_end`, its speed), their relative displacement the leg's
-//! compression `δ = L0 − y/sin φ` (negative in flight: the foot's height along the leg), and
-//! their impacts the touch-downs.
+//! platform is the body (`x2_end`, its speed), their body the foot (`x1_end`; `x1 − x2` is the
+//! foot's offset, `−y·cot φ` on the ground and `−L0·cos φ` in the air), and their impacts the
+//! touch-downs.
 
 use std::fmt;
 
@@ -526,10 +526,15 @@ impl MobileRobot<DIM> for Jumping {
         x[VX]
     }
     fn relative_displacement(&self, x: &[f64; DIM]) -> f64 {
-        self.compression(x).0
+        // The foot's offset from the body: −y·cot φ on the ground, −L0·cos φ in the air.
+        -x[Y].min(self.p.leg * self.s) * self.cot
     }
     fn relative_velocity(&self, x: &[f64; DIM]) -> f64 {
-        self.compression(x).1
+        if x[Y] < self.p.leg * self.s {
+            -x[VY] * self.cot
+        } else {
+            0.0
+        }
     }
     fn platform_stuck(&self, mode: Mode) -> bool {
         mode == Mode::Stance(Contact::Stick)
@@ -711,7 +716,7 @@ impl Robot for JumpingRobot {
     fn words(&self) -> crate::robot::Words {
         crate::robot::Words {
             platform: "body",
-            body: "legs",
+            body: "foot",
             impacts: "touch-downs",
             paper_figures: false,
         }
