@@ -61,6 +61,7 @@ enum Command {
 }
 
 fn main() -> ExitCode {
+    signals::die_on_broken_pipe();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate(args) => simulate_cmd::simulate(args),

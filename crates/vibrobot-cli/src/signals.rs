@@ -38,3 +38,17 @@ pub fn watch_signals(stop: &Arc<AtomicBool>) -> Result<()> {
     }
     Ok(())
 }
+
+/// A closed pipe ends the command as it ends a Unix tool (`vibrobot … | head`): killed by
+/// SIGPIPE, quietly, instead of a panic on the failed write (Rust ignores the signal and
+/// turns it into an error that `println!` cannot report).
+pub fn die_on_broken_pipe() {
+    use signal_hook::consts::SIGPIPE;
+    let action = || {
+        // Async-signal-safe: restores the default action and raises the signal again.
+        let _ = signal_hook::low_level::emulate_default_handler(SIGPIPE);
+    };
+    // SAFETY: the action only calls the async-signal-safe default-action emulation. Should
+    // the registration fail, a write to a closed pipe fails as before.
+    let _ = unsafe { signal_hook::low_level::register(SIGPIPE, action) };
+}
