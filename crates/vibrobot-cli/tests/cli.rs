@@ -1844,19 +1844,20 @@ fn a_sweep_output_that_cannot_be_written_was_found_only_after_the_work() {
 
 #[test]
 fn a_closed_pipe_ends_the_command_quietly_by_sigpipe() {
-    // `vibrobot simulate | true`: the reader is gone before the summary is written. A Unix
-    // tool is ended by SIGPIPE there, without a word; before, the failed write panicked
-    // (exit 101 and a backtrace on stderr).
+    // `vibrobot simulate | true`: the reader is gone before the summary is written (here
+    // before the command starts, so that the test does not race it). A Unix tool is ended by
+    // SIGPIPE there, without a word; before, the failed write panicked (exit 101 and a
+    // backtrace on stderr).
     use std::os::unix::process::ExitStatusExt;
     use std::process::Stdio;
-    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("vibrobot"))
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = std::process::Command::new(assert_cmd::cargo::cargo_bin("vibrobot"))
         .args(["simulate", "--t-end", "2"])
-        .stdout(Stdio::piped())
+        .stdout(writer)
         .stderr(Stdio::piped())
-        .spawn()
+        .output()
         .unwrap();
-    drop(child.stdout.take());
-    let out = child.wait_with_output().unwrap();
     assert_eq!(out.status.signal(), Some(13), "{:?}", out.status);
     assert!(
         out.stderr.is_empty(),

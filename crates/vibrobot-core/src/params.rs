@@ -26,7 +26,7 @@ pub const DRIVE_KEYS: [&str; 3] = ["F", "omega", "xi"];
 pub const DRIVE_DOMAINS: [(&str, Domain); 3] = [
     ("F", Domain::NonNegative),
     ("omega", Domain::Positive),
-    ("xi", Domain::Any),
+    ("xi", Domain::Phase),
 ];
 
 /// The least length of a run's fastest natural time scale, in steps of its clock: the time
@@ -42,6 +42,9 @@ pub fn clock_step(t_end: f64) -> f64 {
     f64::from_bits(t_end.to_bits() + 1) - t_end
 }
 
+/// The largest phase accepted, rad: at 1e9 rad a double still resolves 1.2e-7 rad.
+pub const MAX_PHASE: f64 = 1e9;
+
 /// What values a parameter accepts (beyond being finite).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Domain {
@@ -53,6 +56,9 @@ pub enum Domain {
     NonNegative,
     /// In the half-open interval (0, 1].
     UnitInterval,
+    /// A phase, rad: of magnitude at most [`MAX_PHASE`] (a larger one leaves no bits for the
+    /// drive's own advance `ω·t` in `ω·t + ξ`).
+    Phase,
     /// One of the whole numbers `0..count`, each naming a choice (a waveform), described
     /// for messages and listings by `names` ("one of 0 (sine), 1 (…)").
     Choice {
@@ -72,6 +78,7 @@ impl Domain {
                 Domain::Positive => v > 0.0,
                 Domain::NonNegative => v >= 0.0,
                 Domain::UnitInterval => v > 0.0 && v <= 1.0,
+                Domain::Phase => v.abs() <= MAX_PHASE,
                 Domain::Choice { count, .. } => {
                     v >= 0.0 && v.fract() == 0.0 && v < f64::from(count)
                 }
@@ -85,6 +92,10 @@ impl Domain {
             Domain::Positive => "a finite number > 0",
             Domain::NonNegative => "a finite number >= 0",
             Domain::UnitInterval => "a number in (0, 1]",
+            Domain::Phase => {
+                "a phase of magnitude at most 1e9 rad (a larger one leaves the drive's advance \
+                 omega*t no bits; a phase is the same modulo 2*pi)"
+            }
             Domain::Choice { names, .. } => names,
         }
     }

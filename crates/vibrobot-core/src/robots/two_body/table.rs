@@ -100,7 +100,7 @@ pub static ROTORS_TABLE: [ParamSpec; 18] = [
         "front rotor's initial angle from the horizontal, forwards",
         0.0,
         "rad",
-        Domain::Any,
+        Domain::Phase,
         Group::Drive,
     ),
     ParamSpec::new(
@@ -148,7 +148,7 @@ pub static ROTORS_TABLE: [ParamSpec; 18] = [
         "rear rotor's initial angle from the horizontal, forwards",
         -std::f64::consts::FRAC_PI_2,
         "rad",
-        Domain::Any,
+        Domain::Phase,
         Group::Drive,
     ),
     FF1.with_default(0.2),

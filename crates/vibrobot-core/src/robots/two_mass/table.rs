@@ -116,7 +116,7 @@ const PAPER: &[ParamSpec] = &[
         meaning: "excitation initial phase",
         default: 0.0,
         unit: "rad",
-        domain: Domain::Any,
+        domain: Domain::Phase,
         group: Group::Drive,
     },
     ParamSpec {
