@@ -93,7 +93,9 @@ class Params:
         """The table of ``vibrobot params --model NAME`` (on an instance: its robot's)."""
 
 class Run:
-    """One run: the measurements as attributes, the trajectory as numpy arrays."""
+    """One run: the measurements as attributes, the trajectory as numpy arrays (the two-mass
+    robots' columns are typed here; every robot's are attributes, ``vibrobot.trajectory_columns``
+    lists them)."""
 
     params: Params
     model: str
@@ -127,6 +129,9 @@ class Run:
     friction_loss: float
     damping_loss: float
     energy_residual: float
+    input_energy: float
+    copper_loss: float
+    drive_efficiency: float
     method: str
     steps: int
     rejected_steps: int
