@@ -220,7 +220,7 @@ fn speed_map(
             .map(|i| {
                 let p = run(i);
                 let k = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if show && (k % 64 == 0 || k == n) {
+                if show && (k.is_multiple_of(64) || k == n) {
                     eprint!("\rspeed map: {k}/{n} runs");
                 }
                 p

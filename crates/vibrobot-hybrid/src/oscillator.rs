@@ -231,7 +231,7 @@ fn powers(a: f64, r: f64) -> [f64; ORDERS] {
 /// for odd.
 #[inline(always)]
 fn turned_part(p: C64, j: usize) -> f64 {
-    if j % 2 == 0 {
+    if j.is_multiple_of(2) {
         p.re
     } else {
         p.im
