@@ -191,6 +191,12 @@ const fn table() -> [ParamSpec; 26] {
     out
 }
 
+/// The mechanics' values: the paper's keys only, the first 18 of [`TABLE`] (the coil's keys
+/// follow them, and must not be read as a rear stop's).
+fn mechanics(p: &Params) -> Mechanics {
+    Mechanics::from_values(&p.values()[..PAPER_PART.len()], p.t_end())
+}
+
 /// The coil's values.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Coil {
@@ -308,7 +314,7 @@ impl Electromagnetic {
     /// The model with the parameters `p` (of [`TABLE`]) and the supply over `leg`.
     pub fn new(p: &Params, leg: &Leg) -> Electromagnetic {
         let coil = Coil::from_params(p);
-        let mech = Mechanics::from_values(p.values(), p.t_end());
+        let mech = mechanics(p);
         // The step bounds and error scales of the mechanics take the force scale of the
         // current F/(R + ω·L) at the gap s0, at twice the supply's frequency (i² pulls twice
         // per period of a sine).
@@ -682,7 +688,7 @@ impl Robot for ElectromagneticRobot {
         &TABLE
     }
     fn check(&self, p: &Params) -> Result<(), ParamError> {
-        let m = Mechanics::from_values(p.values(), p.t_end());
+        let m = mechanics(p);
         let coil = Coil::from_params(p);
         if m.x1_0 - m.x2_0 >= coil.s0 {
             return Err(ParamError::Combination {
@@ -715,11 +721,11 @@ impl Robot for ElectromagneticRobot {
         m.check_resolution()
     }
     fn total_weight(&self, p: &Params) -> f64 {
-        let m = Mechanics::from_values(p.values(), p.t_end());
+        let m = mechanics(p);
         (m.m + m.big_m) * m.g
     }
     fn start_position(&self, p: &Params) -> f64 {
-        Mechanics::from_values(p.values(), p.t_end()).x2_0
+        mechanics(p).x2_0
     }
     fn columns(&self) -> &'static [Column] {
         &COLUMNS
