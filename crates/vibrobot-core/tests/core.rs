@@ -2,8 +2,14 @@
 //!
 //! Every test states the number it expects and where that number comes from.
 
+mod common;
+
+/// Event-driven with numeric (DOP853) segments only.
+use common::adaptive as event;
+use common::timestep;
+
 use vibrobot_core::hybrid::friction::Contact;
-use vibrobot_core::hybrid::integrate::{EventDriven, MoreauJean};
+use vibrobot_core::hybrid::integrate::EventDriven;
 use vibrobot_core::hybrid::model::{Guards, HybridModel};
 use vibrobot_core::hybrid::observe::{Event, Flow, Observer, Piece};
 use vibrobot_core::robots::two_mass::{Mechanics, TwoMass, DIM};
@@ -36,18 +42,6 @@ fn simulate_with_stats<O: Observer<DIM, Mode>>(
         .map(|out| (out.summary, out.stats))
 }
 
-/// Event-driven with numeric (DOP853) segments only.
-fn event(rtol: f64) -> RunOptions {
-    RunOptions {
-        method: Method::EventDriven(EventDriven {
-            rtol,
-            closed_form: false,
-            ..EventDriven::default()
-        }),
-        steady_periods: None,
-    }
-}
-
 /// Event-driven with closed-form segments (the default).
 fn closed() -> RunOptions {
     RunOptions::default()
@@ -56,13 +50,6 @@ fn closed() -> RunOptions {
 /// Both event-driven paths, named, for tests that must hold for each.
 fn both_paths() -> [(&'static str, RunOptions); 2] {
     [("closed form", closed()), ("numeric", event(1e-12))]
-}
-
-fn timestep(dt: f64) -> RunOptions {
-    RunOptions {
-        method: Method::TimeStep(MoreauJean { dt }),
-        steady_periods: None,
-    }
 }
 
 fn params(pairs: &[(&str, f64)]) -> Params {
