@@ -204,6 +204,12 @@ impl TwoBody {
     #[inline]
     fn laws(&self, t: f64) -> ([Law; 2], [Law; 2]) {
         let (n, dn) = self.normal(t);
+        self.laws_at(n, dn)
+    }
+
+    /// The friction laws under the normal forces `n` (changing at `dn`), and their rates.
+    #[inline]
+    fn laws_at(&self, n: [f64; 2], dn: [f64; 2]) -> ([Law; 2], [Law; 2]) {
         let law = |f: [f64; 2], n: f64| Law {
             kinetic: [f[0] * n, f[1] * n],
             holding: [f[0] * n, f[1] * n],
@@ -224,10 +230,9 @@ impl TwoBody {
         )
     }
 
-    /// The forces on the bodies besides friction, N.
+    /// The forces on the bodies besides friction with the drive `d`, N.
     #[inline]
-    fn applied(&self, t: f64, x: &[f64; DIM]) -> [f64; 2] {
-        let (d, _) = self.drive(t);
+    fn applied(&self, d: [f64; 2], x: &[f64; DIM]) -> [f64; 2] {
         let (fs, _) = self.spring(x, [0.0; 2]);
         [d[0] - fs, d[1] + fs]
     }
@@ -247,7 +252,7 @@ impl TwoBody {
     }
 
     fn settle(&self, t: f64, x: &[f64; DIM], must_break: [bool; 2]) -> Mode {
-        let applied = self.applied(t, x);
+        let applied = self.applied(self.drive(t).0, x);
         let (laws, _) = self.laws(t);
         let w = [[self.inv_m[0], 0.0], [0.0, self.inv_m[1]]];
         let y_free = [applied[0] * self.inv_m[0], applied[1] * self.inv_m[1]];
@@ -287,7 +292,7 @@ impl HybridModel<DIM> for TwoBody {
     fn rhs(&self, t: f64, x: &[f64; DIM], mode: Mode, dx: &mut [f64; DIM]) {
         let (d, _) = self.drive(t);
         let (laws, _) = self.laws(t);
-        let applied = self.applied(t, x);
+        let applied = self.applied(d, x);
         let r = self.friction(&laws, applied, mode);
         let states = [mode.front, mode.rear];
         let mut a = [0.0; 2];
@@ -309,9 +314,10 @@ impl HybridModel<DIM> for TwoBody {
 
     fn guards(&self, t: f64, x: &[f64; DIM], dx: &[f64; DIM], mode: Mode, out: &mut Guards) {
         const OFF: f64 = f64::INFINITY;
-        let (_, dd) = self.drive(t);
-        let (laws, law_rates) = self.laws(t);
-        let applied = self.applied(t, x);
+        let (d, dd) = self.drive(t);
+        let (n, dn) = self.normal(t);
+        let (laws, law_rates) = self.laws_at(n, dn);
+        let applied = self.applied(d, x);
         let (_, dfs) = self.spring(x, [dx[V1], dx[V2]]);
         let rates = [dd[0] - dfs, dd[1] + dfs];
         let r = self.friction(&laws, applied, mode);
@@ -336,7 +342,6 @@ impl HybridModel<DIM> for TwoBody {
             }
         }
         if let Drive::Rotors { .. } = self.p.drive {
-            let (n, dn) = self.normal(t);
             out.push(n[0], dn[0]);
             out.push(n[1], dn[1]);
         }
@@ -424,7 +429,7 @@ impl MoreauJeanModel<DIM, 2> for TwoBody {
         _h: f64,
     ) -> [f64; 2] {
         let x = [q[0], v[0], q[1], v[1], 0.0, 0.0, 0.0];
-        self.applied(t, &x)
+        self.applied(self.drive(t).0, &x)
     }
     fn friction_laws(&self, t: f64) -> [Law; 2] {
         self.laws(t).0
@@ -524,9 +529,9 @@ impl RobotModel<DIM, 2> for TwoBody {
     fn row(&self, t: f64, x: &[f64; DIM], mode: Mode, out: &mut Vec<f64>) {
         let (d, _) = self.drive(t);
         let (fs, _) = self.spring(x, [0.0; 2]);
-        let (laws, _) = self.laws(t);
-        let r = self.friction(&laws, self.applied(t, x), mode);
-        let (n, _) = self.normal(t);
+        let (n, dn) = self.normal(t);
+        let (laws, _) = self.laws_at(n, dn);
+        let r = self.friction(&laws, self.applied(d, x), mode);
         out.extend([
             x[X1],
             x[V1],
