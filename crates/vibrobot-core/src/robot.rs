@@ -104,6 +104,63 @@ impl Words {
     };
 }
 
+/// How a key of the start state moves when the whole robot is carried along the ground by a
+/// distance `d`: the motion of every robot of the library is the same from any position (its
+/// forces depend on positions relative to each other, never on where the robot stands), so
+/// the steady-state analysis ([`crate::steady`]) works on the state with that translation
+/// taken out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StartRole {
+    /// The platform's position (`x2_0`): the translation itself, `+ d`.
+    Platform,
+    /// Another part's position along the ground: `+ d` too.
+    Position,
+    /// A velocity, a height or an internal state (a coil current): unchanged.
+    Other,
+}
+
+/// A key of the parameter table that sets the state a run starts from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StartKey {
+    /// The parameter's key.
+    pub key: &'static str,
+    /// How it moves with the robot.
+    pub role: StartRole,
+}
+
+impl StartKey {
+    /// The platform's position.
+    pub const fn platform(key: &'static str) -> StartKey {
+        StartKey {
+            key,
+            role: StartRole::Platform,
+        }
+    }
+    /// Another part's position along the ground.
+    pub const fn position(key: &'static str) -> StartKey {
+        StartKey {
+            key,
+            role: StartRole::Position,
+        }
+    }
+    /// A key that does not move with the robot.
+    pub const fn other(key: &'static str) -> StartKey {
+        StartKey {
+            key,
+            role: StartRole::Other,
+        }
+    }
+}
+
+/// The start keys of a robot of two parts moving along the ground, `x1` and `x2` (the
+/// platform): their positions and velocities.
+pub static PAIR_START: [StartKey; 4] = [
+    StartKey::position("x1_0"),
+    StartKey::other("v1_0"),
+    StartKey::platform("x2_0"),
+    StartKey::other("v2_0"),
+];
+
 /// A robot of the library, as front ends and studies see it.
 pub trait Robot:
     Send + Sync + std::panic::RefUnwindSafe + std::panic::UnwindSafe + 'static
@@ -131,6 +188,17 @@ pub trait Robot:
     /// the mobile robot's plots draw the value columns `x1` (the body), `x2` (the platform)
     /// and `v2` (its speed) against it, so a robot names those three so.
     fn columns(&self) -> &'static [Column];
+    /// The keys of its table that set the state a run starts from, together the whole state
+    /// of its motion (the modes follow from it), exactly one of them the platform's position
+    /// ([`StartRole::Platform`]). A run's state as these keys' values is
+    /// [`crate::run::RobotModel::start_values`].
+    fn start_keys(&self) -> &'static [StartKey];
+    /// The period of its drive, s: `2π/ω` ([`Params::period`]) by default. The
+    /// stroboscopic map of the steady-state analysis samples the motion once per this period;
+    /// a robot whose drive is not periodic with these values says why.
+    fn drive_period(&self, p: &Params) -> Result<f64, ParamError> {
+        Ok(p.period())
+    }
 }
 
 /// One robot's parameter values, in the order of its table.

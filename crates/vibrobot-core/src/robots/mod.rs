@@ -231,16 +231,60 @@ mod tests {
     fn a_key_means_the_same_in_every_robot() {
         // Meaning, unit, domain and group; a robot may have its own default. The drive's keys
         // say what they drive in each robot (a force, a supply, a rotor): their domain, group
-        // and — but for the amplitude `F`, a force or a voltage — unit are the library's.
+        // and — but for the amplitude `F`, a force or a voltage — unit are the library's. The
+        // start keys name the robot's own parts (`x2_0` is a platform, a rear body or a
+        // jumping body).
         for robot in all() {
             for spec in robot.table() {
                 let first = library_spec(spec.key).unwrap();
                 let what = |s: &ParamSpec| match s.key {
                     "F" => (s.key, "", "", s.domain, s.group),
                     "omega" | "xi" => (s.key, "", s.unit, s.domain, s.group),
+                    _ if s.group == crate::params::Group::Initial => {
+                        (s.key, "", s.unit, s.domain, s.group)
+                    }
                     _ => (s.key, s.meaning, s.unit, s.domain, s.group),
                 };
                 assert_eq!(what(first), what(spec), "{}", robot.name());
+            }
+        }
+    }
+
+    #[test]
+    fn every_robot_starts_where_its_start_keys_say() {
+        // Each start key, set alone, moves the start state's value of that key and no other:
+        // `start_values` inverts `initial_state` (up to round-off).
+        for robot in all() {
+            let keys = robot.start_keys();
+            let platforms = keys
+                .iter()
+                .filter(|k| k.role == crate::robot::StartRole::Platform)
+                .count();
+            assert_eq!(platforms, 1, "{}", robot.name());
+            for key in keys {
+                let mut p = Params::new(robot).with_t_end(0.01);
+                let v0 = p.get(key.key).expect("a start key is a parameter");
+                // Small enough to stay inside every robot's domain (the gap, the legs).
+                p.set(key.key, v0 + 1e-4).unwrap();
+                let request = RunRequest {
+                    strobe: Some(1.0),
+                    ..RunRequest::new(p, RunOptions::default())
+                };
+                let out = run(&request, None).unwrap();
+                let start = out.strobe[0];
+                assert_eq!(start.t, 0.0);
+                for (i, k) in keys.iter().enumerate() {
+                    let want = p.get(k.key).unwrap();
+                    assert!(
+                        (start.values()[i] - want).abs() < 1e-15,
+                        "{}: {} set, {} = {} not {want}",
+                        robot.name(),
+                        key.key,
+                        k.key,
+                        start.values()[i]
+                    );
+                }
+                assert_eq!(out.strobe.len(), 2, "{}: the start and the end", robot.name());
             }
         }
     }

@@ -288,6 +288,9 @@ pub struct RunRequest<'a> {
     /// Sample the platform's position at the start of every drive cycle
     /// ([`RunOutput::cycles`]).
     pub cycles: bool,
+    /// Sample the state every `period` seconds from the start, and at the end
+    /// ([`RunOutput::strobe`]); `None`: sample nothing.
+    pub strobe: Option<f64>,
 }
 
 impl<'a> RunRequest<'a> {
@@ -299,6 +302,7 @@ impl<'a> RunRequest<'a> {
             schedule: None,
             record: None,
             cycles: false,
+            strobe: None,
         }
     }
 
@@ -328,6 +332,113 @@ pub struct RunOutput {
     pub trajectory: Option<Trajectory>,
     /// `(t, platform position)` at the start of every drive cycle reached, where asked for.
     pub cycles: Vec<(f64, f64)>,
+    /// The state at `t = 0, s, 2s, …` before the end, and at the end, where asked for
+    /// ([`RunRequest::strobe`]).
+    pub strobe: Vec<Sample>,
+}
+
+/// The most start keys a robot may have ([`crate::robot::Robot::start_keys`]).
+pub const MAX_START: usize = 8;
+
+/// A state of a run at an instant, as the values of its robot's start keys
+/// ([`RobotModel::start_values`]), with its mode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// How many start keys.
+    pub len: usize,
+    /// Their values, the first `len`.
+    pub start: [f64; MAX_START],
+    /// The mode there, as a code: equal codes, equal modes (a hash of the mode's description,
+    /// as `trajectory.csv`'s `mode` column would write it).
+    pub mode: u64,
+}
+
+impl Sample {
+    fn of<const N: usize, Mo: std::fmt::Display>(
+        values: &impl Fn(&[f64; N], &mut [f64]),
+        t: f64,
+        x: &[f64; N],
+        mode: Mo,
+        len: usize,
+    ) -> Sample {
+        let mut start = [0.0; MAX_START];
+        values(x, &mut start[..len]);
+        Sample {
+            t,
+            len,
+            start,
+            mode: mode_code(&mode),
+        }
+    }
+
+    /// The start keys' values.
+    pub fn values(&self) -> &[f64] {
+        &self.start[..self.len]
+    }
+}
+
+/// A mode's code: the FNV-1a hash of its description.
+fn mode_code<Mo: std::fmt::Display>(mode: &Mo) -> u64 {
+    struct Fnv(u64);
+    impl std::fmt::Write for Fnv {
+        fn write_str(&mut self, s: &str) -> std::fmt::Result {
+            for b in s.bytes() {
+                self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+            }
+            Ok(())
+        }
+    }
+    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
+    std::fmt::write(&mut h, format_args!("{mode}")).expect("a hasher takes any text");
+    h.0
+}
+
+/// Samples the state every `period` seconds from the start, before `t_end`
+/// ([`RunRequest::strobe`]).
+struct Strobe<F> {
+    values: F,
+    period: f64,
+    next: u64,
+    t_end: f64,
+    len: usize,
+    samples: Vec<Sample>,
+}
+
+impl<F> Strobe<F> {
+    fn time(&self) -> f64 {
+        self.next as f64 * self.period
+    }
+}
+
+impl<const N: usize, Mo: Copy + std::fmt::Display, F: Fn(&[f64; N], &mut [f64])> Observer<N, Mo>
+    for Strobe<F>
+{
+    fn start(&mut self, t: f64, x: &[f64; N], mode: Mo) -> Flow {
+        self.samples
+            .push(Sample::of(&self.values, t, x, mode, self.len));
+        self.next = 1;
+        Flow::Continue
+    }
+
+    fn piece<P: Piece<N>>(&mut self, mode: Mo, piece: &P) -> Flow {
+        let mut x = [0.0; N];
+        // The end's sample is the run's end state itself; a sample time within round-off of
+        // it is that one.
+        let last = self.t_end - 1e-9 * self.period;
+        loop {
+            let t = self.time();
+            if t > piece.t1() || t >= last {
+                break;
+            }
+            piece.eval(t, &mut x);
+            self.samples
+                .push(Sample::of(&self.values, t, &x, mode, self.len));
+            self.next += 1;
+        }
+        Flow::Continue
+    }
 }
 
 /// Check `request` and hand its drive's legs to `go`: the options before the clock's
@@ -387,6 +498,11 @@ pub trait RobotModel<const N: usize, const K: usize>:
     fn driven(p: &Params, leg: &Leg) -> Self;
     /// The state at the start of a run, from the parameters.
     fn initial_state(&self) -> [f64; N];
+    /// The state `x` as the values of the robot's start keys
+    /// ([`crate::robot::Robot::start_keys`], in their order): a run whose parameters hold
+    /// them starts from `x` (up to round-off, and but for the energy accounts, which start
+    /// at 0).
+    fn start_values(&self, x: &[f64; N], out: &mut [f64]);
     /// The mode's code in a trajectory's `mode` column.
     fn mode_code(&self, mode: <Self as HybridModel<N>>::Mode) -> String;
     /// The [`crate::robot::ColumnKind::Value`] columns of a recorded instant, in the order of
@@ -504,6 +620,17 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
             cycles.push((t, model.platform_position(x)))
         })
     });
+    let start_len = p.robot().start_keys().len();
+    assert!(start_len <= MAX_START, "a robot has at most {MAX_START} start keys");
+    let values = |x: &[f64; N], out: &mut [f64]| first.start_values(x, out);
+    let mut strobe = request.strobe.map(|period| Strobe {
+        values,
+        period,
+        next: 0,
+        t_end,
+        len: start_len,
+        samples: Vec::new(),
+    });
     let mut x = first.initial_state();
     let mut total = RunStats::default();
     let mut mode = None;
@@ -523,7 +650,10 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
             &mut measure,
             (
                 recorder.as_mut(),
-                (sampler.as_mut(), (&mut watched, &mut *observer)),
+                (
+                    sampler.as_mut(),
+                    (strobe.as_mut(), (&mut watched, &mut *observer)),
+                ),
             ),
         );
         let mut link = Link {
@@ -548,6 +678,11 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
     }
     total.segments = total.events + 1;
     let mode = mode.expect("one leg at least");
+    let strobe = strobe.map_or_else(Vec::new, |mut s| {
+        s.samples
+            .push(Sample::of(&values, total.t_end, &x, mode, start_len));
+        s.samples
+    });
     measure.finish(total.t_end, &x, mode);
     observer.finish(total.t_end, &x, mode);
     let trajectory = recorder.map(|mut rec| {
@@ -573,6 +708,7 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
         stats: total,
         trajectory,
         cycles,
+        strobe,
     })
 }
 

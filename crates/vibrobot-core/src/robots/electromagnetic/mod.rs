@@ -47,7 +47,7 @@ use std::fmt;
 
 use crate::error::ParamError;
 use crate::params::{Domain, Group, ParamSpec};
-use crate::robot::{Column, Params, Robot};
+use crate::robot::{Column, Params, Robot, StartKey, PAIR_START};
 use crate::robots::two_mass::table::{Mechanics, PAPER_KEYS, T_END_KEY};
 use crate::robots::two_mass::{self, TwoMass};
 use crate::run::measure::{Energy, MobileRobot};
@@ -112,7 +112,7 @@ const fn paper_keys() -> [ParamSpec; 18] {
 const PAPER_PART: [ParamSpec; 18] = paper_keys();
 
 /// The coil's keys.
-const COIL: [ParamSpec; 7] = [
+const COIL: [ParamSpec; 8] = [
     ParamSpec::new(
         "R",
         "coil resistance",
@@ -172,19 +172,36 @@ const COIL: [ParamSpec; 7] = [
         Domain::UnitInterval,
         Group::Drive,
     ),
+    ParamSpec::new(
+        "i_0",
+        "initial coil current",
+        0.0,
+        "A",
+        Domain::Any,
+        Group::Initial,
+    ),
+];
+
+/// The start: the two-mass robot's, and the coil's current.
+static START_KEYS: [StartKey; 5] = [
+    PAIR_START[0],
+    PAIR_START[1],
+    PAIR_START[2],
+    PAIR_START[3],
+    StartKey::other("i_0"),
 ];
 
 /// The table of `electromagnetic`.
-pub static TABLE: [ParamSpec; 26] = table();
+pub static TABLE: [ParamSpec; 27] = table();
 
-const fn table() -> [ParamSpec; 26] {
-    let mut out = [T_END_KEY; 26];
+const fn table() -> [ParamSpec; 27] {
+    let mut out = [T_END_KEY; 27];
     let mut i = 0;
     while i < 18 {
         out[i] = PAPER_PART[i];
         i += 1;
     }
-    while i < 25 {
+    while i < 26 {
         out[i] = COIL[i - 18];
         i += 1;
     }
@@ -214,6 +231,8 @@ pub struct Coil {
     pub wave: Wave,
     /// Duty of the pulse train.
     pub duty: f64,
+    /// The current at the start, A.
+    pub i_0: f64,
 }
 
 impl Coil {
@@ -233,6 +252,7 @@ impl Coil {
                 _ => Wave::Pulse,
             },
             duty: v[24],
+            i_0: v[25],
         }
     }
 
@@ -634,7 +654,12 @@ impl RobotModel<DIM, 2> for Electromagnetic {
     fn initial_state(&self) -> [f64; DIM] {
         let mut x = [0.0; DIM];
         x[..MECH].copy_from_slice(&self.x0);
+        x[I] = self.coil.i_0;
         x
+    }
+    fn start_values(&self, x: &[f64; DIM], out: &mut [f64]) {
+        two_mass::start_values(x, out);
+        out[4] = x[I];
     }
     fn mode_code(&self, mode: Mode) -> String {
         let code = mode.mech.code();
@@ -729,6 +754,9 @@ impl Robot for ElectromagneticRobot {
     }
     fn columns(&self) -> &'static [Column] {
         &COLUMNS
+    }
+    fn start_keys(&self) -> &'static [StartKey] {
+        &START_KEYS
     }
     fn words(&self) -> crate::robot::Words {
         crate::robot::Words {

@@ -54,7 +54,7 @@ use std::fmt;
 
 use crate::error::{Num, ParamError, Sig};
 use crate::params::{clock_step, Domain, Group, ParamSpec, RESOLUTION};
-use crate::robot::{Column, Params, Robot};
+use crate::robot::{Column, Params, Robot, StartKey};
 use crate::robots::two_mass::table::{PAPER_KEYS, T_END_KEY};
 use crate::run::measure::{Energy, MobileRobot};
 use crate::run::schedule::Leg;
@@ -85,7 +85,7 @@ pub const DIM: usize = 7;
 /// 5000 N/m elastic element (its vibration on the stuck foot √(c/m) = 71 rad/s), driven at 15 N (1.5
 /// times its weight), 50 rad/s, 30° behind the legs (drive at 30° to the ground), the feet
 /// sliding forwards at 0.2 and backwards at 0.6.
-pub static TABLE: [ParamSpec; 13] = [
+pub static TABLE: [ParamSpec; 16] = [
     ParamSpec::new(
         "mass",
         "body mass",
@@ -147,7 +147,40 @@ pub static TABLE: [ParamSpec; 13] = [
         Domain::Any,
         Group::Initial,
     ),
+    ParamSpec::new(
+        "x2_0",
+        "initial body position along the support",
+        0.0,
+        "m",
+        Domain::Any,
+        Group::Initial,
+    ),
+    ParamSpec::new(
+        "v2_0",
+        "initial body velocity along the support",
+        0.0,
+        "m/s",
+        Domain::Any,
+        Group::Initial,
+    ),
+    ParamSpec::new(
+        "vy_0",
+        "initial vertical body velocity",
+        0.0,
+        "m/s",
+        Domain::Any,
+        Group::Initial,
+    ),
     T_END_KEY.with_default(2.0),
+];
+
+/// The start: the body's position and velocity along the support, its height and vertical
+/// velocity.
+static START_KEYS: [StartKey; 4] = [
+    StartKey::platform("x2_0"),
+    StartKey::other("v2_0"),
+    StartKey::other("y_0"),
+    StartKey::other("vy_0"),
 ];
 
 /// The values of `jumping`'s parameters.
@@ -169,6 +202,10 @@ pub struct Values {
     pub g: f64,
     /// Initial height above the rest height, m.
     pub y_0: f64,
+    /// Initial position and velocity along the support, m and m/s.
+    pub x_0: [f64; 2],
+    /// Initial vertical velocity, m/s.
+    pub vy_0: f64,
     /// Simulated time, s.
     pub t_end: f64,
 }
@@ -186,7 +223,9 @@ impl Values {
             f: [v[8], v[9]],
             g: v[10],
             y_0: v[11],
-            t_end: v[12],
+            x_0: [v[12], v[13]],
+            vy_0: v[14],
+            t_end: v[15],
         }
     }
 
@@ -351,13 +390,13 @@ impl Jumping {
         }
     }
 
-    /// The rest state on the legs, raised by `y_0`.
+    /// The start: the rest state on the legs, raised by `y_0`, moved and moving as the start keys say.
     fn rest(&self) -> [f64; DIM] {
         [
-            0.0,
-            0.0,
+            self.p.x_0[0],
+            self.p.x_0[1],
             self.p.rest_height() + self.p.y_0,
-            0.0,
+            self.p.vy_0,
             0.0,
             0.0,
             0.0,
@@ -598,6 +637,9 @@ impl RobotModel<DIM, 2> for Jumping {
     fn initial_state(&self) -> [f64; DIM] {
         self.rest()
     }
+    fn start_values(&self, x: &[f64; DIM], out: &mut [f64]) {
+        out[..4].copy_from_slice(&[x[X], x[VX], x[Y] - self.p.rest_height(), x[VY]]);
+    }
     fn mode_code(&self, mode: Mode) -> String {
         match mode {
             Mode::Stance(c) => c.label().to_string(),
@@ -707,8 +749,11 @@ impl Robot for JumpingRobot {
         let v = Values::from_params(p);
         v.m * v.g
     }
-    fn start_position(&self, _p: &Params) -> f64 {
-        0.0
+    fn start_position(&self, p: &Params) -> f64 {
+        Values::from_params(p).x_0[0]
+    }
+    fn start_keys(&self) -> &'static [StartKey] {
+        &START_KEYS
     }
     fn columns(&self) -> &'static [Column] {
         &COLUMNS

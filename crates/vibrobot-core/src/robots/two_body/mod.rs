@@ -58,7 +58,7 @@ use std::fmt;
 
 use crate::error::{Num, ParamError, Sig};
 use crate::params::{clock_step, ParamSpec, RESOLUTION};
-use crate::robot::{Column, Params, Robot};
+use crate::robot::{Column, Params, Robot, StartKey, PAIR_START};
 use crate::run::measure::{Energy, MobileRobot};
 use crate::run::schedule::Leg;
 use crate::run::RobotModel;
@@ -116,6 +116,10 @@ pub struct TwoBody {
     leg: Leg,
     h_max: f64,
 }
+
+/// The largest denominator `q` of the rotors' speed ratio `n2 = k/q` whose drive has a
+/// period (`q` front turns).
+pub const MAX_SPEED_RATIO_DENOMINATOR: u32 = 16;
 
 /// Guard index: the front body's normal force reaches zero (`rotors`).
 pub const G_LIFT: [usize; 2] = [6, 7];
@@ -521,7 +525,11 @@ impl RobotModel<DIM, 2> for TwoBody {
         TwoBody::new(&Values::from_params(p), leg)
     }
     fn initial_state(&self) -> [f64; DIM] {
-        [0.0; DIM]
+        let [x1, v1, x2, v2] = self.p.start;
+        [x1, v1, x2, v2, 0.0, 0.0, 0.0]
+    }
+    fn start_values(&self, x: &[f64; DIM], out: &mut [f64]) {
+        out[..4].copy_from_slice(&x[..4]);
     }
     fn mode_code(&self, mode: Mode) -> String {
         format!("{}/{}", mode.front.label(), mode.rear.label())
@@ -611,8 +619,35 @@ impl Robot for TwoBodyRobot {
         let v = Values::from_params(p);
         (v.m1 + v.m2) * v.g
     }
-    fn start_position(&self, _p: &Params) -> f64 {
-        0.0
+    fn start_position(&self, p: &Params) -> f64 {
+        Values::from_params(p).start[2]
+    }
+    fn start_keys(&self) -> &'static [StartKey] {
+        &PAIR_START
+    }
+    fn drive_period(&self, p: &Params) -> Result<f64, ParamError> {
+        let v = Values::from_params(p);
+        let Drive::Rotors { n2, .. } = v.drive else {
+            return Ok(p.period());
+        };
+        // The rotors turn together through whole turns after q front turns where
+        // n2 = k/q: the drive's period is q·2π/ω.
+        (1..=MAX_SPEED_RATIO_DENOMINATOR)
+            .find(|&q| {
+                let turns = n2 * f64::from(q);
+                (turns - turns.round()).abs() <= 1e-9 * turns.abs().max(1.0)
+            })
+            .map(|q| f64::from(q) * p.period())
+            .ok_or_else(|| ParamError::Combination {
+                key: "n2",
+                value: n2,
+                expected: format!(
+                    "a ratio k/q of whole numbers with q at most \
+                     {MAX_SPEED_RATIO_DENOMINATOR} for a periodic drive (the rotors' \
+                     speeds in a ratio that is not such a fraction drive the robot \
+                     quasi-periodically: it has no stroboscopic map)"
+                ),
+            })
     }
     fn columns(&self) -> &'static [Column] {
         &COLUMNS

@@ -56,11 +56,48 @@ const FB2: ParamSpec = friction(
     0.2,
 );
 
+/// The pair's start: each body's position and velocity (their spring is free at
+/// `x1_0 = x2_0`).
+const START: [ParamSpec; 4] = [
+    ParamSpec::new(
+        "x1_0",
+        "initial front body position",
+        0.0,
+        "m",
+        Domain::Any,
+        Group::Initial,
+    ),
+    ParamSpec::new(
+        "v1_0",
+        "initial front body velocity",
+        0.0,
+        "m/s",
+        Domain::Any,
+        Group::Initial,
+    ),
+    ParamSpec::new(
+        "x2_0",
+        "initial rear body position",
+        0.0,
+        "m",
+        Domain::Any,
+        Group::Initial,
+    ),
+    ParamSpec::new(
+        "v2_0",
+        "initial rear body velocity",
+        0.0,
+        "m/s",
+        Domain::Any,
+        Group::Initial,
+    ),
+];
+
 /// The table of `anisotropic`. Defaults: a 0.5 kg front body and a 1 kg rear one on a
 /// 200 N/m spring, driven at 5 N, 15 rad/s (below the pair's natural frequency
 /// √(c/μ) = 24.5 rad/s), the front body three times harder to push backwards than forwards
 /// and the rear one twice.
-pub static ANISOTROPIC_TABLE: [ParamSpec; 13] = [
+pub static ANISOTROPIC_TABLE: [ParamSpec; 17] = [
     M1,
     M2,
     PAPER_KEYS[2].with_default(200.0),
@@ -73,6 +110,10 @@ pub static ANISOTROPIC_TABLE: [ParamSpec; 13] = [
     FF2,
     FB2,
     PAPER_KEYS[13],
+    START[0],
+    START[1],
+    START[2],
+    START[3],
     T_END_KEY.with_default(5.0),
 ];
 
@@ -82,7 +123,7 @@ pub static ANISOTROPIC_TABLE: [ParamSpec; 13] = [
 /// Defaults: two 1 kg bodies on a 400 N/m spring, unbalances of 0.1 kg at 0.05 m turning
 /// together at 25 rad/s (3.1 N each, a third of a body's weight: both stay on the ground), the
 /// rear one a quarter turn behind; friction 0.2 forwards and 0.4 backwards under both.
-pub static ROTORS_TABLE: [ParamSpec; 18] = [
+pub static ROTORS_TABLE: [ParamSpec; 22] = [
     M1.with_default(1.0),
     M2,
     PAPER_KEYS[2].with_default(400.0),
@@ -156,6 +197,10 @@ pub static ROTORS_TABLE: [ParamSpec; 18] = [
     FF2.with_default(0.2),
     FB2.with_default(0.4),
     PAPER_KEYS[13],
+    START[0],
+    START[1],
+    START[2],
+    START[3],
     T_END_KEY.with_default(5.0),
 ];
 
@@ -197,6 +242,8 @@ pub struct Values {
     pub f2: [f64; 2],
     /// Gravitational acceleration, m/s².
     pub g: f64,
+    /// The start `[x1_0, v1_0, x2_0, v2_0]`, m and m/s.
+    pub start: [f64; 4],
     /// Simulated time, s.
     pub t_end: f64,
 }
@@ -220,7 +267,8 @@ impl Values {
                 f1: [v[12], v[13]],
                 f2: [v[14], v[15]],
                 g: v[16],
-                t_end: v[17],
+                start: [v[17], v[18], v[19], v[20]],
+                t_end: v[21],
             }
         } else {
             debug_assert!(std::ptr::eq(p.table(), &ANISOTROPIC_TABLE[..]));
@@ -234,7 +282,8 @@ impl Values {
                 f1: [v[7], v[8]],
                 f2: [v[9], v[10]],
                 g: v[11],
-                t_end: v[12],
+                start: [v[12], v[13], v[14], v[15]],
+                t_end: v[16],
             }
         }
     }

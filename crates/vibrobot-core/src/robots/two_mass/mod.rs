@@ -66,7 +66,7 @@ use std::fmt;
 
 use crate::error::ParamError;
 use crate::params::ParamSpec;
-use crate::robot::{Column, Params, Robot};
+use crate::robot::{Column, Params, Robot, StartKey, PAIR_START};
 use crate::run::measure::{Energy, MobileRobot};
 use crate::run::schedule::Leg;
 use crate::run::RobotModel;
@@ -886,6 +886,12 @@ pub static COLUMNS: [Column; 12] = [
     ),
 ];
 
+/// A two-mass state as the values of [`PAIR_START`]: the body's and the platform's positions
+/// and velocities.
+pub fn start_values(x: &[f64], out: &mut [f64]) {
+    out[..4].copy_from_slice(&[x[X2] + x[U], x[V2] + x[W], x[X2], x[V2]]);
+}
+
 impl RobotModel<DIM, 2> for TwoMass {
     fn driven(p: &Params, leg: &Leg) -> Self {
         TwoMass::for_leg(&Mechanics::from_params(p), leg)
@@ -893,6 +899,10 @@ impl RobotModel<DIM, 2> for TwoMass {
 
     fn initial_state(&self) -> [f64; DIM] {
         TwoMass::initial_state(self)
+    }
+
+    fn start_values(&self, x: &[f64; DIM], out: &mut [f64]) {
+        start_values(x, out);
     }
 
     fn mode_code(&self, mode: Mode) -> String {
@@ -976,6 +986,10 @@ impl Robot for TwoMassRobot {
 
     fn start_position(&self, p: &Params) -> f64 {
         Mechanics::from_params(p).x2_0
+    }
+
+    fn start_keys(&self) -> &'static [StartKey] {
+        &PAIR_START
     }
 
     fn columns(&self) -> &'static [Column] {
