@@ -32,6 +32,7 @@ pub mod report;
 pub mod robot;
 pub mod robots;
 pub mod run;
+pub mod steady;
 pub mod study;
 
 pub use error::{ParamError, SimError};

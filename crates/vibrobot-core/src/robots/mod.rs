@@ -34,44 +34,40 @@ use vibrobot_hybrid::integrate::RunStats;
 /// ([`crate::run::pipeline`] over its model type).
 pub type Runner = fn(&RunRequest, &[Leg], Option<&mut dyn Watch>) -> Result<RunOutput, SimError>;
 
+/// The monodromy of a checked request over its drive's legs
+/// ([`crate::run::variational::monodromy`] over a model type).
+pub type Monodromy = fn(&RunRequest, &[Leg]) -> Result<Vec<Vec<f64>>, SimError>;
+
 /// A robot of the library and the pipeline of its model.
 pub struct Entry {
     /// The robot.
     pub robot: &'static dyn Robot,
     /// Its runs.
     pub run: Runner,
+    /// Its runs' monodromy matrices.
+    pub monodromy: Monodromy,
+}
+
+/// An [`Entry`] of `$robot` whose model is `$model` with `$dim` state components.
+macro_rules! entry {
+    ($robot:expr, $model:ty, $dim:expr) => {
+        Entry {
+            robot: &$robot,
+            run: pipeline::<{ $dim }, 2, $model>,
+            monodromy: monodromy_of::<{ $dim }, 2, $model>,
+        }
+    };
 }
 
 /// Every robot of the library, the default first.
 pub static ROBOTS: &[Entry] = &[
-    Entry {
-        robot: &two_mass::PAPER,
-        run: pipeline::<{ two_mass::DIM }, 2, two_mass::TwoMass>,
-    },
-    Entry {
-        robot: &two_mass::TWO_SIDED,
-        run: pipeline::<{ two_mass::DIM }, 2, two_mass::TwoMass>,
-    },
-    Entry {
-        robot: &two_mass::NONLINEAR,
-        run: pipeline::<{ two_mass::DIM }, 2, two_mass::TwoMass>,
-    },
-    Entry {
-        robot: &two_body::ANISOTROPIC,
-        run: pipeline::<{ two_body::DIM }, 2, two_body::TwoBody>,
-    },
-    Entry {
-        robot: &two_body::ROTORS,
-        run: pipeline::<{ two_body::DIM }, 2, two_body::TwoBody>,
-    },
-    Entry {
-        robot: &jumping::JUMPING,
-        run: pipeline::<{ jumping::DIM }, 2, jumping::Jumping>,
-    },
-    Entry {
-        robot: &electromagnetic::ELECTROMAGNETIC,
-        run: pipeline::<{ electromagnetic::DIM }, 2, electromagnetic::Electromagnetic>,
-    },
+    entry!(two_mass::PAPER, two_mass::TwoMass, two_mass::DIM),
+    entry!(two_mass::TWO_SIDED, two_mass::TwoMass, two_mass::DIM),
+    entry!(two_mass::NONLINEAR, two_mass::TwoMass, two_mass::DIM),
+    entry!(two_body::ANISOTROPIC, two_body::TwoBody, two_body::DIM),
+    entry!(two_body::ROTORS, two_body::TwoBody, two_body::DIM),
+    entry!(jumping::JUMPING, jumping::Jumping, jumping::DIM),
+    entry!(electromagnetic::ELECTROMAGNETIC, electromagnetic::Electromagnetic, electromagnetic::DIM),
 ];
 
 /// The library's robots, in the order of [`ROBOTS`].
@@ -113,16 +109,36 @@ impl Params {
     }
 }
 
-/// Check `request` and run it on its robot's pipeline; `watch` may stop the run.
-pub fn run(request: &RunRequest, watch: Option<&mut dyn Watch>) -> Result<RunOutput, SimError> {
-    let robot = request.params.robot();
-    let entry = ROBOTS
+/// The library's entry of `robot`.
+fn entry_of(robot: &dyn Robot) -> &'static Entry {
+    ROBOTS
         .iter()
         // By name, which is unique in the library (tested): robots without data are
         // zero-sized statics, which may share an address.
         .find(|e| e.robot.name() == robot.name())
-        .expect("a robot of the library");
+        .expect("a robot of the library")
+}
+
+/// Check `request` and run it on its robot's pipeline; `watch` may stop the run.
+pub fn run(request: &RunRequest, watch: Option<&mut dyn Watch>) -> Result<RunOutput, SimError> {
+    let entry = entry_of(request.params.robot());
     checked(request, |legs| (entry.run)(request, legs, watch))
+}
+
+/// The monodromy of a run of `params` with `options` from the variational equations
+/// ([`crate::run::variational`]): `∂(start keys at t_end)/∂(start keys at 0)`, one row per
+/// start key ([`Robot::start_keys`]).
+pub fn monodromy(params: &Params, options: &RunOptions) -> Result<Vec<Vec<f64>>, SimError> {
+    let request = RunRequest::new(*params, *options);
+    let entry = entry_of(params.robot());
+    checked(&request, |legs| (entry.monodromy)(&request, legs))
+}
+
+fn monodromy_of<const N: usize, const K: usize, M: crate::run::RobotModel<N, K>>(
+    request: &RunRequest,
+    legs: &[Leg],
+) -> Result<Vec<Vec<f64>>, SimError> {
+    crate::run::variational::monodromy::<N, K, M>(request, legs)
 }
 
 /// Simulate the robot with `params`, measuring the run.

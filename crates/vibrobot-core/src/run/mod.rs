@@ -17,6 +17,7 @@
 pub mod measure;
 pub mod record;
 pub mod schedule;
+pub mod variational;
 
 use vibrobot_hybrid::integrate::moreau_jean::MoreauJeanModel;
 use vibrobot_hybrid::integrate::{EventDriven, MoreauJean, RunStats};

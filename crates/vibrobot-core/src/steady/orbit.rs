@@ -1,0 +1,574 @@
+//! Periodic orbits of the stroboscopic map by shooting, their Floquet multipliers and what
+//! they move the robot by.
+//!
+//! # Finding an orbit
+//!
+//! From the base parameters' start the robot runs a transient of `transient_periods`
+//! periods, then `4·max_period` periods more whose samples show the period: the smallest
+//! `k ≤ max_period` over which the samples repeat to within [`REPEAT`] of their spread.
+//! Newton's method on `G(s) = P^k(s) − s` then converges on the fixed point from the last
+//! sample (the residual of every component under [`TOLERANCE`] of its scale). Where no `k`
+//! repeats, shooting is tried from the last sample for every `k ≤ max_period` in turn, which
+//! finds an unstable orbit where the transient only wanders near one. Where none
+//! converges, the error says why: the samples repeat with a period above `max_period`, or
+//! do not repeat at all (chaotic-looking), or Newton's method failed on a period they show.
+//!
+//! # The Jacobian: finite differences of the map
+//!
+//! `DP^k` is taken by central differences of the map, each column from two runs of `k`
+//! periods from `s ± h·e_j` (`h` a millionth of the component's scale). The map is smooth
+//! where the orbit's event sequence does not change under the perturbation — every impact,
+//! stick and slip event moves smoothly with the start — and finite differences take in the
+//! events without any saltation algebra of their own. They are also right where the
+//! variational equations need care: a sample taken while a contact sticks lies on the
+//! stick manifold, and a perturbation off it (a velocity mismatch of the contact) is undone
+//! within `O(h)` by the sticking friction, conserving momentum, so the map's derivative
+//! there is that of the projection onto the manifold followed by the flow — what the runs
+//! from `s ± h·e_j` do by themselves. Such a map is not invertible (the projection has a zero
+//! eigenvalue): a multiplier of 0 for each sticking contact at the section. The variational
+//! Jacobian (the linearised flow of each segment composed with the saltation matrices of
+//! the events, [`crate::robots::monodromy`]) is the independent check of these columns at
+//! sections where nothing sticks; see [`Jacobian`].
+//!
+//! # Stability
+//!
+//! The multipliers are the eigenvalues of `DP^k` at the fixed point; the orbit is stable
+//! where every one lies inside the unit circle.
+
+use super::linalg::Matrix;
+use super::{Iterate, Section, MAX_PERIODS};
+use crate::error::{ParamError, SimError};
+use crate::robot::Params;
+use crate::run::RunOptions;
+
+/// The longest period sought where none is given, in drive periods.
+pub const DEFAULT_MAX_PERIOD: u32 = 8;
+/// The longest period that may be asked for.
+pub const MAX_MAX_PERIOD: u32 = 256;
+/// The transient's length where none is given, in drive periods.
+pub const DEFAULT_TRANSIENT: u32 = 200;
+/// Newton's method has converged where every component of `P^k(s) − s` is within this
+/// fraction of its scale.
+pub const TOLERANCE: f64 = 1e-10;
+/// The most Newton iterations.
+pub const MAX_NEWTON: u32 = 30;
+/// The finite differences' step, as a fraction of each component's scale.
+pub const FD_STEP: f64 = 1e-6;
+/// The samples after the transient repeat with period `k` where every one is within this
+/// fraction of the components' scales of the one `k` periods before.
+pub const REPEAT: f64 = 1e-3;
+
+/// How `DP^k` is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Jacobian {
+    /// Central differences of the map (the default; see the module's notes).
+    #[default]
+    FiniteDifferences,
+    /// The variational equations along each segment with the saltation matrices of the
+    /// events ([`crate::robots::monodromy`]).
+    Variational,
+}
+
+impl Jacobian {
+    /// Its name, as the front ends spell it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Jacobian::FiniteDifferences => "finite-differences",
+            Jacobian::Variational => "variational",
+        }
+    }
+}
+
+/// How to look for an orbit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrbitOptions {
+    /// The longest period sought, in drive periods (`K`).
+    pub max_period: u32,
+    /// The periods run before the period is looked for.
+    pub transient_periods: u32,
+    /// How `DP^k` is computed.
+    pub jacobian: Jacobian,
+    /// How each run is integrated.
+    pub run: RunOptions,
+}
+
+impl Default for OrbitOptions {
+    fn default() -> Self {
+        OrbitOptions {
+            max_period: DEFAULT_MAX_PERIOD,
+            transient_periods: DEFAULT_TRANSIENT,
+            jacobian: Jacobian::default(),
+            run: RunOptions::default(),
+        }
+    }
+}
+
+/// Check a count of periods: `name` in `least..=MAX_PERIODS`.
+pub fn check_periods(name: &'static str, value: u32, least: u32) -> Result<(), ParamError> {
+    if value < least || value > MAX_PERIODS {
+        return Err(ParamError::BadOption {
+            name,
+            value: f64::from(value),
+            expected: format!("a whole number of drive periods in {least}..={MAX_PERIODS}"),
+        });
+    }
+    Ok(())
+}
+
+impl OrbitOptions {
+    /// Check the options.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        if self.max_period == 0 || self.max_period > MAX_MAX_PERIOD {
+            return Err(ParamError::BadOption {
+                name: "max_period",
+                value: f64::from(self.max_period),
+                expected: format!("a whole number of drive periods in 1..={MAX_MAX_PERIOD}"),
+            });
+        }
+        check_periods("transient_periods", self.transient_periods, 0)
+    }
+}
+
+/// A periodic orbit of the stroboscopic map.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Orbit {
+    /// `k`: the orbit repeats every `k` drive periods.
+    pub period_multiple: u32,
+    /// The drive's period `T`, s.
+    pub period: f64,
+    /// The reduced state's components' names ([`Section::names`]).
+    pub names: Vec<String>,
+    /// The fixed point: the reduced state at the section.
+    pub fixed_point: Vec<f64>,
+    /// The start keys' values (the platform at 0) and `xi` that start a run on the orbit.
+    pub start: Vec<(&'static str, f64)>,
+    /// The Floquet multipliers `(re, im)`, largest modulus first.
+    pub multipliers: Vec<(f64, f64)>,
+    /// Whether every multiplier lies inside the unit circle.
+    pub stable: bool,
+    /// The platform's advance per drive period, m.
+    pub advance_per_period: f64,
+    /// The steady speed: the advance over `k·T` over `k·T`, m/s.
+    pub steady_speed: f64,
+    /// Impacts per drive period ([`crate::Summary::impacts`] over `k`).
+    pub impacts_per_period: f64,
+    /// Mode switches per drive period.
+    pub events_per_period: f64,
+    /// Newton iterations taken.
+    pub newton_iterations: u32,
+    /// The largest component of `P^k(s) − s` over its scale at the fixed point.
+    pub residual: f64,
+    /// How `DP^k` was computed.
+    pub jacobian: Jacobian,
+    /// `DP^k` at the fixed point.
+    pub monodromy: Matrix,
+    /// The scales the residual was measured against, per component.
+    pub scale: Vec<f64>,
+}
+
+impl Orbit {
+    /// The largest multiplier's modulus.
+    pub fn spectral_radius(&self) -> f64 {
+        self.multipliers
+            .iter()
+            .map(|m| m.0.hypot(m.1))
+            .fold(0.0, f64::max)
+    }
+
+    /// The parameters that start a run of `k·T` on the orbit.
+    pub fn start_params(&self, base: &Params) -> Params {
+        let mut p = base.with_t_end(f64::from(self.period_multiple) * self.period);
+        for &(key, v) in &self.start {
+            p = p.with(key, v).expect("a start key is a parameter");
+        }
+        p
+    }
+}
+
+/// Why no orbit was found.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum OrbitError {
+    /// A run of the robot failed (or its parameters were refused).
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// Newton's method did not converge on the period the samples show.
+    #[error(
+        "no orbit found: the samples after the transient repeat every {period} period(s), but \
+         Newton's method on P^{period}(s) - s did not converge ({why}; residual {residual:.3e} \
+         of the state's scale after {iterations} iteration(s))"
+    )]
+    NotConverged {
+        /// The period the samples show.
+        period: u32,
+        /// What stopped it.
+        why: &'static str,
+        /// The residual reached.
+        residual: f64,
+        /// Iterations taken.
+        iterations: u32,
+    },
+    /// The samples repeat, with a period above the maximum.
+    #[error(
+        "no orbit of period up to {max_period} found: the samples after the transient repeat \
+         every {period} periods (raise the maximum period to {period} or more)"
+    )]
+    PeriodExceeded {
+        /// The period they repeat with.
+        period: u32,
+        /// The maximum asked for.
+        max_period: u32,
+    },
+    /// The samples do not repeat, and shooting converged for no period.
+    #[error(
+        "no orbit of period up to {max_period} found: the {periods} samples after the \
+         transient do not repeat (their closest return within {max_period} periods is \
+         {closest:.3e} of their spread: chaotic-looking, or a long transient), and Newton's \
+         method from the last one converged for no period up to {max_period}"
+    )]
+    Aperiodic {
+        /// The maximum asked for.
+        max_period: u32,
+        /// Samples looked at.
+        periods: u32,
+        /// The closest return, as a fraction of the components' scales.
+        closest: f64,
+    },
+}
+
+impl From<ParamError> for OrbitError {
+    fn from(e: ParamError) -> Self {
+        OrbitError::Sim(e.into())
+    }
+}
+
+/// Each component's scale from the samples: its spread, at least a millionth of its size
+/// and of the largest scale among the components of the same unit, and 1e-12 at the very
+/// least (a component that never moves, a velocity of a contact that always sticks).
+pub fn scales(section: &Section, samples: &[Vec<f64>]) -> Vec<f64> {
+    let d = section.dim();
+    let units = units(section);
+    let mut raw = vec![0.0f64; d];
+    for i in 0..d {
+        let (lo, hi, big) = samples.iter().fold(
+            (f64::INFINITY, f64::NEG_INFINITY, 0.0f64),
+            |(lo, hi, big), s| (lo.min(s[i]), hi.max(s[i]), big.max(s[i].abs())),
+        );
+        raw[i] = (hi - lo).max(1e-6 * big);
+    }
+    (0..d)
+        .map(|i| {
+            let same_unit = (0..d)
+                .filter(|&j| units[j] == units[i])
+                .map(|j| raw[j])
+                .fold(0.0, f64::max);
+            raw[i].max(1e-6 * same_unit).max(1e-12)
+        })
+        .collect()
+}
+
+/// Each component's scale from its size at `s`: `|s_i|`, at least a thousandth of the
+/// largest among the components of the same unit, and 1e-12 at the very least. The
+/// continuation measures its arclength in these ([`super::continuation`]).
+pub fn magnitudes(section: &Section, s: &[f64]) -> Vec<f64> {
+    let units = units(section);
+    s.iter()
+        .zip(&units)
+        .map(|(v, unit)| {
+            let same = s
+                .iter()
+                .zip(&units)
+                .filter(|(_, u)| u == &unit)
+                .map(|(v, _)| v.abs())
+                .fold(0.0, f64::max);
+            v.abs().max(1e-3 * same).max(1e-12)
+        })
+        .collect()
+}
+
+/// The units of the reduced state's components.
+fn units(section: &Section) -> Vec<&'static str> {
+    section
+        .keys()
+        .map(|k| {
+            section
+                .params()
+                .spec(k.key)
+                .map_or("-", |(_, spec)| spec.unit)
+        })
+        .collect()
+}
+
+/// `max |a_i − b_i| / scale_i`.
+pub fn distance(a: &[f64], b: &[f64], scale: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .zip(scale)
+        .map(|((a, b), s)| (a - b).abs() / s)
+        .fold(0.0, f64::max)
+}
+
+/// `max over n of distance(samples[n + k], samples[n])`.
+fn return_distance(samples: &[Vec<f64>], k: usize, scale: &[f64]) -> f64 {
+    (0..samples.len().saturating_sub(k))
+        .map(|n| distance(&samples[n + k], &samples[n], scale))
+        .fold(0.0, f64::max)
+}
+
+/// `DP^k(s)` by central differences (see the module's notes); `image` is `P^k(s)`.
+pub fn jacobian_fd(
+    section: &Section,
+    s: &[f64],
+    k: u32,
+    scale: &[f64],
+) -> Result<Matrix, SimError> {
+    let d = s.len();
+    let mut j = Matrix::zeros(d);
+    for c in 0..d {
+        let h = FD_STEP * scale[c];
+        let mut plus = s.to_vec();
+        plus[c] += h;
+        let mut minus = s.to_vec();
+        minus[c] -= h;
+        let p = section.run(&plus, k, false)?;
+        let m = section.run(&minus, k, false)?;
+        let column: Vec<f64> = p
+            .end()
+            .iter()
+            .zip(m.end())
+            .map(|(a, b)| (a - b) / (plus[c] - minus[c]))
+            .collect();
+        j.set_column(c, &column);
+    }
+    Ok(j)
+}
+
+/// `DP^k(s)` by `method`.
+pub fn jacobian(
+    section: &Section,
+    s: &[f64],
+    k: u32,
+    scale: &[f64],
+    method: Jacobian,
+) -> Result<Matrix, SimError> {
+    match method {
+        Jacobian::FiniteDifferences => jacobian_fd(section, s, k, scale),
+        Jacobian::Variational => section.monodromy(s, k),
+    }
+}
+
+/// A converged shot: the fixed point and what Newton's method found there.
+#[derive(Clone, Debug)]
+pub struct Shot {
+    /// The fixed point.
+    pub s: Vec<f64>,
+    /// Iterations taken.
+    pub iterations: u32,
+    /// The residual at the fixed point.
+    pub residual: f64,
+    /// `DP^k` at the fixed point.
+    pub jacobian: Matrix,
+}
+
+/// Why a shot failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Miss {
+    /// A run failed.
+    Sim(SimError),
+    /// Newton's method stopped: what stopped it, the residual, the iterations.
+    Stalled(&'static str, f64, u32),
+}
+
+impl From<SimError> for Miss {
+    fn from(e: SimError) -> Self {
+        Miss::Sim(e)
+    }
+}
+
+/// Newton's method on `P^k(s) − s = 0` from `s0`, each step halved until the residual falls
+/// (down to a 64th).
+pub fn shoot(
+    section: &Section,
+    s0: &[f64],
+    k: u32,
+    scale: &[f64],
+    method: Jacobian,
+) -> Result<Shot, Miss> {
+    let d = s0.len();
+    let mut s = s0.to_vec();
+    let mut image = section.run(&s, k, false)?;
+    let mut r = distance(image.end(), &s, scale);
+    for iteration in 0..=MAX_NEWTON {
+        if r <= TOLERANCE {
+            let jacobian = jacobian(section, &s, k, scale, method)?;
+            return Ok(Shot {
+                s,
+                iterations: iteration,
+                residual: r,
+                jacobian,
+            });
+        }
+        if iteration == MAX_NEWTON {
+            break;
+        }
+        let mut a = jacobian_fd(section, &s, k, scale)?;
+        for i in 0..d {
+            a.set(i, i, a.get(i, i) - 1.0);
+        }
+        let rhs: Vec<f64> = image.end().iter().zip(&s).map(|(p, s)| s - p).collect();
+        let Some(delta) = a.solve(&rhs) else {
+            return Err(Miss::Stalled(
+                "DP - I is singular: a multiplier at 1",
+                r,
+                iteration,
+            ));
+        };
+        let mut lambda = 1.0;
+        loop {
+            let trial: Vec<f64> = s.iter().zip(&delta).map(|(s, d)| s + lambda * d).collect();
+            if let Ok(next) = section.run(&trial, k, false) {
+                let rt = distance(next.end(), &trial, scale);
+                if rt < r {
+                    s = trial;
+                    image = next;
+                    r = rt;
+                    break;
+                }
+            }
+            lambda *= 0.5;
+            if lambda < 1.0 / 64.0 {
+                return Err(Miss::Stalled(
+                    "no step along Newton's direction lowers the residual",
+                    r,
+                    iteration + 1,
+                ));
+            }
+        }
+    }
+    Err(Miss::Stalled("the iteration limit", r, MAX_NEWTON))
+}
+
+/// The orbit through the converged `shot` of period `k`.
+pub fn describe(section: &Section, shot: Shot, k: u32, scale: &[f64], method: Jacobian) -> Result<Orbit, SimError> {
+    let image = section.run(&shot.s, k, true)?;
+    Ok(orbit_of(section, shot, k, scale, method, &image))
+}
+
+fn orbit_of(
+    section: &Section,
+    shot: Shot,
+    k: u32,
+    scale: &[f64],
+    method: Jacobian,
+    image: &Iterate,
+) -> Orbit {
+    let kf = f64::from(k);
+    let multipliers = shot
+        .jacobian
+        .eigenvalues()
+        .unwrap_or_else(|| vec![(f64::NAN, f64::NAN); shot.s.len()]);
+    let stable = multipliers.iter().all(|m| m.0.hypot(m.1) < 1.0);
+    let mut start = section.start_values(&shot.s);
+    start.push(("xi", section.params().drive("xi")));
+    Orbit {
+        period_multiple: k,
+        period: section.period(),
+        names: section.names(),
+        fixed_point: shot.s,
+        start,
+        multipliers,
+        stable,
+        advance_per_period: image.advance() / kf,
+        steady_speed: image.advance() / (kf * section.period()),
+        impacts_per_period: image.summary.impacts as f64 / kf,
+        events_per_period: image.events as f64 / kf,
+        newton_iterations: shot.iterations,
+        residual: shot.residual,
+        jacobian: method,
+        monodromy: shot.jacobian,
+        scale: scale.to_vec(),
+    }
+}
+
+/// The samples of a run after a transient, for the period and the scales: `transient`
+/// periods from `s0`, then `record` periods sampled.
+pub fn settle(
+    section: &Section,
+    s0: &[f64],
+    transient: u32,
+    record: u32,
+) -> Result<(Vec<Vec<f64>>, Iterate), SimError> {
+    let mut all = Vec::new();
+    let mut s = s0.to_vec();
+    if transient > 0 {
+        let t = section.run(&s, transient, true)?;
+        s = t.end().to_vec();
+        all = t.states;
+    }
+    let rec = section.run(&s, record, true)?;
+    all.extend(rec.states.iter().cloned());
+    Ok((all, rec))
+}
+
+/// The smallest `k ≤ max` over which `samples` repeat within [`REPEAT`], and the closest
+/// return over `1..=max` otherwise.
+pub fn repeat_period(samples: &[Vec<f64>], max: u32, scale: &[f64]) -> Result<u32, f64> {
+    let mut closest = f64::INFINITY;
+    for k in 1..=max {
+        if k as usize >= samples.len() {
+            break;
+        }
+        let d = return_distance(samples, k as usize, scale);
+        if d <= REPEAT {
+            return Ok(k);
+        }
+        closest = closest.min(d);
+    }
+    Err(closest)
+}
+
+/// Find a periodic orbit of `base`'s robot (see the module's notes).
+pub fn find(base: &Params, options: &OrbitOptions) -> Result<Orbit, OrbitError> {
+    options.validate()?;
+    let section = Section::new(base, options.run)?;
+    let max = options.max_period;
+    let record = 4 * max;
+    let (all, rec) = settle(&section, &section.start(), options.transient_periods, record)?;
+    let scale = scales(&section, &all);
+    let samples = &rec.states;
+    let last = samples.last().expect("a record has samples").clone();
+    let try_period = |k: u32| shoot(&section, &last, k, &scale, options.jacobian);
+    match repeat_period(samples, max, &scale) {
+        Ok(k) => match try_period(k) {
+            Ok(shot) => Ok(describe(&section, shot, k, &scale, options.jacobian)?),
+            Err(Miss::Sim(e)) => Err(e.into()),
+            Err(Miss::Stalled(why, residual, iterations)) => Err(OrbitError::NotConverged {
+                period: k,
+                why,
+                residual,
+                iterations,
+            }),
+        },
+        Err(closest) => {
+            for k in 1..=max {
+                match try_period(k) {
+                    Ok(shot) => return Ok(describe(&section, shot, k, &scale, options.jacobian)?),
+                    Err(Miss::Sim(SimError::Param(e))) => return Err(e.into()),
+                    Err(_) => {}
+                }
+            }
+            // A period above the maximum, within the record?
+            let longer = repeat_period(samples, 2 * max, &scale);
+            match longer {
+                Ok(period) => Err(OrbitError::PeriodExceeded {
+                    period,
+                    max_period: max,
+                }),
+                Err(_) => Err(OrbitError::Aperiodic {
+                    max_period: max,
+                    periods: record,
+                    closest,
+                }),
+            }
+        }
+    }
+}
