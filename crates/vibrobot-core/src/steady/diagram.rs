@@ -8,7 +8,7 @@
 
 use super::orbit::check_periods;
 use super::Section;
-use crate::error::{ParamError, SimError};
+use crate::error::{FrontEnd, ParamError, SimError};
 
 /// The order and starts of a diagram's runs.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -137,4 +137,38 @@ pub fn run(
         period: section.period(),
         end: rec.end().to_vec(),
     })
+}
+
+/// The runs of a diagram over `values` in `direction`, in their order
+/// ([`Direction::runs`]): each from the scenario's start ([`Direction::Independent`]) or from
+/// the end of the run before (after a failed run, from the scenario's start again). `each`
+/// is called after every run with its place and may stop the diagram by returning `false`
+/// (the runs so far are returned). A failed run is its error's message, its options
+/// spelled as `front` spells them.
+pub fn runs(
+    base: &Section,
+    key: &str,
+    values: &[f64],
+    direction: Direction,
+    options: &DiagramOptions,
+    front: FrontEnd,
+    mut each: impl FnMut(usize, &Result<DiagramRun, String>) -> bool,
+) -> Vec<(f64, Result<DiagramRun, String>)> {
+    let mut out = Vec::new();
+    let mut last: Option<Vec<f64>> = None;
+    for (n, (i, dir)) in direction.runs(values.len()).into_iter().enumerate() {
+        let start = match dir {
+            Direction::Independent => None,
+            _ => last.as_deref(),
+        };
+        let r = run(base, key, values[i], start, dir, options)
+            .map_err(|e| e.message(front));
+        last = r.as_ref().ok().map(|r| r.end.clone());
+        let go = each(n, &r);
+        out.push((values[i], r));
+        if !go {
+            break;
+        }
+    }
+    out
 }
