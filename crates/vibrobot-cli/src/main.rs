@@ -1,12 +1,14 @@
 //! `vibrobot`: simulate vibration-driven vibro-impact robots from the command line.
 //!
 //! The binary only parses, calls the core library, and formats. Exit codes: 0 success, 1 a run
-//! that could not finish (Zeno behaviour, step-size underflow), 2 bad input, 130 a sweep
-//! interrupted by a signal (its finished points kept for `--resume`).
+//! that could not finish (Zeno behaviour, step-size underflow) or an orbit not found, 2 bad
+//! input, 130 a sweep interrupted by a signal (its finished points kept for `--resume`; an
+//! orbit diagram or basin map writes the runs it finished).
 
 mod control_cmd;
 mod count;
 mod failure;
+mod frame;
 mod input_file;
 mod merge_cmd;
 mod models_cmd;
@@ -19,6 +21,7 @@ mod scenario;
 mod schedule;
 mod signals;
 mod simulate_cmd;
+mod steady_cmd;
 mod sweep_cmd;
 mod table;
 mod table_plot;
@@ -58,6 +61,15 @@ enum Command {
     Optimize(optimize_cmd::OptimizeArgs),
     /// Find the drive (F, omega) that moves the robot at a target speed.
     Control(control_cmd::ControlArgs),
+    /// Find a periodic steady state by shooting: its period, Floquet multipliers, speed and
+    /// start.
+    Orbit(steady_cmd::orbit::OrbitArgs),
+    /// Draw the orbit diagram over one parameter: stroboscopic samples after a transient.
+    Bifurcate(steady_cmd::bifurcate::BifurcateArgs),
+    /// Follow a periodic orbit over one parameter, locating its bifurcations.
+    Continue(steady_cmd::follow::ContinueArgs),
+    /// Map which attractor each start of a grid over two keys settles on.
+    Basins(steady_cmd::basins::BasinsArgs),
 }
 
 fn main() -> ExitCode {
@@ -72,6 +84,10 @@ fn main() -> ExitCode {
         Command::Reproduce(args) => reproduce::reproduce(args),
         Command::Optimize(args) => optimize_cmd::optimize(args),
         Command::Control(args) => control_cmd::control(args),
+        Command::Orbit(args) => steady_cmd::orbit::orbit(args),
+        Command::Bifurcate(args) => steady_cmd::bifurcate::bifurcate(args),
+        Command::Continue(args) => steady_cmd::follow::continue_orbit(args),
+        Command::Basins(args) => steady_cmd::basins::basins(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

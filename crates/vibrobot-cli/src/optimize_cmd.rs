@@ -369,6 +369,7 @@ fn write_history(dir: &Path, problem: &Problem, outcome: &Outcome) -> anyhow::Re
         series,
         points: vec![],
         style: Style::Lines,
+        dashes: vec![],
     };
     written.extend(output::save_figure(dir, "convergence", |path| {
         plot.write(path)

@@ -222,6 +222,7 @@ pub fn write_trajectory_plots(
                 ],
                 points: vec![],
                 style: Style::Lines,
+                dashes: vec![],
             },
         ),
         (
@@ -237,6 +238,7 @@ pub fn write_trajectory_plots(
                 }],
                 points: vec![],
                 style: Style::Lines,
+                dashes: vec![],
             },
         ),
         (
@@ -252,6 +254,7 @@ pub fn write_trajectory_plots(
                 }],
                 points: vec![],
                 style: Style::Lines,
+                dashes: vec![],
             },
         ),
     ];

@@ -408,6 +408,7 @@ fn fig8_plot(dir: &Path, name: &str, s: &Study, key: &str, readings: bool) -> Re
             y: &py,
         }],
         style: Style::Lines,
+        dashes: vec![],
     };
     plot.write(&dir.join(name))?;
     Ok(vec![name.to_string()])

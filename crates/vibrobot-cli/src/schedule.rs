@@ -203,6 +203,7 @@ pub fn draw(
         series: vec![Series { label: "", x, y }],
         points: vec![],
         style: Style::Lines,
+        dashes: vec![],
     };
     let amplitude_label = amplitude.map(|s| format!("drive amplitude F, {}", s.unit));
     let mut panels = vec![

@@ -250,7 +250,7 @@ fn layout(l: LayoutArg) -> Layout {
     }
 }
 
-fn threads(requested: Option<usize>) -> Result<usize, Failure> {
+pub fn threads(requested: Option<usize>) -> Result<usize, Failure> {
     match check_threads(requested) {
         Err(_) => Err(input(anyhow!(
             "`--threads {}`: use 1 to {MAX_THREADS} worker threads",

@@ -29,7 +29,9 @@ pub struct PlotArgs {
     pub plot_field: String,
 }
 
-pub fn check_plot(plot: &Path, grid: &Grid, field: &str) -> Result<(), Failure> {
+/// A `--plot` file: `FILE.png` or `FILE.svg`, where a file can be written (checked before
+/// any work).
+pub fn check_figure(plot: &Path) -> Result<(), Failure> {
     let ext = plot
         .extension()
         .and_then(|e| e.to_str())
@@ -40,7 +42,12 @@ pub fn check_plot(plot: &Path, grid: &Grid, field: &str) -> Result<(), Failure> 
             plot.display()
         )));
     }
-    check_writable("--plot", plot).map_err(input)?;
+    check_writable("--plot", plot).map_err(input)
+}
+
+/// A sweep's `--plot` and `--plot-field`, checked before any work.
+pub fn check_plot(plot: &Path, grid: &Grid, field: &str) -> Result<(), Failure> {
+    check_figure(plot)?;
     if grid.axes().len() > 2 {
         return Err(input(anyhow!(
             "`--plot` draws one grid key (a line plot) or two (a heat map); this grid has {}",
@@ -132,6 +139,7 @@ pub fn plot_table(table: &Table, path: &Path, field: &str) -> Result<()> {
                 }],
                 points: vec![],
                 style: Style::LinesAndMarkers,
+                dashes: vec![],
             }
             .write(path)?;
         }

@@ -116,6 +116,8 @@ pub enum Style {
     /// Lines with a marker shape per series (on every point of short series,
     /// on evenly spaced points of long ones).
     LinesAndMarkers,
+    /// Every point a small dot, no lines (clouds of samples: orbit diagrams).
+    Dots,
 }
 
 /// A 2-D line plot: title, axis labels (with units, e.g. "time t, s"), one or
@@ -136,6 +138,10 @@ pub struct LinePlot<'a> {
     pub points: Vec<Series<'a>>,
     /// How the curves are drawn.
     pub style: Style,
+    /// Per curve (by index in `series`), which of its segments are drawn dashed:
+    /// `dashes[i][j]` for the segment from point `j` to `j + 1` (an unstable stretch of a
+    /// branch, say); curves without an entry, and segments past its end, are solid.
+    pub dashes: Vec<&'a [bool]>,
 }
 
 /// A heat map over a regular 2-D grid (for speed maps over two parameters):
@@ -1044,6 +1050,48 @@ const MARKERS: [Marker; 6] = [
 ];
 
 /// Draws one marker centred on pixel `(x, y)` with half-size `r`.
+/// A curve segment by segment, the flagged segments dashed (8 px on, 6 off, in the
+/// figure's pixels, the pattern running on along the curve).
+fn draw_dashed<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    s: &Series<'_>,
+    dashed: &[bool],
+    style: ShapeStyle,
+    sc: Scale,
+) -> DrawResult<DB> {
+    let (on, off) = (f64::from(sc.px(8)), f64::from(sc.px(6)));
+    let mut phase = 0.0;
+    for j in 0..s.x.len().saturating_sub(1) {
+        let a = chart.backend_coord(&(s.x[j], s.y[j]));
+        let b = chart.backend_coord(&(s.x[j + 1], s.y[j + 1]));
+        if !dashed.get(j).copied().unwrap_or(false) {
+            root.draw(&PathElement::new(vec![a, b], style))?;
+            continue;
+        }
+        let (dx, dy) = (f64::from(b.0 - a.0), f64::from(b.1 - a.1));
+        let len = dx.hypot(dy);
+        let mut t = 0.0;
+        while t < len {
+            let in_dash = phase < on;
+            let left = if in_dash { on - phase } else { on + off - phase };
+            let step = left.min(len - t);
+            if in_dash {
+                let p = |u: f64| {
+                    (
+                        a.0 + (dx * u / len).round() as i32,
+                        a.1 + (dy * u / len).round() as i32,
+                    )
+                };
+                root.draw(&PathElement::new(vec![p(t), p(t + step)], style))?;
+            }
+            t += step;
+            phase = (phase + step) % (on + off);
+        }
+    }
+    Ok(())
+}
+
 fn draw_marker<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     (x, y): (i32, i32),
@@ -1238,6 +1286,18 @@ impl LinePlot<'_> {
         for (i, s) in self.series.iter().enumerate() {
             let color = PALETTE[i % PALETTE.len()];
             let style = color.stroke_width(line_w);
+            if self.style == Style::Dots {
+                let dot = sc.pxi(2);
+                for (&x, &y) in s.x.iter().zip(s.y) {
+                    let p = chart.backend_coord(&(x, y));
+                    root.draw(&Circle::new(p, dot, color.filled()))?;
+                }
+                continue;
+            }
+            if let Some(dashed) = self.dashes.get(i) {
+                draw_dashed(root, &chart, s, dashed, style, sc)?;
+                continue;
+            }
             let pts = decimate(s.x, s.y, xr, buckets);
             if sc.segmented_lines {
                 chart.draw_series(
@@ -1276,11 +1336,13 @@ impl LinePlot<'_> {
             .map(|(i, text)| {
                 let color = PALETTE[i % PALETTE.len()];
                 let is_point = *i >= self.series.len();
+                let dots = self.style == Style::Dots;
                 let with_marker = is_point
+                    || dots
                     || self.style == Style::LinesAndMarkers
                     || self.series[*i].x.len() == 1;
                 KeyRow {
-                    line: (!is_point).then(|| color.stroke_width(line_w)),
+                    line: (!is_point && !dots).then(|| color.stroke_width(line_w)),
                     marker: with_marker.then(|| {
                         (
                             MARKERS[i % MARKERS.len()],
@@ -1789,7 +1851,9 @@ mod tests {
         let dir = temp_dir("line");
         let (t1, y1) = damped_sine(5000);
         let (t2, y2) = staircase(400);
-        for style in [Style::Lines, Style::LinesAndMarkers] {
+        // The second half of the damped sine dashed (where Lines draws it so).
+        let dashed: Vec<bool> = (0..t1.len()).map(|i| i >= t1.len() / 2).collect();
+        for style in [Style::Lines, Style::LinesAndMarkers, Style::Dots] {
             let plot = LinePlot {
                 title: "Body velocity",
                 x_label: "time t, s",
@@ -1808,6 +1872,7 @@ mod tests {
                 ],
                 points: vec![],
                 style,
+                dashes: vec![&dashed],
             };
             let stem = format!("{style:?}");
             let png = dir.join(format!("{stem}.png"));
@@ -1958,6 +2023,7 @@ mod tests {
             ],
             points: vec![],
             style: Style::Lines,
+            dashes: vec![],
         };
         plot.write(&dir.join("constant.png")).unwrap();
         plot.write(&dir.join("constant.svg")).unwrap();
@@ -2048,6 +2114,7 @@ mod tests {
             ],
             points: vec![],
             style: Style::LinesAndMarkers,
+            dashes: vec![],
         };
         let start = std::time::Instant::now();
         plot.write(&dir.join("large.png")).unwrap();
@@ -2066,6 +2133,7 @@ mod tests {
             series,
             points: vec![],
             style: Style::Lines,
+            dashes: vec![],
         };
 
         let err = plot(vec![]).write(&dir.join("a.png")).unwrap_err();

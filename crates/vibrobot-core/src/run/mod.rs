@@ -342,7 +342,7 @@ pub struct RunOutput {
 pub const MAX_START: usize = 8;
 
 /// A state of a run at an instant, as the values of its robot's start keys
-/// ([`RobotModel::start_values`]), with its mode.
+/// ([`RobotModel::start_values`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Sample {
     /// Time, s.
@@ -351,49 +351,24 @@ pub struct Sample {
     pub len: usize,
     /// Their values, the first `len`.
     pub start: [f64; MAX_START],
-    /// The mode there, as a code: equal codes, equal modes (a hash of the mode's description,
-    /// as `trajectory.csv`'s `mode` column would write it).
-    pub mode: u64,
 }
 
 impl Sample {
-    fn of<const N: usize, Mo: std::fmt::Display>(
+    fn of<const N: usize>(
         values: &impl Fn(&[f64; N], &mut [f64]),
         t: f64,
         x: &[f64; N],
-        mode: Mo,
         len: usize,
     ) -> Sample {
         let mut start = [0.0; MAX_START];
         values(x, &mut start[..len]);
-        Sample {
-            t,
-            len,
-            start,
-            mode: mode_code(&mode),
-        }
+        Sample { t, len, start }
     }
 
     /// The start keys' values.
     pub fn values(&self) -> &[f64] {
         &self.start[..self.len]
     }
-}
-
-/// A mode's code: the FNV-1a hash of its description.
-fn mode_code<Mo: std::fmt::Display>(mode: &Mo) -> u64 {
-    struct Fnv(u64);
-    impl std::fmt::Write for Fnv {
-        fn write_str(&mut self, s: &str) -> std::fmt::Result {
-            for b in s.bytes() {
-                self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
-            }
-            Ok(())
-        }
-    }
-    let mut h = Fnv(0xcbf2_9ce4_8422_2325);
-    std::fmt::write(&mut h, format_args!("{mode}")).expect("a hasher takes any text");
-    h.0
 }
 
 /// Samples the state every `period` seconds from the start, before `t_end`
@@ -413,17 +388,14 @@ impl<F> Strobe<F> {
     }
 }
 
-impl<const N: usize, Mo: Copy + std::fmt::Display, F: Fn(&[f64; N], &mut [f64])> Observer<N, Mo>
-    for Strobe<F>
-{
-    fn start(&mut self, t: f64, x: &[f64; N], mode: Mo) -> Flow {
-        self.samples
-            .push(Sample::of(&self.values, t, x, mode, self.len));
+impl<const N: usize, Mo: Copy, F: Fn(&[f64; N], &mut [f64])> Observer<N, Mo> for Strobe<F> {
+    fn start(&mut self, t: f64, x: &[f64; N], _mode: Mo) -> Flow {
+        self.samples.push(Sample::of(&self.values, t, x, self.len));
         self.next = 1;
         Flow::Continue
     }
 
-    fn piece<P: Piece<N>>(&mut self, mode: Mo, piece: &P) -> Flow {
+    fn piece<P: Piece<N>>(&mut self, _mode: Mo, piece: &P) -> Flow {
         let mut x = [0.0; N];
         // The end's sample is the run's end state itself; a sample time within round-off of
         // it is that one.
@@ -434,8 +406,7 @@ impl<const N: usize, Mo: Copy + std::fmt::Display, F: Fn(&[f64; N], &mut [f64])>
                 break;
             }
             piece.eval(t, &mut x);
-            self.samples
-                .push(Sample::of(&self.values, t, &x, mode, self.len));
+            self.samples.push(Sample::of(&self.values, t, &x, self.len));
             self.next += 1;
         }
         Flow::Continue
@@ -681,7 +652,7 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
     let mode = mode.expect("one leg at least");
     let strobe = strobe.map_or_else(Vec::new, |mut s| {
         s.samples
-            .push(Sample::of(&values, total.t_end, &x, mode, start_len));
+            .push(Sample::of(&values, total.t_end, &x, start_len));
         s.samples
     });
     measure.finish(total.t_end, &x, mode);

@@ -68,8 +68,6 @@ pub struct Iterate {
     pub states: Vec<Vec<f64>>,
     /// The platform's position at each sample, from the start's, m.
     pub advances: Vec<f64>,
-    /// The mode at each sample ([`crate::run::Sample::mode`]).
-    pub modes: Vec<u64>,
     /// The run's measurements.
     pub summary: Summary,
     /// Its mode switches.
@@ -257,19 +255,16 @@ impl Section {
         let out = run(&request, None)?;
         let mut states = Vec::with_capacity(out.strobe.len());
         let mut advances = Vec::with_capacity(out.strobe.len());
-        let mut modes = Vec::with_capacity(out.strobe.len());
         let mut x0 = None;
         for sample in &out.strobe {
             let (s, x2) = self.reduce(sample.values());
             let x0 = *x0.get_or_insert(x2);
             states.push(s);
             advances.push(x2 - x0);
-            modes.push(sample.mode);
         }
         Ok(Iterate {
             states,
             advances,
-            modes,
             events: out.stats.events,
             summary: out.summary,
         })

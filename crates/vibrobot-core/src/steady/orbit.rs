@@ -490,23 +490,19 @@ fn orbit_of(
 }
 
 /// The samples of a run after a transient, for the period and the scales: `transient`
-/// periods from `s0`, then `record` periods sampled.
+/// periods from `s0`, then `record` periods sampled (the states of the record, and its run).
 pub fn settle(
     section: &Section,
     s0: &[f64],
     transient: u32,
     record: u32,
 ) -> Result<(Vec<Vec<f64>>, Iterate), SimError> {
-    let mut all = Vec::new();
     let mut s = s0.to_vec();
     if transient > 0 {
-        let t = section.run(&s, transient, true)?;
-        s = t.end().to_vec();
-        all = t.states;
+        s = section.run(&s, transient, false)?.end().to_vec();
     }
     let rec = section.run(&s, record, true)?;
-    all.extend(rec.states.iter().cloned());
-    Ok((all, rec))
+    Ok((rec.states.clone(), rec))
 }
 
 /// The smallest `k ≤ max` over which `samples` repeat within [`REPEAT`], and the closest
