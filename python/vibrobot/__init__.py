@@ -19,6 +19,11 @@ The same simulator as the ``vibrobot`` command line, called from Python::
     drive = vibrobot.control(0.05)            # the (F, omega) for 0.05 m/s, as ``vibrobot control``
     drive.F, drive.omega, drive.achieved_speed, drive.speed_map
 
+    vibrobot.orbit(F=10, omega=25)            # the periodic orbit, as ``vibrobot orbit --json``
+    vibrobot.bifurcate("omega", np.linspace(20, 40, 101), F=10)   # an orbit diagram (DataFrame)
+    vibrobot.continue_orbit("omega", 25, 30, F=10)    # the branch and its bifurcations
+    vibrobot.basins({"x1_0": np.linspace(-0.03, 0.03, 21), "v1_0": np.linspace(-1, 1, 21)})
+
 Every call works on any robot of the library, chosen by name as with the command line's
 ``--model NAME``: :func:`models` lists them (``paper``, the default, and ``two-sided``, the
 paper's robot with a rear stop), and ``model="two-sided"`` picks one::
@@ -61,6 +66,10 @@ __all__ = [
     "sweep",
     "optimize",
     "control",
+    "orbit",
+    "bifurcate",
+    "continue_orbit",
+    "basins",
     "models",
     "trajectory_columns",
     "MEASUREMENTS",
@@ -975,3 +984,232 @@ def control(
     )
     chosen = Params(robot.name, **dict(base)).replace(F=fields["F"], omega=fields["omega"])
     return Drive(fields, chosen)
+
+
+# The steady-state analysis: periodic orbits of the stroboscopic map (the state sampled once
+# per drive period, at the drive's phase), their Floquet multipliers, orbit diagrams,
+# continuation and basins of attraction (the core's `steady` module).
+
+#: The most drive periods a count of periods of the steady-state analysis can hold.
+_MAX_PERIODS = 2**32 - 1
+
+
+def _periods(name: str, value: Any) -> int:
+    """A count of drive periods (``max_period``, ``transient_periods``, ...), or a
+    ParameterError naming the option (the core checks its range)."""
+    return _count(name, value, _MAX_PERIODS)
+
+
+def _steady_base(
+    model: Optional[str], params: Optional[Params], fixed: Mapping[str, Any], call: Any
+) -> Tuple[_Robot, List[Tuple[str, float]]]:
+    """The robot of a call of the steady-state analysis and its parameters (``params``
+    overridden by ``fixed``), checked as :func:`simulate` checks them."""
+    robot = _robot_for(model, params)
+    return robot, _merge_params(robot, params, fixed, call)
+
+
+def _key(key: Any, fixed: Mapping[str, Any]) -> str:
+    """The varied parameter's key: a string, and not one of the ``fixed`` parameters."""
+    if not isinstance(key, str):
+        raise _error("key", f"option `key` = {_shown(key)} is not allowed: expected a parameter's key")
+    if key in fixed:
+        raise _error(key, f"`{key}` is both varied and a fixed parameter: a key is either varied or set")
+    return key
+
+
+def _table(columns: List[Tuple[str, str, Any]], call: str):
+    """A table of the core, ``(name, dtype, cells)`` per column, as a pandas DataFrame: real
+    numbers as float64, counts as int64, text as str (object) — the columns of the CLI's CSV
+    files, in their order."""
+    pd = _pandas(f"vibrobot.{call} returns pandas DataFrames")
+    data = {
+        name: np.asarray(cells, dtype=object) if dtype == "object" else np.frombuffer(cells, dtype=dtype)
+        for name, dtype, cells in columns
+    }
+    return pd.DataFrame(data, columns=[name for name, _, _ in columns])
+
+
+def orbit(
+    params: Optional[Params] = None,
+    *,
+    model: Optional[str] = None,
+    max_period: int = 8,
+    transient_periods: int = 200,
+    jacobian: str = "finite-differences",
+    **fixed: float,
+) -> Dict[str, Any]:
+    """The periodic orbit the robot settles on, with its stability, as ``vibrobot orbit
+    --json``.
+
+    ``params`` and the keyword parameters ``fixed`` set the robot's parameters (``model``
+    names the robot, as for :func:`simulate`); the run starts from their start state. After
+    ``transient_periods`` drive periods the samples taken once per period show the orbit's
+    period, the smallest ``k <= max_period`` over which they repeat, and Newton's method on
+    the stroboscopic map converges on the orbit's fixed point. The state at the section is
+    the start state with the platform's position taken out (positions relative to the
+    platform's: ``x1_rel``, velocities as they are). ``jacobian`` is how the map's derivative,
+    whose eigenvalues are the Floquet multipliers, is taken: ``"finite-differences"`` (of the
+    map, the default) or ``"variational"`` (the variational equations with the events'
+    saltation matrices). The GIL is released while it runs; Ctrl-C raises
+    ``KeyboardInterrupt`` when the search ends.
+
+    Returns a dict: ``period_multiple`` (``k``), ``multipliers`` (``[re, im]`` pairs,
+    largest modulus first), ``stable`` (every multiplier inside the unit circle),
+    ``spectral_radius``, ``steady_speed`` (m/s), ``advance_per_period`` (m),
+    ``impacts_per_period``, ``events_per_period``, ``start`` (the start keys' values and
+    ``xi`` that start a run on the orbit, the platform at 0: ``simulate(**start,
+    t_end=k * period)`` comes back to it), ``fixed_point`` (the state at the section by
+    component), ``period`` (the drive's, s), ``newton_iterations``, ``residual`` and
+    ``jacobian``. Where no orbit is found (the samples do not repeat within ``max_period``
+    periods, or Newton's method does not converge) it raises :class:`SimulationError` saying
+    why; bad input raises :class:`ParameterError` naming the parameter or option.
+    """
+    robot, base = _steady_base(model, params, fixed, orbit)
+    return _core.orbit_find(
+        robot.name,
+        base,
+        _periods("max_period", max_period),
+        _periods("transient_periods", transient_periods),
+        str(jacobian),
+    )
+
+
+def bifurcate(
+    key: str,
+    values: Union[Sequence[float], np.ndarray],
+    params: Optional[Params] = None,
+    *,
+    model: Optional[str] = None,
+    transient_periods: int = 200,
+    record_periods: int = 50,
+    direction: str = "independent",
+    threads: Optional[int] = None,
+    **fixed: float,
+):
+    """The orbit diagram over the parameter ``key``, as ``vibrobot bifurcate``.
+
+    For each of ``values`` (any sequence of numbers, ``np.linspace(20, 40, 201)``) the robot
+    runs ``transient_periods`` drive periods, then ``record_periods`` periods sampled once
+    per period at the drive's phase. ``direction`` orders and starts the runs:
+    ``"independent"`` (the default: each value from the start state of ``params``, on
+    ``threads`` worker threads, default one per core), ``"up"`` or ``"down"`` (the values in
+    increasing or decreasing order, each run from the last state of the one before), or
+    ``"both"`` (up, then down from where the upward sweep ended: every value twice — to see
+    coexisting attractors). ``params``, ``fixed`` and ``model`` as for :func:`orbit`. The
+    GIL is released, and Ctrl-C stops the diagram (``KeyboardInterrupt``).
+
+    Returns a pandas DataFrame with one row per recorded period of each run, in the order of
+    the runs: ``key``, ``direction``, ``sample`` (from 0), the state at the section by
+    component (``x1_rel, v1, v2`` for the two-mass robots), the platform's ``advance`` over
+    that period (m) and its ``speed`` (m/s), the run's ``mean_speed`` over its record and
+    ``status`` (``"ok"``, or the error of a run that failed: one row of NaN) — the columns of
+    ``vibrobot bifurcate --out``'s CSV. Bad input raises :class:`ParameterError` naming the
+    argument.
+    """
+    robot, base = _steady_base(model, params, fixed, bifurcate)
+    ((key, points),) = _axes(robot, {_key(key, fixed): values}, fixed)
+    columns = _core.bifurcate_run(
+        robot.name,
+        base,
+        key,
+        points,
+        _periods("transient_periods", transient_periods),
+        _periods("record_periods", record_periods),
+        str(direction),
+        _option("threads", threads, int),
+    )
+    return _table(columns, "bifurcate")
+
+
+def continue_orbit(
+    key: str,
+    start: float,
+    stop: float,
+    params: Optional[Params] = None,
+    *,
+    model: Optional[str] = None,
+    max_period: int = 8,
+    transient_periods: int = 200,
+    **fixed: float,
+) -> Dict[str, Any]:
+    """The orbit at ``key = start`` followed to ``key = stop`` by pseudo-arclength
+    continuation, with the bifurcations it passes, as ``vibrobot continue``.
+
+    The orbit at ``start`` is found as :func:`orbit` finds it (``max_period``,
+    ``transient_periods``), then followed, stable or not, until ``key`` leaves the range,
+    the branch turns too sharply or runs off. ``params``, ``fixed`` and ``model`` as for
+    :func:`orbit`. The GIL is released while it runs; Ctrl-C raises ``KeyboardInterrupt``
+    when the branch ends.
+
+    Returns a dict: ``points`` (a pandas DataFrame, one row per point of the branch in its
+    order: ``point``, ``key``, the fixed point by component, ``steady_speed``,
+    ``advance_per_period``, ``impacts_per_period``, ``events_per_period``, ``stable``
+    (``"true"``/``"false"``), ``spectral_radius`` and each multiplier as ``mu<i>_re``,
+    ``mu<i>_im`` — ``continuation.csv`` of ``vibrobot continue --out DIR``),
+    ``bifurcations`` (a DataFrame, possibly empty: ``kind`` — ``fold``,
+    ``period-doubling``, ``neimark-sacker``, ``grazing`` or ``stick`` —, ``key``'s value
+    there, the points it lies between, ``after`` and ``before``, and the multiplier that
+    crossed, ``mu_re``, ``mu_im``, NaN for grazing and stick changes — ``bifurcations.csv``),
+    ``period_multiple`` (the orbit's period in drive periods), ``ended`` (why the branch
+    ends) and ``start`` (the orbit at ``start``, as :func:`orbit` reports it). Errors as for
+    :func:`orbit`.
+    """
+    robot, base = _steady_base(model, params, fixed, continue_orbit)
+    fields = _core.continue_run(
+        robot.name,
+        base,
+        _key(key, fixed),
+        _number("start", start, "option"),
+        _number("stop", stop, "option"),
+        _periods("max_period", max_period),
+        _periods("transient_periods", transient_periods),
+    )
+    for name in ("points", "bifurcations"):
+        fields[name] = _table(fields[name], "continue_orbit")
+    return fields
+
+
+def basins(
+    grid: GridSpec,
+    params: Optional[Params] = None,
+    *,
+    model: Optional[str] = None,
+    transient_periods: int = 200,
+    max_period: int = 8,
+    threads: Optional[int] = None,
+    **fixed: float,
+) -> Dict[str, Any]:
+    """The basins of attraction over a grid of two keys, as ``vibrobot basins``.
+
+    ``grid`` maps exactly two keys to their values (``{"x1_0": np.linspace(-0.03, 0.03, 41),
+    "v1_0": np.linspace(-1, 1, 41)}``: start keys, or any parameters), the first varying
+    slowest, as in :func:`sweep`. From each cell the robot runs ``transient_periods`` drive
+    periods, then ``4 * max_period`` periods whose samples show the period it settled on (up
+    to ``max_period``) and its speed; cells of the same period and speed are one attractor
+    (the direction of motion included). Cells run on ``threads`` worker threads (default one
+    per core) with the GIL released; Ctrl-C stops the map (``KeyboardInterrupt``); a cell
+    that cannot finish does not stop it. ``params``, ``fixed`` and ``model`` as for
+    :func:`orbit`.
+
+    Returns a dict of two pandas DataFrames: ``cells``, one row per cell — the two keys, its
+    ``attractor`` (the index into ``attractors``, as text; empty for a failed cell), its
+    ``period`` (0: none up to ``max_period``), its ``speed`` (m/s), the state at its last
+    sample by component, and ``status`` — the columns of ``vibrobot basins --out``'s CSV;
+    and ``attractors``, the most common first: ``attractor``, ``period``, ``speed`` (the mean
+    of its cells'), ``cells`` and a ``label``. Bad input raises :class:`ParameterError`
+    naming the argument (a grid of other than two keys: ``grid``).
+    """
+    robot, base = _steady_base(model, params, fixed, basins)
+    axes = _axes(robot, grid, fixed)
+    if len(axes) != 2:
+        raise _error("grid", f"a basin map needs a grid of exactly two keys, not {len(axes)} ({', '.join(k for k, _ in axes)})")
+    fields = _core.basins_run(
+        robot.name,
+        base,
+        axes,
+        _periods("transient_periods", transient_periods),
+        _periods("max_period", max_period),
+        _option("threads", threads, int),
+    )
+    return {name: _table(columns, "basins") for name, columns in fields.items()}

@@ -234,3 +234,56 @@ def control(
     model: Optional[str] = None,
     **fixed: float,
 ) -> Drive: ...
+
+def orbit(
+    params: Optional[Params] = None,
+    *,
+    model: Optional[str] = None,
+    max_period: int = 8,
+    transient_periods: int = 200,
+    jacobian: str = "finite-differences",
+    **fixed: float,
+) -> Dict[str, Any]:
+    """The periodic orbit, as ``vibrobot orbit --json``: period_multiple, multipliers, stable,
+    spectral_radius, steady_speed, advance_per_period, impacts_per_period, events_per_period,
+    start, fixed_point, period, newton_iterations, residual, jacobian."""
+
+def bifurcate(
+    key: str,
+    values: Union[Sequence[float], npt.NDArray[np.float64]],
+    params: Optional[Params] = None,
+    *,
+    model: Optional[str] = None,
+    transient_periods: int = 200,
+    record_periods: int = 50,
+    direction: str = "independent",
+    threads: Optional[int] = None,
+    **fixed: float,
+) -> Any:
+    """The orbit diagram: a pandas DataFrame with the columns of ``vibrobot bifurcate``'s CSV."""
+
+def continue_orbit(
+    key: str,
+    start: float,
+    stop: float,
+    params: Optional[Params] = None,
+    *,
+    model: Optional[str] = None,
+    max_period: int = 8,
+    transient_periods: int = 200,
+    **fixed: float,
+) -> Dict[str, Any]:
+    """The followed orbit: points and bifurcations (pandas DataFrames), period_multiple, ended,
+    start (the orbit's report)."""
+
+def basins(
+    grid: GridSpec,
+    params: Optional[Params] = None,
+    *,
+    model: Optional[str] = None,
+    transient_periods: int = 200,
+    max_period: int = 8,
+    threads: Optional[int] = None,
+    **fixed: float,
+) -> Dict[str, Any]:
+    """The basin map: cells and attractors (pandas DataFrames), as ``vibrobot basins``."""

@@ -22,7 +22,8 @@ pub fn write(frame: &Frame, path: &Path) -> Result<()> {
     let format =
         Format::of(path).ok_or_else(|| anyhow!("`{}`: use .csv or .parquet", path.display()))?;
     if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create `{}`", dir.display()))?;
     }
     let tmp = sibling(path, ".tmp");
     let file = File::create(&tmp).with_context(|| format!("cannot write `{}`", tmp.display()))?;
@@ -78,7 +79,11 @@ fn write_parquet<W: Write + Send>(frame: &Frame, out: W) -> Result<()> {
             ))
         })
         .collect::<Result<Vec<_>>>()?;
-    let schema = Arc::new(Type::group_type_builder("table").with_fields(fields).build()?);
+    let schema = Arc::new(
+        Type::group_type_builder("table")
+            .with_fields(fields)
+            .build()?,
+    );
     let props = WriterProperties::builder()
         .set_created_by(format!("vibrobot {}", env!("CARGO_PKG_VERSION")))
         .build();

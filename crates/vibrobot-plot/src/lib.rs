@@ -1074,7 +1074,11 @@ fn draw_dashed<DB: DrawingBackend>(
         let mut t = 0.0;
         while t < len {
             let in_dash = phase < on;
-            let left = if in_dash { on - phase } else { on + off - phase };
+            let left = if in_dash {
+                on - phase
+            } else {
+                on + off - phase
+            };
             let step = left.min(len - t);
             if in_dash {
                 let p = |u: f64| {

@@ -5,7 +5,8 @@
 //! [`vibrobot_core::run()`], sweep points to it too, searches to
 //! [`vibrobot_core::study::optimize::search`] over an
 //! [`vibrobot_core::study::optimize::Problem`] and speed maps to
-//! [`vibrobot_core::study::control::SpeedMap::control`], and the results come back as plain Python
+//! [`vibrobot_core::study::control::SpeedMap::control`], the steady-state analysis to
+//! [`vibrobot_core::steady`] (the `steady` module), and the results come back as plain Python
 //! objects: dicts of measurements and columns of native-endian `float64` bytes that the
 //! pure-Python layer (`python/vibrobot/__init__.py`) wraps in numpy arrays and pandas
 //! DataFrames without a copy per element. The GIL is released while the core computes.
@@ -15,6 +16,7 @@
 //! underflow, step limit) raises `vibrobot.SimulationError` (a `RuntimeError`).
 
 mod interrupt;
+mod steady;
 
 use interrupt::{interruptible, stopped, StopFlag, Watch};
 use pyo3::create_exception;
@@ -772,5 +774,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(count_fields, m)?)?;
     m.add_function(wrap_pyfunction!(optimize_run, m)?)?;
     m.add_function(wrap_pyfunction!(control_run, m)?)?;
+    steady::register(m)?;
     Ok(())
 }

@@ -59,7 +59,10 @@ pub fn basins(args: BasinsArgs) -> Result<(), Failure> {
         .map(|s| Axis::parse(&base, s).map_err(|e| input(anyhow!(e.message(FrontEnd::Cli)))))
         .collect::<Result<Vec<_>, _>>()?;
     if axes[0].key == axes[1].key {
-        return Err(input(anyhow!("both `--grid` axes are `{}`: name two different keys", axes[0].key)));
+        return Err(input(anyhow!(
+            "both `--grid` axes are `{}`: name two different keys",
+            axes[0].key
+        )));
     }
     let keys = [axes[0].key, axes[1].key];
     let grid = Grid::new(axes, MAX_POINTS).map_err(|e| input(anyhow!(e.message(FrontEnd::Cli))))?;
@@ -98,21 +101,28 @@ pub fn basins(args: BasinsArgs) -> Result<(), Failure> {
     let frame = basin_frame(keys, &names, &done, &of_cell);
     crate::frame::write(&frame, &args.out).map_err(run_err)?;
     let legend = attractors_path(&args.out);
-    crate::frame::write(&attractors_frame(&attractors, args.max_period), &legend).map_err(run_err)?;
+    crate::frame::write(&attractors_frame(&attractors, args.max_period), &legend)
+        .map_err(run_err)?;
     if stopped {
         return Err(interrupted(done.len(), cells.len(), "cells", &args.out));
     }
-    eprintln!(
-        "{} cells, {} attractor(s):",
-        done.len(),
-        attractors.len()
-    );
+    eprintln!("{} cells, {} attractor(s):", done.len(), attractors.len());
     for (i, a) in attractors.iter().enumerate() {
         eprintln!("  {i}: {} ({} cells)", a.label(args.max_period), a.cells);
     }
     eprintln!("wrote {} and {}", args.out.display(), legend.display());
     if let Some(p) = &args.plot {
-        plot(&base, keys, &grid, &done, &of_cell, &attractors, args.max_period, p).map_err(run_err)?;
+        plot(
+            &base,
+            keys,
+            &grid,
+            &done,
+            &of_cell,
+            &attractors,
+            args.max_period,
+            p,
+        )
+        .map_err(run_err)?;
         eprintln!("wrote {}", p.display());
     }
     Ok(())

@@ -62,7 +62,8 @@ pub struct BifurcateArgs {
 /// `vibrobot bifurcate`.
 pub fn bifurcate(args: BifurcateArgs) -> Result<(), Failure> {
     let base = args.scenario.params()?;
-    let axis = Axis::parse(&base, &args.param).map_err(|e| input(anyhow::anyhow!(e.message(FrontEnd::Cli))))?;
+    let axis = Axis::parse(&base, &args.param)
+        .map_err(|e| input(anyhow::anyhow!(e.message(FrontEnd::Cli))))?;
     let key = axis.key.to_string();
     let values: Vec<f64> = axis.values().collect();
     let options = DiagramOptions {
@@ -101,10 +102,18 @@ pub fn bifurcate(args: BifurcateArgs) -> Result<(), Failure> {
         chained => {
             let stop = stop_flag()?;
             let bar = super::progress(total as u64, "runs");
-            let runs = diagram::runs(&section, &key, &values, chained, &options, FrontEnd::Cli, |_, _| {
-                bar.inc(1);
-                !stop.load(std::sync::atomic::Ordering::SeqCst)
-            });
+            let runs = diagram::runs(
+                &section,
+                &key,
+                &values,
+                chained,
+                &options,
+                FrontEnd::Cli,
+                |_, _| {
+                    bar.inc(1);
+                    !stop.load(std::sync::atomic::Ordering::SeqCst)
+                },
+            );
             bar.finish_and_clear();
             let stopped = runs.len() < total;
             (runs, stopped)
@@ -124,8 +133,14 @@ pub fn bifurcate(args: BifurcateArgs) -> Result<(), Failure> {
         args.out.display()
     );
     if failed == runs.len() {
-        let first = runs.iter().find_map(|(_, r)| r.as_ref().err()).cloned().unwrap_or_default();
-        return Err(run_err(anyhow::anyhow!("every run failed; the first: {first}")));
+        let first = runs
+            .iter()
+            .find_map(|(_, r)| r.as_ref().err())
+            .cloned()
+            .unwrap_or_default();
+        return Err(run_err(anyhow::anyhow!(
+            "every run failed; the first: {first}"
+        )));
     }
     if let Some(p) = &args.plot {
         plot(&frame, &base, &key, &section.names()[0], p).map_err(run_err)?;
@@ -145,7 +160,12 @@ fn plot(frame: &Frame, base: &Params, key: &str, component: &str, path: &Path) -
         Some(Cells::Text(v)) => v.as_slice(),
         _ => &[],
     };
-    let (value, samples, mean, dirs) = (real(key), real(component), real("mean_speed"), text("direction"));
+    let (value, samples, mean, dirs) = (
+        real(key),
+        real(component),
+        real("mean_speed"),
+        text("direction"),
+    );
     let names: Vec<&str> = {
         let mut n: Vec<&str> = Vec::new();
         for d in dirs.iter().filter(|d| !d.is_empty()) {

@@ -159,7 +159,11 @@ fn write_files(dir: &Path, base: &Params, b: &Branch) -> Result<Vec<String>> {
         }],
         points: marks
             .iter()
-            .map(|(l, mx, my)| Series { label: l, x: mx, y: my })
+            .map(|(l, mx, my)| Series {
+                label: l,
+                x: mx,
+                y: my,
+            })
             .collect(),
         style: Style::Lines,
         dashes: vec![&dashed],

@@ -74,7 +74,11 @@ fn human(o: &Orbit) -> String {
         o.residual,
         o.jacobian.name()
     );
-    let sets: Vec<String> = o.start.iter().map(|(k, v)| format!("--set {k}={v}")).collect();
+    let sets: Vec<String> = o
+        .start
+        .iter()
+        .map(|(k, v)| format!("--set {k}={v}"))
+        .collect();
     let _ = writeln!(
         s,
         "start on it: vibrobot simulate {} --set t_end={}",

@@ -67,7 +67,11 @@ pub static ROBOTS: &[Entry] = &[
     entry!(two_body::ANISOTROPIC, two_body::TwoBody, two_body::DIM),
     entry!(two_body::ROTORS, two_body::TwoBody, two_body::DIM),
     entry!(jumping::JUMPING, jumping::Jumping, jumping::DIM),
-    entry!(electromagnetic::ELECTROMAGNETIC, electromagnetic::Electromagnetic, electromagnetic::DIM),
+    entry!(
+        electromagnetic::ELECTROMAGNETIC,
+        electromagnetic::Electromagnetic,
+        electromagnetic::DIM
+    ),
 ];
 
 /// The library's robots, in the order of [`ROBOTS`].
@@ -300,7 +304,12 @@ mod tests {
                         start.values()[i]
                     );
                 }
-                assert_eq!(out.strobe.len(), 2, "{}: the start and the end", robot.name());
+                assert_eq!(
+                    out.strobe.len(),
+                    2,
+                    "{}: the start and the end",
+                    robot.name()
+                );
             }
         }
     }

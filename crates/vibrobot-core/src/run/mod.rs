@@ -593,7 +593,10 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
         })
     });
     let start_len = p.robot().start_keys().len();
-    assert!(start_len <= MAX_START, "a robot has at most {MAX_START} start keys");
+    assert!(
+        start_len <= MAX_START,
+        "a robot has at most {MAX_START} start keys"
+    );
     let values = |x: &[f64; N], out: &mut [f64]| first.start_values(x, out);
     let mut strobe = request.strobe.map(|period| Strobe {
         values,

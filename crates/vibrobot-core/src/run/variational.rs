@@ -364,8 +364,8 @@ pub fn monodromy<const N: usize, const K: usize, M: RobotModel<N, K>>(
     for (event, before) in &trace.events[next_event..] {
         let model = M::driven(p, leg_at(legs, event.t));
         let x_minus = before
-                .checked_sub(1)
-                .map_or(trace.start, |b| trace.segments[b].x1);
+            .checked_sub(1)
+            .map_or(trace.start, |b| trace.segments[b].x1);
         phi = mul(N, &saltation(&model, event, &x_minus), &phi);
     }
     // To the start keys: x0 = L·v (affine), v_end = R·x_end (affine).
@@ -376,7 +376,9 @@ pub fn monodromy<const N: usize, const K: usize, M: RobotModel<N, K>>(
     let mut lift = vec![0.0; N * len];
     for (j, key) in keys.iter().enumerate() {
         let v = p.get(key.key).expect("a start key is a parameter");
-        let q = p.with(key.key, v + 1.0).expect("a start key is a parameter");
+        let q = p
+            .with(key.key, v + 1.0)
+            .expect("a start key is a parameter");
         let x = M::driven(&q, &legs[0]).initial_state();
         for i in 0..N {
             lift[i * len + j] = x[i] - x_base[i];
@@ -402,7 +404,9 @@ pub fn monodromy<const N: usize, const K: usize, M: RobotModel<N, K>>(
                     (0..N)
                         .map(|a| {
                             reduce[r * N + a]
-                                * (0..N).map(|b| phi[a * N + b] * lift[b * len + c]).sum::<f64>()
+                                * (0..N)
+                                    .map(|b| phi[a * N + b] * lift[b * len + c])
+                                    .sum::<f64>()
                         })
                         .sum()
                 })
@@ -413,8 +417,5 @@ pub fn monodromy<const N: usize, const K: usize, M: RobotModel<N, K>>(
 
 /// The leg in force at `t`.
 fn leg_at(legs: &[Leg], t: f64) -> &Leg {
-    legs.iter()
-        .rev()
-        .find(|l| l.t0 <= t)
-        .unwrap_or(&legs[0])
+    legs.iter().rev().find(|l| l.t0 <= t).unwrap_or(&legs[0])
 }

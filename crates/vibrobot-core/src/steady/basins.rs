@@ -73,7 +73,12 @@ pub fn cell(
     let p = base.with_values(&[(keys[0], values[0]), (keys[1], values[1])])?;
     let section = Section::new(&p, options.run)?;
     let record = 4 * options.max_period;
-    let (all, rec) = settle(&section, &section.start(), options.transient_periods, record)?;
+    let (all, rec) = settle(
+        &section,
+        &section.start(),
+        options.transient_periods,
+        record,
+    )?;
     let scale = scales(&section, &all);
     let period = repeat_period(&rec.states, options.max_period, &scale).ok();
     // The speed over whole periods of the attractor: the record's last multiple of k.
@@ -134,10 +139,11 @@ pub fn classify(cells: &[Option<&Settled>]) -> (Vec<Attractor>, Vec<Option<usize
     for &i in &order {
         let (k, s) = key(i);
         match groups.last_mut() {
-            Some(g) if {
-                let (gk, gs) = key(*g.last().expect("a group has a cell"));
-                gk == k && (k == u32::MAX || s - gs <= tol)
-            } =>
+            Some(g)
+                if {
+                    let (gk, gs) = key(*g.last().expect("a group has a cell"));
+                    gk == k && (k == u32::MAX || s - gs <= tol)
+                } =>
             {
                 g.push(i)
             }
@@ -156,7 +162,10 @@ pub fn classify(cells: &[Option<&Settled>]) -> (Vec<Attractor>, Vec<Option<usize
             let first = cells[g[0]].expect("settled");
             Attractor {
                 period: first.period,
-                speed: g.iter().map(|&i| cells[i].expect("settled").speed).sum::<f64>()
+                speed: g
+                    .iter()
+                    .map(|&i| cells[i].expect("settled").speed)
+                    .sum::<f64>()
                     / g.len() as f64,
                 cells: g.len(),
             }

@@ -4,18 +4,19 @@
 //! # Method
 //!
 //! The unknowns are `z = (s, λ)`: the fixed point of `P^k` and the parameter, each component
-//! divided by its scale (its size at the start, [`super::orbit::magnitudes`], and the range
-//! `|stop − start|` for `λ`) so that one arclength measures them all. `G(z) = (P^k(s; λ) − s)/scale`;
-//! its Jacobian `A = [∂G/∂s | ∂G/∂λ]` is taken by central differences of the map
+//! divided by its scale (its size at the start, [`super::orbit::magnitudes`], and the range `|stop
+//! − start|` for `λ`) so that one arclength measures them all. `G(z) = (P^k(s; λ) − s)/scale`; its
+//! Jacobian `A = [∂G/∂s | ∂G/∂λ]` is taken by central differences of the map
 //! ([`super::orbit::jacobian_fd`], and two runs at `λ ± h`). From an accepted point with unit
-//! tangent `t` (the null vector of `A`, oriented as the last one) the predictor steps `h`
-//! along `t`; the corrector solves `G(z) = 0, t·(z − z_pred) = 0` by a chord iteration with
-//! `A` of the accepted point. A corrector that does not converge in [`MAX_CORRECTOR`]
-//! iterations halves the step; one that converges in two or fewer lengthens it by half, up
-//! to [`ContinuationOptions::max_step`]. The branch ends where `λ` leaves the range, after
+//! tangent `t` (the null vector of `A`, oriented as the last one) the predictor steps `h` along
+//! `t`; the corrector solves `G(z) = 0, t·(z − z_pred) = 0` by a chord iteration with `A` of the
+//! accepted point. A corrector that does not converge in [`MAX_CORRECTOR`] iterations halves the
+//! step; one that converges in two or fewer lengthens it by half, up to
+//! [`ContinuationOptions::max_step`]. The branch ends where `λ` leaves the range, after
 //! [`ContinuationOptions::max_points`] points, where the step falls below
-//! [`ContinuationOptions::min_step`], or where `λ` stalls ([`STALL_POINTS`]): the orbit's
-//! state runs off along the branch while `λ` approaches a value it does not pass.
+//! [`ContinuationOptions::min_step`], or where `λ` stalls ([`STALL_POINTS`]) or the state runs
+//! off ([`RUN_OFF`]): the orbit grows along the branch while `λ` approaches a value it does not
+//! pass.
 //!
 //! # Bifurcations
 //!
@@ -292,7 +293,12 @@ impl Follower<'_> {
             if !norm.is_finite() {
                 return None;
             }
-            let arc: f64 = t.iter().zip(&y).zip(&predicted).map(|((t, y), p)| t * (y - p)).sum();
+            let arc: f64 = t
+                .iter()
+                .zip(&y)
+                .zip(&predicted)
+                .map(|((t, y), p)| t * (y - p))
+                .sum();
             if norm <= CORRECTOR_TOLERANCE && arc.abs() <= CORRECTOR_TOLERANCE {
                 return Some((y, image, it - 1));
             }
@@ -315,11 +321,12 @@ impl Follower<'_> {
         iterations: u32,
     ) -> Result<(Point, Vec<Vec<f64>>), SimError> {
         let (a, j) = self.jacobian(z)?;
-        let tangent = Follower::tangent(&a, previous).ok_or(SimError::Param(ParamError::BadOption {
-            name: "step",
-            value: 0.0,
-            expected: "a branch with a tangent (the continuation met a singular point)".into(),
-        }))?;
+        let tangent =
+            Follower::tangent(&a, previous).ok_or(SimError::Param(ParamError::BadOption {
+                name: "step",
+                value: 0.0,
+                expected: "a branch with a tangent (the continuation met a singular point)".into(),
+            }))?;
         let (s, lambda) = self.unscale(z);
         let multipliers = j
             .eigenvalues()
@@ -354,7 +361,11 @@ impl Follower<'_> {
 fn shifted_det(m: &Matrix, c: f64) -> f64 {
     let n = m.len();
     let mut a: Vec<Vec<f64>> = (0..n)
-        .map(|i| (0..n).map(|j| m.get(i, j) + if i == j { c } else { 0.0 }).collect())
+        .map(|i| {
+            (0..n)
+                .map(|j| m.get(i, j) + if i == j { c } else { 0.0 })
+                .collect()
+        })
         .collect();
     let mut det = 1.0;
     for k in 0..n {
@@ -389,7 +400,11 @@ fn complex_outside(m: &[(f64, f64)]) -> usize {
 /// The multiplier nearest `target` (real).
 fn nearest(m: &[(f64, f64)], target: f64) -> (f64, f64) {
     *m.iter()
-        .min_by(|a, b| (a.0 - target).hypot(a.1).total_cmp(&(b.0 - target).hypot(b.1)))
+        .min_by(|a, b| {
+            (a.0 - target)
+                .hypot(a.1)
+                .total_cmp(&(b.0 - target).hypot(b.1))
+        })
         .unwrap_or(&(f64::NAN, f64::NAN))
 }
 
@@ -406,7 +421,9 @@ pub fn follow(
         return Err(ParamError::BadOption {
             name: "param",
             value: stop,
-            expected: format!("a range START:STOP of two different finite values (START = {start})"),
+            expected: format!(
+                "a range START:STOP of two different finite values (START = {start})"
+            ),
         }
         .into());
     }
@@ -432,7 +449,9 @@ pub fn follow(
     let sign = (stop - start).signum();
     let mut guess = vec![0.0; d + 1];
     guess[d] = sign;
-    let image = follower.section(start)?.run(&found.fixed_point, follower.k, false)?;
+    let image = follower
+        .section(start)?
+        .run(&found.fixed_point, follower.k, false)?;
     let (first, mut a) = follower.point(&z, &image, &guess, found.newton_iterations)?;
     let mut points = vec![first];
     let mut signatures = vec![Follower::signature(&image)];
@@ -507,7 +526,11 @@ pub fn follow(
                 .iter()
                 .copied()
                 .filter(|m| m.1.abs() > 1e-9)
-                .min_by(|a, b| (a.0.hypot(a.1) - 1.0).abs().total_cmp(&(b.0.hypot(b.1) - 1.0).abs()))
+                .min_by(|a, b| {
+                    (a.0.hypot(a.1) - 1.0)
+                        .abs()
+                        .total_cmp(&(b.0.hypot(b.1) - 1.0).abs())
+                })
                 .unwrap_or((f64::NAN, f64::NAN));
             bifurcations.push(Bifurcation {
                 kind: Kind::NeimarkSacker,
@@ -548,7 +571,8 @@ pub fn follow(
                 multiplier: (f64::NAN, f64::NAN),
             });
         }
-        let outside = point.value < lo - 1e-12 * follower.range || point.value > hi + 1e-12 * follower.range;
+        let outside =
+            point.value < lo - 1e-12 * follower.range || point.value > hi + 1e-12 * follower.range;
         z = y;
         a = a_new;
         zs.push(z.clone());

@@ -161,8 +161,7 @@ pub fn runs(
             Direction::Independent => None,
             _ => last.as_deref(),
         };
-        let r = run(base, key, values[i], start, dir, options)
-            .map_err(|e| e.message(front));
+        let r = run(base, key, values[i], start, dir, options).map_err(|e| e.message(front));
         last = r.as_ref().ok().map(|r| r.end.clone());
         let go = each(n, &r);
         out.push((values[i], r));

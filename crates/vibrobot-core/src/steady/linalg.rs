@@ -132,7 +132,9 @@ impl Matrix {
         if n == 0 {
             return Some(Vec::new());
         }
-        let mut a: Vec<Vec<f64>> = (0..n).map(|i| self.a[i * n..(i + 1) * n].to_vec()).collect();
+        let mut a: Vec<Vec<f64>> = (0..n)
+            .map(|i| self.a[i * n..(i + 1) * n].to_vec())
+            .collect();
         hessenberg(&mut a);
         let mut out = hqr(&mut a)?;
         out.sort_by(|x, y| {

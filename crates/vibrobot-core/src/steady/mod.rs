@@ -245,11 +245,7 @@ impl Section {
         }
         let p = self.params_at(s, periods);
         let request = RunRequest {
-            strobe: Some(if every {
-                self.period
-            } else {
-                p.t_end()
-            }),
+            strobe: Some(if every { self.period } else { p.t_end() }),
             ..RunRequest::new(p, self.options)
         };
         let out = run(&request, None)?;

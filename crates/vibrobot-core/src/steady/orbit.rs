@@ -15,20 +15,19 @@
 //!
 //! # The Jacobian: finite differences of the map
 //!
-//! `DP^k` is taken by central differences of the map, each column from two runs of `k`
-//! periods from `s ± h·e_j` (`h` a millionth of the component's scale). The map is smooth
-//! where the orbit's event sequence does not change under the perturbation — every impact,
-//! stick and slip event moves smoothly with the start — and finite differences take in the
-//! events without any saltation algebra of their own. They are also right where the
-//! variational equations need care: a sample taken while a contact sticks lies on the
-//! stick manifold, and a perturbation off it (a velocity mismatch of the contact) is undone
-//! within `O(h)` by the sticking friction, conserving momentum, so the map's derivative
-//! there is that of the projection onto the manifold followed by the flow — what the runs
-//! from `s ± h·e_j` do by themselves. Such a map is not invertible (the projection has a zero
-//! eigenvalue): a multiplier of 0 for each sticking contact at the section. The variational
-//! Jacobian (the linearised flow of each segment composed with the saltation matrices of
-//! the events, [`crate::robots::monodromy`]) is the independent check of these columns at
-//! sections where nothing sticks; see [`Jacobian`].
+//! `DP^k` is taken by central differences of the map, each column from two runs of `k` periods from
+//! `s ± h·e_j` (`h` a millionth of the size of the components of its unit). The map is smooth where
+//! the orbit's event sequence does not change under the perturbation — every impact, stick and slip
+//! event moves smoothly with the start — and finite differences take in the events without any
+//! saltation algebra of their own. They are also right where the variational equations need care: a
+//! sample taken while a contact sticks lies on the stick manifold, and a perturbation off it (a
+//! velocity mismatch of the contact) is undone within `O(h)` by the sticking friction, conserving
+//! momentum, so the map's derivative there is that of the projection onto the manifold followed by
+//! the flow — what the runs from `s ± h·e_j` do by themselves. Such a map is not invertible (the
+//! projection has a zero eigenvalue): a multiplier of 0 for each sticking contact at the section.
+//! The variational Jacobian (the linearised flow of each segment composed with the saltation
+//! matrices of the events, [`crate::robots::monodromy`]) is the independent check of these columns
+//! at sections where nothing sticks; see [`Jacobian`].
 //!
 //! # Stability
 //!
@@ -52,7 +51,7 @@ pub const DEFAULT_TRANSIENT: u32 = 200;
 pub const TOLERANCE: f64 = 1e-10;
 /// The most Newton iterations.
 pub const MAX_NEWTON: u32 = 30;
-/// The finite differences' step, as a fraction of each component's scale.
+/// The finite differences' step, as a fraction of the size of the components of a unit.
 pub const FD_STEP: f64 = 1e-6;
 /// The samples after the transient repeat with period `k` where every one is within this
 /// fraction of the components' scales of the one `k` periods before.
@@ -241,27 +240,30 @@ impl From<ParamError> for OrbitError {
     }
 }
 
-/// Each component's scale from the samples: its spread, at least a millionth of its size
-/// and of the largest scale among the components of the same unit, and 1e-12 at the very
-/// least (a component that never moves, a velocity of a contact that always sticks).
+/// Each component's scale from the samples: its spread, and at least a thousandth of the
+/// largest size among the components of its unit (a converged transient has no spread, and
+/// a velocity of a contact that sticks at the section no size), and 1e-12 at the very
+/// least. The residual is measured against these.
 pub fn scales(section: &Section, samples: &[Vec<f64>]) -> Vec<f64> {
     let d = section.dim();
     let units = units(section);
-    let mut raw = vec![0.0f64; d];
+    let mut spread = vec![0.0f64; d];
+    let mut size = vec![0.0f64; d];
     for i in 0..d {
         let (lo, hi, big) = samples.iter().fold(
             (f64::INFINITY, f64::NEG_INFINITY, 0.0f64),
             |(lo, hi, big), s| (lo.min(s[i]), hi.max(s[i]), big.max(s[i].abs())),
         );
-        raw[i] = (hi - lo).max(1e-6 * big);
+        spread[i] = hi - lo;
+        size[i] = big;
     }
     (0..d)
         .map(|i| {
             let same_unit = (0..d)
                 .filter(|&j| units[j] == units[i])
-                .map(|j| raw[j])
+                .map(|j| size[j].max(spread[j]))
                 .fold(0.0, f64::max);
-            raw[i].max(1e-6 * same_unit).max(1e-12)
+            spread[i].max(1e-3 * same_unit).max(1e-12)
         })
         .collect()
 }
@@ -314,7 +316,8 @@ fn return_distance(samples: &[Vec<f64>], k: usize, scale: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// `DP^k(s)` by central differences (see the module's notes); `image` is `P^k(s)`.
+/// `DP^k(s)` by central differences (see the module's notes), each step [`FD_STEP`] of the
+/// largest size among the components of its unit.
 pub fn jacobian_fd(
     section: &Section,
     s: &[f64],
@@ -322,9 +325,16 @@ pub fn jacobian_fd(
     scale: &[f64],
 ) -> Result<Matrix, SimError> {
     let d = s.len();
+    let units = units(section);
     let mut j = Matrix::zeros(d);
     for c in 0..d {
-        let h = FD_STEP * scale[c];
+        // A millionth of the size of the components of this unit: small against the state,
+        // large against its round-off.
+        let size = (0..d)
+            .filter(|&i| units[i] == units[c])
+            .map(|i| s[i].abs().max(scale[i]))
+            .fold(0.0, f64::max);
+        let h = FD_STEP * size;
         let mut plus = s.to_vec();
         plus[c] += h;
         let mut minus = s.to_vec();
@@ -448,7 +458,13 @@ pub fn shoot(
 }
 
 /// The orbit through the converged `shot` of period `k`.
-pub fn describe(section: &Section, shot: Shot, k: u32, scale: &[f64], method: Jacobian) -> Result<Orbit, SimError> {
+pub fn describe(
+    section: &Section,
+    shot: Shot,
+    k: u32,
+    scale: &[f64],
+    method: Jacobian,
+) -> Result<Orbit, SimError> {
     let image = section.run(&shot.s, k, true)?;
     Ok(orbit_of(section, shot, k, scale, method, &image))
 }
@@ -528,7 +544,12 @@ pub fn find(base: &Params, options: &OrbitOptions) -> Result<Orbit, OrbitError> 
     let section = Section::new(base, options.run)?;
     let max = options.max_period;
     let record = 4 * max;
-    let (all, rec) = settle(&section, &section.start(), options.transient_periods, record)?;
+    let (all, rec) = settle(
+        &section,
+        &section.start(),
+        options.transient_periods,
+        record,
+    )?;
     let scale = scales(&section, &all);
     let samples = &rec.states;
     let last = samples.last().expect("a record has samples").clone();

@@ -104,7 +104,11 @@ pub fn orbit_report(o: &Orbit) -> Report {
 /// over that period (m) and its `speed` (advance over the period, m/s), the run's
 /// `mean_speed` over its record, and `status` (`ok`, or the error of a run that failed: one
 /// row of `NaN`s).
-pub fn diagram_frame(key: &str, names: &[String], runs: &[(f64, Result<DiagramRun, String>)]) -> Frame {
+pub fn diagram_frame(
+    key: &str,
+    names: &[String],
+    runs: &[(f64, Result<DiagramRun, String>)],
+) -> Frame {
     let rows: usize = runs
         .iter()
         .map(|(_, r)| r.as_ref().map_or(1, |r| r.samples.len()))
@@ -220,13 +224,27 @@ pub fn basin_frame(
 /// maximum), `speed` (m/s), `cells`, `label`.
 pub fn attractors_frame(attractors: &[Attractor], max_period: u32) -> Frame {
     let mut f = Frame::default();
-    f.push("attractor", Cells::Count((0..attractors.len() as u64).collect()));
+    f.push(
+        "attractor",
+        Cells::Count((0..attractors.len() as u64).collect()),
+    );
     f.push(
         "period",
-        Cells::Count(attractors.iter().map(|a| u64::from(a.period.unwrap_or(0))).collect()),
+        Cells::Count(
+            attractors
+                .iter()
+                .map(|a| u64::from(a.period.unwrap_or(0)))
+                .collect(),
+        ),
     );
-    f.push("speed", Cells::Real(attractors.iter().map(|a| a.speed).collect()));
-    f.push("cells", Cells::Count(attractors.iter().map(|a| a.cells as u64).collect()));
+    f.push(
+        "speed",
+        Cells::Real(attractors.iter().map(|a| a.speed).collect()),
+    );
+    f.push(
+        "cells",
+        Cells::Count(attractors.iter().map(|a| a.cells as u64).collect()),
+    );
     f.push(
         "label",
         Cells::Text(attractors.iter().map(|a| a.label(max_period)).collect()),
@@ -242,11 +260,20 @@ pub fn branch_frame(b: &Branch) -> Frame {
     let mut f = Frame::default();
     let p = &b.points;
     f.push("point", Cells::Count((0..p.len() as u64).collect()));
-    f.push(b.key.clone(), Cells::Real(p.iter().map(|x| x.value).collect()));
+    f.push(
+        b.key.clone(),
+        Cells::Real(p.iter().map(|x| x.value).collect()),
+    );
     for (i, n) in b.names.iter().enumerate() {
-        f.push(n.clone(), Cells::Real(p.iter().map(|x| x.state[i]).collect()));
+        f.push(
+            n.clone(),
+            Cells::Real(p.iter().map(|x| x.state[i]).collect()),
+        );
     }
-    f.push("steady_speed", Cells::Real(p.iter().map(|x| x.steady_speed).collect()));
+    f.push(
+        "steady_speed",
+        Cells::Real(p.iter().map(|x| x.steady_speed).collect()),
+    );
     f.push(
         "advance_per_period",
         Cells::Real(p.iter().map(|x| x.advance_per_period).collect()),
@@ -267,7 +294,12 @@ pub fn branch_frame(b: &Branch) -> Frame {
         "spectral_radius",
         Cells::Real(
             p.iter()
-                .map(|x| x.multipliers.iter().map(|m| m.0.hypot(m.1)).fold(0.0, f64::max))
+                .map(|x| {
+                    x.multipliers
+                        .iter()
+                        .map(|m| m.0.hypot(m.1))
+                        .fold(0.0, f64::max)
+                })
                 .collect(),
         ),
     );
@@ -294,10 +326,25 @@ pub fn bifurcations_frame(b: &Branch) -> Frame {
         "kind",
         Cells::Text(x.iter().map(|y| y.kind.name().to_string()).collect()),
     );
-    f.push(b.key.clone(), Cells::Real(x.iter().map(|y| y.value).collect()));
-    f.push("after", Cells::Count(x.iter().map(|y| y.between.0 as u64).collect()));
-    f.push("before", Cells::Count(x.iter().map(|y| y.between.1 as u64).collect()));
-    f.push("mu_re", Cells::Real(x.iter().map(|y| y.multiplier.0).collect()));
-    f.push("mu_im", Cells::Real(x.iter().map(|y| y.multiplier.1).collect()));
+    f.push(
+        b.key.clone(),
+        Cells::Real(x.iter().map(|y| y.value).collect()),
+    );
+    f.push(
+        "after",
+        Cells::Count(x.iter().map(|y| y.between.0 as u64).collect()),
+    );
+    f.push(
+        "before",
+        Cells::Count(x.iter().map(|y| y.between.1 as u64).collect()),
+    );
+    f.push(
+        "mu_re",
+        Cells::Real(x.iter().map(|y| y.multiplier.0).collect()),
+    );
+    f.push(
+        "mu_im",
+        Cells::Real(x.iter().map(|y| y.multiplier.1).collect()),
+    );
     f
 }
