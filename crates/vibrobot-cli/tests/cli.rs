@@ -1,21 +1,9 @@
 //! The `vibrobot` binary as a user runs it: output formats, files, and exit codes.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{json, vibrobot};
 use predicates::prelude::*;
-
-fn vibrobot() -> Command {
-    Command::cargo_bin("vibrobot").unwrap()
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = vibrobot().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
 
 #[test]
 fn simulate_json_has_every_documented_field() {

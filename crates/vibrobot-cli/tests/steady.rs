@@ -1,22 +1,10 @@
 //! The steady-state commands as a user runs them: `orbit`, `bifurcate`, `continue`,
 //! `basins` — their outputs, files and exit codes.
 
-use assert_cmd::Command;
+mod common;
+
+use common::{json, vibrobot};
 use predicates::prelude::*;
-
-fn vibrobot() -> Command {
-    Command::cargo_bin("vibrobot").unwrap()
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = vibrobot().args(args).output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
 
 #[test]
 fn orbit_json_starts_a_simulation_on_the_orbit() {

@@ -62,10 +62,8 @@ fn the_base_case_has_a_slowly_attracting_period_one_orbit() {
     // leading multipliers have modulus 0.992: a deviation decays by e only every ~130
     // periods, 27 s. That is why 80 s show no period.
     let p = Params::default();
-    let section = Section::new(&p, RunOptions::default()).unwrap();
-    let (samples, _) = orbit::settle(&section, &section.start(), 200, 32).unwrap();
-    let scale = scales(&section, &samples);
-    assert!(repeat_period(&samples, 8, &scale).is_err());
+    let settled = orbit::settle(&p, RunOptions::default(), 200, 8).unwrap();
+    assert!(repeat_period(&settled.record.states, 8, &settled.scale).is_err());
     let o = find(&p);
     assert_eq!(o.period_multiple, 1);
     assert!(o.stable);

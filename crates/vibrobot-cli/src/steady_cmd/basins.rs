@@ -12,7 +12,7 @@ use vibrobot_core::study::sweep::{Axis, Grid, MAX_POINTS};
 use vibrobot_core::{Params, RunOptions};
 use vibrobot_plot::{HeatMap, Mark};
 
-use super::{evaluate, interrupted, Scenario, Threads, Transient};
+use super::{evaluate, interrupted, MaxPeriod, Scenario, Threads, Transient};
 use crate::failure::{input, run_err, Failure};
 use crate::table::{check_out, sibling};
 use crate::table_plot::{check_figure, key_label};
@@ -29,10 +29,8 @@ pub struct BasinsArgs {
     grid: Vec<String>,
     #[command(flatten)]
     transient: Transient,
-    /// The longest period sought, in drive periods.
-    #[arg(long, value_name = "K", default_value_t = vibrobot_core::steady::orbit::DEFAULT_MAX_PERIOD,
-          allow_hyphen_values = true, value_parser = crate::count::count::<u32>)]
-    max_period: u32,
+    #[command(flatten)]
+    max_period: MaxPeriod,
     #[command(flatten)]
     threads: Threads,
     /// Result file: .csv or .parquet (the attractors beside it, FILE.attractors.csv).
@@ -68,7 +66,7 @@ pub fn basins(args: BasinsArgs) -> Result<(), Failure> {
     let grid = Grid::new(axes, MAX_POINTS).map_err(|e| input(anyhow!(e.message(FrontEnd::Cli))))?;
     let options = BasinOptions {
         transient_periods: args.transient.transient_periods,
-        max_period: args.max_period,
+        max_period: args.max_period.max_period,
         run: RunOptions::default(),
     };
     options.validate().map_err(input)?;
@@ -101,14 +99,21 @@ pub fn basins(args: BasinsArgs) -> Result<(), Failure> {
     let frame = basin_frame(keys, &names, &done, &of_cell);
     crate::frame::write(&frame, &args.out).map_err(run_err)?;
     let legend = attractors_path(&args.out);
-    crate::frame::write(&attractors_frame(&attractors, args.max_period), &legend)
-        .map_err(run_err)?;
+    crate::frame::write(
+        &attractors_frame(&attractors, args.max_period.max_period),
+        &legend,
+    )
+    .map_err(run_err)?;
     if stopped {
         return Err(interrupted(done.len(), cells.len(), "cells", &args.out));
     }
     eprintln!("{} cells, {} attractor(s):", done.len(), attractors.len());
     for (i, a) in attractors.iter().enumerate() {
-        eprintln!("  {i}: {} ({} cells)", a.label(args.max_period), a.cells);
+        eprintln!(
+            "  {i}: {} ({} cells)",
+            a.label(args.max_period.max_period),
+            a.cells
+        );
     }
     eprintln!("wrote {} and {}", args.out.display(), legend.display());
     if let Some(p) = &args.plot {
@@ -119,7 +124,7 @@ pub fn basins(args: BasinsArgs) -> Result<(), Failure> {
             &done,
             &of_cell,
             &attractors,
-            args.max_period,
+            args.max_period.max_period,
             p,
         )
         .map_err(run_err)?;

@@ -47,7 +47,7 @@ pub struct Transient {
     /// Drive periods run before the samples are taken.
     #[arg(long, value_name = "N", default_value_t = vibrobot_core::steady::orbit::DEFAULT_TRANSIENT,
           allow_hyphen_values = true, value_parser = crate::count::count::<u32>)]
-    transient_periods: u32,
+    pub transient_periods: u32,
 }
 
 /// How `DP^k` is computed.
@@ -59,13 +59,20 @@ pub enum JacobianArg {
     Variational,
 }
 
-/// The orbit search's options.
+/// The longest period sought.
 #[derive(clap::Args)]
-pub struct Search {
+pub struct MaxPeriod {
     /// The longest period sought, in drive periods.
     #[arg(long, value_name = "K", default_value_t = vibrobot_core::steady::orbit::DEFAULT_MAX_PERIOD,
           allow_hyphen_values = true, value_parser = crate::count::count::<u32>)]
-    max_period: u32,
+    pub max_period: u32,
+}
+
+/// The orbit search's options.
+#[derive(clap::Args)]
+pub struct Search {
+    #[command(flatten)]
+    max_period: MaxPeriod,
     #[command(flatten)]
     transient: Transient,
     /// How the Jacobian of the map is computed.
@@ -77,7 +84,7 @@ impl Search {
     /// The options, checked.
     pub fn options(&self) -> Result<OrbitOptions, Failure> {
         let o = OrbitOptions {
-            max_period: self.max_period,
+            max_period: self.max_period.max_period,
             transient_periods: self.transient.transient_periods,
             jacobian: match self.jacobian {
                 JacobianArg::FiniteDifferences => Jacobian::FiniteDifferences,

@@ -344,29 +344,26 @@ pub fn monodromy<const N: usize, const K: usize, M: RobotModel<N, K>>(
     pipeline_with::<N, K, M, _>(request, legs, None, &mut trace)?;
     let p = &request.params;
     let mut phi = identity(N);
-    let mut next_event = 0;
+    let mut events = trace.events.iter().peekable();
+    // Carry `phi` over one event: its saltation matrix, with the model of the leg in force.
+    let carry = |phi: &Square, (event, before): &(Event<N, M::Mode>, usize)| {
+        let model = M::driven(p, leg_at(legs, event.t));
+        let x_minus = before
+            .checked_sub(1)
+            .map_or(trace.start, |b| trace.segments[b].x1);
+        mul(N, &saltation(&model, event, &x_minus), phi)
+    };
     for (k, seg) in trace.segments.iter().enumerate() {
         // The events before this segment.
-        while next_event < trace.events.len() && trace.events[next_event].1 <= k {
-            let (event, before) = &trace.events[next_event];
-            let leg = leg_at(legs, event.t);
-            let model = M::driven(p, leg);
-            let x_minus = before
-                .checked_sub(1)
-                .map_or(trace.start, |b| trace.segments[b].x1);
-            phi = mul(N, &saltation(&model, event, &x_minus), &phi);
-            next_event += 1;
+        while let Some(e) = events.next_if(|e| e.1 <= k) {
+            phi = carry(&phi, e);
         }
         let model = M::driven(p, leg_at(legs, seg.t0));
         let m = segment_matrix(&model, seg.mode, seg.t0, &seg.x0, seg.t1)?;
         phi = mul(N, &m, &phi);
     }
-    for (event, before) in &trace.events[next_event..] {
-        let model = M::driven(p, leg_at(legs, event.t));
-        let x_minus = before
-            .checked_sub(1)
-            .map_or(trace.start, |b| trace.segments[b].x1);
-        phi = mul(N, &saltation(&model, event, &x_minus), &phi);
+    for e in events {
+        phi = carry(&phi, e);
     }
     // To the start keys: x0 = L·v (affine), v_end = R·x_end (affine).
     let keys = p.robot().start_keys();

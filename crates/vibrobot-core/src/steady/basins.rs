@@ -9,8 +9,7 @@
 //! [`SPEED_TOLERANCE`] of the map's largest speed are one attractor; cells whose samples
 //! repeat with no period up to `max_period` form one class of their own.
 
-use super::orbit::{check_periods, repeat_period, scales, settle, DEFAULT_MAX_PERIOD};
-use super::Section;
+use super::orbit::{self, check_periods, repeat_period, DEFAULT_MAX_PERIOD};
 use crate::error::{ParamError, SimError};
 use crate::robot::Params;
 use crate::run::RunOptions;
@@ -71,16 +70,15 @@ pub fn cell(
     options: &BasinOptions,
 ) -> Result<Settled, SimError> {
     let p = base.with_values(&[(keys[0], values[0]), (keys[1], values[1])])?;
-    let section = Section::new(&p, options.run)?;
-    let record = 4 * options.max_period;
-    let (all, rec) = settle(
-        &section,
-        &section.start(),
+    let settled = orbit::settle(
+        &p,
+        options.run,
         options.transient_periods,
-        record,
+        options.max_period,
     )?;
-    let scale = scales(&section, &all);
-    let period = repeat_period(&rec.states, options.max_period, &scale).ok();
+    let (section, rec) = (&settled.section, &settled.record);
+    let record = 4 * options.max_period;
+    let period = repeat_period(&rec.states, options.max_period, &settled.scale).ok();
     // The speed over whole periods of the attractor: the record's last multiple of k.
     let k = period.unwrap_or(1) as usize;
     let whole = (record as usize / k) * k;

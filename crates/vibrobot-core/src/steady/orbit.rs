@@ -505,20 +505,37 @@ fn orbit_of(
     }
 }
 
-/// The samples of a run after a transient, for the period and the scales: `transient`
-/// periods from `s0`, then `record` periods sampled (the states of the record, and its run).
+/// A run past its transient, sampled: the map, the record's run and the components' scales.
+#[derive(Clone, Debug)]
+pub struct Settled {
+    /// The map.
+    pub section: Section,
+    /// The record: `4·max_period` periods after the transient, sampled every period.
+    pub record: Iterate,
+    /// The components' scales from the record ([`scales`]).
+    pub scale: Vec<f64>,
+}
+
+/// Run `base` for `transient` periods from its start, then record `4·max_period` periods:
+/// what the orbit search and a basin cell read the period from.
 pub fn settle(
-    section: &Section,
-    s0: &[f64],
+    base: &Params,
+    run: RunOptions,
     transient: u32,
-    record: u32,
-) -> Result<(Vec<Vec<f64>>, Iterate), SimError> {
-    let mut s = s0.to_vec();
+    max_period: u32,
+) -> Result<Settled, SimError> {
+    let section = Section::new(base, run)?;
+    let mut s = section.start();
     if transient > 0 {
         s = section.run(&s, transient, false)?.end().to_vec();
     }
-    let rec = section.run(&s, record, true)?;
-    Ok((rec.states.clone(), rec))
+    let record = section.run(&s, 4 * max_period, true)?;
+    let scale = scales(&section, &record.states);
+    Ok(Settled {
+        section,
+        record,
+        scale,
+    })
 }
 
 /// The smallest `k ≤ max` over which `samples` repeat within [`REPEAT`], and the closest
@@ -541,16 +558,13 @@ pub fn repeat_period(samples: &[Vec<f64>], max: u32, scale: &[f64]) -> Result<u3
 /// Find a periodic orbit of `base`'s robot (see the module's notes).
 pub fn find(base: &Params, options: &OrbitOptions) -> Result<Orbit, OrbitError> {
     options.validate()?;
-    let section = Section::new(base, options.run)?;
     let max = options.max_period;
+    let Settled {
+        section,
+        record: rec,
+        scale,
+    } = settle(base, options.run, options.transient_periods, max)?;
     let record = 4 * max;
-    let (all, rec) = settle(
-        &section,
-        &section.start(),
-        options.transient_periods,
-        record,
-    )?;
-    let scale = scales(&section, &all);
     let samples = &rec.states;
     let last = samples.last().expect("a record has samples").clone();
     let try_period = |k: u32| shoot(&section, &last, k, &scale, options.jacobian);
