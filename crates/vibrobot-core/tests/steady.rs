@@ -80,27 +80,30 @@ fn contact_free_multipliers_are_the_damped_oscillators() {
     // force stays under f1·(M + m)·g). Over one period T the relative motion is the damped
     // oscillator's flow, whose multipliers are exp((−ζ·ωn ± i·ωd)·T), ωn = √(c/m) = 20 rad/s,
     // ζ = mu/(2√(c·m)) = 0.05; the platform's velocity, held at 0, gives 0.
-    let p = params("paper", &[("F", 1.0), ("f2", 0.0), ("mu", 0.5)]);
-    let o = find(&p);
-    assert_eq!(o.period_multiple, 1);
-    assert_eq!(o.impacts_per_period, 0.0);
-    let (wn, zeta, t) = (20.0f64, 0.05f64, std::f64::consts::TAU / 30.0);
-    let wd = wn * (1.0 - zeta * zeta).sqrt();
-    let (modulus, angle) = ((-zeta * wn * t).exp(), wd * t);
-    let want = [
-        (modulus * angle.cos(), modulus * angle.sin()),
-        (modulus * angle.cos(), -modulus * angle.sin()),
-    ];
-    for w in want {
-        assert!(
-            o.multipliers
-                .iter()
-                .any(|m| (m.0 - w.0).abs() < 1e-7 && (m.1 - w.1).abs() < 1e-7),
-            "{w:?} in {:?}",
-            o.multipliers
-        );
+    // The same on the two-sided robot, whose rear stop is as far.
+    for model in ["paper", "two-sided"] {
+        let p = params(model, &[("F", 1.0), ("f2", 0.0), ("mu", 0.5)]);
+        let o = find(&p);
+        assert_eq!(o.period_multiple, 1);
+        assert_eq!(o.impacts_per_period, 0.0);
+        let (wn, zeta, t) = (20.0f64, 0.05f64, std::f64::consts::TAU / 30.0);
+        let wd = wn * (1.0 - zeta * zeta).sqrt();
+        let (modulus, angle) = ((-zeta * wn * t).exp(), wd * t);
+        let want = [
+            (modulus * angle.cos(), modulus * angle.sin()),
+            (modulus * angle.cos(), -modulus * angle.sin()),
+        ];
+        for w in want {
+            assert!(
+                o.multipliers
+                    .iter()
+                    .any(|m| (m.0 - w.0).abs() < 1e-7 && (m.1 - w.1).abs() < 1e-7),
+                "{model}: {w:?} in {:?}",
+                o.multipliers
+            );
+        }
+        assert!(o.multipliers[2].0.hypot(o.multipliers[2].1) < 1e-6);
     }
-    assert!(o.multipliers[2].0.hypot(o.multipliers[2].1) < 1e-6);
 }
 
 #[test]
@@ -138,11 +141,11 @@ fn variational_multipliers_equal_finite_differences() {
     }
 }
 
-#[test]
-fn a_period_doubling_is_located_within_the_step() {
-    // The brute-force diagram: period 1 at omega = 23.2 rad/s, period 2 at 22.6.
-    let p = Params::default();
-    let base = Section::new(&p, RunOptions::default()).unwrap();
+/// The brute-force diagram shows period 1 at `above` and period 2 at `below`; the period-1
+/// branch followed from `above` down to `end` loses its stability by one period doubling
+/// near `at`, between two of its points, a real multiplier through −1 there.
+fn assert_period_doubling(p: &Params, above: f64, below: f64, end: f64, at: f64) {
+    let base = Section::new(p, RunOptions::default()).unwrap();
     let options = DiagramOptions {
         transient_periods: 1500,
         record_periods: 8,
@@ -160,12 +163,16 @@ fn a_period_doubling_is_located_within_the_step() {
         let section = base.with("omega", omega).unwrap();
         repeat_period(&r.samples, 4, &scales(&section, &r.samples)).unwrap()
     };
-    assert_eq!(period_at(23.2), 1);
-    assert_eq!(period_at(22.6), 2);
-    // The period-1 branch from 23.2 down to 22.4 loses its stability by a period doubling
-    // between two of its points, a real multiplier through −1 there.
-    let branch =
-        continuation::follow(&p, "omega", 23.2, 22.4, &ContinuationOptions::default()).unwrap();
+    assert_eq!(period_at(above), 1);
+    assert_eq!(period_at(below), 2);
+    let options = ContinuationOptions {
+        orbit: OrbitOptions {
+            transient_periods: 1000,
+            ..OrbitOptions::default()
+        },
+        ..ContinuationOptions::default()
+    };
+    let branch = continuation::follow(p, "omega", above, end, &options).unwrap();
     let pd: Vec<_> = branch
         .bifurcations
         .iter()
@@ -175,7 +182,7 @@ fn a_period_doubling_is_located_within_the_step() {
     let pd = pd[0];
     let (a, b) = (&branch.points[pd.between.0], &branch.points[pd.between.1]);
     assert!(pd.value <= a.value.max(b.value) && pd.value >= a.value.min(b.value));
-    assert!((pd.value - 22.7483).abs() < 1e-3, "{}", pd.value);
+    assert!((pd.value - at).abs() < 1e-3, "{}", pd.value);
     assert!(
         (pd.multiplier.0 + 1.0).abs() < 0.05 && pd.multiplier.1 == 0.0,
         "{:?}",
@@ -194,6 +201,14 @@ fn a_period_doubling_is_located_within_the_step() {
 }
 
 #[test]
+fn a_period_doubling_is_located_within_the_step() {
+    // The paper's robot at omega = 22.748 rad/s, the two-sided one at 42.417 rad/s (both
+    // found with `bifurcate` and `continue`).
+    assert_period_doubling(&Params::default(), 23.2, 22.6, 22.4, 22.7483);
+    assert_period_doubling(&params("two-sided", &[]), 42.8, 42.0, 41.8, 42.4173);
+}
+
+#[test]
 fn the_steady_speed_is_the_long_run_mean_speed() {
     // 400 periods from the orbit's start: the mean speed is the orbit's steady speed (the
     // run stays on a stable orbit).
@@ -207,8 +222,24 @@ fn the_steady_speed_is_the_long_run_mean_speed() {
         s.mean_speed,
         o.steady_speed
     );
-    let p = params("two-sided", &[]);
-    let o = find(&p);
+    // The two-sided robot at omega = 51.5 rad/s, on its orbit moving backwards.
+    let p = params(
+        "two-sided",
+        &[
+            ("omega", 51.5),
+            ("x1_0", -0.04),
+            ("v1_0", -1.4285714285714286),
+        ],
+    );
+    let o = orbit::find(
+        &p,
+        &OrbitOptions {
+            transient_periods: 1000,
+            ..OrbitOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(o.stable && o.steady_speed < -0.06, "{}", o.steady_speed);
     let q = o.start_params(&p).with_t_end(400.0 * o.period);
     let s = simulate(&q, &RunOptions::default()).unwrap();
     assert!((s.mean_speed - o.steady_speed).abs() < 1e-9);
@@ -232,6 +263,16 @@ fn two_starts_of_a_bistable_case_reach_different_attractors() {
     let (attractors, of) = classify(&[Some(&a), Some(&b), Some(&a)]);
     assert_eq!(attractors.len(), 2);
     assert_eq!(of, vec![Some(0), Some(1), Some(0)]);
+    // The symmetric two-sided robot at omega = 51.5 rad/s: two period-1 orbits, one
+    // moving forwards at +0.0605 m/s, its mirror image backwards (`bifurcate --direction
+    // both` reached one sweeping up, the other sweeping down; `basins` maps both).
+    let mirror = params("two-sided", &[("omega", 51.5)]);
+    let fwd = basins::cell(&mirror, keys, [-0.04, 2.0], &options).unwrap();
+    let back = basins::cell(&mirror, keys, [-0.04, -1.4285714285714286], &options).unwrap();
+    assert_eq!((fwd.period, back.period), (Some(1), Some(1)));
+    assert!((fwd.speed - 0.0605).abs() < 5e-4 && (back.speed + 0.0605).abs() < 5e-4);
+    let (attractors, _) = classify(&[Some(&fwd), Some(&back)]);
+    assert_eq!(attractors.len(), 2);
     // The orbit search from either start finds that start's attractor.
     for (start, k) in [([0.0, 0.0], 2), ([-3.0, -30.0], 1)] {
         let q = p
