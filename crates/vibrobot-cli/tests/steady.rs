@@ -197,3 +197,38 @@ fn basins_classify_a_bistable_case() {
         1 + 4
     );
 }
+
+#[test]
+fn an_interrupted_basin_map_keeps_the_cells_it_finished() {
+    // A map of 40,000 cells (about 20 s on one thread) stopped after a moment by SIGINT:
+    // exit 130, the cells done in the file.
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("b.csv");
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("vibrobot"))
+        .args([
+            "basins",
+            "--grid",
+            "x1_0=-0.3:0.3:200",
+            "--grid",
+            "v1_0=-3:3:200",
+            "--threads",
+            "1",
+            "--out",
+        ])
+        .arg(&csv)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    let status = std::process::Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{stderr}");
+    assert!(stderr.contains("interrupted: the "), "{stderr}");
+    let rows = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
+    assert!(rows > 0 && rows < 40_000, "{rows} cells kept");
+}

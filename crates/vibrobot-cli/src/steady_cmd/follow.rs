@@ -4,11 +4,13 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Result};
-use vibrobot_core::steady::continuation::{follow, Branch, ContinuationOptions, Kind};
+use vibrobot_core::steady::continuation::{
+    follow_watched, Branch, ContinuationOptions, Kind, STOPPED,
+};
 use vibrobot_core::Params;
 use vibrobot_plot::{LinePlot, Series, Style};
 
-use super::{orbit_failure, Scenario, Search};
+use super::{orbit_failure, stop_flag, Scenario, Search};
 use crate::failure::{check_out_dir, input, run_err, Failure};
 use crate::output::save_figure;
 use crate::table_plot::key_label;
@@ -58,11 +60,28 @@ pub fn continue_orbit(args: ContinueArgs) -> Result<(), Failure> {
         ..ContinuationOptions::default()
     };
     check_out_dir(args.out.as_deref(), "the branch's files")?;
-    let branch = follow(&base, &key, start, stop, &options).map_err(orbit_failure)?;
+    let stop_flag = stop_flag()?;
+    let bar = super::progress(u64::from(options.max_points), "points (at most)");
+    let branch = follow_watched(&base, &key, start, stop, &options, &mut |n| {
+        bar.set_position(n as u64);
+        !stop_flag.load(std::sync::atomic::Ordering::SeqCst)
+    })
+    .map_err(orbit_failure)?;
+    bar.finish_and_clear();
     print!("{}", human(&branch));
     if let Some(dir) = &args.out {
         let written = write_files(dir, &base, &branch).map_err(run_err)?;
         eprintln!("wrote {}", written.join(", "));
+    }
+    if branch.ended == STOPPED {
+        return Err(Failure::Interrupted(anyhow!(
+            "interrupted after {} points{}",
+            branch.points.len(),
+            args.out.as_ref().map_or(String::new(), |d| format!(
+                ", written into `{}`",
+                d.display()
+            ))
+        )));
     }
     Ok(())
 }

@@ -44,6 +44,9 @@ use super::Section;
 use crate::error::{ParamError, SimError};
 use crate::robot::Params;
 
+/// [`Branch::ended`] of a branch stopped by its caller.
+pub const STOPPED: &str = "stopped";
+
 /// The most corrector iterations per step.
 pub const MAX_CORRECTOR: u32 = 8;
 /// The corrector has converged where every scaled residual is below this.
@@ -416,6 +419,19 @@ pub fn follow(
     stop: f64,
     options: &ContinuationOptions,
 ) -> Result<Branch, OrbitError> {
+    follow_watched(base, key, start, stop, options, &mut |_| true)
+}
+
+/// [`follow`], calling `go_on` with the number of points after each one: where it returns
+/// `false` the branch ends there ("stopped"), its points and bifurcations kept (Ctrl-C).
+pub fn follow_watched(
+    base: &Params,
+    key: &str,
+    start: f64,
+    stop: f64,
+    options: &ContinuationOptions,
+    go_on: &mut dyn FnMut(usize) -> bool,
+) -> Result<Branch, OrbitError> {
     options.validate()?;
     if !(start.is_finite() && stop.is_finite() && start != stop) {
         return Err(ParamError::BadOption {
@@ -461,6 +477,10 @@ pub fn follow(
     let (lo, hi) = (start.min(stop), start.max(stop));
     let ended;
     loop {
+        if !go_on(points.len()) {
+            ended = STOPPED.to_string();
+            break;
+        }
         if points.len() as u32 >= options.max_points {
             ended = format!("the most points, {}", options.max_points);
             break;
