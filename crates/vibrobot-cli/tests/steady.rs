@@ -232,3 +232,42 @@ fn an_interrupted_basin_map_keeps_the_cells_it_finished() {
     let rows = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
     assert!(rows > 0 && rows < 40_000, "{rows} cells kept");
 }
+
+#[test]
+fn diagrams_and_basin_maps_write_parquet_too() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().join("d.parquet");
+    vibrobot()
+        .args([
+            "bifurcate",
+            "--param",
+            "omega=20:30:2",
+            "--record-periods",
+            "3",
+            "--out",
+        ])
+        .arg(&d)
+        .assert()
+        .success();
+    let b = dir.path().join("b.parquet");
+    vibrobot()
+        .args([
+            "basins",
+            "--grid",
+            "x1_0=0:0.01:2",
+            "--grid",
+            "v1_0=0:1:2",
+            "--out",
+        ])
+        .arg(&b)
+        .assert()
+        .success();
+    for f in [d, b, dir.path().join("b.attractors.parquet")] {
+        let bytes = std::fs::read(&f).unwrap();
+        assert!(
+            bytes.starts_with(b"PAR1") && bytes.ends_with(b"PAR1"),
+            "{}",
+            f.display()
+        );
+    }
+}

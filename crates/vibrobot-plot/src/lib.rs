@@ -1466,6 +1466,16 @@ impl KeyLayout {
     }
 }
 
+/// The shape of a heat map's mark `i`: a cross for the first (a map's one chosen point),
+/// then the series' shapes, so that several marks tell apart in the key.
+fn mark_shape(i: usize) -> Marker {
+    if i == 0 {
+        Marker::Cross
+    } else {
+        MARKERS[(i - 1) % MARKERS.len()]
+    }
+}
+
 /// Colour of a heat map's iso-line and marks (drawn over a white halo).
 const OVERLAY_COLOR: RGBColor = RGBColor(0, 0, 0);
 
@@ -1493,10 +1503,10 @@ impl HeatMap<'_> {
             }
         }
         let r = sc.pxi(8);
-        for m in self.marks {
+        for (i, m) in self.marks.iter().enumerate() {
             let p = chart.backend_coord(&(m.x, m.y));
             draw_marker(root, p, Marker::Circle, WHITE, r + sc.pxi(2), sc)?;
-            draw_marker(root, p, Marker::Cross, OVERLAY_COLOR, r, sc)?;
+            draw_marker(root, p, mark_shape(i), OVERLAY_COLOR, r, sc)?;
         }
         // The key: a line sample for the level, the marker for each mark.
         let rows: Vec<KeyRow> = self
@@ -1507,9 +1517,9 @@ impl HeatMap<'_> {
                 marker: None,
                 text: l.label,
             })
-            .chain(self.marks.iter().map(|m| KeyRow {
+            .chain(self.marks.iter().enumerate().map(|(i, m)| KeyRow {
                 line: None,
-                marker: Some((Marker::Cross, OVERLAY_COLOR, r)),
+                marker: Some((mark_shape(i), OVERLAY_COLOR, r)),
                 text: m.label,
             }))
             .filter(|row| !row.text.is_empty())

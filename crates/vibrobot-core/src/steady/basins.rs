@@ -6,8 +6,10 @@
 //! whose samples show its period ([`super::orbit::repeat_period`]); its speed is the
 //! platform's advance over the whole periods of the record (a multiple of the period found)
 //! over their time. [`classify`] then groups the cells: the same period and speeds within
-//! [`SPEED_TOLERANCE`] of the map's largest speed are one attractor; cells whose samples
-//! repeat with no period up to `max_period` form one class of their own.
+//! [`SPEED_TOLERANCE`] of the map's largest speed are one attractor (and a period that is a
+//! multiple of another's at the same speed, ending near its state, is that one, seen by a
+//! cell still spiralling in);
+//! cells whose samples repeat with no period up to `max_period` form one class of their own.
 
 use super::orbit::{self, check_periods, repeat_period, DEFAULT_MAX_PERIOD};
 use crate::error::{ParamError, SimError};
@@ -91,6 +93,12 @@ pub fn cell(
     })
 }
 
+/// Whether the reduced state `a` lies within 5 % of `b`'s largest component of `b`.
+fn near(a: &[f64], b: &[f64]) -> bool {
+    let size = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    a.iter().zip(b).all(|(x, y)| (x - y).abs() <= 0.05 * size)
+}
+
 /// An attractor of a basin map.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Attractor {
@@ -148,6 +156,28 @@ pub fn classify(cells: &[Option<&Settled>]) -> (Vec<Attractor>, Vec<Option<usize
             _ => groups.push(vec![i]),
         }
     }
+    // A cell still spiralling into a period-k orbit can return near itself every m·k
+    // periods first (a multiplier pair turning by 2π/m per period): a group whose period is
+    // a multiple of another's, at the same speed and ending near its state, is that
+    // attractor.
+    let mut merged: Vec<Vec<usize>> = Vec::new();
+    for g in groups {
+        let (k, s) = key(g[0]);
+        let state = |i: usize| &cells[i].expect("settled").state;
+        let into = merged.iter_mut().find(|m| {
+            let (mk, ms) = key(m[0]);
+            k != u32::MAX
+                && mk != u32::MAX
+                && k % mk == 0
+                && (s - ms).abs() <= tol
+                && near(state(g[0]), state(m[0]))
+        });
+        match into {
+            Some(m) => m.extend(g),
+            None => merged.push(g),
+        }
+    }
+    let mut groups = merged;
     groups.sort_by_key(|g| std::cmp::Reverse(g.len()));
     let mut of_cell = vec![None; cells.len()];
     let attractors = groups
@@ -177,10 +207,12 @@ mod tests {
     use super::*;
 
     fn settled(period: Option<u32>, speed: f64) -> Settled {
+        // A period-2 orbit ends at one of its two points, away from the period-1 ones.
+        let state = vec![if period == Some(2) { 5.0 } else { 1.0 }, 0.5];
         Settled {
             period,
             speed,
-            state: vec![],
+            state,
         }
     }
 
@@ -194,18 +226,21 @@ mod tests {
             settled(None, 0.02),
             settled(None, -0.03),
             settled(Some(1), 0.1000002),
+            settled(Some(4), 0.1000001),
         ];
         let refs: Vec<Option<&Settled>> = cells.iter().map(Some).chain([None]).collect();
         let (attractors, of) = classify(&refs);
         assert_eq!(attractors.len(), 4, "{attractors:?}");
-        // The most common first: period 1 at 0.1 (three cells).
-        assert_eq!(attractors[0].cells, 3);
+        // The most common first: period 1 at 0.1 (four cells, one seen with period 4).
+        assert_eq!(attractors[0].cells, 4);
+        assert_eq!(attractors[0].period, Some(1));
         assert_eq!(of[0], of[1]);
         assert_eq!(of[0], of[6]);
+        assert_eq!(of[0], of[7]);
         assert_ne!(of[0], of[2]);
         assert_ne!(of[0], of[3]);
         assert_eq!(of[4], of[5], "the cells with no period are one class");
-        assert_eq!(of[7], None);
+        assert_eq!(of[8], None);
         assert_eq!(attractors[0].label(8), "period 1, +0.1000 m/s");
     }
 }
