@@ -204,7 +204,7 @@ fn an_interrupted_basin_map_keeps_the_cells_it_finished() {
     // exit 130, the cells done in the file.
     let dir = tempfile::tempdir().unwrap();
     let csv = dir.path().join("b.csv");
-    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("vibrobot"))
+    let child = std::process::Command::new(assert_cmd::cargo::cargo_bin("vibrobot"))
         .args([
             "basins",
             "--grid",
