@@ -1139,8 +1139,8 @@ def continue_orbit(
     The orbit at ``start`` is found as :func:`orbit` finds it (``max_period``,
     ``transient_periods``), then followed, stable or not, until ``key`` leaves the range,
     the branch turns too sharply or runs off. ``params``, ``fixed`` and ``model`` as for
-    :func:`orbit`. The GIL is released while it runs; Ctrl-C raises ``KeyboardInterrupt``
-    when the branch ends.
+    :func:`orbit`. The GIL is released while it runs; Ctrl-C stops the branch after its next
+    point and raises ``KeyboardInterrupt``.
 
     Returns a dict: ``points`` (a pandas DataFrame, one row per point of the branch in its
     order: ``point``, ``key``, the fixed point by component, ``steady_speed``,

@@ -5,9 +5,9 @@
 //! report as a dict, and each [`Frame`] as its columns, `(name, dtype, cells)`, which the
 //! pure-Python layer turns into a pandas DataFrame. Everything runs with the GIL released.
 //! The independent pieces (the values of an independent diagram, the cells of a basin map)
-//! run in parallel, and Ctrl-C stops a diagram or a map before its next piece; an orbit
-//! search and a continuation, one computation each in the core, raise `KeyboardInterrupt`
-//! when they end.
+//! run in parallel, and Ctrl-C stops a diagram or a map before its next piece and a
+//! continuation after its next point; an orbit search, one short computation in the core,
+//! raises `KeyboardInterrupt` when it ends.
 
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict, PyList};
@@ -234,8 +234,10 @@ fn continue_run<'py>(
         orbit: orbit_options(py, max_period, transient_periods, Jacobian::default())?,
         ..ContinuationOptions::default()
     };
-    let branch = interruptible(py, None, |_| {
-        continuation::follow(&base, key, start, stop, &options)
+    let branch = interruptible(py, None, |flag| {
+        continuation::follow_watched(&base, key, start, stop, &options, &mut |_| {
+            !stopped(flag)
+        })
     })?
     .map_err(|e| from_orbit_error(py, &e))?;
     let d = PyDict::new(py);
