@@ -3,16 +3,29 @@
 
 use vibrobot_core::{ParamError, SimError};
 
-/// Refuses an `--out` folder that is an existing file, before any work (the folder itself
-/// is made when the results are written). `what` says what the folder is for.
+/// Refuses an `--out` folder that is an existing file, or below one, before any work (the
+/// folder itself is made when the results are written). `what` says what the folder is for.
 pub fn check_out_dir(dir: Option<&std::path::Path>, what: &str) -> Result<(), Failure> {
-    match dir {
-        Some(d) if d.exists() && !d.is_dir() => Err(Failure::Input(anyhow::anyhow!(
+    let Some(d) = dir else { return Ok(()) };
+    if d.exists() && !d.is_dir() {
+        return Err(Failure::Input(anyhow::anyhow!(
             "`--out {}`: a file of that name exists; --out names a folder for {what}",
             d.display()
-        ))),
-        _ => Ok(()),
+        )));
     }
+    if let Some(file) = d
+        .ancestors()
+        .skip(1)
+        .take_while(|a| !a.as_os_str().is_empty())
+        .find(|a| a.exists() && !a.is_dir())
+    {
+        return Err(Failure::Input(anyhow::anyhow!(
+            "`--out {}`: `{}` is a file, not a folder",
+            d.display(),
+            file.display()
+        )));
+    }
+    Ok(())
 }
 
 /// A failure, classified for the exit code.

@@ -65,11 +65,22 @@ fn orbit_out_writes_its_report_trajectory_and_plot() {
 
 #[test]
 fn no_orbit_is_exit_1_and_says_why() {
+    // The coil-driven robot at 60 rad/s settles on a period-2 orbit.
     vibrobot()
-        .args(["orbit", "--model", "electromagnetic"])
+        .args([
+            "orbit",
+            "--model",
+            "electromagnetic",
+            "--set",
+            "omega=60",
+            "--max-period",
+            "1",
+        ])
         .assert()
         .code(1)
-        .stderr(predicate::str::contains("no orbit"));
+        .stderr(predicate::str::contains(
+            "no orbit of period up to 1 found: the samples after the transient repeat every 2 periods",
+        ));
 }
 
 #[test]

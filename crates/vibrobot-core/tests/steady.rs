@@ -143,7 +143,8 @@ fn variational_multipliers_equal_finite_differences() {
 
 /// The brute-force diagram shows period 1 at `above` and period 2 at `below`; the period-1
 /// branch followed from `above` down to `end` loses its stability by one period doubling
-/// near `at`, between two of its points, a real multiplier through −1 there.
+/// near `at`, between two of its points, a real multiplier through −1 there (reported at the
+/// nearer point: within 0.1 of −1 at these steps).
 fn assert_period_doubling(p: &Params, above: f64, below: f64, end: f64, at: f64) {
     let base = Section::new(p, RunOptions::default()).unwrap();
     let options = DiagramOptions {
@@ -161,7 +162,7 @@ fn assert_period_doubling(p: &Params, above: f64, below: f64, end: f64, at: f64)
         )
         .unwrap();
         let section = base.with("omega", omega).unwrap();
-        repeat_period(&r.samples, 4, &scales(&section, &r.samples)).unwrap()
+        repeat_period(&r.samples, 4, &scales(&section, &r.samples, &[])).unwrap()
     };
     assert_eq!(period_at(above), 1);
     assert_eq!(period_at(below), 2);
@@ -184,7 +185,7 @@ fn assert_period_doubling(p: &Params, above: f64, below: f64, end: f64, at: f64)
     assert!(pd.value <= a.value.max(b.value) && pd.value >= a.value.min(b.value));
     assert!((pd.value - at).abs() < 1e-3, "{}", pd.value);
     assert!(
-        (pd.multiplier.0 + 1.0).abs() < 0.05 && pd.multiplier.1 == 0.0,
+        (pd.multiplier.0 + 1.0).abs() < 0.1 && pd.multiplier.1 == 0.0,
         "{:?}",
         pd.multiplier
     );

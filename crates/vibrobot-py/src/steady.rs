@@ -111,9 +111,12 @@ fn checked_key(py: Python<'_>, base: &Params, key: &str, values: &[f64]) -> PyRe
             format!("option `values` is empty: give at least one value of `{key}`"),
         ));
     }
-    Axis::explicit(base, key, values.to_vec())
+    let key = Axis::explicit(base, key, values.to_vec())
         .map(|a| a.key)
-        .map_err(|e| from_sweep_error(py, &e))
+        .map_err(|e| from_sweep_error(py, &e))?;
+    vibrobot_core::steady::check_axis(base, key, values.len() as u64)
+        .map_err(|e| param_error(py, key, e.message(FrontEnd::Python)))?;
+    Ok(key)
 }
 
 /// `e`'s message in a table's `status`, options spelled for Python.
@@ -235,9 +238,7 @@ fn continue_run<'py>(
         ..ContinuationOptions::default()
     };
     let branch = interruptible(py, None, |flag| {
-        continuation::follow_watched(&base, key, start, stop, &options, &mut |_| {
-            !stopped(flag)
-        })
+        continuation::follow_watched(&base, key, start, stop, &options, &mut |_| !stopped(flag))
     })?
     .map_err(|e| from_orbit_error(py, &e))?;
     let d = PyDict::new(py);

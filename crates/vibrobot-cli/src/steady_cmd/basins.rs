@@ -7,14 +7,14 @@ use anyhow::{anyhow, Result};
 use vibrobot_core::error::FrontEnd;
 use vibrobot_core::steady::basins::{cell, classify, Attractor, BasinOptions, Settled};
 use vibrobot_core::steady::tables::{attractors_frame, basin_frame};
-use vibrobot_core::steady::Section;
-use vibrobot_core::study::sweep::{Axis, Grid, MAX_POINTS};
+use vibrobot_core::steady::{self, Section};
+use vibrobot_core::study::sweep::{Axis, Grid};
 use vibrobot_core::{Params, RunOptions};
 use vibrobot_plot::{HeatMap, Mark};
 
 use super::{evaluate, interrupted, MaxPeriod, Scenario, Threads, Transient};
 use crate::failure::{input, run_err, Failure};
-use crate::table::{check_out, sibling};
+use crate::table::{check_out, check_writable, sibling};
 use crate::table_plot::{check_figure, key_label};
 
 /// Arguments of `vibrobot basins`.
@@ -63,7 +63,15 @@ pub fn basins(args: BasinsArgs) -> Result<(), Failure> {
         )));
     }
     let keys = [axes[0].key, axes[1].key];
-    let grid = Grid::new(axes, MAX_POINTS).map_err(|e| input(anyhow!(e.message(FrontEnd::Cli))))?;
+    for (axis, spec) in axes.iter().zip(&args.grid) {
+        steady::check_axis(&base, axis.key, axis.len())
+            .map_err(|e| input(anyhow!("`--grid {spec}`: {}", e.message(FrontEnd::Cli))))?;
+    }
+    let grid = Grid::new(axes, steady::MAX_VALUES).map_err(|e| {
+        input(anyhow!(e
+            .message(FrontEnd::Cli)
+            .replace("; pass `--force` to run it anyway", "")))
+    })?;
     let options = BasinOptions {
         transient_periods: args.transient.transient_periods,
         max_period: args.max_period.max_period,
@@ -72,6 +80,7 @@ pub fn basins(args: BasinsArgs) -> Result<(), Failure> {
     options.validate().map_err(input)?;
     let threads = args.threads.count()?;
     check_out(&args.out).map_err(input)?;
+    check_writable("--out", &attractors_path(&args.out)).map_err(input)?;
     if let Some(p) = &args.plot {
         check_figure(p)?;
     }
@@ -107,7 +116,12 @@ pub fn basins(args: BasinsArgs) -> Result<(), Failure> {
     if stopped {
         return Err(interrupted(done.len(), cells.len(), "cells", &args.out));
     }
-    eprintln!("{} cells, {} attractor(s):", done.len(), attractors.len());
+    let failed = done.iter().filter(|(_, r)| r.is_err()).count();
+    eprintln!(
+        "{} cells ({failed} failed), {} attractor(s):",
+        done.len(),
+        attractors.len()
+    );
     for (i, a) in attractors.iter().enumerate() {
         eprintln!(
             "  {i}: {} ({} cells)",

@@ -8,7 +8,7 @@ use clap::ValueEnum;
 use vibrobot_core::error::FrontEnd;
 use vibrobot_core::steady::diagram::{self, DiagramOptions, DiagramRun, Direction};
 use vibrobot_core::steady::tables::{diagram_frame, Cells, Frame};
-use vibrobot_core::steady::Section;
+use vibrobot_core::steady::{self, Section};
 use vibrobot_core::study::sweep::Axis;
 use vibrobot_core::{Params, RunOptions};
 use vibrobot_plot::{LinePlot, Series, Stack, Style};
@@ -62,9 +62,19 @@ pub struct BifurcateArgs {
 /// `vibrobot bifurcate`.
 pub fn bifurcate(args: BifurcateArgs) -> Result<(), Failure> {
     let base = args.scenario.params()?;
-    let axis = Axis::parse(&base, &args.param)
-        .map_err(|e| input(anyhow::anyhow!(e.message(FrontEnd::Cli))))?;
+    let axis = Axis::parse(&base, &args.param).map_err(|e| {
+        input(anyhow::anyhow!(e
+            .message(FrontEnd::Cli)
+            .replace("`--grid ", "`--param ")))
+    })?;
     let key = axis.key.to_string();
+    steady::check_axis(&base, &key, axis.len()).map_err(|e| {
+        input(anyhow::anyhow!(
+            "`--param {}`: {}",
+            args.param,
+            e.message(FrontEnd::Cli)
+        ))
+    })?;
     let values: Vec<f64> = axis.values().collect();
     let options = DiagramOptions {
         transient_periods: args.transient.transient_periods,

@@ -25,6 +25,10 @@ pub struct ContinueArgs {
     param: String,
     #[command(flatten)]
     search: Search,
+    /// The most points of the branch.
+    #[arg(long, value_name = "N", default_value_t = ContinuationOptions::default().max_points,
+          allow_hyphen_values = true, value_parser = crate::count::count::<u32>)]
+    max_points: u32,
     /// Write continuation.csv (the points), bifurcations.csv and continuation.png/.svg into
     /// DIR.
     #[arg(long, value_name = "DIR")]
@@ -57,11 +61,17 @@ pub fn continue_orbit(args: ContinueArgs) -> Result<(), Failure> {
         .map_err(input)?;
     let options = ContinuationOptions {
         orbit: args.search.options()?,
+        max_points: args.max_points,
         ..ContinuationOptions::default()
     };
+    options.validate().map_err(input)?;
     check_out_dir(args.out.as_deref(), "the branch's files")?;
     let stop_flag = stop_flag()?;
-    let bar = super::progress(u64::from(options.max_points), "points (at most)");
+    let bar = indicatif::ProgressBar::new_spinner();
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {pos} points  elapsed {elapsed}")
+            .expect("valid template"),
+    );
     let branch = follow_watched(&base, &key, start, stop, &options, &mut |n| {
         bar.set_position(n as u64);
         !stop_flag.load(std::sync::atomic::Ordering::SeqCst)
@@ -90,13 +100,17 @@ pub fn continue_orbit(args: ContinueArgs) -> Result<(), Failure> {
 fn human(b: &Branch) -> String {
     use std::fmt::Write as _;
     let mut s = String::new();
-    let (first, last) = (&b.points[0], b.points.last().expect("a point"));
+    let values = b.points.iter().map(|p| p.value);
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+        (lo.min(v), hi.max(v))
+    });
+    let last = b.points.last().expect("a point");
     let _ = writeln!(
         s,
-        "period-{} orbit followed from {} = {} to {}: {} points; ended: {}",
+        "period-{} orbit followed from {} = {} over [{lo}, {hi}] to {}: {} points; ended: {}",
         b.period_multiple,
         b.key,
-        first.value,
+        b.points[0].value,
         last.value,
         b.points.len(),
         b.ended

@@ -58,7 +58,7 @@ fn human(o: &Orbit) -> String {
         o.period_multiple,
         if o.period_multiple == 1 { "" } else { "s" },
         o.period,
-        if o.stable { "stable" } else { "unstable" }
+        o.stability()
     );
     let _ = writeln!(s, "steady speed        {:+.6} m/s", o.steady_speed);
     let _ = writeln!(s, "advance per period  {:+.6e} m", o.advance_per_period);

@@ -336,6 +336,10 @@ pub struct RunOutput {
     /// The state at `t = 0, s, 2s, …` before the end, and at the end, where asked for
     /// ([`RunRequest::strobe`]).
     pub strobe: Vec<Sample>,
+    /// Where `strobe` was asked for: the largest size each start key's value took over the
+    /// run (at the ends of its pieces), a position along the ground taken relative to the
+    /// platform's — the scale of each component of the motion, not only of its samples.
+    pub strobe_sizes: Vec<f64>,
 }
 
 /// The most start keys a robot may have ([`crate::robot::Robot::start_keys`]).
@@ -380,6 +384,12 @@ struct Strobe<F> {
     t_end: f64,
     len: usize,
     samples: Vec<Sample>,
+    /// The platform's start key, and which keys are positions along the ground.
+    platform: usize,
+    positions: [bool; MAX_START],
+    /// The largest size of each start key's value at the pieces' ends, positions relative
+    /// to the platform's.
+    sizes: [f64; MAX_START],
 }
 
 impl<F> Strobe<F> {
@@ -408,6 +418,13 @@ impl<const N: usize, Mo: Copy, F: Fn(&[f64; N], &mut [f64])> Observer<N, Mo> for
             piece.eval(t, &mut x);
             self.samples.push(Sample::of(&self.values, t, &x, self.len));
             self.next += 1;
+        }
+        let mut v = [0.0; MAX_START];
+        (self.values)(piece.x1(), &mut v[..self.len]);
+        let x2 = v[self.platform];
+        for i in 0..self.len {
+            let value = if self.positions[i] { v[i] - x2 } else { v[i] };
+            self.sizes[i] = self.sizes[i].max(value.abs());
         }
         Flow::Continue
     }
@@ -598,6 +615,11 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
         "a robot has at most {MAX_START} start keys"
     );
     let values = |x: &[f64; N], out: &mut [f64]| first.start_values(x, out);
+    let keys = p.robot().start_keys();
+    let mut positions = [false; MAX_START];
+    for (flag, key) in positions.iter_mut().zip(keys) {
+        *flag = key.role == crate::robot::StartRole::Position;
+    }
     let mut strobe = request.strobe.map(|period| Strobe {
         values,
         period,
@@ -605,6 +627,12 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
         t_end,
         len: start_len,
         samples: Vec::new(),
+        platform: keys
+            .iter()
+            .position(|k| k.role == crate::robot::StartRole::Platform)
+            .expect("a robot has a platform key"),
+        positions,
+        sizes: [0.0; MAX_START],
     });
     let mut x = first.initial_state();
     let mut total = RunStats::default();
@@ -653,11 +681,14 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
     }
     total.segments = total.events + 1;
     let mode = mode.expect("one leg at least");
-    let strobe = strobe.map_or_else(Vec::new, |mut s| {
-        s.samples
-            .push(Sample::of(&values, total.t_end, &x, start_len));
-        s.samples
-    });
+    let (strobe, strobe_sizes) = strobe.map_or_else(
+        || (Vec::new(), Vec::new()),
+        |mut s| {
+            s.samples
+                .push(Sample::of(&values, total.t_end, &x, start_len));
+            (s.samples, s.sizes[..start_len].to_vec())
+        },
+    );
     measure.finish(total.t_end, &x, mode);
     observer.finish(total.t_end, &x, mode);
     let trajectory = recorder.map(|mut rec| {
@@ -684,6 +715,7 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
         trajectory,
         cycles,
         strobe,
+        strobe_sizes,
     })
 }
 

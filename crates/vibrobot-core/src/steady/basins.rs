@@ -168,7 +168,7 @@ pub fn classify(cells: &[Option<&Settled>]) -> (Vec<Attractor>, Vec<Option<usize
             let (mk, ms) = key(m[0]);
             k != u32::MAX
                 && mk != u32::MAX
-                && k % mk == 0
+                && k.is_multiple_of(mk)
                 && (s - ms).abs() <= tol
                 && near(state(g[0]), state(m[0]))
         });

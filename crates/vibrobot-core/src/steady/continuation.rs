@@ -35,8 +35,9 @@
 //!   appeared or vanished). Both are located by bisection along the branch to within
 //!   `1/256` of the step.
 //!
-//! Each is reported with its parameter value and the multiplier that crossed (the one
-//! nearest the crossing at the nearer point).
+//! Each is reported with its parameter value and the multiplier that crossed, at the point
+//! nearer the crossing (within a step of it: its distance from −1 or +1 shrinks with the
+//! step).
 
 use super::linalg::Matrix;
 use super::orbit::{self, jacobian_fd, Orbit, OrbitError, OrbitOptions};
@@ -55,8 +56,8 @@ pub const CORRECTOR_TOLERANCE: f64 = 1e-9;
 /// many points.
 pub const STALL_POINTS: usize = 1000;
 /// The branch ends where a component of the orbit's state grows to this many times its
-/// size at the start.
-pub const RUN_OFF: f64 = 100.0;
+/// size over the start's orbit.
+pub const RUN_OFF: f64 = 1000.0;
 /// See [`STALL_POINTS`].
 pub const STALL_FRACTION: f64 = 1e-4;
 /// Bisections locating a change of the event sequence.
@@ -246,9 +247,17 @@ impl Follower<'_> {
         let (s, lambda) = self.unscale(z);
         let section = self.section(lambda)?;
         let j = jacobian_fd(&section, &s, self.k, &self.scale)?;
-        let h = 1e-7 * lambda.abs().max(self.range);
-        let plus = self.section(lambda + h)?.run(&s, self.k, false)?;
-        let minus = self.section(lambda - h)?.run(&s, self.k, false)?;
+        // A central difference in λ; one-sided where λ ± h leaves the parameter's domain.
+        let h = 1e-7 * lambda.abs().max(1e-3 * self.range);
+        let at = |l: f64| -> Result<Vec<f64>, SimError> {
+            Ok(self.section(l)?.run(&s, self.k, false)?.end().to_vec())
+        };
+        let (plus, minus, width) = match (at(lambda + h), at(lambda - h)) {
+            (Ok(p), Ok(m)) => (p, m, 2.0 * h),
+            (Ok(p), Err(_)) => (p, at(lambda)?, h),
+            (Err(_), Ok(m)) => (at(lambda)?, m, h),
+            (Err(e), Err(_)) => return Err(e),
+        };
         let a = (0..d)
             .map(|i| {
                 let mut row: Vec<f64> = (0..d)
@@ -256,7 +265,7 @@ impl Follower<'_> {
                         j.get(i, c) * self.scale[c] / self.scale[i] - f64::from(u8::from(i == c))
                     })
                     .collect();
-                row.push((plus.end()[i] - minus.end()[i]) / (2.0 * h) * self.range / self.scale[i]);
+                row.push((plus[i] - minus[i]) / width * self.range / self.scale[i]);
                 row
             })
             .collect();
@@ -411,6 +420,51 @@ fn nearest(m: &[(f64, f64)], target: f64) -> (f64, f64) {
         .unwrap_or(&(f64::NAN, f64::NAN))
 }
 
+/// Whether `key` can be followed from `start` to `stop`: a parameter of the robot (not one of
+/// its start keys, nor `t_end`, which no orbit depends on), not a choice among named values,
+/// and one whose change keeps the drive's period a continuous function (not the rotors'
+/// speed ratio, whose period jumps with its denominator).
+pub fn check_parameter(
+    section: &Section,
+    key: &str,
+    start: f64,
+    stop: f64,
+) -> Result<(), ParamError> {
+    let p = section.params();
+    let (_, spec) = p.spec(key).ok_or_else(|| p.unknown(key))?;
+    let refuse = |why: String| {
+        Err(ParamError::BadOption {
+            name: "param",
+            value: start,
+            expected: format!("a parameter that can be followed continuously: `{key}` {why}"),
+        })
+    };
+    if key == crate::params::T_END {
+        return refuse("has no effect (the runs are counted in drive periods)".into());
+    }
+    if p.robot().start_keys().iter().any(|k| k.key == key) {
+        return refuse("sets the start, which the orbit does not depend on".into());
+    }
+    if let crate::params::Domain::Choice { .. } = spec.domain {
+        return refuse("is a choice among named values".into());
+    }
+    let multiple = |v: f64| -> Result<f64, ParamError> {
+        let s = section.with(key, v)?;
+        Ok(s.period() / s.params().period())
+    };
+    let (a, b) = (multiple(start)?, multiple(stop)?);
+    let near = multiple(start + 1e-6 * (stop - start));
+    let same = |x: f64, y: f64| (x - y).abs() <= 1e-9 * x.abs();
+    if near.map_or(true, |n| !same(n, a)) || !same(a, b) {
+        return refuse(
+            "changes the drive's period discontinuously (a speed ratio whose denominator \
+             sets the period)"
+                .into(),
+        );
+    }
+    Ok(())
+}
+
 /// Follow the orbit of `base`'s robot at `key = start` to `key = stop`.
 pub fn follow(
     base: &Params,
@@ -444,11 +498,16 @@ pub fn follow_watched(
         .into());
     }
     let at_start = base.with_values(&[(key, start)])?;
-    let found = orbit::find(&at_start, &options.orbit)?;
     let section = Section::new(base, options.orbit.run)?;
+    check_parameter(&section, key, start, stop)?;
+    let found = orbit::find(&at_start, &options.orbit)?;
+    let sizes = section
+        .with(key, start)?
+        .run(&found.fixed_point, found.period_multiple, false)?
+        .sizes;
     let follower = Follower {
         names: section.names(),
-        scale: orbit::magnitudes(&section, &found.fixed_point),
+        scale: orbit::magnitudes(&section, &found.fixed_point, &sizes),
         base: section,
         key,
         k: found.period_multiple,
@@ -532,12 +591,14 @@ pub fn follow_watched(
         );
         if pa.signum() != pb.signum() {
             let f = pa / (pa - pb);
+            // The multiplier through −1 at the point nearer the crossing.
             let nearer = if f < 0.5 { previous } else { &point };
+            let multiplier = nearest(&nearer.multipliers, -1.0);
             bifurcations.push(Bifurcation {
                 kind: Kind::PeriodDoubling,
                 value: previous.value + f * (point.value - previous.value),
                 between: (i - 1, i),
-                multiplier: nearest(&nearer.multipliers, -1.0),
+                multiplier,
             });
         }
         if complex_outside(&previous.multipliers) != complex_outside(&point.multipliers) {

@@ -51,6 +51,32 @@ use crate::run::{RunOptions, RunRequest};
 /// record).
 pub const MAX_PERIODS: u32 = 10_000_000;
 
+/// The most values of an orbit diagram, and cells of a basin map.
+pub const MAX_VALUES: u64 = 1_000_000;
+
+/// A key a diagram or a basin map may vary over `count` values: any of the robot's but
+/// `t_end` (the runs are counted in drive periods), at most [`MAX_VALUES`] of them.
+pub fn check_axis(base: &Params, key: &str, count: u64) -> Result<(), ParamError> {
+    base.spec(key).ok_or_else(|| base.unknown(key))?;
+    if key == crate::params::T_END {
+        return Err(ParamError::BadOption {
+            name: "param",
+            value: count as f64,
+            expected: "a key other than t_end: the steady-state runs are counted in drive \
+                       periods (transient_periods, record_periods), not in time"
+                .to_string(),
+        });
+    }
+    if count > MAX_VALUES {
+        return Err(ParamError::BadOption {
+            name: "param",
+            value: count as f64,
+            expected: format!("at most {MAX_VALUES} values"),
+        });
+    }
+    Ok(())
+}
+
 /// The stroboscopic map of one robot with fixed parameters.
 #[derive(Clone, Copy, Debug)]
 pub struct Section {
@@ -68,6 +94,8 @@ pub struct Iterate {
     pub states: Vec<Vec<f64>>,
     /// The platform's position at each sample, from the start's, m.
     pub advances: Vec<f64>,
+    /// The largest size of each component over the run ([`crate::RunOutput::strobe_sizes`]).
+    pub sizes: Vec<f64>,
     /// The run's measurements.
     pub summary: Summary,
     /// Its mode switches.
@@ -258,7 +286,12 @@ impl Section {
             states.push(s);
             advances.push(x2 - x0);
         }
+        let sizes = (0..self.keys.len())
+            .filter(|&i| i != self.platform)
+            .map(|i| out.strobe_sizes[i])
+            .collect();
         Ok(Iterate {
+            sizes,
             states,
             advances,
             events: out.stats.events,

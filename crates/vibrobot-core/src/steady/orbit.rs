@@ -7,7 +7,10 @@
 //! periods, then `4·max_period` periods more whose samples show the period: the smallest
 //! `k ≤ max_period` over which the samples repeat to within [`REPEAT`] of their spread.
 //! Newton's method on `G(s) = P^k(s) − s` then converges on the fixed point from the last
-//! sample (the residual of every component under [`TOLERANCE`] of its scale). Where no `k`
+//! sample (the residual of every component under [`TOLERANCE`] of its scale, or, where no
+//! step lowers it further, under [`STALL_TOLERANCE`]: the accuracy of a map whose segments
+//! are numeric). A fixed point of `P^k` that `P^d` returns for a divisor `d` of `k` is
+//! reported at its smallest period `d`. Where no `k`
 //! repeats, shooting is tried from the last sample for every `k ≤ max_period` in turn, which
 //! finds an unstable orbit where the transient only wanders near one. Where none
 //! converges, the error says why: the samples repeat with a period above `max_period`, or
@@ -53,6 +56,12 @@ pub const TOLERANCE: f64 = 1e-10;
 pub const MAX_NEWTON: u32 = 30;
 /// The finite differences' step, as a fraction of the size of the components of a unit.
 pub const FD_STEP: f64 = 1e-6;
+/// The smallest scale of a component, m, m/s, A: below anything these robots resolve.
+pub const SCALE_FLOOR: f64 = 1e-9;
+/// Newton's method that stalls (no step lowers the residual) under this fraction of the
+/// scales has reached the map's own accuracy: the numeric segments' tolerance (`rtol`
+/// 1e-10 of each component's size over the run) makes the map noisy at about that level.
+pub const STALL_TOLERANCE: f64 = 1e-6;
 /// The samples after the transient repeat with period `k` where every one is within this
 /// fraction of the components' scales of the one `k` periods before.
 pub const REPEAT: f64 = 1e-3;
@@ -165,7 +174,28 @@ pub struct Orbit {
     pub scale: Vec<f64>,
 }
 
+/// A multiplier within this of the unit circle is on it: the orbit is neutral (a family of
+/// equilibria that friction holds, a robot stuck with a free direction).
+pub const NEUTRAL: f64 = 1e-6;
+
+/// `stable`, `unstable`, or `neutral` (the largest multiplier's modulus within [`NEUTRAL`]
+/// of 1) for a spectral radius `r`.
+pub fn stability(r: f64) -> &'static str {
+    if (r - 1.0).abs() <= NEUTRAL {
+        "neutral"
+    } else if r < 1.0 {
+        "stable"
+    } else {
+        "unstable"
+    }
+}
+
 impl Orbit {
+    /// `stable`, `unstable` or `neutral` ([`stability`]).
+    pub fn stability(&self) -> &'static str {
+        stability(self.spectral_radius())
+    }
+
     /// The largest multiplier's modulus.
     pub fn spectral_radius(&self) -> f64 {
         self.multipliers
@@ -240,11 +270,13 @@ impl From<ParamError> for OrbitError {
     }
 }
 
-/// Each component's scale from the samples: its spread, and at least a thousandth of the
-/// largest size among the components of its unit (a converged transient has no spread, and
-/// a velocity of a contact that sticks at the section no size), and 1e-12 at the very
-/// least. The residual is measured against these.
-pub fn scales(section: &Section, samples: &[Vec<f64>]) -> Vec<f64> {
+/// Each component's scale from the samples and the run's sizes: its spread over the
+/// samples, and at least a thousandth of the largest size among the components of its unit
+/// over the whole run (`sizes`, [`Iterate::sizes`]: a converged transient has no spread, a
+/// sample may fall where a component is near 0, a contact may stick at the section), and
+/// [`SCALE_FLOOR`] at the very least (a robot at rest). The residual is measured against
+/// these.
+pub fn scales(section: &Section, samples: &[Vec<f64>], sizes: &[f64]) -> Vec<f64> {
     let d = section.dim();
     let units = units(section);
     let mut spread = vec![0.0f64; d];
@@ -255,7 +287,7 @@ pub fn scales(section: &Section, samples: &[Vec<f64>]) -> Vec<f64> {
             |(lo, hi, big), s| (lo.min(s[i]), hi.max(s[i]), big.max(s[i].abs())),
         );
         spread[i] = hi - lo;
-        size[i] = big;
+        size[i] = big.max(sizes.get(i).copied().unwrap_or(0.0));
     }
     (0..d)
         .map(|i| {
@@ -263,26 +295,28 @@ pub fn scales(section: &Section, samples: &[Vec<f64>]) -> Vec<f64> {
                 .filter(|&j| units[j] == units[i])
                 .map(|j| size[j].max(spread[j]))
                 .fold(0.0, f64::max);
-            spread[i].max(1e-3 * same_unit).max(1e-12)
+            spread[i].max(1e-3 * same_unit).max(SCALE_FLOOR)
         })
         .collect()
 }
 
-/// Each component's scale from its size at `s`: `|s_i|`, at least a thousandth of the
-/// largest among the components of the same unit, and 1e-12 at the very least. The
-/// continuation measures its arclength in these ([`super::continuation`]).
-pub fn magnitudes(section: &Section, s: &[f64]) -> Vec<f64> {
+/// Each component's scale from its size: `|s_i|` or its largest over the orbit (`sizes`,
+/// [`Iterate::sizes`]), at least a thousandth of the largest among the components of the same
+/// unit, and [`SCALE_FLOOR`] at the very least. The continuation measures its arclength in
+/// these ([`super::continuation`]).
+pub fn magnitudes(section: &Section, s: &[f64], sizes: &[f64]) -> Vec<f64> {
     let units = units(section);
-    s.iter()
+    let size: Vec<f64> = s.iter().zip(sizes).map(|(v, m)| v.abs().max(*m)).collect();
+    size.iter()
         .zip(&units)
         .map(|(v, unit)| {
-            let same = s
+            let same = size
                 .iter()
                 .zip(&units)
                 .filter(|(_, u)| u == &unit)
-                .map(|(v, _)| v.abs())
+                .map(|(v, _)| *v)
                 .fold(0.0, f64::max);
-            v.abs().max(1e-3 * same).max(1e-12)
+            v.max(1e-3 * same).max(SCALE_FLOOR)
         })
         .collect()
 }
@@ -317,7 +351,9 @@ fn return_distance(samples: &[Vec<f64>], k: usize, scale: &[f64]) -> f64 {
 }
 
 /// `DP^k(s)` by central differences (see the module's notes), each step [`FD_STEP`] of the
-/// largest size among the components of its unit.
+/// largest size among the components of its unit over a run of `k` periods from `s`. Where
+/// one of the two runs fails (a start off the model's domain), the other side's one-sided
+/// difference stands in.
 pub fn jacobian_fd(
     section: &Section,
     s: &[f64],
@@ -326,25 +362,35 @@ pub fn jacobian_fd(
 ) -> Result<Matrix, SimError> {
     let d = s.len();
     let units = units(section);
+    let sizes = section.run(s, k, false)?.sizes;
     let mut j = Matrix::zeros(d);
     for c in 0..d {
-        // A millionth of the size of the components of this unit: small against the state,
-        // large against its round-off.
+        // A millionth of the size of the components of this unit over the orbit: small
+        // against the state, large against its round-off and the numeric segments' error.
         let size = (0..d)
             .filter(|&i| units[i] == units[c])
-            .map(|i| s[i].abs().max(scale[i]))
+            .map(|i| s[i].abs().max(scale[i]).max(sizes[i]))
             .fold(0.0, f64::max);
         let h = FD_STEP * size;
         let mut plus = s.to_vec();
         plus[c] += h;
         let mut minus = s.to_vec();
         minus[c] -= h;
-        let p = section.run(&plus, k, false)?;
-        let m = section.run(&minus, k, false)?;
+        let (p, m) = match (section.run(&plus, k, false), section.run(&minus, k, false)) {
+            (Ok(p), Ok(m)) => (p.end().to_vec(), m.end().to_vec()),
+            (Ok(p), Err(_)) => {
+                minus = s.to_vec();
+                (p.end().to_vec(), section.run(s, k, false)?.end().to_vec())
+            }
+            (Err(_), Ok(m)) => {
+                plus = s.to_vec();
+                (section.run(s, k, false)?.end().to_vec(), m.end().to_vec())
+            }
+            (Err(e), Err(_)) => return Err(e),
+        };
         let column: Vec<f64> = p
-            .end()
             .iter()
-            .zip(m.end())
+            .zip(&m)
             .map(|(a, b)| (a - b) / (plus[c] - minus[c]))
             .collect();
         j.set_column(c, &column);
@@ -446,6 +492,16 @@ pub fn shoot(
             }
             lambda *= 0.5;
             if lambda < 1.0 / 64.0 {
+                if r <= STALL_TOLERANCE {
+                    // The map's own accuracy: converged.
+                    let jacobian = jacobian(section, &s, k, scale, method)?;
+                    return Ok(Shot {
+                        s,
+                        iterations: iteration + 1,
+                        residual: r,
+                        jacobian,
+                    });
+                }
                 return Err(Miss::Stalled(
                     "no step along Newton's direction lowers the residual",
                     r,
@@ -457,7 +513,9 @@ pub fn shoot(
     Err(Miss::Stalled("the iteration limit", r, MAX_NEWTON))
 }
 
-/// The orbit through the converged `shot` of period `k`.
+/// The orbit through the converged `shot` of period `k`, at its smallest period: a fixed
+/// point of `P^k` that `P^d` already returns (`d` a divisor of `k`, within
+/// [`STALL_TOLERANCE`]) is the period-`d` orbit, shot again at `d`.
 pub fn describe(
     section: &Section,
     shot: Shot,
@@ -465,6 +523,14 @@ pub fn describe(
     scale: &[f64],
     method: Jacobian,
 ) -> Result<Orbit, SimError> {
+    for d in (1..k).filter(|d| k.is_multiple_of(*d)) {
+        let image = section.run(&shot.s, d, false)?;
+        if distance(image.end(), &shot.s, scale) <= STALL_TOLERANCE {
+            if let Ok(short) = shoot(section, &shot.s, d, scale, method) {
+                return describe(section, short, d, scale, method);
+            }
+        }
+    }
     let image = section.run(&shot.s, k, true)?;
     Ok(orbit_of(section, shot, k, scale, method, &image))
 }
@@ -530,7 +596,7 @@ pub fn settle(
         s = section.run(&s, transient, false)?.end().to_vec();
     }
     let record = section.run(&s, 4 * max_period, true)?;
-    let scale = scales(&section, &record.states);
+    let scale = scales(&section, &record.states, &record.sizes);
     Ok(Settled {
         section,
         record,

@@ -67,7 +67,7 @@ fn pairs(m: &[(f64, f64)]) -> Field {
 }
 
 /// The orbit's report: `period_multiple`, `multipliers` (`[re, im]` pairs, largest modulus
-/// first), `stable`, `spectral_radius`, `steady_speed`, `advance_per_period`,
+/// first), `stable`, `stability` (`stable`, `unstable` or `neutral`), `spectral_radius`, `steady_speed`, `advance_per_period`,
 /// `impacts_per_period`, `events_per_period`, `start` (the keys that start a run on it),
 /// `fixed_point` (the reduced state by component), `period` (the drive's, s),
 /// `newton_iterations`, `residual` and `jacobian` (how `DP^k` was computed).
@@ -76,6 +76,7 @@ pub fn orbit_report(o: &Orbit) -> Report {
     r.push("period_multiple", o.period_multiple);
     r.push("multipliers", pairs(&o.multipliers));
     r.push("stable", o.stable);
+    r.push("stability", o.stability());
     r.push("spectral_radius", o.spectral_radius());
     r.push("steady_speed", o.steady_speed);
     r.push("advance_per_period", o.advance_per_period);
