@@ -60,6 +60,13 @@ fn human(o: &Orbit) -> String {
         o.period,
         o.stability()
     );
+    if o.stability() == "unstable" {
+        let _ = writeln!(
+            s,
+            "(an unstable orbit: runs from near it leave it, and a long simulation shows another \
+             attractor's speed)"
+        );
+    }
     let _ = writeln!(s, "steady speed        {:+.6} m/s", o.steady_speed);
     let _ = writeln!(s, "advance per period  {:+.6e} m", o.advance_per_period);
     let _ = writeln!(s, "impacts per period  {}", o.impacts_per_period);
