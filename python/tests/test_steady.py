@@ -281,5 +281,6 @@ def test_basins_equal_the_cli_csv(steady_cli, tmp_path):
 def test_continue_orbit_equals_the_cli_csv(steady_cli, tmp_path):
     steady_cli("continue")("--set", "F=10", "--param", "omega=25:26", "--out", tmp_path)
     ours = vibrobot.continue_orbit("omega", 25, 26, F=10)
-    assert_same_table(ours["points"], read_cli(tmp_path / "continuation.csv", ["stable"]))
+    assert_same_table(ours["points"], read_cli(tmp_path / "continuation.csv"))
+    assert ours["points"]["stable"].dtype == bool
     assert_same_table(ours["bifurcations"], read_cli(tmp_path / "bifurcations.csv", ["kind"]))

@@ -1020,8 +1020,8 @@ def _key(key: Any, fixed: Mapping[str, Any]) -> str:
 
 def _table(columns: List[Tuple[str, str, Any]], call: str):
     """A table of the core, ``(name, dtype, cells)`` per column, as a pandas DataFrame: real
-    numbers as float64, counts as int64, text as str (object) — the columns of the CLI's CSV
-    files, in their order."""
+    numbers as float64, counts as int64, flags as bool, text as str (object) — the columns of
+    the CLI's CSV files, in their order."""
     pd = _pandas(f"vibrobot.{call} returns pandas DataFrames")
     data = {
         name: np.asarray(cells, dtype=object) if dtype == "object" else np.frombuffer(cells, dtype=dtype)
@@ -1056,7 +1056,8 @@ def orbit(
 
     Returns a dict: ``period_multiple`` (``k``), ``multipliers`` (``[re, im]`` pairs,
     largest modulus first), ``stable`` (every multiplier inside the unit circle),
-    ``spectral_radius``, ``steady_speed`` (m/s), ``advance_per_period`` (m),
+    ``stability`` (``"stable"``, ``"unstable"`` or ``"neutral"``: a multiplier within 1e-6 of
+    the unit circle), ``spectral_radius``, ``steady_speed`` (m/s), ``advance_per_period`` (m),
     ``impacts_per_period``, ``events_per_period``, ``start`` (the start keys' values and
     ``xi`` that start a run on the orbit, the platform at 0: ``simulate(**start,
     t_end=k * period)`` comes back to it), ``fixed_point`` (the state at the section by
@@ -1145,7 +1146,7 @@ def continue_orbit(
     Returns a dict: ``points`` (a pandas DataFrame, one row per point of the branch in its
     order: ``point``, ``key``, the fixed point by component, ``steady_speed``,
     ``advance_per_period``, ``impacts_per_period``, ``events_per_period``, ``stable``
-    (``"true"``/``"false"``), ``spectral_radius`` and each multiplier as ``mu<i>_re``,
+    (bool), ``spectral_radius`` and each multiplier as ``mu<i>_re``,
     ``mu<i>_im`` — ``continuation.csv`` of ``vibrobot continue --out DIR``),
     ``bifurcations`` (a DataFrame, possibly empty: ``kind`` — ``fold``,
     ``period-doubling``, ``neimark-sacker``, ``grazing`` or ``stick`` —, ``key``'s value

@@ -8,7 +8,7 @@ use std::sync::Arc;
 
 use anyhow::{anyhow, Context, Result};
 use parquet::basic::{LogicalType, Repetition, Type as PhysicalType};
-use parquet::data_type::{ByteArray, ByteArrayType, DoubleType, Int64Type};
+use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Type};
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
@@ -55,6 +55,7 @@ fn write_csv<W: Write>(frame: &Frame, out: &mut W) -> Result<()> {
             Cells::Real(v) => real(v[i]),
             Cells::Count(v) => v[i].to_string(),
             Cells::Text(v) => v[i].clone(),
+            Cells::Flag(v) => v[i].to_string(),
         }))?;
     }
     w.flush()?;
@@ -70,6 +71,7 @@ fn write_parquet<W: Write + Send>(frame: &Frame, out: W) -> Result<()> {
                 Cells::Real(_) => (PhysicalType::DOUBLE, None),
                 Cells::Count(_) => (PhysicalType::INT64, None),
                 Cells::Text(_) => (PhysicalType::BYTE_ARRAY, Some(LogicalType::String)),
+                Cells::Flag(_) => (PhysicalType::BOOLEAN, None),
             };
             Ok(Arc::new(
                 Type::primitive_type_builder(name, physical)
@@ -103,6 +105,9 @@ fn write_parquet<W: Write + Send>(frame: &Frame, out: W) -> Result<()> {
             Cells::Text(v) => {
                 let v: Vec<ByteArray> = v.iter().map(|s| ByteArray::from(s.as_str())).collect();
                 col.typed::<ByteArrayType>().write_batch(&v, None, None)?;
+            }
+            Cells::Flag(v) => {
+                col.typed::<BoolType>().write_batch(v, None, None)?;
             }
         }
         col.close()?;

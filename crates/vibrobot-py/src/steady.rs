@@ -48,6 +48,10 @@ fn frame_columns<'py>(py: Python<'py>, frame: &Frame) -> PyResult<Vec<Column<'py
                     ("int64", PyBytes::new(py, &bytes).into_any())
                 }
                 Cells::Text(v) => ("object", PyList::new(py, v)?.into_any()),
+                Cells::Flag(v) => {
+                    let bytes: Vec<u8> = v.iter().map(|&b| u8::from(b)).collect();
+                    ("bool", PyBytes::new(py, &bytes).into_any())
+                }
             };
             Ok((name.clone(), dtype, data))
         })

@@ -18,6 +18,8 @@ pub enum Cells {
     Count(Vec<u64>),
     /// Text.
     Text(Vec<String>),
+    /// Flags (`true`, `false` in a CSV file).
+    Flag(Vec<bool>),
 }
 
 impl Cells {
@@ -27,6 +29,7 @@ impl Cells {
             Cells::Real(v) => v.len(),
             Cells::Count(v) => v.len(),
             Cells::Text(v) => v.len(),
+            Cells::Flag(v) => v.len(),
         }
     }
     /// Whether it is empty.
@@ -287,10 +290,7 @@ pub fn branch_frame(b: &Branch) -> Frame {
         "events_per_period",
         Cells::Real(p.iter().map(|x| x.events_per_period).collect()),
     );
-    f.push(
-        "stable",
-        Cells::Text(p.iter().map(|x| x.stable.to_string()).collect()),
-    );
+    f.push("stable", Cells::Flag(p.iter().map(|x| x.stable).collect()));
     f.push(
         "spectral_radius",
         Cells::Real(
