@@ -81,14 +81,68 @@ fn with_unit(text: &str, unit: &str) -> String {
 }
 
 /// Axis label of a grid key: meaning, key and unit, as the robot of `base` has them (a drive's
-/// amplitude is a force or a voltage), else as the library does.
+/// amplitude is a force or a voltage), else as the library does. A long meaning loses its
+/// parenthesis and is cut at a word ([`MAX_MEANING`] characters), so that the key and unit
+/// always fit on the axis.
 pub fn key_label(base: &Params, key: &str) -> String {
     let spec = base
         .spec(key)
         .map(|(_, s)| s)
         .or_else(|| library_spec(key))
         .expect("grid keys are parameters");
-    with_unit(&format!("{} {key}", spec.meaning), spec.unit)
+    with_unit(&format!("{} {key}", short_meaning(spec.meaning)), spec.unit)
+}
+
+/// The most characters of a meaning in an axis label.
+pub const MAX_MEANING: usize = 48;
+
+/// `meaning` without its parenthesis, cut at a word to at most [`MAX_MEANING`] characters
+/// (with `…`).
+fn short_meaning(meaning: &str) -> String {
+    let bare = meaning.split(" (").next().unwrap_or(meaning).trim_end();
+    if bare.chars().count() <= MAX_MEANING {
+        return bare.to_string();
+    }
+    let mut out = String::new();
+    for word in bare.split(' ') {
+        if out.chars().count() + word.chars().count() + 1 > MAX_MEANING - 1 {
+            break;
+        }
+        if !out.is_empty() {
+            out.push(' ');
+        }
+        out.push_str(word);
+    }
+    out + "…"
+}
+
+#[cfg(test)]
+mod label_tests {
+    use super::*;
+
+    #[test]
+    fn long_meanings_are_shortened_at_a_word() {
+        assert_eq!(
+            short_meaning("initial height above the rest height on the legs (0: at rest)"),
+            "initial height above the rest height on the legs"
+        );
+        assert_eq!(
+            short_meaning("excitation circular frequency"),
+            "excitation circular frequency"
+        );
+        let cut = short_meaning(
+            "rear rotor's speed over the front one's turning the other way when negative ever",
+        );
+        assert!(
+            cut.ends_with('…') && cut.chars().count() <= MAX_MEANING,
+            "{cut}"
+        );
+        let p = Params::of("jumping").unwrap();
+        assert_eq!(
+            key_label(&p, "y_0"),
+            "initial height above the rest height on the legs y_0, m"
+        );
+    }
 }
 
 /// Axis label of a measurement.
