@@ -36,8 +36,8 @@ pub struct BasinsArgs {
     /// Result file: .csv or .parquet (the attractors beside it, FILE.attractors.csv).
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
-    /// Also draw the map (.png or .svg): each cell in its attractor's speed, one cell of each
-    /// attractor marked with its period and speed.
+    /// Also draw the map (.png or .svg): each cell in its attractor's speed, each attractor
+    /// marked (in its basin) with its period and speed.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
 }
@@ -154,7 +154,7 @@ fn attractors_path(out: &Path) -> PathBuf {
 }
 
 /// The map: each cell in its attractor's speed (diverging about 0: the direction of motion),
-/// the first cell of each attractor marked with its label.
+/// each attractor marked with its label at its cell nearest the mean of its cells.
 #[allow(clippy::too_many_arguments)]
 fn plot(
     base: &Params,
@@ -169,7 +169,8 @@ fn plot(
     let x: Vec<f64> = grid.axes()[1].values().collect();
     let y: Vec<f64> = grid.axes()[0].values().collect();
     let mut z = vec![f64::NAN; x.len() * y.len()];
-    let mut first = vec![None; attractors.len()];
+    // Each attractor is marked at its cell nearest the mean grid position of its cells.
+    let mut cells_of: Vec<Vec<(usize, usize)>> = vec![Vec::new(); attractors.len()];
     for ((v, _), id) in done.iter().zip(of_cell) {
         let (Some(i), Some(j)) = (
             x.iter().position(|&a| a == v[1]),
@@ -179,9 +180,25 @@ fn plot(
         };
         if let Some(id) = *id {
             z[j * x.len() + i] = attractors[id].speed;
-            first[id].get_or_insert((v[1], v[0]));
+            cells_of[id].push((i, j));
         }
     }
+    let first: Vec<Option<(f64, f64)>> = cells_of
+        .iter()
+        .map(|cells| {
+            let n = cells.len() as f64;
+            let (mi, mj) = cells.iter().fold((0.0, 0.0), |(a, b), &(i, j)| {
+                (a + i as f64 / n, b + j as f64 / n)
+            });
+            cells
+                .iter()
+                .min_by(|p, q| {
+                    let d = |&(i, j): &(usize, usize)| (i as f64 - mi).hypot(j as f64 - mj);
+                    d(p).total_cmp(&d(q))
+                })
+                .map(|&(i, j)| (x[i], y[j]))
+        })
+        .collect();
     let labels: Vec<String> = attractors
         .iter()
         .enumerate()
