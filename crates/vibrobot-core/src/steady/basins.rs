@@ -9,7 +9,8 @@
 //! [`SPEED_TOLERANCE`] of the map's largest speed are one attractor (and a period that is a
 //! multiple of another's at the same speed, ending near its state, is that one, seen by a
 //! cell still spiralling in);
-//! cells whose samples repeat with no period up to `max_period` form one class of their own.
+//! cells whose samples repeat with no period up to `max_period` form one class of their own,
+//! but for those whose speed is a periodic attractor's: they are on their way there.
 
 use super::orbit::{self, check_periods, repeat_period, DEFAULT_MAX_PERIOD};
 use crate::error::{ParamError, SimError};
@@ -177,7 +178,28 @@ pub fn classify(cells: &[Option<&Settled>]) -> (Vec<Attractor>, Vec<Option<usize
             None => merged.push(g),
         }
     }
-    let mut groups = merged;
+    // A cell with no period whose speed is a periodic attractor's is on its way there (its
+    // transient not over).
+    let mut groups: Vec<Vec<usize>> = Vec::new();
+    let mut aperiodic = Vec::new();
+    for g in merged {
+        if key(g[0]).0 == u32::MAX {
+            aperiodic = g;
+        } else {
+            groups.push(g);
+        }
+    }
+    let mut still = Vec::new();
+    for i in aperiodic {
+        let s = key(i).1;
+        match groups.iter_mut().find(|g| (key(g[0]).1 - s).abs() <= tol) {
+            Some(g) => g.push(i),
+            None => still.push(i),
+        }
+    }
+    if !still.is_empty() {
+        groups.push(still);
+    }
     groups.sort_by_key(|g| std::cmp::Reverse(g.len()));
     let mut of_cell = vec![None; cells.len()];
     let attractors = groups
@@ -227,12 +249,14 @@ mod tests {
             settled(None, -0.03),
             settled(Some(1), 0.1000002),
             settled(Some(4), 0.1000001),
+            settled(None, 0.10000005),
         ];
         let refs: Vec<Option<&Settled>> = cells.iter().map(Some).chain([None]).collect();
         let (attractors, of) = classify(&refs);
         assert_eq!(attractors.len(), 4, "{attractors:?}");
-        // The most common first: period 1 at 0.1 (four cells, one seen with period 4).
-        assert_eq!(attractors[0].cells, 4);
+        // The most common first: period 1 at 0.1 (five cells: one seen with period 4, one
+        // with none yet).
+        assert_eq!(attractors[0].cells, 5);
         assert_eq!(attractors[0].period, Some(1));
         assert_eq!(of[0], of[1]);
         assert_eq!(of[0], of[6]);
@@ -240,7 +264,8 @@ mod tests {
         assert_ne!(of[0], of[2]);
         assert_ne!(of[0], of[3]);
         assert_eq!(of[4], of[5], "the cells with no period are one class");
-        assert_eq!(of[8], None);
+        assert_eq!(of[0], of[8]);
+        assert_eq!(of[9], None);
         assert_eq!(attractors[0].label(8), "period 1, +0.1000 m/s");
     }
 }
