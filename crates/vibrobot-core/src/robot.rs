@@ -150,6 +150,23 @@ impl StartKey {
             role: StartRole::Other,
         }
     }
+
+    /// Its value `v` with the translation taken out, the platform at `x2`: a position
+    /// relative to the platform's, any other value as it is.
+    pub fn relative(&self, v: f64, x2: f64) -> f64 {
+        match self.role {
+            StartRole::Position => v - x2,
+            _ => v,
+        }
+    }
+}
+
+/// The index of the platform's key among a robot's start keys (it has exactly one,
+/// [`Robot::start_keys`]).
+pub fn platform_index(keys: &[StartKey]) -> usize {
+    keys.iter()
+        .position(|k| k.role == StartRole::Platform)
+        .expect("a robot has one platform key")
 }
 
 /// The start keys of a robot of two parts moving along the ground, `x1` and `x2` (the

@@ -384,9 +384,9 @@ struct Strobe<F> {
     t_end: f64,
     len: usize,
     samples: Vec<Sample>,
-    /// The platform's start key, and which keys are positions along the ground.
+    /// The robot's start keys, and the platform's among them.
+    keys: &'static [crate::robot::StartKey],
     platform: usize,
-    positions: [bool; MAX_START],
     /// The largest size of each start key's value at the pieces' ends, positions relative
     /// to the platform's.
     sizes: [f64; MAX_START],
@@ -422,9 +422,8 @@ impl<const N: usize, Mo: Copy, F: Fn(&[f64; N], &mut [f64])> Observer<N, Mo> for
         let mut v = [0.0; MAX_START];
         (self.values)(piece.x1(), &mut v[..self.len]);
         let x2 = v[self.platform];
-        for i in 0..self.len {
-            let value = if self.positions[i] { v[i] - x2 } else { v[i] };
-            self.sizes[i] = self.sizes[i].max(value.abs());
+        for (size, (key, &v)) in self.sizes.iter_mut().zip(self.keys.iter().zip(&v)) {
+            *size = size.max(key.relative(v, x2).abs());
         }
         Flow::Continue
     }
@@ -609,30 +608,24 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
             cycles.push((t, model.platform_position(x)))
         })
     });
-    let start_len = p.robot().start_keys().len();
-    assert!(
-        start_len <= MAX_START,
-        "a robot has at most {MAX_START} start keys"
-    );
     let values = |x: &[f64; N], out: &mut [f64]| first.start_values(x, out);
-    let keys = p.robot().start_keys();
-    let mut positions = [false; MAX_START];
-    for (flag, key) in positions.iter_mut().zip(keys) {
-        *flag = key.role == crate::robot::StartRole::Position;
-    }
-    let mut strobe = request.strobe.map(|period| Strobe {
-        values,
-        period,
-        next: 0,
-        t_end,
-        len: start_len,
-        samples: Vec::new(),
-        platform: keys
-            .iter()
-            .position(|k| k.role == crate::robot::StartRole::Platform)
-            .expect("a robot has a platform key"),
-        positions,
-        sizes: [0.0; MAX_START],
+    let mut strobe = request.strobe.map(|period| {
+        let keys = p.robot().start_keys();
+        assert!(
+            keys.len() <= MAX_START,
+            "a robot has at most {MAX_START} start keys"
+        );
+        Strobe {
+            values,
+            period,
+            next: 0,
+            t_end,
+            len: keys.len(),
+            samples: Vec::new(),
+            keys,
+            platform: crate::robot::platform_index(keys),
+            sizes: [0.0; MAX_START],
+        }
     });
     let mut x = first.initial_state();
     let mut total = RunStats::default();
@@ -684,9 +677,8 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
     let (strobe, strobe_sizes) = strobe.map_or_else(
         || (Vec::new(), Vec::new()),
         |mut s| {
-            s.samples
-                .push(Sample::of(&values, total.t_end, &x, start_len));
-            (s.samples, s.sizes[..start_len].to_vec())
+            s.samples.push(Sample::of(&values, total.t_end, &x, s.len));
+            (s.samples, s.sizes[..s.len].to_vec())
         },
     );
     measure.finish(total.t_end, &x, mode);

@@ -199,9 +199,7 @@ fn segment_matrix<const N: usize, M: HybridModel<N>>(
             for i in 0..len {
                 tmp[i] = y[i] + h * (0..s).map(|j| DP_A[s][j] * k[j][i]).sum::<f64>();
             }
-            let (head, tail) = k.split_at_mut(s);
-            let _ = head;
-            f(t + DP_C[s] * h, &tmp, &mut tail[0]);
+            f(t + DP_C[s] * h, &tmp, &mut k[s]);
         }
         let mut err = 0.0f64;
         for i in 0..len {

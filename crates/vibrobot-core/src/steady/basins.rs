@@ -80,12 +80,11 @@ pub fn cell(
         options.max_period,
     )?;
     let (section, rec) = (&settled.section, &settled.record);
-    let record = 4 * options.max_period;
     let period = repeat_period(&rec.states, options.max_period, &settled.scale).ok();
     // The speed over whole periods of the attractor: the record's last multiple of k.
     let k = period.unwrap_or(1) as usize;
-    let whole = (record as usize / k) * k;
-    let from = rec.advances.len() - 1 - whole;
+    let whole = (rec.periods() / k) * k;
+    let from = rec.periods() - whole;
     let advance = rec.advance() - rec.advances[from];
     Ok(Settled {
         period,

@@ -7,7 +7,7 @@
 //! divided by its scale (its size at the start, [`super::orbit::magnitudes`], and the range `|stop
 //! − start|` for `λ`) so that one arclength measures them all. `G(z) = (P^k(s; λ) − s)/scale`; its
 //! Jacobian `A = [∂G/∂s | ∂G/∂λ]` is taken by central differences of the map
-//! ([`super::orbit::jacobian_fd`], and two runs at `λ ± h`). From an accepted point with unit
+//! ([`super::orbit::jacobian_fd_at`], and two runs at `λ ± h`). From an accepted point with unit
 //! tangent `t` (the null vector of `A`, oriented as the last one) the predictor steps `h` along
 //! `t`; the corrector solves `G(z) = 0, t·(z − z_pred) = 0` by a chord iteration with `A` of the
 //! accepted point. A corrector that does not converge in [`MAX_CORRECTOR`] iterations halves the
@@ -40,7 +40,7 @@
 //! step).
 
 use super::linalg::Matrix;
-use super::orbit::{self, jacobian_fd, Orbit, OrbitError, OrbitOptions};
+use super::orbit::{self, jacobian_fd_at, Orbit, OrbitError, OrbitOptions};
 use super::Section;
 use crate::error::{ParamError, SimError};
 use crate::robot::Params;
@@ -242,11 +242,15 @@ impl Follower<'_> {
     }
 
     /// `A = ∂G/∂z` (d × (d + 1), row-major) and `DP^k` at `z`.
-    fn jacobian(&self, z: &[f64]) -> Result<(Vec<Vec<f64>>, Matrix), SimError> {
+    fn jacobian(
+        &self,
+        z: &[f64],
+        image: &super::Iterate,
+    ) -> Result<(Vec<Vec<f64>>, Matrix), SimError> {
         let d = self.scale.len();
         let (s, lambda) = self.unscale(z);
         let section = self.section(lambda)?;
-        let j = jacobian_fd(&section, &s, self.k, &self.scale)?;
+        let j = jacobian_fd_at(&section, &s, image, self.k, &self.scale)?;
         // A central difference in λ; one-sided where λ ± h leaves the parameter's domain.
         let h = 1e-7 * lambda.abs().max(1e-3 * self.range);
         let at = |l: f64| -> Result<Vec<f64>, SimError> {
@@ -332,7 +336,7 @@ impl Follower<'_> {
         previous: &[f64],
         iterations: u32,
     ) -> Result<(Point, Vec<Vec<f64>>), SimError> {
-        let (a, j) = self.jacobian(z)?;
+        let (a, j) = self.jacobian(z, image)?;
         let tangent =
             Follower::tangent(&a, previous).ok_or(SimError::Param(ParamError::BadOption {
                 name: "step",
@@ -349,7 +353,7 @@ impl Follower<'_> {
             Point {
                 value: lambda,
                 state: s,
-                stable: multipliers.iter().all(|m| m.0.hypot(m.1) < 1.0),
+                stable: orbit::inside_unit_circle(&multipliers),
                 multipliers,
                 steady_speed: image.advance() / (kf * period),
                 advance_per_period: image.advance() / kf,
@@ -367,39 +371,6 @@ impl Follower<'_> {
     fn signature(image: &super::Iterate) -> (u64, u64) {
         (image.summary.impacts, image.events)
     }
-}
-
-/// `det(m + c·I)`.
-fn shifted_det(m: &Matrix, c: f64) -> f64 {
-    let n = m.len();
-    let mut a: Vec<Vec<f64>> = (0..n)
-        .map(|i| {
-            (0..n)
-                .map(|j| m.get(i, j) + if i == j { c } else { 0.0 })
-                .collect()
-        })
-        .collect();
-    let mut det = 1.0;
-    for k in 0..n {
-        let p = (k..n)
-            .max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))
-            .expect("a row");
-        if a[p][k] == 0.0 {
-            return 0.0;
-        }
-        if p != k {
-            a.swap(p, k);
-            det = -det;
-        }
-        det *= a[k][k];
-        for i in k + 1..n {
-            let f = a[i][k] / a[k][k];
-            for j in k..n {
-                a[i][j] -= f * a[k][j];
-            }
-        }
-    }
-    det
 }
 
 /// The complex multipliers outside the unit circle.
@@ -524,9 +495,8 @@ pub fn follow_watched(
     let sign = (stop - start).signum();
     let mut guess = vec![0.0; d + 1];
     guess[d] = sign;
-    let image = follower
-        .section(start)?
-        .run(&found.fixed_point, follower.k, false)?;
+    // The map's run at the first point as the branch sees it (its scaled coordinates).
+    let (_, image) = follower.residual(&z)?;
     let (first, mut a) = follower.point(&z, &image, &guess, found.newton_iterations)?;
     let mut points = vec![first];
     let mut signatures = vec![Follower::signature(&image)];
@@ -586,8 +556,8 @@ pub fn follow_watched(
             });
         }
         let (pa, pb) = (
-            shifted_det(&previous.monodromy, 1.0),
-            shifted_det(&point.monodromy, 1.0),
+            previous.monodromy.shifted_det(1.0),
+            point.monodromy.shifted_det(1.0),
         );
         if pa.signum() != pb.signum() {
             let f = pa / (pa - pb);
@@ -713,7 +683,7 @@ mod tests {
         // diag(-0.9, 0.5) + I has det 0.1·1.5 > 0; diag(-1.1, 0.5) + I has det < 0.
         let a = Matrix::from_rows(&[vec![-0.9, 0.0], vec![0.0, 0.5]]);
         let b = Matrix::from_rows(&[vec![-1.1, 0.0], vec![0.0, 0.5]]);
-        assert!(shifted_det(&a, 1.0) > 0.0 && shifted_det(&b, 1.0) < 0.0);
-        assert!((shifted_det(&a, 1.0) - 0.15).abs() < 1e-15);
+        assert!(a.shifted_det(1.0) > 0.0 && b.shifted_det(1.0) < 0.0);
+        assert!((a.shifted_det(1.0) - 0.15).abs() < 1e-15);
     }
 }

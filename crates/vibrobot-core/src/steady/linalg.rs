@@ -21,15 +21,6 @@ impl Matrix {
         }
     }
 
-    /// The `n × n` identity.
-    pub fn identity(n: usize) -> Matrix {
-        let mut m = Matrix::zeros(n);
-        for i in 0..n {
-            m.a[i * n + i] = 1.0;
-        }
-        m
-    }
-
     /// From rows.
     pub fn from_rows(rows: &[Vec<f64>]) -> Matrix {
         let n = rows.len();
@@ -68,25 +59,6 @@ impl Matrix {
         }
     }
 
-    /// `self · x`.
-    pub fn apply(&self, x: &[f64]) -> Vec<f64> {
-        (0..self.n)
-            .map(|i| (0..self.n).map(|j| self.get(i, j) * x[j]).sum())
-            .collect()
-    }
-
-    /// `self · other`.
-    pub fn mul(&self, other: &Matrix) -> Matrix {
-        let n = self.n;
-        let mut m = Matrix::zeros(n);
-        for i in 0..n {
-            for j in 0..n {
-                m.a[i * n + j] = (0..n).map(|k| self.get(i, k) * other.get(k, j)).sum();
-            }
-        }
-        m
-    }
-
     /// The solution `x` of `self · x = b`, or `None` where the matrix is singular to working
     /// precision.
     pub fn solve(&self, b: &[f64]) -> Option<Vec<f64>> {
@@ -97,32 +69,22 @@ impl Matrix {
         if scale == 0.0 || !scale.is_finite() {
             return None;
         }
-        for k in 0..n {
-            let p = (k..n)
-                .max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))
-                .expect("a row");
-            if a[p * n + k].abs() <= 1e-14 * scale {
-                return None;
-            }
-            if p != k {
-                for j in 0..n {
-                    a.swap(k * n + j, p * n + j);
-                }
-                x.swap(k, p);
-            }
-            for i in k + 1..n {
-                let f = a[i * n + k] / a[k * n + k];
-                for j in k..n {
-                    a[i * n + j] -= f * a[k * n + j];
-                }
-                x[i] -= f * x[k];
-            }
-        }
+        eliminate(n, &mut a, &mut x, 1e-14 * scale)?;
         for k in (0..n).rev() {
             let s: f64 = (k + 1..n).map(|j| a[k * n + j] * x[j]).sum();
             x[k] = (x[k] - s) / a[k * n + k];
         }
         x.iter().all(|v| v.is_finite()).then_some(x)
+    }
+
+    /// The determinant of `self + c·I`.
+    pub fn shifted_det(&self, c: f64) -> f64 {
+        let n = self.n;
+        let mut a = self.a.clone();
+        for i in 0..n {
+            a[i * n + i] += c;
+        }
+        eliminate(n, &mut a, &mut [], 0.0).unwrap_or(0.0)
     }
 
     /// The eigenvalues as `(re, im)` pairs, largest modulus first (a complex pair with its
@@ -143,6 +105,41 @@ impl Matrix {
         });
         Some(out)
     }
+}
+
+/// Gaussian elimination with partial pivoting of the `n × n` row-major `a` to upper
+/// triangular form, the same row operations applied to `rhs` (empty: none); the determinant,
+/// or `None` at a pivot of size `tiny` or less.
+fn eliminate(n: usize, a: &mut [f64], rhs: &mut [f64], tiny: f64) -> Option<f64> {
+    let mut det = 1.0;
+    for k in 0..n {
+        let p = (k..n)
+            .max_by(|&i, &j| a[i * n + k].abs().total_cmp(&a[j * n + k].abs()))
+            .expect("a row");
+        if a[p * n + k].abs() <= tiny {
+            return None;
+        }
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+            if !rhs.is_empty() {
+                rhs.swap(k, p);
+            }
+            det = -det;
+        }
+        det *= a[k * n + k];
+        for i in k + 1..n {
+            let f = a[i * n + k] / a[k * n + k];
+            for j in k..n {
+                a[i * n + j] -= f * a[k * n + j];
+            }
+            if !rhs.is_empty() {
+                rhs[i] -= f * rhs[k];
+            }
+        }
+    }
+    Some(det)
 }
 
 /// Reduce `a` to upper Hessenberg form by stabilized elementary similarity transformations
@@ -368,6 +365,8 @@ mod tests {
             assert!((a - b).abs() < 1e-14, "{x:?}");
         }
         assert_eq!(Matrix::zeros(2).solve(&[1.0, 1.0]), None);
+        // det = 0·(1·1 − 0·0) − 2·(1·1 − 0·3) + 1·(1·0 − 1·3) = −5.
+        assert!((m.shifted_det(0.0) + 5.0).abs() < 1e-14);
     }
 
     #[test]

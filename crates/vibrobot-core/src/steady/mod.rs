@@ -42,7 +42,7 @@ pub mod orbit;
 pub mod tables;
 
 use crate::error::{ParamError, SimError};
-use crate::robot::{Params, StartKey, StartRole};
+use crate::robot::{platform_index, Params, StartKey, StartRole};
 use crate::robots::run;
 use crate::run::measure::Summary;
 use crate::run::{RunOptions, RunRequest};
@@ -107,6 +107,10 @@ impl Iterate {
     pub fn end(&self) -> &[f64] {
         self.states.last().expect("a run has a start and an end")
     }
+    /// The periods the run spanned.
+    pub fn periods(&self) -> usize {
+        self.advances.len() - 1
+    }
     /// The platform's advance over the whole run, m.
     pub fn advance(&self) -> f64 {
         *self.advances.last().expect("a run has a start and an end")
@@ -122,10 +126,7 @@ impl Section {
         let robot = base.robot();
         let period = robot.drive_period(base)?;
         let keys = robot.start_keys();
-        let platform = keys
-            .iter()
-            .position(|k| k.role == StartRole::Platform)
-            .expect("a robot has one platform key");
+        let platform = platform_index(keys);
         Ok(Section {
             base: *base,
             period,
@@ -190,10 +191,7 @@ impl Section {
             .zip(start)
             .enumerate()
             .filter(|&(i, _)| i != self.platform)
-            .map(|(_, (k, &v))| match k.role {
-                StartRole::Position => v - x2,
-                _ => v,
-            })
+            .map(|(_, (k, &v))| k.relative(v, x2))
             .collect();
         (s, x2)
     }

@@ -190,6 +190,20 @@ pub fn stability(r: f64) -> &'static str {
     }
 }
 
+/// The largest modulus among `multipliers` (`(re, im)` pairs).
+pub fn spectral_radius(multipliers: &[(f64, f64)]) -> f64 {
+    multipliers
+        .iter()
+        .map(|m| m.0.hypot(m.1))
+        .fold(0.0, f64::max)
+}
+
+/// Whether every one of `multipliers` lies inside the unit circle (none that is not a
+/// number: a failed eigenvalue computation is not stable).
+pub fn inside_unit_circle(multipliers: &[(f64, f64)]) -> bool {
+    multipliers.iter().all(|m| m.0.hypot(m.1) < 1.0)
+}
+
 impl Orbit {
     /// `stable`, `unstable` or `neutral` ([`stability`]).
     pub fn stability(&self) -> &'static str {
@@ -198,10 +212,7 @@ impl Orbit {
 
     /// The largest multiplier's modulus.
     pub fn spectral_radius(&self) -> f64 {
-        self.multipliers
-            .iter()
-            .map(|m| m.0.hypot(m.1))
-            .fold(0.0, f64::max)
+        spectral_radius(&self.multipliers)
     }
 
     /// The parameters that start a run of `k·T` on the orbit.
@@ -360,9 +371,20 @@ pub fn jacobian_fd(
     k: u32,
     scale: &[f64],
 ) -> Result<Matrix, SimError> {
+    jacobian_fd_at(section, s, &section.run(s, k, false)?, k, scale)
+}
+
+/// [`jacobian_fd`] with the run of `P^k(s)` already made (`image`: its end and sizes).
+pub fn jacobian_fd_at(
+    section: &Section,
+    s: &[f64],
+    image: &Iterate,
+    k: u32,
+    scale: &[f64],
+) -> Result<Matrix, SimError> {
     let d = s.len();
     let units = units(section);
-    let sizes = section.run(s, k, false)?.sizes;
+    let sizes = &image.sizes;
     let mut j = Matrix::zeros(d);
     for c in 0..d {
         // A millionth of the size of the components of this unit over the orbit: small
@@ -380,11 +402,11 @@ pub fn jacobian_fd(
             (Ok(p), Ok(m)) => (p.end().to_vec(), m.end().to_vec()),
             (Ok(p), Err(_)) => {
                 minus = s.to_vec();
-                (p.end().to_vec(), section.run(s, k, false)?.end().to_vec())
+                (p.end().to_vec(), image.end().to_vec())
             }
             (Err(_), Ok(m)) => {
                 plus = s.to_vec();
-                (section.run(s, k, false)?.end().to_vec(), m.end().to_vec())
+                (image.end().to_vec(), m.end().to_vec())
             }
             (Err(e), Err(_)) => return Err(e),
         };
@@ -408,6 +430,21 @@ pub fn jacobian(
 ) -> Result<Matrix, SimError> {
     match method {
         Jacobian::FiniteDifferences => jacobian_fd(section, s, k, scale),
+        Jacobian::Variational => section.monodromy(s, k),
+    }
+}
+
+/// [`jacobian`] with the run of `P^k(s)` already made (`image`).
+fn jacobian_at(
+    section: &Section,
+    s: &[f64],
+    image: &Iterate,
+    k: u32,
+    scale: &[f64],
+    method: Jacobian,
+) -> Result<Matrix, SimError> {
+    match method {
+        Jacobian::FiniteDifferences => jacobian_fd_at(section, s, image, k, scale),
         Jacobian::Variational => section.monodromy(s, k),
     }
 }
@@ -453,20 +490,24 @@ pub fn shoot(
     let mut s = s0.to_vec();
     let mut image = section.run(&s, k, false)?;
     let mut r = distance(image.end(), &s, scale);
+    // The shot at `s` (whose map's run is `image`), converged after `iterations`.
+    let converged = |s: Vec<f64>, image: &Iterate, iterations: u32, residual: f64| {
+        let jacobian = jacobian_at(section, &s, image, k, scale, method)?;
+        Ok(Shot {
+            s,
+            iterations,
+            residual,
+            jacobian,
+        })
+    };
     for iteration in 0..=MAX_NEWTON {
         if r <= TOLERANCE {
-            let jacobian = jacobian(section, &s, k, scale, method)?;
-            return Ok(Shot {
-                s,
-                iterations: iteration,
-                residual: r,
-                jacobian,
-            });
+            return converged(s, &image, iteration, r);
         }
         if iteration == MAX_NEWTON {
             break;
         }
-        let mut a = jacobian_fd(section, &s, k, scale)?;
+        let mut a = jacobian_fd_at(section, &s, &image, k, scale)?;
         for i in 0..d {
             a.set(i, i, a.get(i, i) - 1.0);
         }
@@ -494,13 +535,7 @@ pub fn shoot(
             if lambda < 1.0 / 64.0 {
                 if r <= STALL_TOLERANCE {
                     // The map's own accuracy: converged.
-                    let jacobian = jacobian(section, &s, k, scale, method)?;
-                    return Ok(Shot {
-                        s,
-                        iterations: iteration + 1,
-                        residual: r,
-                        jacobian,
-                    });
+                    return converged(s, &image, iteration + 1, r);
                 }
                 return Err(Miss::Stalled(
                     "no step along Newton's direction lowers the residual",
@@ -548,7 +583,7 @@ fn orbit_of(
         .jacobian
         .eigenvalues()
         .unwrap_or_else(|| vec![(f64::NAN, f64::NAN); shot.s.len()]);
-    let stable = multipliers.iter().all(|m| m.0.hypot(m.1) < 1.0);
+    let stable = inside_unit_circle(&multipliers);
     let mut start = section.start_values(&shot.s);
     start.push(("xi", section.params().drive("xi")));
     Orbit {
@@ -630,7 +665,6 @@ pub fn find(base: &Params, options: &OrbitOptions) -> Result<Orbit, OrbitError> 
         record: rec,
         scale,
     } = settle(base, options.run, options.transient_periods, max)?;
-    let record = 4 * max;
     let samples = &rec.states;
     let last = samples.last().expect("a record has samples").clone();
     let try_period = |k: u32| shoot(&section, &last, k, &scale, options.jacobian);
@@ -662,7 +696,7 @@ pub fn find(base: &Params, options: &OrbitOptions) -> Result<Orbit, OrbitError> 
                 }),
                 Err(_) => Err(OrbitError::Aperiodic {
                     max_period: max,
-                    periods: record,
+                    periods: rec.periods() as u32,
                     closest,
                 }),
             }

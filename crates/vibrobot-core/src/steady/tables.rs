@@ -295,12 +295,7 @@ pub fn branch_frame(b: &Branch) -> Frame {
         "spectral_radius",
         Cells::Real(
             p.iter()
-                .map(|x| {
-                    x.multipliers
-                        .iter()
-                        .map(|m| m.0.hypot(m.1))
-                        .fold(0.0, f64::max)
-                })
+                .map(|x| super::orbit::spectral_radius(&x.multipliers))
                 .collect(),
         ),
     );
