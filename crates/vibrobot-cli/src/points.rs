@@ -75,11 +75,16 @@ fn evaluate_point(grid: &Grid, base: &Params, options: &RunOptions, index: u64) 
 
 /// Progress on stderr (points done, rate, ETA); draws nothing when stderr is not a terminal.
 pub fn progress(len: u64, done: u64) -> ProgressBar {
+    progress_of(len, done, "points")
+}
+
+/// Progress on stderr counting `what` (`done` of `len` already), as [`progress`] does points.
+pub fn progress_of(len: u64, done: u64, what: &str) -> ProgressBar {
     let bar = ProgressBar::new(len);
     bar.set_style(
-        ProgressStyle::with_template(
-            "{bar:40} {pos}/{len} points  {per_sec}  elapsed {elapsed}  ETA {eta}",
-        )
+        ProgressStyle::with_template(&format!(
+            "{{bar:40}} {{pos}}/{{len}} {what}  {{per_sec}}  elapsed {{elapsed}}  ETA {{eta}}"
+        ))
         .expect("valid template"),
     );
     bar.set_position(done);

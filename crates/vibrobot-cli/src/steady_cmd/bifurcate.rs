@@ -7,7 +7,7 @@ use anyhow::Result;
 use clap::ValueEnum;
 use vibrobot_core::error::FrontEnd;
 use vibrobot_core::steady::diagram::{self, DiagramOptions, DiagramRun, Direction};
-use vibrobot_core::steady::tables::{diagram_frame, Cells, Frame};
+use vibrobot_core::steady::tables::diagram_frame;
 use vibrobot_core::steady::{self, Section};
 use vibrobot_core::study::sweep::Axis;
 use vibrobot_core::{Params, RunOptions};
@@ -111,7 +111,7 @@ pub fn bifurcate(args: BifurcateArgs) -> Result<(), Failure> {
         }
         chained => {
             let stop = stop_flag()?;
-            let bar = super::progress(total as u64, "runs");
+            let bar = crate::points::progress_of(total as u64, 0, "runs");
             let runs = diagram::runs(
                 &section,
                 &key,
@@ -153,54 +153,43 @@ pub fn bifurcate(args: BifurcateArgs) -> Result<(), Failure> {
         )));
     }
     if let Some(p) = &args.plot {
-        plot(&frame, &base, &key, &section.names()[0], p).map_err(run_err)?;
+        plot(&runs, &base, &key, &section.names()[0], p).map_err(run_err)?;
         eprintln!("wrote {}", p.display());
     }
     Ok(())
 }
 
 /// The diagram: the samples of the first component against the parameter (a colour per
-/// direction), the mean speed of each run below.
-fn plot(frame: &Frame, base: &Params, key: &str, component: &str, path: &Path) -> Result<()> {
-    let real = |name: &str| match frame.column(name) {
-        Some(Cells::Real(v)) => v.as_slice(),
-        _ => &[],
-    };
-    let text = |name: &str| match frame.column(name) {
-        Some(Cells::Text(v)) => v.as_slice(),
-        _ => &[],
-    };
-    let (value, samples, mean, dirs) = (
-        real(key),
-        real(component),
-        real("mean_speed"),
-        text("direction"),
-    );
-    let names: Vec<&str> = {
-        let mut n: Vec<&str> = Vec::new();
-        for d in dirs.iter().filter(|d| !d.is_empty()) {
-            if !n.contains(&d.as_str()) {
-                n.push(d);
-            }
+/// direction), the mean speed of each run below; failed runs are left out.
+fn plot(
+    runs: &[(f64, Result<DiagramRun, String>)],
+    base: &Params,
+    key: &str,
+    component: &str,
+    path: &Path,
+) -> Result<()> {
+    let done: Vec<(f64, &DiagramRun)> = runs
+        .iter()
+        .filter_map(|(v, r)| r.as_ref().ok().map(|r| (*v, r)))
+        .collect();
+    let mut names: Vec<&str> = Vec::new();
+    for (_, r) in &done {
+        if !names.contains(&r.direction.name()) {
+            names.push(r.direction.name());
         }
-        n
-    };
+    }
     let mut clouds = Vec::new();
     let mut means = Vec::new();
     for d in &names {
-        let rows: Vec<usize> = (0..value.len())
-            .filter(|&i| dirs[i] == *d && samples[i].is_finite())
-            .collect();
-        let x: Vec<f64> = rows.iter().map(|&i| value[i]).collect();
-        let y: Vec<f64> = rows.iter().map(|&i| samples[i]).collect();
-        // One mean per run: the rows of its first sample.
-        let firsts: Vec<usize> = rows
-            .iter()
-            .copied()
-            .filter(|&i| matches!(frame.column("sample"), Some(Cells::Count(s)) if s[i] == 0))
-            .collect();
-        let mx: Vec<f64> = firsts.iter().map(|&i| value[i]).collect();
-        let my: Vec<f64> = firsts.iter().map(|&i| mean[i]).collect();
+        let (mut x, mut y, mut mx, mut my) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+        for (v, r) in done.iter().filter(|(_, r)| r.direction.name() == *d) {
+            for s in r.samples.iter().filter(|s| s[0].is_finite()) {
+                x.push(*v);
+                y.push(s[0]);
+            }
+            mx.push(*v);
+            my.push(r.mean_speed);
+        }
         clouds.push((d.to_string(), x, y));
         means.push((d.to_string(), mx, my));
     }

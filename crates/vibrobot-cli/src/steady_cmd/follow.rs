@@ -57,8 +57,6 @@ fn parse_range(base: &Params, spec: &str) -> Result<(String, f64, f64), Failure>
 pub fn continue_orbit(args: ContinueArgs) -> Result<(), Failure> {
     let base = args.scenario.params()?;
     let (key, start, stop) = parse_range(&base, &args.param)?;
-    base.with_values(&[(key.as_str(), start), (key.as_str(), stop)])
-        .map_err(input)?;
     let options = ContinuationOptions {
         orbit: args.search.options()?,
         max_points: args.max_points,

@@ -18,6 +18,7 @@ use vibrobot_core::steady::orbit::{Jacobian, OrbitError, OrbitOptions};
 use vibrobot_core::{Params, SimError};
 
 use crate::failure::{input, run_err, Failure};
+use crate::points::progress_of;
 use crate::scenario::{assemble, ModelArg};
 use crate::signals::watch_signals;
 
@@ -129,14 +130,13 @@ pub fn evaluate<T: Sync, R: Send>(
     what: &str,
     job: impl Fn(&T) -> R + Sync,
 ) -> Result<(Vec<Option<R>>, bool), Failure> {
-    let stop = Arc::new(AtomicBool::new(false));
-    watch_signals(&stop).map_err(run_err)?;
+    let stop = stop_flag()?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .context("cannot start the worker threads")
         .map_err(run_err)?;
-    let bar = progress(items.len() as u64, what);
+    let bar = progress_of(items.len() as u64, 0, what);
     let out: Vec<Option<R>> = pool.install(|| {
         items
             .par_iter()
@@ -154,19 +154,7 @@ pub fn evaluate<T: Sync, R: Send>(
     Ok((out, stop.load(Ordering::SeqCst)))
 }
 
-/// A progress bar on stderr counting `what` (drawn only on a terminal).
-pub fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(len);
-    bar.set_style(
-        indicatif::ProgressStyle::with_template(&format!(
-            "{{bar:40}} {{pos}}/{{len}} {what}  {{per_sec}}  elapsed {{elapsed}}  ETA {{eta}}"
-        ))
-        .expect("valid template"),
-    );
-    bar
-}
-
-/// A stop flag set by Ctrl-C or SIGTERM, for sequential work.
+/// A stop flag set by Ctrl-C or SIGTERM.
 pub fn stop_flag() -> Result<Arc<AtomicBool>, Failure> {
     let stop = Arc::new(AtomicBool::new(false));
     watch_signals(&stop).map_err(run_err)?;
