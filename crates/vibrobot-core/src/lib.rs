@@ -37,8 +37,8 @@ pub mod study;
 
 pub use error::{ParamError, SimError};
 pub use robot::{Params, Robot, Words};
-pub use robots::{run, simulate, simulate_with_stats};
-pub use run::measure::{Summary, Value};
+pub use robots::{run, simulate, simulate_measuring, simulate_with_stats};
+pub use run::measure::{MeasureSet, Summary, Value};
 pub use run::{Method, RunOptions, RunOutput, RunRequest};
 /// The hybrid-system layer this crate is built on.
 pub use vibrobot_hybrid as hybrid;

@@ -7,7 +7,7 @@ mod common;
 
 use common::{adaptive, timestep};
 use vibrobot_core::robots::{self, ROBOTS};
-use vibrobot_core::{simulate, Params, RunOptions, Summary};
+use vibrobot_core::{simulate, simulate_measuring, MeasureSet, Params, RunOptions, Summary};
 
 fn finite(s: &Summary) -> bool {
     s.fields().iter().all(|(_, v)| v.as_f64().is_finite())
@@ -44,6 +44,47 @@ fn every_robot_runs_its_defaults_with_every_method_and_balances_its_energy() {
                 o.method.name(),
                 s.energy_residual
             );
+        }
+    }
+}
+
+#[test]
+fn a_run_that_skips_measurements_takes_the_others_bit_for_bit() {
+    // Skipping the extremes and the energy balance leaves the motion as it is, so every
+    // measurement taken equals the full run's to the bit, and every one skipped is NaN. On
+    // every robot's defaults (closed-form and numeric segments), on a damped paper robot
+    // (whose segments carry the costly ∫u'² quadrature) and with the adaptive path.
+    let damped = Params::default()
+        .with("mu", 20.0)
+        .and_then(|p| p.with("mu1", 20.0))
+        .unwrap();
+    let mut cases: Vec<(Params, RunOptions)> = ROBOTS
+        .iter()
+        .map(|e| (Params::new(e.robot), RunOptions::default()))
+        .collect();
+    cases.push((damped, RunOptions::default()));
+    cases.push((damped, adaptive(1e-10)));
+    let sets = [
+        MeasureSet::MOTION,
+        MeasureSet::reading(["input_energy"]),
+        MeasureSet::reading(["max_rel_disp"]),
+    ];
+    for (p, o) in cases {
+        let name = p.robot().name();
+        let full = simulate(&p, &o).unwrap();
+        for set in sets {
+            let part = simulate_measuring(&p, &o, set).unwrap();
+            for ((field, a), (_, b)) in full.fields().iter().zip(part.fields()) {
+                if set.takes(field) {
+                    assert_eq!(
+                        a.as_f64().to_bits(),
+                        b.as_f64().to_bits(),
+                        "{name} {set:?}: {field} {a} against {b}"
+                    );
+                } else {
+                    assert!(b.as_f64().is_nan(), "{name} {set:?}: {field} = {b}");
+                }
+            }
         }
     }
 }

@@ -25,7 +25,7 @@ pub mod two_mass;
 use crate::error::{ParamError, SimError};
 use crate::params::ParamSpec;
 use crate::robot::{Params, Robot};
-use crate::run::measure::Summary;
+use crate::run::measure::{MeasureSet, Summary};
 use crate::run::schedule::Leg;
 use crate::run::{checked, pipeline, RunOptions, RunOutput, RunRequest, Watch};
 use vibrobot_hybrid::integrate::RunStats;
@@ -148,6 +148,20 @@ fn monodromy_of<const N: usize, const K: usize, M: crate::run::RobotModel<N, K>>
 /// Simulate the robot with `params`, measuring the run.
 pub fn simulate(params: &Params, options: &RunOptions) -> Result<Summary, SimError> {
     simulate_with_stats(params, options).map(|(s, _)| s)
+}
+
+/// As [`simulate`], taking only the measurements of `set` (the others are NaN): for studies
+/// that read only some. The measurements taken are those of [`simulate`], bit for bit.
+pub fn simulate_measuring(
+    params: &Params,
+    options: &RunOptions,
+    set: MeasureSet,
+) -> Result<Summary, SimError> {
+    let request = RunRequest {
+        measure: set,
+        ..RunRequest::new(*params, *options)
+    };
+    run(&request, None).map(|o| o.summary)
 }
 
 /// As [`simulate`], also returning the integrator's statistics.

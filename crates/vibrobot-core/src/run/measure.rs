@@ -151,6 +151,85 @@ impl Summary {
     }
 }
 
+/// Which of a run's measurements to take. The speeds, positions, counts and the stick fraction
+/// are read off the run at no cost and always taken; two groups cost work of their own, and a
+/// study that reads neither skips them (the motion, and so every measurement taken, is the
+/// same bit for bit):
+///
+/// * the **extremes** `min_rel_disp`, `max_rel_disp`: each piece's interior extremum of the
+///   relative displacement is located where its velocity changes sign;
+/// * the **energy** balance (`drive_work`, `friction_loss`, `damping_loss`, `energy_residual`,
+///   `input_energy`, `copper_loss`, `drive_efficiency`): its quadratures are carried through
+///   every closed-form segment (a damped segment's `∫u'² dt` is the costly one: a third of a
+///   damped run of the paper's robot).
+///
+/// A measurement not taken is NaN in the [`Summary`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MeasureSet {
+    /// Take the extremes of the relative displacement.
+    pub extremes: bool,
+    /// Take the energy balance.
+    pub energy: bool,
+}
+
+/// The measurements of the extremes group ([`MeasureSet::extremes`]).
+const EXTREMES: [&str; 2] = ["min_rel_disp", "max_rel_disp"];
+
+/// The measurements of the energy group ([`MeasureSet::energy`]).
+const ENERGY: [&str; 7] = [
+    "drive_work",
+    "friction_loss",
+    "damping_loss",
+    "energy_residual",
+    "input_energy",
+    "copper_loss",
+    "drive_efficiency",
+];
+
+impl MeasureSet {
+    /// Every measurement (what a run reports to a user).
+    pub const ALL: MeasureSet = MeasureSet {
+        extremes: true,
+        energy: true,
+    };
+
+    /// The measurements that cost nothing: speeds, positions, counts, the stick fraction.
+    pub const MOTION: MeasureSet = MeasureSet {
+        extremes: false,
+        energy: false,
+    };
+
+    /// What it takes to read the measurements named `names` ([`MEASUREMENTS`]' names; other
+    /// names need nothing).
+    pub fn reading<'a>(names: impl IntoIterator<Item = &'a str>) -> MeasureSet {
+        names.into_iter().fold(MeasureSet::MOTION, |set, name| {
+            set.and(MeasureSet {
+                extremes: EXTREMES.contains(&name),
+                energy: ENERGY.contains(&name),
+            })
+        })
+    }
+
+    /// The measurements of both sets.
+    pub fn and(self, other: MeasureSet) -> MeasureSet {
+        MeasureSet {
+            extremes: self.extremes || other.extremes,
+            energy: self.energy || other.energy,
+        }
+    }
+
+    /// Whether the measurement `name` is taken.
+    pub fn takes(&self, name: &str) -> bool {
+        (self.extremes || !EXTREMES.contains(&name)) && (self.energy || !ENERGY.contains(&name))
+    }
+}
+
+impl Default for MeasureSet {
+    fn default() -> Self {
+        MeasureSet::ALL
+    }
+}
+
 /// One measurement of a run: its name (the JSON field, the sweep column, the Python
 /// attribute), meaning and unit.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -275,13 +354,14 @@ pub struct Measure<'m, const N: usize, M> {
     min_u: f64,
     max_u: f64,
     stuck_time: f64,
+    set: MeasureSet,
     summary: Option<Summary>,
 }
 
 impl<'m, const N: usize, M: MobileRobot<N>> Measure<'m, N, M> {
     /// Measure a run whose steady-speed window starts at `window_start` and spans
-    /// `window_periods` periods (from [`steady_window`]).
-    pub fn new(model: &'m M, window_start: f64, window_periods: u32) -> Self {
+    /// `window_periods` periods (from [`steady_window`]), taking the measurements of `set`.
+    pub fn new(model: &'m M, window_start: f64, window_periods: u32, set: MeasureSet) -> Self {
         Measure {
             model,
             t0: 0.0,
@@ -295,6 +375,7 @@ impl<'m, const N: usize, M: MobileRobot<N>> Measure<'m, N, M> {
             min_u: f64::INFINITY,
             max_u: f64::NEG_INFINITY,
             stuck_time: 0.0,
+            set,
             summary: None,
         }
     }
@@ -305,6 +386,9 @@ impl<'m, const N: usize, M: MobileRobot<N>> Measure<'m, N, M> {
     }
 
     fn see_u(&mut self, x: &[f64; N]) {
+        if !self.set.extremes {
+            return;
+        }
         let u = self.model.relative_displacement(x);
         self.min_u = self.min_u.min(u);
         self.max_u = self.max_u.max(u);
@@ -315,8 +399,10 @@ impl<const N: usize, M: MobileRobot<N>> Observer<N, M::Mode> for Measure<'_, N, 
     fn start(&mut self, t: f64, x: &[f64; N], _mode: M::Mode) -> Flow {
         self.t0 = t;
         self.x2_start = self.model.platform_position(x);
-        let e = self.model.energy(t, x);
-        self.energy_start = e.kinetic + e.elastic;
+        if self.set.energy {
+            let e = self.model.energy(t, x);
+            self.energy_start = e.kinetic + e.elastic;
+        }
         self.segments = 1;
         if self.window_start <= t {
             self.x2_window = Some(self.x2_start);
@@ -345,7 +431,7 @@ impl<const N: usize, M: MobileRobot<N>> Observer<N, M::Mode> for Measure<'_, N, 
         // A piece that ends where w has just crossed zero (|w1| at round-off level, a piece cut
         // at the relative-velocity guard) has its extremum at the end, already seen: u there
         // differs from the extremum by w1²/(2|ẇ|), far below any resolution.
-        if w0 * w1 < 0.0 && w1.abs() > 1e-9 * w0.abs() {
+        if self.set.extremes && w0 * w1 < 0.0 && w1.abs() > 1e-9 * w0.abs() {
             let mut xs = [0.0; N];
             let w = |t: f64, xs: &mut [f64; N]| {
                 piece.eval_motion(t, xs);
@@ -374,7 +460,11 @@ impl<const N: usize, M: MobileRobot<N>> Observer<N, M::Mode> for Measure<'_, N, 
         let m = self.model;
         let x2 = m.platform_position(x);
         let v2 = m.platform_velocity(x);
-        let e = m.energy(t, x);
+        let e = if self.set.energy {
+            m.energy(t, x)
+        } else {
+            Energy::default()
+        };
         let duration = t - self.t0;
         let mean_speed = if duration > 0.0 {
             (x2 - self.x2_start) / duration
@@ -427,12 +517,47 @@ impl<const N: usize, M: MobileRobot<N>> Observer<N, M::Mode> for Measure<'_, N, 
                 0.0
             },
         });
+        let s = self.summary.as_mut().expect("just set");
+        if !self.set.extremes {
+            (s.min_rel_disp, s.max_rel_disp) = (f64::NAN, f64::NAN);
+        }
+        if !self.set.energy {
+            for v in [
+                &mut s.drive_work,
+                &mut s.friction_loss,
+                &mut s.damping_loss,
+                &mut s.energy_residual,
+                &mut s.input_energy,
+                &mut s.copper_loss,
+                &mut s.drive_efficiency,
+            ] {
+                *v = f64::NAN;
+            }
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_set_reads_its_groups_and_takes_the_rest() {
+        let names = MEASUREMENTS.map(|m| m.name);
+        assert_eq!(MeasureSet::reading(names), MeasureSet::ALL);
+        assert_eq!(
+            MeasureSet::reading(["mean_speed", "steady_speed", "impacts"]),
+            MeasureSet::MOTION
+        );
+        let energy = MeasureSet::reading(["input_energy"]);
+        assert!(energy.energy && !energy.extremes);
+        // Every group's names are measurements, and only ALL takes them all.
+        for name in EXTREMES.iter().chain(&ENERGY) {
+            assert!(names.contains(name), "{name}");
+            assert!(!MeasureSet::MOTION.takes(name));
+        }
+        assert!(names.iter().all(|n| MeasureSet::ALL.takes(n)));
+    }
 
     #[test]
     fn the_table_names_every_field_in_order() {

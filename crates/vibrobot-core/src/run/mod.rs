@@ -26,7 +26,7 @@ use vibrobot_hybrid::observe::{Event, Flow, Observer, Piece};
 
 use crate::error::{Num, ParamError, Sig, SimError};
 use crate::robot::Params;
-use measure::{steady_window, Measure, MobileRobot, Summary};
+use measure::{steady_window, Measure, MeasureSet, MobileRobot, Summary};
 use record::{Recorder, Trajectory};
 use schedule::{Leg, Schedule, DRIVE_CHANGE};
 
@@ -292,6 +292,9 @@ pub struct RunRequest<'a> {
     /// Sample the state every `period` seconds from the start, and at the end
     /// ([`RunOutput::strobe`]); `None`: sample nothing.
     pub strobe: Option<f64>,
+    /// The measurements to take ([`MeasureSet::ALL`] by default; a study that reads only some
+    /// asks for those, and the others are NaN).
+    pub measure: MeasureSet,
 }
 
 impl<'a> RunRequest<'a> {
@@ -304,6 +307,7 @@ impl<'a> RunRequest<'a> {
             record: None,
             cycles: false,
             strobe: None,
+            measure: MeasureSet::ALL,
         }
     }
 
@@ -590,7 +594,7 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
     // energy, which no drive changes); later legs build theirs as they start. Nothing is
     // allocated unless a recording or the cycles are asked for.
     let first = M::driven(p, &legs[0]);
-    let mut measure = Measure::new(&first, window_start, periods);
+    let mut measure = Measure::new(&first, window_start, periods, request.measure);
     let mut recorder = request.record.map(Recorder::<N, M::Mode>::new);
     // Where each leg's rows start in the recording: a row is drawn by the model in force.
     let mut first_rows = Vec::new();
@@ -657,7 +661,11 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
             previous: mode,
         };
         let (stats, x_end, m) = match options.method {
-            Method::EventDriven(ed) => ed.run_closed_form(model, leg.t0, x, leg.t1, &mut link)?,
+            Method::EventDriven(ed) => EventDriven {
+                quadratures: request.measure.energy,
+                ..ed
+            }
+            .run_closed_form(model, leg.t0, x, leg.t1, &mut link)?,
             Method::TimeStep(mj) => mj.run(model, leg.t0, x, leg.t1, &mut link)?,
         };
         total.steps += stats.steps;

@@ -44,7 +44,7 @@ pub mod tables;
 use crate::error::{ParamError, SimError};
 use crate::robot::{platform_index, Params, StartKey, StartRole};
 use crate::robots::run;
-use crate::run::measure::Summary;
+use crate::run::measure::{MeasureSet, Summary};
 use crate::run::{RunOptions, RunRequest};
 
 /// The most periods one application of the map may hold (`k` of `P^k`, a transient, a
@@ -272,6 +272,8 @@ impl Section {
         let p = self.params_at(s, periods);
         let request = RunRequest {
             strobe: Some(if every { self.period } else { p.t_end() }),
+            // The orbit tools read states, advances and impacts: none of the costly measurements.
+            measure: MeasureSet::MOTION,
             ..RunRequest::new(p, self.options)
         };
         let out = run(&request, None)?;

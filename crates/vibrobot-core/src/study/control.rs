@@ -25,7 +25,8 @@ use thiserror::Error;
 
 use crate::error::{FrontEnd, Num, ParamError, SimError};
 use crate::robot::Params;
-use crate::robots::simulate;
+use crate::robots::simulate_measuring;
+use crate::run::measure::MeasureSet;
 use crate::run::RunOptions;
 use crate::study::optimize::Range;
 pub use crate::study::sweep::Axis;
@@ -308,15 +309,19 @@ impl MapPoint {
         power: f64::NAN,
     };
 
-    /// Simulate one point.
+    /// Simulate one point ([`MapPoint::FAILED`] where the run fails).
     pub fn run(params: &Params, options: &RunOptions) -> MapPoint {
-        match simulate(params, options) {
-            Ok(s) => MapPoint {
-                speed: s.steady_speed,
-                power: s.input_energy / s.t_end,
-            },
-            Err(_) => MapPoint::FAILED,
-        }
+        MapPoint::simulate(params, options).unwrap_or(MapPoint::FAILED)
+    }
+
+    /// Simulate one point, taking only the measurements a point reads.
+    fn simulate(params: &Params, options: &RunOptions) -> Result<MapPoint, SimError> {
+        let set = MeasureSet::reading(["steady_speed", "input_energy", "t_end"]);
+        let s = simulate_measuring(params, options, set)?;
+        Ok(MapPoint {
+            speed: s.steady_speed,
+            power: s.input_energy / s.t_end,
+        })
     }
 }
 
@@ -576,11 +581,7 @@ impl SpeedMap {
         let mut run = |force: f64, omega: f64| -> Result<MapPoint, ControlError> {
             simulations += 1;
             let p = Grid::drive_params(base, force, omega);
-            let s = simulate(&p, options)?;
-            Ok(MapPoint {
-                speed: s.steady_speed,
-                power: s.input_energy / s.t_end,
-            })
+            Ok(MapPoint::simulate(&p, options)?)
         };
         let mut closest: Option<(f64, f64, MapPoint)> = None;
         for c in self.candidates(target, prefer).into_iter().take(tries) {
@@ -690,6 +691,7 @@ impl SpeedMap {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::robots::simulate;
 
     /// A map of a known function: speed = F·ω/1000, power = F.
     fn plane() -> SpeedMap {

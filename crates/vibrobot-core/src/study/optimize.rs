@@ -56,8 +56,9 @@ use thiserror::Error;
 
 use crate::error::{FrontEnd, ParamError, SimError};
 use crate::robot::Params;
-use crate::robots::simulate;
 use crate::robots::{library_keys, library_spec};
+use crate::robots::{simulate, simulate_measuring};
+use crate::run::measure::MeasureSet;
 use crate::run::measure::{Summary, Value};
 use crate::run::RunOptions;
 
@@ -963,6 +964,17 @@ impl Quantity {
         }
     }
 
+    /// The measurements its [`Quantity::value`] reads.
+    pub fn reads(&self) -> MeasureSet {
+        match self {
+            Quantity::Measurement(name) => MeasureSet::reading([*name]),
+            Quantity::Parameter(_) => MeasureSet::MOTION,
+            Quantity::Efficiency | Quantity::CostOfTransport | Quantity::MeanPower => {
+                MeasureSet::reading(["input_energy"])
+            }
+        }
+    }
+
     /// Where its [`Quantity::value`] is not a finite number, and why.
     pub fn undefined_where(&self) -> &'static str {
         match self {
@@ -1269,9 +1281,22 @@ impl Problem {
         }
     }
 
-    /// Simulate and assess point `x` ([`Assessment::FAILED`] where the run fails).
+    /// The measurements that the objective and the constraints read.
+    pub fn reads(&self) -> MeasureSet {
+        let quantities = std::iter::once(&self.objective.quantity)
+            .chain(self.constraints.iter().map(|c| &c.quantity));
+        quantities.fold(MeasureSet::MOTION, |set, q| set.and(q.reads()))
+    }
+
+    /// Simulate and assess point `x` ([`Assessment::FAILED`] where the run fails), taking only
+    /// the measurements the assessment reads ([`Problem::reads`]): the same assessment as of
+    /// [`Problem::run`]'s summary, bit for bit.
     pub fn evaluate(&self, x: &[f64]) -> Assessment {
-        match self.run(x) {
+        let run = self
+            .params_at(x)
+            .map_err(SimError::from)
+            .and_then(|p| Ok((p, simulate_measuring(&p, &self.options, self.reads())?)));
+        match run {
             Ok((p, s)) => self.assess(&p, &s),
             Err(_) => Assessment::FAILED,
         }

@@ -39,6 +39,11 @@ pub struct EventDriven {
     pub zeno_events: usize,
     /// Time span (relative to max(1, |t|)) within which `zeno_events` events are Zeno. Default 1e-10.
     pub zeno_span: f64,
+    /// Carry the state's quadratures (energy accumulators) through closed-form segments
+    /// (default `true`); `false` ends each one by [`ClosedSegment::motion`], which leaves them
+    /// as they were at the segment's start: for runs that read only the motion. The motion is
+    /// the same either way (the model's `motion` and `state` agree on it).
+    pub quadratures: bool,
 }
 
 impl Default for EventDriven {
@@ -49,6 +54,7 @@ impl Default for EventDriven {
             max_steps: 100_000_000,
             zeno_events: 64,
             zeno_span: 1e-10,
+            quadratures: true,
         }
     }
 }
@@ -283,6 +289,8 @@ struct Closed<const N: usize, S> {
     guards: [GuardBounds; 2],
     /// The instant at which the last closed-form segment ended at its own start, if it did.
     ended_at_start: Option<f64>,
+    /// [`EventDriven::quadratures`].
+    quadratures: bool,
 }
 
 /// A closed-form segment as the interpolant of a [`Stretch`]: its state, or just its motion.
@@ -337,7 +345,11 @@ impl<const N: usize, M: ClosedForm<N>> Segments<N, M> for Closed<N, M::Segment> 
         stats.steps += 1;
         let t_cut = crossing.map_or(t_end, |c| c.t);
         let mut x_cut = [0.0; N];
-        segment.state(t_cut, &mut x_cut);
+        if self.quadratures {
+            segment.state(t_cut, &mut x_cut);
+        } else {
+            segment.motion(t_cut, &mut x_cut);
+        }
         model.segment_ended(segment, t_cut);
         if !x_cut.iter().all(|v| v.is_finite()) {
             return Err(RunError::NonFinite {
@@ -414,6 +426,7 @@ impl EventDriven {
             segment: M::Segment::default(),
             guards: Default::default(),
             ended_at_start: None,
+            quadratures: self.quadratures,
         };
         self.drive(&mut closed, model, t0, x0, t_end, observer)
     }

@@ -324,13 +324,19 @@ impl Segment {
     fn relative(&self, t: f64) -> [f64; 2] {
         self.near_last(t).unwrap_or_else(|| self.osc.motion(t))
     }
+
+    /// Whether viscous damping acts on the relative motion (its loss `∫u'²` is a quadrature
+    /// of the state).
+    #[inline]
+    fn viscous(&self) -> bool {
+        self.damping > 0.0 && self.mode.body != Contact::Stick
+    }
 }
 
 impl ClosedSegment<DIM> for Segment {
     fn state(&self, t: f64, out: &mut [f64; DIM]) {
-        let viscous = self.damping > 0.0 && self.mode.body != Contact::Stick;
         // Only u and u' (and ∫u'² where damped): no higher orders, no bounds.
-        let ([u, w], square) = if viscous {
+        let ([u, w], square) = if self.viscous() {
             self.osc.motion_with_square(t)
         } else {
             (self.relative(t), 0.0)
@@ -357,8 +363,15 @@ impl ClosedSegment<DIM> for Segment {
         out[DAMPING_LOSS] = x0[DAMPING_LOSS] + self.damping * square;
     }
 
+    /// The motion of [`Segment::state`], bit for bit: where the relative motion is damped,
+    /// `state` takes `u`, `u'` from the closed form (whose rotations `∫u'²` needs), so this
+    /// does too rather than from the last evaluation.
     fn motion(&self, t: f64, out: &mut [f64; DIM]) {
-        let [u, w] = self.relative(t);
+        let [u, w] = if self.viscous() {
+            self.osc.motion(t)
+        } else {
+            self.relative(t)
+        };
         let (v2, x2) = self.platform(t - self.t0, u, w);
         *out = self.x0;
         out[U] = u;
