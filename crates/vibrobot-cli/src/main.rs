@@ -7,6 +7,7 @@
 
 mod control_cmd;
 mod count;
+mod digest;
 mod failure;
 mod frame;
 mod input_file;

@@ -2,14 +2,17 @@
 
 use std::fmt::Write as _;
 use std::io::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result};
 use vibrobot_core::hybrid::integrate::RunStats;
+use vibrobot_core::hybrid::observe::Flow;
 use vibrobot_core::report::{run_report, Report};
-use vibrobot_core::run::record::Trajectory;
+use vibrobot_core::robot::{Column, ColumnKind};
+use vibrobot_core::run::record::{self, RowSink, Trajectory};
 use vibrobot_core::{Summary, Words};
 
+use crate::digest::PlotSamples;
 use vibrobot_plot::{LinePlot, Series, Style};
 
 /// A report as one line of JSON (keys in the order serde_json's maps keep: sorted).
@@ -130,33 +133,114 @@ pub fn human(summary: &Summary, words: &Words) -> String {
     out
 }
 
+/// `dir/trajectory.csv` (the robot's columns) written row by row as a run produces them
+/// ([`RowSink`]), and the samples its plots are drawn from ([`PlotSamples`]): a recording of
+/// any length takes a bounded amount of memory.
+pub struct TrajectoryFile {
+    path: PathBuf,
+    writer: std::io::BufWriter<std::fs::File>,
+    columns: &'static [Column],
+    /// Where `x1`, `x2`, `v2` are among the values.
+    plotted: [usize; 3],
+    line: String,
+    plot: PlotSamples,
+    /// The first write that failed (the run was stopped there).
+    error: Option<std::io::Error>,
+}
+
+impl TrajectoryFile {
+    /// Create `dir/trajectory.csv` for a recording in `columns` from `t0` to `t_end`, expected
+    /// to hold about `rows` rows, and write its header.
+    pub fn create(
+        dir: &Path,
+        columns: &'static [Column],
+        (t0, t_end): (f64, f64),
+        rows: f64,
+    ) -> Result<TrajectoryFile> {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create output directory `{}`", dir.display()))?;
+        let path = dir.join("trajectory.csv");
+        let values: Vec<&str> = columns
+            .iter()
+            .filter(|c| c.kind == ColumnKind::Value)
+            .map(|c| c.name)
+            .collect();
+        let at = |name: &str| {
+            values
+                .iter()
+                .position(|v| *v == name)
+                .with_context(|| format!("the trajectory has no column `{name}`"))
+        };
+        let plotted = [at("x1")?, at("x2")?, at("v2")?];
+        let file = std::fs::File::create(&path)
+            .with_context(|| format!("cannot write `{}`", path.display()))?;
+        let mut writer = std::io::BufWriter::new(file);
+        writeln!(writer, "{}", record::csv_header(columns))
+            .with_context(|| format!("cannot write `{}`", path.display()))?;
+        Ok(TrajectoryFile {
+            path,
+            writer,
+            columns,
+            plotted,
+            line: String::new(),
+            plot: PlotSamples::new(t0, t_end, rows),
+            error: None,
+        })
+    }
+
+    /// Close the file and draw its plots into `dir`, the parts named by `words`; returns the
+    /// paths written.
+    pub fn finish(mut self, dir: &Path, words: &Words) -> Result<Vec<String>> {
+        let path = self.path.display().to_string();
+        if let Some(e) = self.error.take() {
+            return Err(e).with_context(|| format!("cannot write `{path}`"));
+        }
+        self.writer
+            .flush()
+            .with_context(|| format!("cannot write `{path}`"))?;
+        let mut written = vec![path];
+        let (titles, names) = figure_words(words);
+        let titles = [titles[0].as_str(), titles[1].as_str(), titles[2].as_str()];
+        let [t, x1, x2, v2] = self.plot.columns();
+        let series = [t.as_slice(), &x1, &x2, &v2];
+        let names = write_trajectory_plots(dir, "", titles, &names, series, &["png", "svg"])?;
+        written.extend(names.iter().map(|n| dir.join(n).display().to_string()));
+        Ok(written)
+    }
+}
+
+impl RowSink for TrajectoryFile {
+    fn row(&mut self, t: f64, values: &[f64], mode: &str, event: bool) -> Flow {
+        record::csv_line(self.columns, t, values, mode, event, &mut self.line);
+        if let Err(e) = writeln!(self.writer, "{}", self.line) {
+            self.error = Some(e);
+            return Flow::Stop;
+        }
+        let [a, b, c] = self.plotted;
+        self.plot.push([t, values[a], values[b], values[c]]);
+        Flow::Continue
+    }
+}
+
 /// Write a recorded trajectory as `dir/trajectory.csv` (the robot's columns) and its plots.
 pub fn write_trajectory(dir: &Path, trajectory: &Trajectory, words: &Words) -> Result<Vec<String>> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("cannot create output directory `{}`", dir.display()))?;
-    let csv_path = dir.join("trajectory.csv");
-    let file = std::fs::File::create(&csv_path)
-        .with_context(|| format!("cannot write `{}`", csv_path.display()))?;
-    let mut w = std::io::BufWriter::new(file);
-    writeln!(w, "{}", trajectory.header())?;
-    let mut line = String::new();
-    for i in 0..trajectory.len() {
-        trajectory.csv_row(i, &mut line);
-        writeln!(w, "{line}")?;
-    }
-    w.flush()?;
-    let mut written = vec![csv_path.display().to_string()];
-    let (titles, names) = figure_words(words);
-    let titles = [titles[0].as_str(), titles[1].as_str(), titles[2].as_str()];
-    let column = |name: &str| {
-        trajectory
-            .column(name)
-            .with_context(|| format!("the trajectory has no column `{name}`"))
+    let span = match (trajectory.t.first(), trajectory.t.last()) {
+        (Some(&a), Some(&b)) => (a, b),
+        _ => (0.0, 0.0),
     };
-    let series = [column("t")?, column("x1")?, column("x2")?, column("v2")?];
-    let names = write_trajectory_plots(dir, "", titles, &names, series, &["png", "svg"])?;
-    written.extend(names.iter().map(|n| dir.join(n).display().to_string()));
-    Ok(written)
+    let mut file = TrajectoryFile::create(dir, trajectory.columns, span, trajectory.len() as f64)?;
+    let mut values = Vec::with_capacity(trajectory.values.len());
+    for i in 0..trajectory.len() {
+        values.clear();
+        values.extend(trajectory.values.iter().map(|c| c[i]));
+        let _ = file.row(
+            trajectory.t[i],
+            &values,
+            trajectory.mode(i),
+            trajectory.events[i],
+        );
+    }
+    file.finish(dir, words)
 }
 
 /// The trajectory figures' titles and the legend names of `x1` and `x2`: the paper's figures

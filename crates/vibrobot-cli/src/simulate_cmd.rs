@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::ValueEnum;
+use vibrobot_core::robots::run_streaming;
 use vibrobot_core::run::{MethodError, MethodOption};
 use vibrobot_core::{run, Method, RunOptions, RunRequest};
 
@@ -124,30 +125,51 @@ pub fn simulate(args: SimulateArgs) -> Result<(), Failure> {
         request.record = Some(request.default_spacing());
         request.cycles = schedule.is_some();
     }
-    let out = run(&request, None)?;
-    if let Some(dir) = &args.out {
-        let trajectory = out.trajectory.as_ref().expect("recorded");
-        let mut files = output::write_trajectory(dir, trajectory, &request.params.robot().words())
-            .context("writing the trajectory")
-            .map_err(Failure::Run)?;
-        if schedule.is_some() {
-            let end = (out.summary.t_end, out.summary.x2_end);
-            files.extend(
-                schedule::draw(
-                    dir,
-                    &request.legs(),
-                    &out.cycles,
-                    end,
-                    request.params.spec("F").map(|(_, s)| s),
-                )
-                .context("drawing the schedule")
-                .map_err(Failure::Run)?,
-            );
+    let out = match &args.out {
+        None => run(&request, None)?,
+        Some(dir) => {
+            // The trajectory is streamed to its file as the run goes; the plots are drawn from
+            // a bounded digest of it. A run that fails keeps what it wrote up to the failure.
+            let spacing = request.record.expect("recording");
+            let t_end = request.params.t_end();
+            let robot = request.params.robot();
+            let mut file =
+                output::TrajectoryFile::create(dir, robot.columns(), (0.0, t_end), t_end / spacing)
+                    .map_err(Failure::Run)?;
+            let result = run_streaming(&request, &mut file, None);
+            let mut files = file
+                .finish(dir, &robot.words())
+                .context("writing the trajectory")
+                .map_err(Failure::Run)?;
+            let out = match result {
+                Ok(out) => out,
+                Err(e) => {
+                    for f in files {
+                        eprintln!("wrote {f} (up to the failure)");
+                    }
+                    return Err(e.into());
+                }
+            };
+            if schedule.is_some() {
+                let end = (out.summary.t_end, out.summary.x2_end);
+                files.extend(
+                    schedule::draw(
+                        dir,
+                        &request.legs(),
+                        &out.cycles,
+                        end,
+                        request.params.spec("F").map(|(_, s)| s),
+                    )
+                    .context("drawing the schedule")
+                    .map_err(Failure::Run)?,
+                );
+            }
+            for f in files {
+                eprintln!("wrote {f}");
+            }
+            out
         }
-        for f in files {
-            eprintln!("wrote {f}");
-        }
-    }
+    };
     print!(
         "{}",
         output::report(

@@ -6,7 +6,11 @@
 mod common;
 
 use common::{adaptive, timestep};
+use vibrobot_core::hybrid::observe::Flow;
 use vibrobot_core::robots::{self, ROBOTS};
+use vibrobot_core::run::record::{self, RowSink};
+use vibrobot_core::run::schedule::{Change, Schedule, Stage};
+use vibrobot_core::run::RunRequest;
 use vibrobot_core::{simulate, simulate_measuring, MeasureSet, Params, RunOptions, Summary};
 
 fn finite(s: &Summary) -> bool {
@@ -86,6 +90,93 @@ fn a_run_that_skips_measurements_takes_the_others_bit_for_bit() {
                 }
             }
         }
+    }
+}
+
+/// The CSV lines of a streamed recording, and at most `limit` of them.
+struct Lines {
+    columns: &'static [vibrobot_core::robot::Column],
+    lines: Vec<String>,
+    limit: usize,
+}
+
+impl RowSink for Lines {
+    fn row(&mut self, t: f64, values: &[f64], mode: &str, event: bool) -> Flow {
+        let mut line = String::new();
+        record::csv_line(self.columns, t, values, mode, event, &mut line);
+        self.lines.push(line);
+        if self.lines.len() < self.limit {
+            Flow::Continue
+        } else {
+            Flow::Stop
+        }
+    }
+}
+
+#[test]
+fn a_streamed_recording_holds_the_rows_of_a_kept_one() {
+    // Streaming draws each row by its leg's model as the run goes; the kept trajectory draws
+    // them at the end. The lines must be the same, byte for byte, on every robot and under a
+    // schedule (three legs: a step, a ramp, a hold), and the measurements too.
+    let schedule = Schedule::new(vec![
+        Stage {
+            until: 1.0,
+            force: Some(60.0),
+            omega: None,
+            change: Change::Hold,
+        },
+        Stage {
+            until: 2.0,
+            force: None,
+            omega: Some(35.0),
+            change: Change::Ramp,
+        },
+        Stage {
+            until: 5.0,
+            force: None,
+            omega: None,
+            change: Change::Hold,
+        },
+    ])
+    .unwrap();
+    let mut cases: Vec<(Params, Option<&Schedule>)> = ROBOTS
+        .iter()
+        .map(|e| (Params::new(e.robot).with_t_end(0.5), None))
+        .collect();
+    cases.push((Params::default(), Some(&schedule)));
+    for (p, schedule) in cases {
+        let name = p.robot().name();
+        let request = RunRequest {
+            schedule,
+            record: Some(1e-3),
+            ..RunRequest::new(p, RunOptions::default())
+        };
+        let kept = robots::run(&request, None).unwrap();
+        let trajectory = kept.trajectory.as_ref().unwrap();
+        let mut sink = Lines {
+            columns: p.robot().columns(),
+            lines: Vec::new(),
+            limit: usize::MAX,
+        };
+        let streamed = robots::run_streaming(&request, &mut sink, None).unwrap();
+        assert!(streamed.trajectory.is_none(), "{name}");
+        assert_eq!(streamed.summary, kept.summary, "{name}");
+        assert_eq!(sink.lines.len(), trajectory.len(), "{name}");
+        let mut line = String::new();
+        for (i, streamed_line) in sink.lines.iter().enumerate() {
+            trajectory.csv_row(i, &mut line);
+            assert_eq!(*streamed_line, line, "{name}: row {i}");
+        }
+        // A sink that refuses a row stops the run there.
+        let mut short = Lines {
+            limit: 10,
+            lines: Vec::new(),
+            ..sink
+        };
+        let stopped = robots::run_streaming(&request, &mut short, None).unwrap();
+        assert!(stopped.stats.stopped, "{name}");
+        assert!(stopped.summary.t_end < p.t_end(), "{name}");
+        assert!(short.lines.len() <= 12, "{name}: {}", short.lines.len());
     }
 }
 

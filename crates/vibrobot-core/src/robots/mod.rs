@@ -26,13 +26,19 @@ use crate::error::{ParamError, SimError};
 use crate::params::ParamSpec;
 use crate::robot::{Params, Robot};
 use crate::run::measure::{MeasureSet, Summary};
+use crate::run::record::RowSink;
 use crate::run::schedule::Leg;
 use crate::run::{checked, pipeline, RunOptions, RunOutput, RunRequest, Watch};
 use vibrobot_hybrid::integrate::RunStats;
 
 /// A run of a checked request over its drive's legs: a robot's pipeline
 /// ([`crate::run::pipeline`] over its model type).
-pub type Runner = fn(&RunRequest, &[Leg], Option<&mut dyn Watch>) -> Result<RunOutput, SimError>;
+pub type Runner = fn(
+    &RunRequest,
+    &[Leg],
+    Option<&mut dyn Watch>,
+    Option<&mut dyn RowSink>,
+) -> Result<RunOutput, SimError>;
 
 /// The monodromy of a checked request over its drive's legs
 /// ([`crate::run::variational::monodromy`] over a model type).
@@ -126,7 +132,22 @@ fn entry_of(robot: &dyn Robot) -> &'static Entry {
 /// Check `request` and run it on its robot's pipeline; `watch` may stop the run.
 pub fn run(request: &RunRequest, watch: Option<&mut dyn Watch>) -> Result<RunOutput, SimError> {
     let entry = entry_of(request.params.robot());
-    checked(request, |legs| (entry.run)(request, legs, watch))
+    checked(request, |legs| (entry.run)(request, legs, watch, None))
+}
+
+/// As [`run`], with the recording that `request.record` asks for streamed into `sink` row by
+/// row ([`RowSink`]) instead of kept: memory does not grow with the run's length, and
+/// [`RunOutput::trajectory`] is `None`. Where the run fails, the sink holds the rows up to the
+/// failure.
+pub fn run_streaming(
+    request: &RunRequest,
+    sink: &mut dyn RowSink,
+    watch: Option<&mut dyn Watch>,
+) -> Result<RunOutput, SimError> {
+    let entry = entry_of(request.params.robot());
+    checked(request, |legs| {
+        (entry.run)(request, legs, watch, Some(sink))
+    })
 }
 
 /// The monodromy of a run of `params` with `options` from the variational equations

@@ -27,7 +27,7 @@ use vibrobot_hybrid::observe::{Event, Flow, Observer, Piece};
 use crate::error::{Num, ParamError, Sig, SimError};
 use crate::robot::Params;
 use measure::{steady_window, Measure, MeasureSet, MobileRobot, Summary};
-use record::{Recorder, Trajectory};
+use record::{Recorder, RowSink, Trajectory};
 use schedule::{Leg, Schedule, DRIVE_CHANGE};
 
 /// How to integrate.
@@ -549,12 +549,16 @@ impl<const N: usize, Mo: Copy> Observer<N, Mo> for Watched<'_, '_> {
 /// the model built for it ([`RobotModel::driven`]); the state carries over, the contacts at rest are
 /// re-decided for the new drive, and observers see one run with a [`DRIVE_CHANGE`] event at
 /// each change.
+///
+/// With a `sink`, a recording is streamed into it row by row (each row drawn by the model of
+/// its leg) instead of kept: [`RunOutput::trajectory`] is then `None`.
 pub fn pipeline<const N: usize, const K: usize, M: RobotModel<N, K>>(
     request: &RunRequest,
     legs: &[Leg],
     watch: Option<&mut dyn Watch>,
+    sink: Option<&mut dyn RowSink>,
 ) -> Result<RunOutput, SimError> {
-    pipeline_with::<N, K, M, ()>(request, legs, watch, &mut ())
+    pipeline_with::<N, K, M, ()>(request, legs, watch, sink, &mut ())
 }
 
 /// Check `request` as [`checked`] does and run it with the model type `M` (which must be the
@@ -565,7 +569,7 @@ pub fn observe<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observer<
     observer: &mut O,
 ) -> Result<RunOutput, SimError> {
     checked(request, |legs| {
-        pipeline_with::<N, K, M, O>(request, legs, None, observer)
+        pipeline_with::<N, K, M, O>(request, legs, None, None, observer)
     })
 }
 
@@ -574,6 +578,7 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
     request: &RunRequest,
     legs: &[Leg],
     mut watch: Option<&mut dyn Watch>,
+    mut sink: Option<&mut dyn RowSink>,
     observer: &mut O,
 ) -> Result<RunOutput, SimError> {
     let p = &request.params;
@@ -632,6 +637,7 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
         }
     });
     let mut x = first.initial_state();
+    let mut drawer: Option<M> = None;
     let mut total = RunStats::default();
     let mut mode = None;
     for (k, leg) in legs.iter().enumerate() {
@@ -645,11 +651,25 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
         if let Some(r) = &recorder {
             first_rows.push(r.rows.len());
         }
+        // A streamed recording's rows are drawn by a model of their own, as a kept one's are
+        // at the end: drawing a row may touch a model's memo (the drive's phase), which must
+        // not change the run.
+        if sink.is_some() {
+            drawer = Some(M::driven(p, leg));
+        }
         let mut watched = Watched(watch.as_deref_mut());
+        let mut rows = Rows::<N, K, M> {
+            recorder: recorder.as_mut(),
+            stream: sink
+                .as_deref_mut()
+                .zip(drawer.as_ref())
+                .map(|(s, m)| (m, s)),
+            values: Vec::new(),
+        };
         let mut observers = (
             &mut measure,
             (
-                recorder.as_mut(),
+                &mut rows,
                 (
                     sampler.as_mut(),
                     (strobe.as_mut(), (&mut watched, &mut *observer)),
@@ -691,6 +711,13 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
     );
     measure.finish(total.t_end, &x, mode);
     observer.finish(total.t_end, &x, mode);
+    if let (Some(rec), Some(sink)) = (recorder.as_mut(), sink) {
+        // The last row, drawn by the last leg's model; nothing is kept.
+        rec.finish(total.t_end, &x, mode);
+        let last = drawer.as_ref().expect("a drawer per leg");
+        stream_rows(&mut rec.rows, last, sink, &mut Vec::new());
+        recorder = None;
+    }
     let trajectory = recorder.map(|mut rec| {
         rec.finish(total.t_end, &x, mode);
         let robot = p.robot();
@@ -717,6 +744,68 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
         strobe,
         strobe_sizes,
     })
+}
+
+/// The recorder of a leg, and where its rows go: kept for the trajectory, or streamed into a
+/// sink as they come, drawn by the leg's model (then the recorder holds at most the rows of
+/// one piece).
+struct Rows<'a, 'r, const N: usize, const K: usize, M: RobotModel<N, K>> {
+    recorder: Option<&'a mut Recorder<N, M::Mode>>,
+    stream: Option<(&'a M, &'a mut (dyn RowSink + 'r))>,
+    values: Vec<f64>,
+}
+
+/// Draw `rows` by `model` into `sink`, leaving `rows` empty; [`Flow::Stop`] where the sink
+/// refused one.
+fn stream_rows<const N: usize, const K: usize, M: RobotModel<N, K>>(
+    rows: &mut Vec<record::Sample<N, M::Mode>>,
+    model: &M,
+    sink: &mut dyn RowSink,
+    values: &mut Vec<f64>,
+) -> Flow {
+    let mut flow = Flow::Continue;
+    for row in rows.drain(..) {
+        if flow == Flow::Continue {
+            values.clear();
+            model.row(row.t, &row.x, row.mode, values);
+            flow = sink.row(row.t, values, &model.mode_code(row.mode), row.event);
+        }
+    }
+    flow
+}
+
+impl<const N: usize, const K: usize, M: RobotModel<N, K>> Rows<'_, '_, N, K, M> {
+    /// After the recorder has seen `flow`'s call: stream what it took.
+    fn flushed(&mut self, flow: Flow) -> Flow {
+        match (&mut self.recorder, &mut self.stream) {
+            (Some(rec), Some((model, sink))) => {
+                let streamed = stream_rows(&mut rec.rows, *model, &mut **sink, &mut self.values);
+                if streamed == Flow::Stop {
+                    Flow::Stop
+                } else {
+                    flow
+                }
+            }
+            _ => flow,
+        }
+    }
+}
+
+impl<const N: usize, const K: usize, M: RobotModel<N, K>> Observer<N, M::Mode>
+    for Rows<'_, '_, N, K, M>
+{
+    fn start(&mut self, t: f64, x: &[f64; N], mode: M::Mode) -> Flow {
+        let flow = self.recorder.start(t, x, mode);
+        self.flushed(flow)
+    }
+    fn piece<P: Piece<N>>(&mut self, mode: M::Mode, piece: &P) -> Flow {
+        let flow = self.recorder.piece(mode, piece);
+        self.flushed(flow)
+    }
+    fn event(&mut self, event: &Event<N, M::Mode>) -> Flow {
+        let flow = self.recorder.event(event);
+        self.flushed(flow)
+    }
 }
 
 /// Calls `sink(t, x)` at given times (in increasing order) as the run passes them.

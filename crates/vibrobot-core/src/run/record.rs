@@ -54,6 +54,8 @@ pub struct Recorder<const N: usize, Mo> {
     spacing: f64,
     t0: f64,
     next: u64,
+    /// The time of the last row taken (the rows may have been streamed away since).
+    last: f64,
     /// The recorded rows, in time order.
     pub rows: Vec<Sample<N, Mo>>,
 }
@@ -65,8 +67,14 @@ impl<const N: usize, Mo> Recorder<N, Mo> {
             spacing,
             t0: 0.0,
             next: 1,
+            last: f64::NEG_INFINITY,
             rows: Vec::new(),
         }
+    }
+
+    fn take(&mut self, sample: Sample<N, Mo>) {
+        self.last = sample.t;
+        self.rows.push(sample);
     }
 
     fn time(&self, k: u64) -> f64 {
@@ -78,7 +86,7 @@ impl<const N: usize, Mo: Copy> Observer<N, Mo> for Recorder<N, Mo> {
     fn start(&mut self, t: f64, x: &[f64; N], mode: Mo) -> Flow {
         self.t0 = t;
         self.next = 1;
-        self.rows.push(Sample {
+        self.take(Sample {
             t,
             x: *x,
             mode,
@@ -92,7 +100,7 @@ impl<const N: usize, Mo: Copy> Observer<N, Mo> for Recorder<N, Mo> {
         while self.time(self.next) <= piece.t1() {
             let t = self.time(self.next);
             piece.eval(t, &mut x);
-            self.rows.push(Sample {
+            self.take(Sample {
                 t,
                 x,
                 mode,
@@ -104,7 +112,7 @@ impl<const N: usize, Mo: Copy> Observer<N, Mo> for Recorder<N, Mo> {
     }
 
     fn event(&mut self, e: &Event<N, Mo>) -> Flow {
-        self.rows.push(Sample {
+        self.take(Sample {
             t: e.t,
             x: e.x,
             mode: e.to,
@@ -114,8 +122,8 @@ impl<const N: usize, Mo: Copy> Observer<N, Mo> for Recorder<N, Mo> {
     }
 
     fn finish(&mut self, t: f64, x: &[f64; N], mode: Mo) {
-        if self.rows.last().is_none_or(|r| r.t < t) {
-            self.rows.push(Sample {
+        if self.last < t {
+            self.take(Sample {
                 t,
                 x: *x,
                 mode,
@@ -123,6 +131,48 @@ impl<const N: usize, Mo: Copy> Observer<N, Mo> for Recorder<N, Mo> {
             });
         }
     }
+}
+
+/// Where a streamed recording goes ([`crate::robots::run_streaming`]): each row in the robot's
+/// columns as the run produces it, so that a recording of any length takes no memory of its
+/// own. A sink that cannot take a row (a full disk) returns [`Flow::Stop`], which ends the run
+/// there, and keeps its error to report.
+pub trait RowSink {
+    /// One row: its time, values (in the order of the value columns), mode code and whether it
+    /// is a mode switch.
+    fn row(&mut self, t: f64, values: &[f64], mode: &str, event: bool) -> Flow;
+}
+
+/// One row of a trajectory in `columns` as CSV fields (numbers as the shortest text that reads
+/// back to the same value): the line of `trajectory.csv`, whether the rows were kept
+/// ([`Trajectory::csv_row`]) or streamed.
+pub fn csv_line(
+    columns: &[Column],
+    t: f64,
+    values: &[f64],
+    mode: &str,
+    event: bool,
+    out: &mut String,
+) {
+    use std::fmt::Write as _;
+    out.clear();
+    let mut value = values.iter();
+    for (k, c) in columns.iter().enumerate() {
+        if k > 0 {
+            out.push(',');
+        }
+        let _ = match c.kind {
+            ColumnKind::Time => write!(out, "{t}"),
+            ColumnKind::Value => write!(out, "{}", value.next().expect("a value per column")),
+            ColumnKind::Mode => write!(out, "{mode}"),
+            ColumnKind::Event => write!(out, "{}", u8::from(event)),
+        };
+    }
+}
+
+/// The CSV header of a trajectory in `columns`: their names joined by commas.
+pub fn csv_header(columns: &[Column]) -> String {
+    columns.iter().map(|c| c.name).collect::<Vec<_>>().join(",")
 }
 
 /// A recorded trajectory in its robot's columns ([`crate::robot::Robot::columns`]).
@@ -205,35 +255,22 @@ impl Trajectory {
         &self.mode_codes[self.modes[i] as usize]
     }
 
-    /// The CSV header: the column names joined by commas.
+    /// The CSV header: the column names joined by commas ([`csv_header`]).
     pub fn header(&self) -> String {
-        self.columns
-            .iter()
-            .map(|c| c.name)
-            .collect::<Vec<_>>()
-            .join(",")
+        csv_header(self.columns)
     }
 
-    /// Row `i` as CSV fields, in the order of the columns (numbers as the shortest text that
-    /// reads back to the same value).
+    /// Row `i` as CSV fields, in the order of the columns ([`csv_line`]).
     pub fn csv_row(&self, i: usize, out: &mut String) {
-        use std::fmt::Write as _;
-        out.clear();
-        let mut value = 0;
-        for (k, c) in self.columns.iter().enumerate() {
-            if k > 0 {
-                out.push(',');
-            }
-            let _ = match c.kind {
-                ColumnKind::Time => write!(out, "{}", self.t[i]),
-                ColumnKind::Value => {
-                    value += 1;
-                    write!(out, "{}", self.values[value - 1][i])
-                }
-                ColumnKind::Mode => write!(out, "{}", self.mode(i)),
-                ColumnKind::Event => write!(out, "{}", u8::from(self.events[i])),
-            };
-        }
+        let values: Vec<f64> = self.values.iter().map(|c| c[i]).collect();
+        csv_line(
+            self.columns,
+            self.t[i],
+            &values,
+            self.mode(i),
+            self.events[i],
+            out,
+        );
     }
 }
 

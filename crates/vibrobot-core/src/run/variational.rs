@@ -339,7 +339,7 @@ pub fn monodromy<const N: usize, const K: usize, M: RobotModel<N, K>>(
         events: Vec::new(),
         open: false,
     };
-    pipeline_with::<N, K, M, _>(request, legs, None, &mut trace)?;
+    pipeline_with::<N, K, M, _>(request, legs, None, None, &mut trace)?;
     let p = &request.params;
     let mut phi = identity(N);
     let mut events = trace.events.iter().peekable();
