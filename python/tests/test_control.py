@@ -29,7 +29,7 @@ def test_control_equals_the_cli_json_and_its_map(cli, tmp_path):
     assert run.steady_speed == ours.achieved_speed
     # The map: the rows of the CLI's cache file, bit for bit.
     (cache,) = tmp_path.glob("speed-map-*.csv")
-    cached = pd.read_csv(cache, comment="#", **EXACT)
+    cached = pd.read_csv(cache, comment="#", **EXACT).drop(columns="crc32")
     # (A column of whole numbers reads back as int64.)
     pd.testing.assert_frame_equal(ours.speed_map, cached, check_dtype=False, check_exact=True)
     assert len(ours.speed_map) == 121 and ours.map["simulations"] == 121

@@ -239,7 +239,7 @@ def test_control_equals_the_cli_json_and_its_map(cli, tmp_path):
     # 7 x 7 = 49 map points.
     assert ours.map["simulations"] == 49 and len(ours.speed_map) == 49
     (cache,) = tmp_path.glob("speed-map-*.csv")
-    cached = pd.read_csv(cache, comment="#", **EXACT)
+    cached = pd.read_csv(cache, comment="#", **EXACT).drop(columns="crc32")
     pd.testing.assert_frame_equal(ours.speed_map, cached, check_dtype=False, check_exact=True)
     assert ours.params.model == "two-sided" and ours.params.c2 == 500.0
     assert vibrobot.simulate(ours.params, record=False).steady_speed == ours.achieved_speed

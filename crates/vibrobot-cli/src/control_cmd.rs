@@ -5,7 +5,14 @@
 //! `$XDG_CACHE_HOME/vibrobot`, else `~/.cache/vibrobot`); `KEY` is [`SpeedMap::key`] of the
 //! fixed parameters, the grid and the run options, and the file repeats the key and the grid
 //! so that a stale or foreign file is recomputed, never trusted. Numbers are written in Rust's
-//! shortest round-trip form and read back exactly.
+//! shortest round-trip form and read back exactly. Each row ends in its checksum (a comma and
+//! the CRC-32 of the row before it, as in a sweep's journal: [`crate::table::checked_row`]), so
+//! that a changed row is found, named and computed again rather than used.
+//!
+//! A map is computed under the lock `speed-map-KEY.csv.lock` beside its cache file
+//! ([`crate::lock`]): a second `control` that needs the same map while it is computed is
+//! refused, naming the process that computes it. Reading a complete cache needs no lock (it is
+//! written whole, through a rename).
 
 use std::fmt::Write as _;
 use std::io::IsTerminal;
@@ -25,8 +32,10 @@ use vibrobot_core::Params;
 use vibrobot_core::RunOptions;
 
 use crate::failure::{check_out_dir, input, Failure};
+use crate::lock::{LockError, OutputLock};
 use crate::output;
 use crate::scenario::{self, ScenarioArgs};
+use crate::table::{checked_row, push_checked_line, sibling};
 use vibrobot_plot::{HeatMap, Level, Mark};
 
 /// Arguments of `vibrobot control`.
@@ -119,8 +128,10 @@ struct MapSource {
     seconds: f64,
 }
 
-const HEADER: &str = "# vibrobot speed map 1";
-const COLUMNS: &str = "F,omega,steady_speed,mean_power";
+const HEADER: &str = "# vibrobot speed map 2";
+const COLUMNS: &str = "F,omega,steady_speed,mean_power,crc32";
+/// Lines before the first point's.
+const HEAD_LINES: usize = 5;
 
 /// A map axis's comment line, `# F=0:300:41` (the `--grid` form).
 fn axis_text(a: &Axis) -> String {
@@ -135,15 +146,33 @@ fn map_text(map: &SpeedMap, key: u64) -> String {
     let _ = writeln!(s, "{}", axis_text(&map.grid.force));
     let _ = writeln!(s, "{}", axis_text(&map.grid.omega));
     let _ = writeln!(s, "{COLUMNS}");
+    let mut rows = Vec::new();
     for (i, p) in map.points.iter().enumerate() {
         let (f, w) = map.grid.point(i);
-        let _ = writeln!(s, "{f},{w},{},{}", p.speed, p.power);
+        push_checked_line(
+            &mut rows,
+            format!("{f},{w},{},{}", p.speed, p.power).as_bytes(),
+        );
     }
+    s.push_str(std::str::from_utf8(&rows).expect("numbers are ASCII"));
     s
 }
 
-/// Read a map written by [`map_text`] for exactly this key and grid (`None` otherwise).
-fn read_map(text: &str, key: u64, grid: &Grid) -> Option<SpeedMap> {
+/// Why a cached map is not used.
+#[derive(Debug, PartialEq)]
+enum Unusable {
+    /// Another key or grid, an earlier format, or a damaged file.
+    Foreign,
+    /// A row (of this 1-based line) that fails its checksum.
+    Altered { line: usize },
+}
+
+/// Read a map written by [`map_text`] for exactly this key and grid.
+fn read_map(text: &str, key: u64, grid: &Grid) -> Result<SpeedMap, Unusable> {
+    read_checked_map(text, key, grid)?.ok_or(Unusable::Foreign)
+}
+
+fn read_checked_map(text: &str, key: u64, grid: &Grid) -> Result<Option<SpeedMap>, Unusable> {
     let mut lines = text.lines();
     let expected = [
         HEADER.to_string(),
@@ -153,64 +182,113 @@ fn read_map(text: &str, key: u64, grid: &Grid) -> Option<SpeedMap> {
         COLUMNS.to_string(),
     ];
     for e in &expected {
-        if lines.next()? != e {
-            return None;
+        if lines.next() != Some(e.as_str()) {
+            return Ok(None);
         }
     }
     let mut points = Vec::with_capacity(grid.len());
     for (i, line) in lines.enumerate() {
-        let v: Vec<f64> = line
+        let row = checked_row(line.as_bytes()).ok_or(Unusable::Altered {
+            line: HEAD_LINES + i + 1,
+        })?;
+        let row = std::str::from_utf8(row).expect("a part of a line");
+        let Ok(v) = row
             .split(',')
             .map(str::parse)
-            .collect::<Result<_, _>>()
-            .ok()?;
+            .collect::<Result<Vec<f64>, _>>()
+        else {
+            return Ok(None);
+        };
         let (f, w) = grid.point(i);
         if v.len() != 4 || v[0] != f || v[1] != w {
-            return None;
+            return Ok(None);
         }
         // A failed run is NaN in both columns, a finished one finite in both: anything else is
         // a damaged file.
         let (speed, power) = (v[2], v[3]);
         if speed.is_nan() != power.is_nan() || speed.is_infinite() || power.is_infinite() {
-            return None;
+            return Ok(None);
         }
         points.push(MapPoint { speed, power });
     }
-    (points.len() == grid.len()).then_some(SpeedMap {
+    Ok((points.len() == grid.len()).then_some(SpeedMap {
         grid: grid.clone(),
         points,
-    })
+    }))
 }
 
-/// The speed map, from the cache or computed in parallel (and then cached).
+/// The map cached at `path`, if it is there and is this key's and grid's; says why a cached
+/// file is not used.
+fn cached_map(path: &Path, key: u64, grid: &Grid) -> Option<SpeedMap> {
+    let text = std::fs::read_to_string(path).ok()?;
+    match read_map(&text, key, grid) {
+        Ok(map) => Some(map),
+        Err(Unusable::Foreign) => {
+            eprintln!(
+                "warning: the cached speed map `{}` does not match or is damaged; computing it again",
+                path.display()
+            );
+            None
+        }
+        Err(Unusable::Altered { line }) => {
+            eprintln!(
+                "warning: the cached speed map `{}`, line {line}, does not match its checksum \
+                 (the file was changed or damaged after it was written); computing the map again",
+                path.display()
+            );
+            None
+        }
+    }
+}
+
+/// The speed map, from the cache or computed in parallel (and then cached). Refused while
+/// another process computes the same map into the same cache.
 fn speed_map(
     args: &ControlArgs,
     base: &Params,
     grid: Grid,
     options: &RunOptions,
-) -> (SpeedMap, MapSource) {
+) -> Result<(SpeedMap, MapSource), Failure> {
     let started = Instant::now();
     let key = SpeedMap::key(base, &grid, options);
-    let file = cache_dir(args).map(|d| d.join(format!("speed-map-{key:016x}.csv")));
-    if let Some(path) = &file {
-        if let Ok(text) = std::fs::read_to_string(path) {
-            match read_map(&text, key, &grid) {
-                Some(map) => {
-                    let source = MapSource {
-                        file: file.clone(),
-                        cached: true,
-                        simulations: 0,
-                        seconds: started.elapsed().as_secs_f64(),
-                    };
-                    return (map, source);
-                }
-                None => eprintln!(
-                    "warning: the cached speed map `{}` does not match or is damaged; computing it again",
-                    path.display()
-                ),
-            }
-        }
+    let mut file = cache_dir(args).map(|d| d.join(format!("speed-map-{key:016x}.csv")));
+    let read = |path: &Path, quiet: bool| {
+        let map = if quiet {
+            let text = std::fs::read_to_string(path).ok()?;
+            read_map(&text, key, &grid).ok()
+        } else {
+            cached_map(path, key, &grid)
+        }?;
+        let source = MapSource {
+            file: Some(path.to_path_buf()),
+            cached: true,
+            simulations: 0,
+            seconds: started.elapsed().as_secs_f64(),
+        };
+        Some((map, source))
+    };
+    // A complete map needs no lock: it is written whole, through a rename.
+    if let Some(found) = file.as_deref().and_then(|p| read(p, true)) {
+        return Ok(found);
     }
+    // Held until the map is cached.
+    let _lock = match file.clone() {
+        Some(path) => match lock_cache(&path)? {
+            Some(lock) => {
+                // Cached by another process since the first look, or there from the start but
+                // not usable: then say why.
+                if let Some(found) = read(&path, false) {
+                    return Ok(found);
+                }
+                Some(lock)
+            }
+            None => {
+                file = None;
+                None
+            }
+        },
+        None => None,
+    };
     let show = std::io::stderr().is_terminal();
     let done = AtomicUsize::new(0);
     let total = grid.len();
@@ -245,7 +323,39 @@ fn speed_map(
             ),
         }
     }
-    (map, source)
+    Ok((map, source))
+}
+
+/// Hold the lock of the cache file `path` (made beside it, with the cache directory): refused
+/// (exit code 2) while another process holds it; `None`, with a warning, where the cache cannot
+/// be used at all (the map is then computed without it).
+fn lock_cache(path: &Path) -> Result<Option<OutputLock>, Failure> {
+    let lock = sibling(path, ".lock");
+    let taken = match path.parent().map(std::fs::create_dir_all).transpose() {
+        Err(e) => Err(LockError::Io(anyhow::Error::new(e).context(format!(
+            "cannot create cache directory `{}`",
+            path.parent().unwrap_or(Path::new(".")).display()
+        )))),
+        Ok(_) => OutputLock::acquire(&lock),
+    };
+    match taken {
+        Ok(lock) => Ok(Some(lock)),
+        Err(LockError::Busy(b)) => Err(Failure::Input(anyhow::anyhow!(
+            "the speed-map cache `{}` is in use by {}, which is computing that map (it holds the \
+             lock `{}`): wait for it to end and run again to read the map from the cache, or \
+             pass another --cache-dir",
+            path.display(),
+            b.holder(),
+            b.lock.display()
+        ))),
+        Err(LockError::Io(e)) => {
+            eprintln!(
+                "warning: speed map not cached: {}",
+                crate::failure::cause_chain(&e)
+            );
+            Ok(None)
+        }
+    }
 }
 
 /// Write through a temporary file and a rename, so that a reader never sees half a map.
@@ -268,7 +378,7 @@ pub fn control(args: ControlArgs) -> Result<(), Failure> {
         ..RunOptions::default()
     };
     check_inputs(&base, &grid, &options, args.target_speed, args.tolerance).map_err(input)?;
-    let (map, source) = speed_map(&args, &base, grid, &options);
+    let (map, source) = speed_map(&args, &base, grid, &options)?;
     let prefer = match args.prefer {
         PreferArg::MinForce => Prefer::MinForce,
         PreferArg::MinPower => Prefer::MinPower,
@@ -424,4 +534,59 @@ fn draw_map(
         marks: &marks,
     };
     crate::output::save_figure(dir, "speed_map", |path| plot.write(path))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 3 x 2 map with a failed run (NaN) and awkward numbers.
+    fn map() -> SpeedMap {
+        let grid = Grid::new((0.0, 300.0, 3), (10.0, 60.0, 2)).unwrap();
+        let points = (0..grid.len())
+            .map(|i| match i {
+                4 => MapPoint {
+                    speed: f64::NAN,
+                    power: f64::NAN,
+                },
+                _ => MapPoint {
+                    speed: (0.1 + 0.2) * i as f64 - 0.25,
+                    power: 1e-300 + i as f64,
+                },
+            })
+            .collect();
+        SpeedMap { grid, points }
+    }
+
+    #[test]
+    fn a_cached_map_reads_back_and_a_changed_row_is_named_by_its_line() {
+        let map = map();
+        let text = map_text(&map, 7);
+        let back = read_map(&text, 7, &map.grid).unwrap();
+        for (a, b) in back.points.iter().zip(&map.points) {
+            assert_eq!(a.speed.to_bits(), b.speed.to_bits());
+            assert_eq!(a.power.to_bits(), b.power.to_bits());
+        }
+        // Another key is another map, not a damaged one.
+        assert_eq!(
+            read_map(&text, 8, &map.grid).unwrap_err(),
+            Unusable::Foreign
+        );
+        // One digit of a speed changed: still a number, but not the row that was written.
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        let line = HEAD_LINES + 3; // the third point's
+        let (row, sum) = lines[line - 1].rsplit_once(',').unwrap();
+        let cells: Vec<&str> = row.split(',').collect();
+        let speed = cells[2].replacen('3', "4", 1);
+        assert_ne!(speed, cells[2]);
+        lines[line - 1] = format!("{},{},{speed},{},{sum}", cells[0], cells[1], cells[3]);
+        let edited = lines.join("\n") + "\n";
+        assert_eq!(
+            read_map(&edited, 7, &map.grid).unwrap_err(),
+            Unusable::Altered { line }
+        );
+        // A map of the earlier format, without checksums, is computed again.
+        let old = text.replace("speed map 2", "speed map 1");
+        assert_eq!(read_map(&old, 7, &map.grid).unwrap_err(), Unusable::Foreign);
+    }
 }

@@ -11,6 +11,7 @@ mod digest;
 mod failure;
 mod frame;
 mod input_file;
+mod lock;
 mod merge_cmd;
 mod models_cmd;
 mod optimize_cmd;

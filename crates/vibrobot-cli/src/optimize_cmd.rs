@@ -1,5 +1,8 @@
 //! `vibrobot optimize`: the parameters, inside a box, that maximise (or minimise) a measurement
 //! under constraints — the core's search with the batches simulated in parallel.
+//!
+//! With `--out DIR`, the search holds the lock `DIR/.vibrobot.lock` while it runs
+//! ([`crate::lock`]): a second command writing into the same folder is refused.
 
 use std::fmt::Write as _;
 use std::io::{IsTerminal, Write as _};
@@ -19,6 +22,7 @@ use vibrobot_core::Params;
 use vibrobot_core::{simulate_with_stats, RunOptions};
 
 use crate::failure::{check_out_dir, input, Failure};
+use crate::lock::{OutputLock, FOLDER_LOCK};
 use crate::output;
 use crate::scenario::{self, ScenarioArgs};
 use crate::signals::watch_signals;
@@ -103,6 +107,11 @@ fn problem(args: &OptimizeArgs) -> Result<(Problem, Settings), Failure> {
 pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
     let (problem, settings) = problem(&args)?;
     check_out_dir(args.out.as_deref(), "the search history and its plot")?;
+    // The folder is this search's alone until it ends (see `crate::lock`).
+    let _lock = match &args.out {
+        Some(dir) => Some(lock_folder(dir)?),
+        None => None,
+    };
     let started = Instant::now();
     let show_progress = std::io::stderr().is_terminal();
     let mut done = 0usize;
@@ -215,6 +224,20 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
         )));
     }
     Ok(())
+}
+
+/// Make the `--out` folder and hold its lock, `DIR/.vibrobot.lock`; refused (exit code 2) while
+/// another command holds it.
+fn lock_folder(dir: &Path) -> Result<OutputLock, Failure> {
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create output directory `{}`", dir.display()))
+        .map_err(Failure::Run)?;
+    OutputLock::acquire_or_refuse(
+        &dir.join(FOLDER_LOCK),
+        &format!("`--out {}`", dir.display()),
+        "another command writing into it",
+        "wait for it to end, or choose another --out",
+    )
 }
 
 /// The points of a function that holds each value until the next point, as a line that steps

@@ -9,6 +9,9 @@
 //! other *measures* of the same runs (steady-state speed, first second) and two other *readings*
 //! of the paper's input data (small damping, stiffness in N/cm) as clearly labelled columns.
 //! They are investigation: the model is never changed or tuned to the paper's numbers.
+//!
+//! The run holds the lock `DIR/.vibrobot.lock` of its `--out DIR` ([`crate::lock`]): a second
+//! command writing into the same folder is refused.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -21,6 +24,7 @@ use vibrobot_core::Params;
 use vibrobot_core::{run as run_one, RunOptions, RunRequest};
 
 use crate::failure::{check_out_dir, Failure};
+use crate::lock::{OutputLock, FOLDER_LOCK};
 use crate::output::write_trajectory_plots;
 use crate::points::evaluate;
 use crate::scenario::ModelArg;
@@ -214,11 +218,20 @@ pub fn reproduce(args: ReproduceArgs) -> Result<(), Failure> {
             paper.robot().name()
         )));
     }
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("cannot create `{}`", args.out.display()))
+        .map_err(Failure::Run)?;
+    // The folder is this run's alone until it ends (see `crate::lock`).
+    let _lock = OutputLock::acquire_or_refuse(
+        &args.out.join(FOLDER_LOCK),
+        &format!("`--out {}`", args.out.display()),
+        "another command writing into it",
+        "wait for it to end, or choose another --out",
+    )?;
     run(&args.out, paper).map_err(Failure::Run)
 }
 
 fn run(dir: &Path, paper: Params) -> Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("cannot create `{}`", dir.display()))?;
     let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let at_f100 = paper.with_values(&[("F", 100.0)]).unwrap();
     let at_w50 = paper.with_values(&[("omega", 50.0)]).unwrap();

@@ -4,6 +4,9 @@
 //! Results never depend on the order of evaluation: every row is computed from its point
 //! index alone and the result file is written in index order at the end, from the journal's
 //! rows. That is what makes `--threads`, `--resume` and `--shard` + `merge` give the same bytes.
+//!
+//! A sweep holds the lock `FILE.lock` of its `--out FILE` while it runs ([`crate::lock`]): a
+//! second sweep on the same output is refused, naming the process that holds it.
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
@@ -20,6 +23,7 @@ use vibrobot_core::study::{check_threads, MAX_THREADS};
 use vibrobot_core::RunOptions;
 
 use crate::failure::{input, run_err, Failure};
+use crate::lock::OutputLock;
 use crate::points::{evaluate, progress};
 use crate::scenario::{self, ScenarioArgs};
 use crate::signals::watch_signals;
@@ -117,6 +121,14 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
             .map_err(run_err)?;
     }
 
+    // Held until the sweep ends: the journal, the temporary file and the result are this
+    // sweep's alone (see `crate::lock`).
+    let _lock = OutputLock::acquire_or_refuse(
+        &sibling(&args.out, ".lock"),
+        &format!("`{}`", args.out.display()),
+        "another sweep writing it",
+        "wait for it to end, or write to another --out",
+    )?;
     let journal_path = sibling(&args.out, ".journal");
     let (mut journal, done) = if journal_path.exists() {
         if !args.resume {

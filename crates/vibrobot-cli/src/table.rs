@@ -11,8 +11,14 @@
 //!   key-value metadata `vibrobot-sweep` describes the run;
 //! * a **part** (`--shard I/N`): the same, but a CSV part starts with one line
 //!   `# vibrobot-sweep {JSON}` so that `merge` knows the grid and which shard it holds;
-//! * the **journal** (`FILE.journal`, while a sweep runs): that line, then `index,` and the
-//!   columns, then rows appended as points finish, in completion order.
+//! * the **journal** (`FILE.journal`, while a sweep runs): that line, then `index,`, the
+//!   columns and `,crc32`, then rows appended as points finish, in completion order, each
+//!   ending in its checksum: a comma and the CRC-32 (IEEE) of the row's bytes before that
+//!   comma, as 8 lowercase hexadecimal digits ([`push_checked_line`]). `--resume` refuses a
+//!   row that fails its checksum (it was changed after it was written), naming its line; a
+//!   last row without its newline is one cut short by a kill, and is dropped.
+//!
+//! Only the journal carries checksums: results and parts are as they were.
 
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read, Seek, SeekFrom, Write};
@@ -563,11 +569,119 @@ pub fn sibling(path: &Path, suffix: &str) -> PathBuf {
 fn read_meta_line<R: BufRead>(reader: &mut R) -> Result<RunInfo> {
     let mut first = String::new();
     reader.read_line(&mut first)?;
+    meta_of_line(&first)
+}
+
+fn meta_of_line(first: &str) -> Result<RunInfo> {
     let json = first
         .strip_prefix("# ")
         .and_then(|s| s.strip_prefix(META_KEY))
         .ok_or_else(|| anyhow!("no `# {META_KEY}` line"))?;
     RunInfo::from_json(json.trim())
+}
+
+/// The last column of a journal: each row's checksum.
+const CHECKSUM_COLUMN: &str = "crc32";
+
+/// The CRC-32 of `bytes`: the IEEE polynomial, reflected, as zlib, PNG and `cksum -a crc32b`
+/// compute it.
+pub fn crc32(bytes: &[u8]) -> u32 {
+    const TABLE: [u32; 256] = {
+        let mut table = [0u32; 256];
+        let mut i = 0;
+        while i < 256 {
+            let mut c = i as u32;
+            let mut bit = 0;
+            while bit < 8 {
+                c = if c & 1 == 1 {
+                    0xEDB8_8320 ^ (c >> 1)
+                } else {
+                    c >> 1
+                };
+                bit += 1;
+            }
+            table[i] = c;
+            i += 1;
+        }
+        table
+    };
+    !bytes.iter().fold(!0u32, |c, &b| {
+        TABLE[((c ^ u32::from(b)) & 0xff) as usize] ^ (c >> 8)
+    })
+}
+
+/// Append to `out` the line `row` (without a newline) followed by its checksum: a comma, the
+/// [`crc32`] of `row` as 8 lowercase hexadecimal digits, and the newline.
+pub fn push_checked_line(out: &mut Vec<u8>, row: &[u8]) {
+    out.extend_from_slice(row);
+    out.extend_from_slice(format!(",{:08x}\n", crc32(row)).as_bytes());
+}
+
+/// The row of a line written by [`push_checked_line`] (given without its newline), or `None`
+/// if the line does not end in the checksum of the rest.
+pub fn checked_row(line: &[u8]) -> Option<&[u8]> {
+    let comma = line.iter().rposition(|&b| b == b',')?;
+    let (row, sum) = (&line[..comma], &line[comma + 1..]);
+    if sum.len() != 8 || !sum.iter().all(|b| matches!(b, b'0'..=b'9' | b'a'..=b'f')) {
+        return None;
+    }
+    let sum = u32::from_str_radix(std::str::from_utf8(sum).ok()?, 16).ok()?;
+    (sum == crc32(row)).then_some(row)
+}
+
+/// What [`read_record`] found.
+enum Record {
+    /// The end of the file.
+    End,
+    /// A record of `lines` lines, `len` bytes with its newline.
+    Complete { lines: usize, len: u64 },
+    /// The file ends inside a quoted cell: a record cut short.
+    CutShort,
+}
+
+/// Read the next CSV record into `buf`, without its final newline: lines up to one that ends
+/// outside quotes (a quoted cell may hold a line break; a complete record has an even number of
+/// `"`, its doubled inner quotes included).
+fn read_record<R: BufRead>(reader: &mut R, buf: &mut Vec<u8>) -> std::io::Result<Record> {
+    buf.clear();
+    let mut lines = 0;
+    let mut quotes = 0usize;
+    loop {
+        let from = buf.len();
+        if reader.read_until(b'\n', buf)? == 0 {
+            return Ok(if lines == 0 {
+                Record::End
+            } else {
+                Record::CutShort
+            });
+        }
+        lines += 1;
+        quotes += buf[from..].iter().filter(|&&b| b == b'"').count();
+        if buf.last() != Some(&b'\n') {
+            return Ok(Record::CutShort);
+        }
+        if quotes.is_multiple_of(2) {
+            let len = buf.len() as u64;
+            buf.pop();
+            return Ok(Record::Complete { lines, len });
+        }
+    }
+}
+
+/// The cells of one CSV record.
+fn csv_record(bytes: &[u8]) -> Result<csv::StringRecord> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .buffer_capacity(bytes.len() + 1)
+        .from_reader(bytes);
+    let mut record = csv::StringRecord::new();
+    if !reader.read_record(&mut record)? {
+        bail!("an empty line");
+    }
+    if reader.read_record(&mut csv::StringRecord::new())? {
+        bail!("more than one row on a line");
+    }
+    Ok(record)
 }
 
 /// The journal of a running sweep: rows appended as points finish, flushed at once, so that an
@@ -591,7 +705,7 @@ impl Journal {
             header.push(',');
             header.push_str(&csv_cell(&c));
         }
-        header.push('\n');
+        header.push_str(&format!(",{CHECKSUM_COLUMN}\n"));
         file.write_all(header.as_bytes())?;
         file.flush()?;
         Ok(Journal {
@@ -601,10 +715,14 @@ impl Journal {
     }
 
     /// Open an existing journal to continue it: its metadata must describe `info`. Returns the
-    /// journal and the rows it holds (a row cut short by a kill is dropped).
+    /// journal and the rows it holds (a row cut short by a kill is dropped, and cut off the
+    /// file). A row that fails its checksum, or does not read back, is refused with its line.
     pub fn resume(path: &Path, info: &RunInfo) -> Result<(Journal, Vec<Row>), JournalError> {
         let damaged = |e: anyhow::Error| {
             JournalError::Damaged(e.context(format!("journal `{}`", path.display())))
+        };
+        let at_line = |line: usize, e: anyhow::Error| {
+            JournalError::Damaged(e.context(format!("journal `{}`, line {line}", path.display())))
         };
         let mut file = std::fs::OpenOptions::new()
             .read(true)
@@ -616,34 +734,85 @@ impl Journal {
         file.seek(SeekFrom::Start(0))
             .map_err(|e| damaged(e.into()))?;
         let mut reader = BufReader::new(&mut file);
-        let found = read_meta_line(&mut reader).map_err(damaged)?;
+        let mut first = Vec::new();
+        reader
+            .read_until(b'\n', &mut first)
+            .map_err(|e| damaged(e.into()))?;
+        let found = std::str::from_utf8(&first)
+            .map_err(anyhow::Error::from)
+            .and_then(meta_of_line)
+            .map_err(damaged)?;
         if found != *info {
             return Err(JournalError::Mismatch {
                 path: path.to_path_buf(),
                 found: Box::new(found),
             });
         }
-        let mut csv = csv::Reader::from_reader(reader);
-        let header = csv.headers().map_err(|e| damaged(e.into()))?;
-        if header
-            .iter()
-            .skip(1)
-            .ne(info.columns().iter().map(String::as_str))
-        {
-            return Err(damaged(anyhow!("the header does not match its metadata")));
+        let mut end = first.len() as u64;
+        let mut line = 2;
+        let mut buf = Vec::new();
+        let header = match read_record(&mut reader, &mut buf).map_err(|e| damaged(e.into()))? {
+            Record::Complete { lines, len } => {
+                end += len;
+                line += lines;
+                csv_record(&buf).map_err(|e| at_line(2, e))?
+            }
+            Record::End | Record::CutShort => return Err(damaged(anyhow!("no header"))),
+        };
+        let columns = info.columns();
+        let expected = std::iter::once("index")
+            .chain(columns.iter().map(String::as_str))
+            .chain([CHECKSUM_COLUMN]);
+        if header.iter().ne(expected) {
+            let unchecked = std::iter::once("index").chain(columns.iter().map(String::as_str));
+            return Err(at_line(
+                2,
+                if header.iter().eq(unchecked) {
+                    anyhow!(
+                        "its rows have no checksums (it was written by an earlier vibrobot): \
+                         delete it to compute every point again"
+                    )
+                } else {
+                    anyhow!("the header does not match its metadata")
+                },
+            ));
         }
         let mut rows = Vec::new();
-        for record in csv.records() {
-            let record = record.map_err(|e| damaged(e.into()))?;
+        loop {
+            let start = line;
+            match read_record(&mut reader, &mut buf).map_err(|e| damaged(e.into()))? {
+                Record::End => break,
+                Record::CutShort => {
+                    // A kill in the middle of a row with a line break in a quoted cell: the
+                    // rest of the file is that row's beginning.
+                    drop(reader);
+                    file.set_len(end).map_err(|e| damaged(e.into()))?;
+                    break;
+                }
+                Record::Complete { lines, len } => {
+                    end += len;
+                    line += lines;
+                }
+            }
+            let row = checked_row(&buf).ok_or_else(|| {
+                at_line(
+                    start,
+                    anyhow!(
+                        "the row does not match its checksum, so it was changed after the \
+                         sweep wrote it; delete that line to compute its point again (or the \
+                         journal, to start over)"
+                    ),
+                )
+            })?;
+            let record = csv_record(row).map_err(|e| at_line(start, e))?;
             let cells: Vec<&str> = record.iter().collect();
             let index = cells
                 .first()
                 .and_then(|s| s.parse::<u64>().ok())
                 .filter(|&i| index_valid(info, i))
-                .ok_or_else(|| damaged(anyhow!("a row without a valid point index")))?;
-            rows.push(Row::parse(info, index, &cells[1..]).map_err(damaged)?);
+                .ok_or_else(|| at_line(start, anyhow!("a row without a valid point index")))?;
+            rows.push(Row::parse(info, index, &cells[1..]).map_err(|e| at_line(start, e))?);
         }
-        drop(csv);
         file.seek(SeekFrom::End(0)).map_err(|e| damaged(e.into()))?;
         Ok((
             Journal {
@@ -654,18 +823,22 @@ impl Journal {
         ))
     }
 
-    /// Append rows and hand them to the operating system at once (a killed process keeps
-    /// them).
+    /// Append rows, each with its checksum, and hand them to the operating system at once (a
+    /// killed process keeps them).
     pub fn append(&mut self, rows: &[Row]) -> Result<()> {
-        let mut w = csv::WriterBuilder::new()
-            .has_headers(false)
-            .from_writer(Vec::new());
+        let mut bytes = Vec::new();
         for r in rows {
             let mut cells = r.cells();
             cells.insert(0, r.index.to_string());
+            let mut w = csv::WriterBuilder::new()
+                .has_headers(false)
+                .terminator(csv::Terminator::Any(b'\n'))
+                .from_writer(Vec::new());
             w.write_record(&cells)?;
+            let mut record = w.into_inner().map_err(|e| anyhow!("{e}"))?;
+            record.pop(); // its newline
+            push_checked_line(&mut bytes, &record);
         }
-        let bytes = w.into_inner().map_err(|e| anyhow!("{e}"))?;
         self.file
             .write_all(&bytes)
             .and_then(|()| self.file.flush())
@@ -912,6 +1085,199 @@ mod tests {
         let e = Journal::resume(&path, &other).unwrap_err().to_string();
         assert!(
             e.contains("different sweep") && e.contains("--grid omega=10:60:3"),
+            "{e}"
+        );
+    }
+}
+
+#[cfg(test)]
+mod checksum_tests {
+    use super::*;
+    use vibrobot_core::study::sweep::MAX_POINTS;
+
+    #[test]
+    fn crc32_is_the_ieee_checksum() {
+        // The check value of the CRC-32 of zlib, PNG and Ethernet.
+        assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
+        assert_eq!(crc32(b""), 0);
+        assert_eq!(
+            crc32(b"The quick brown fox jumps over the lazy dog"),
+            0x414F_A339
+        );
+        let mut line = Vec::new();
+        push_checked_line(&mut line, b"123456789");
+        assert_eq!(line, b"123456789,cbf43926\n");
+        assert_eq!(
+            checked_row(&line[..line.len() - 1]),
+            Some(&b"123456789"[..])
+        );
+        for bad in [
+            &b"123456780,cbf43926"[..],
+            b"123456789,cbf43927",
+            b"123456789,CBF43926",
+            b"123456789,cbf4392",
+            b"123456789",
+        ] {
+            assert_eq!(checked_row(bad), None, "{}", String::from_utf8_lossy(bad));
+        }
+    }
+
+    fn info() -> RunInfo {
+        RunInfo {
+            grid: Grid::new(
+                vec![Axis::parse(&Params::default(), "F=50:300:6").unwrap()],
+                MAX_POINTS,
+            )
+            .unwrap(),
+            base: Params::default(),
+            steady_periods: None,
+            shard: None,
+        }
+    }
+
+    /// Rows of `info()`: point 1 failed with a message across two lines, in quotes.
+    fn rows(info: &RunInfo) -> Vec<Row> {
+        info.indices()
+            .map(|i| {
+                let fields = (i != 1).then(|| {
+                    measurement_fields()
+                        .iter()
+                        .enumerate()
+                        .map(|(k, (_, kind))| match kind {
+                            Value::Real(_) => Value::Real(0.123456789 * (k + 1) as f64 + i as f64),
+                            Value::Count(_) => Value::Count(31 * k as u64 + i),
+                        })
+                        .collect()
+                });
+                Row {
+                    index: i,
+                    grid: info.grid.values(i),
+                    status: if fields.is_some() {
+                        "ok".into()
+                    } else {
+                        "stuck, \"Zeno\"\nat t = 1".into()
+                    },
+                    fields,
+                }
+            })
+            .collect()
+    }
+
+    /// The journal's text after `rows` were appended.
+    fn journal(path: &Path, info: &RunInfo, rows: &[Row]) -> String {
+        let mut j = Journal::create(path, info).unwrap();
+        j.append(rows).unwrap();
+        drop(j);
+        std::fs::read_to_string(path).unwrap()
+    }
+
+    #[test]
+    fn journal_rows_carry_their_checksum_and_read_back() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("j.journal");
+        let info = info();
+        let all = rows(&info);
+        let text = journal(&path, &info, &all);
+        let header = text.lines().nth(1).unwrap();
+        assert!(
+            header.starts_with("index,F,") && header.ends_with(",status,crc32"),
+            "{header}"
+        );
+        // Every row (the failed one spans two lines) ends in the CRC-32 of the rest.
+        let row = text.lines().nth(2).unwrap();
+        let (rest, sum) = row.rsplit_once(',').unwrap();
+        assert_eq!(sum, format!("{:08x}", crc32(rest.as_bytes())));
+        let (_, back) = Journal::resume(&path, &info).unwrap();
+        assert_eq!(back, all);
+    }
+
+    #[test]
+    fn an_edited_journal_row_is_refused_with_its_line() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("j.journal");
+        let info = info();
+        let all = rows(&info);
+        let text = journal(&path, &info, &all);
+        // Line 1 the metadata, 2 the header, 3 point 0, 4-5 point 1 (two lines), 6 point 2.
+        let mut lines: Vec<String> = text.lines().map(str::to_string).collect();
+        assert!(lines[5].starts_with("2,"), "{}", lines[5]);
+        let cells: Vec<&str> = lines[5].split(',').collect();
+        let n_grid = info.grid.axes().len();
+        let measured = cells[1 + n_grid];
+        let digit = measured.find(|c: char| c.is_ascii_digit()).unwrap();
+        let mut changed = measured.to_string();
+        let d = changed.as_bytes()[digit];
+        let other = if d == b'9' { "8" } else { "9" };
+        changed.replace_range(digit..=digit, other);
+        let mut edited = cells.clone();
+        edited[1 + n_grid] = &changed;
+        lines[5] = edited.join(",");
+        std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+        let e = Journal::resume(&path, &info).unwrap_err();
+        assert!(matches!(e, JournalError::Damaged(_)));
+        let e = crate::failure::cause_chain(&anyhow::Error::new(e));
+        assert!(
+            e.contains(&format!("journal `{}`, line 6", path.display()))
+                && e.contains("checksum")
+                && e.contains("delete that line"),
+            "{e}"
+        );
+        // As the message says, without that line the journal resumes, that point to compute.
+        let mut without = lines.clone();
+        without.remove(5);
+        std::fs::write(&path, without.join("\n") + "\n").unwrap();
+        let (_, back) = Journal::resume(&path, &info).unwrap();
+        assert_eq!(back[..2], all[..2]);
+        assert_eq!(back[2..], all[3..]);
+        // Its checksum recomputed, the row reads back (with the edited value): the check is
+        // the checksum, nothing else.
+        let (rest, _) = lines[5].rsplit_once(',').unwrap();
+        let mut fixed = Vec::new();
+        push_checked_line(&mut fixed, rest.as_bytes());
+        lines[5] = String::from_utf8(fixed).unwrap().trim_end().to_string();
+        std::fs::write(&path, lines.join("\n") + "\n").unwrap();
+        let (_, back) = Journal::resume(&path, &info).unwrap();
+        assert_ne!(back[2], all[2]);
+        assert_eq!(back[3..], all[3..]);
+    }
+
+    #[test]
+    fn a_row_cut_short_inside_a_quoted_line_break_is_dropped() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("j.journal");
+        let info = info();
+        let all = rows(&info);
+        let text = journal(&path, &info, &all[..1]);
+        // A kill after the first line of point 1's row: the file ends with a newline, inside
+        // the quoted status.
+        let mut row = Vec::new();
+        Journal::create(&dir.path().join("k.journal"), &info)
+            .unwrap()
+            .append(&all[1..2])
+            .unwrap();
+        let k = std::fs::read_to_string(dir.path().join("k.journal")).unwrap();
+        row.extend_from_slice(k.lines().nth(2).unwrap().as_bytes());
+        row.push(b'\n');
+        std::fs::write(&path, [text.as_bytes(), &row].concat()).unwrap();
+        let (mut j, back) = Journal::resume(&path, &info).unwrap();
+        assert_eq!(back, all[..1]);
+        // The partial row is cut off: the journal continues cleanly.
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
+        j.append(&all[1..]).unwrap();
+        let (_, back) = Journal::resume(&path, &info).unwrap();
+        assert_eq!(back, all);
+    }
+
+    #[test]
+    fn a_journal_without_checksums_is_refused_with_what_to_do() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("j.journal");
+        let info = info();
+        let text = journal(&path, &info, &rows(&info)[..2]);
+        std::fs::write(&path, text.replacen(",crc32\n", "\n", 1)).unwrap();
+        let e = Journal::resume(&path, &info).unwrap_err().to_string();
+        assert!(
+            e.contains("line 2") && e.contains("no checksums") && e.contains("delete it"),
             "{e}"
         );
     }
