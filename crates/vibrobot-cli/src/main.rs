@@ -19,6 +19,7 @@ mod output;
 mod params_cmd;
 mod points;
 mod reproduce;
+mod rigid_cmd;
 mod scenario;
 mod schedule;
 mod signals;
@@ -72,6 +73,10 @@ enum Command {
     Continue(steady_cmd::follow::ContinueArgs),
     /// Map which attractor each start of a grid over two keys settles on.
     Basins(steady_cmd::basins::BasinsArgs),
+    /// Simulate the robot as 3-D rigid bodies in a physics engine (the virtual experiment).
+    Rigid(rigid_cmd::RigidArgs),
+    /// Run the equations and the rigid bodies on one scenario and report them side by side.
+    Compare(rigid_cmd::RigidArgs),
 }
 
 fn main() -> ExitCode {
@@ -90,6 +95,8 @@ fn main() -> ExitCode {
         Command::Bifurcate(args) => steady_cmd::bifurcate::bifurcate(args),
         Command::Continue(args) => steady_cmd::follow::continue_orbit(args),
         Command::Basins(args) => steady_cmd::basins::basins(args),
+        Command::Rigid(args) => rigid_cmd::rigid(args),
+        Command::Compare(args) => rigid_cmd::compare(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
