@@ -276,6 +276,21 @@ fn run(dir: &Path, paper: Params) -> Result<()> {
     )?;
     let base = &table1.points[2];
     debug_assert_eq!((base.omega, base.force), (30.0, 100.0));
+    // The paper's own check, the SolidWorks Motion model, has an open counterpart: the same
+    // case as rigid bodies in a physics engine, its platform sized for the equations' stroke.
+    let sw_literal = &solidworks.points[0].literal;
+    let stroke = [
+        field(sw_literal, "min_rel_disp"),
+        field(sw_literal, "max_rel_disp"),
+    ];
+    let spacing = RunRequest::new(solidworks_params, RunOptions::default()).default_spacing();
+    let rigid = vibrobot_rigid::simulate(
+        &solidworks_params,
+        &vibrobot_rigid::Settings::default(),
+        stroke,
+        spacing,
+    )
+    .context("the rigid-body run of the SolidWorks case")?;
 
     let mut written = Vec::new();
     for (name, s) in [
@@ -304,11 +319,19 @@ fn run(dir: &Path, paper: Params) -> Result<()> {
             "SolidWorks case, F = 300 N, ω = 50 rad/s, f2 = 0",
             ("10", "10"),
         )?,
+        rigid_plots(dir, &rigid)?,
     ]
     .concat();
     written.extend(plots);
 
-    let report = report(&table1, &table2, &fig8a, &fig8b, &solidworks, &paper)?;
+    let report = report(
+        &table1,
+        &table2,
+        &fig8a,
+        &fig8b,
+        (&solidworks, &rigid.measured),
+        &paper,
+    )?;
     let path = dir.join("REPORT.md");
     std::fs::write(&path, report).with_context(|| format!("cannot write `{}`", path.display()))?;
     written.push("REPORT.md".into());
@@ -457,6 +480,34 @@ fn trajectory_plots(
     )
 }
 
+/// The SolidWorks case's figures from its rigid-body run, beside the equations'.
+fn rigid_plots(dir: &Path, rigid: &vibrobot_rigid::Run) -> Result<Vec<String>> {
+    let column = |f: fn(&vibrobot_rigid::Sample) -> f64| -> Vec<f64> {
+        rigid.samples.iter().map(f).collect()
+    };
+    let (t, x1, x2, v2) = (
+        column(|s| s.t),
+        column(|s| s.x1),
+        column(|s| s.x2),
+        column(|s| s.v2),
+    );
+    let what = "SolidWorks case as rigid bodies (Rapier)";
+    let titles = [
+        format!("Displacements, {what} (paper's Fig. 10)"),
+        format!("Platform displacement, {what}"),
+        format!("Platform speed, {what} (paper's Fig. 10)"),
+    ];
+    let names = ["body x1".to_string(), "platform x2".to_string()];
+    write_trajectory_plots(
+        dir,
+        "solidworks_rigid_",
+        [&titles[0], &titles[1], &titles[2]],
+        &names,
+        [&t, &x1, &x2, &v2],
+        &["png"],
+    )
+}
+
 /// `+0.0467`, or `failed`.
 fn speed(v: f64) -> String {
     if v.is_finite() {
@@ -543,7 +594,7 @@ fn report(
     table2: &Study,
     fig8a: &Study,
     fig8b: &Study,
-    solidworks: &Study,
+    (solidworks, rigid): (&Study, &vibrobot_rigid::Measured),
     paper: &Params,
 ) -> Result<String> {
     let paper = &Mechanics::from_params(paper);
@@ -639,6 +690,12 @@ fn report(
         ),
         ("sw_period", format!("{period:.4}")),
         ("sw_step", format!("{:+.4}", sw.steady() * period)),
+        ("rw_mean_5s", speed(rigid.mean_speed)),
+        ("rw_steady", speed(rigid.steady_speed)),
+        ("rw_rel_min", format!("{:.3}", rigid.min_rel_disp)),
+        ("rw_rel_max", format!("{:+.3}", rigid.max_rel_disp)),
+        ("rw_step", format!("{:+.4}", rigid.steady_speed * period)),
+        ("rw_dt", format!("{:e}", vibrobot_rigid::DEFAULT_DT)),
         // Fig. 8.
         ("fine", FINE.to_string()),
         // Where ours and the paper's differ.
@@ -837,7 +894,20 @@ mod tests {
             points: vec![failed_point(50.0, 300.0, Some(0.18))],
         };
         let params = Params::default();
-        let text = report(&table1, &table2, &table1, &table2, &solidworks, &params).unwrap();
+        let rigid = vibrobot_rigid::Measured {
+            mean_speed: f64::NAN,
+            steady_speed: f64::NAN,
+            ..Default::default()
+        };
+        let text = report(
+            &table1,
+            &table2,
+            &table1,
+            &table2,
+            (&solidworks, &rigid),
+            &params,
+        )
+        .unwrap();
         assert!(text.starts_with("# The paper's cases, reproduced side by side\n"));
         assert!(!text.contains("{{") && !text.contains("}}"));
         assert!(text.contains("| 30 | 0.05 | failed | failed | failed | failed | failed |"));

@@ -812,8 +812,9 @@ fn reproduce_writes_every_table_and_plot_from_the_simulator() {
         .filter_map(|s| s.split(')').next())
         .filter(|s| s.ends_with(".png"))
         .collect();
-    // Figs. 4–5 and 10 (three each), Fig. 8a and 8b (two each).
-    assert_eq!(images.len(), 10, "{images:?}");
+    // Figs. 4–5 and 10 (three each), Fig. 10 of the rigid bodies (two), Fig. 8a and 8b (two
+    // each).
+    assert_eq!(images.len(), 12, "{images:?}");
     for img in images {
         assert!(
             std::fs::metadata(rep.join(img)).unwrap().len() > 10_000,
