@@ -24,6 +24,18 @@ pub fn count<T: Count>(text: &str) -> Result<T, String> {
     T::try_from(value).map_err(|_| too_large())
 }
 
+/// `text` as a worker count (`--threads`): a whole number from 1 to
+/// [`vibrobot_core::study::MAX_THREADS`]; the error says so whatever was wrong (a negative
+/// number used to be told "a whole number >= 0", and then 0 was refused).
+pub fn threads(text: &str) -> Result<usize, String> {
+    let max = vibrobot_core::study::MAX_THREADS;
+    let expected = || format!("expected 1 to {max} worker threads");
+    match count::<usize>(text) {
+        Ok(n) if (1..=max).contains(&n) => Ok(n),
+        _ => Err(expected()),
+    }
+}
+
 /// A type of count: its largest value as a `u64`.
 pub trait Count: TryFrom<u64> {
     /// `Self::MAX`.
@@ -68,6 +80,16 @@ mod tests {
             );
         }
         assert!(count::<u64>("1e20").is_err());
+        // A worker count: 1 to 1024, and one message for every other text.
+        assert_eq!(threads("2"), Ok(2));
+        assert_eq!(threads("1024"), Ok(1024));
+        for bad in ["-1", "0", "1025", "1e20", "two", "1.5"] {
+            assert_eq!(
+                threads(bad),
+                Err("expected 1 to 1024 worker threads".to_string()),
+                "{bad}"
+            );
+        }
         assert_eq!(count::<u64>("18446744073709551615"), Ok(u64::MAX));
     }
 }

@@ -49,8 +49,8 @@ pub struct SweepArgs {
     /// axes make a full factorial, the first varying slowest).
     #[arg(long = "grid", value_name = "KEY=START:STOP:COUNT", required = true)]
     grid: Vec<String>,
-    /// Worker threads [default: one per core].
-    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = crate::count::count::<usize>)]
+    /// Worker threads, 1 to 1024 [default: one per core].
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = crate::count::threads)]
     threads: Option<usize>,
     /// Compute only the I-th of N slices of the grid (0 <= I < N), for `merge` to join.
     #[arg(long, value_name = "I/N")]
@@ -106,6 +106,7 @@ pub fn sweep(args: SweepArgs) -> Result<(), Failure> {
         steady_periods: args.scenario.steady_periods,
         shard,
     };
+    check_memory(info.len(), args.shard.is_some()).map_err(input)?;
     if let Some(p) = &args.plot.plot {
         if shard.is_some() {
             return Err(input(anyhow!(
@@ -253,6 +254,42 @@ fn already_complete(out: &Path, info: &RunInfo) -> bool {
     readable
         && out.exists()
         && Table::read(out).is_ok_and(|t| t.info == *info && t.rows.len() as u64 == info.len())
+}
+
+/// Memory a sweep holds per point until it writes its result in index order: the row
+/// (measured: 580 MB resident for 10⁶ points) and its index in the list of points to do.
+const BYTES_PER_POINT: u64 = 600;
+
+/// The memory this system has available, bytes (`MemAvailable` of `/proc/meminfo`; `None`
+/// where that cannot be read).
+fn available_memory() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// Refuse, before anything is computed, a sweep of `points` whose rows would not fit in the
+/// memory available (`--force` lifts the limit on the count, not this one): a grid of 10¹¹
+/// points with `--force` used to abort allocating its list of points, a 1.8e19-point one to be
+/// killed by the system.
+fn check_memory(points: u64, sharded: bool) -> anyhow::Result<()> {
+    let Some(available) = available_memory() else {
+        return Ok(());
+    };
+    let needed = points.saturating_mul(BYTES_PER_POINT);
+    if needed <= available {
+        return Ok(());
+    }
+    let gb = |b: u64| b as f64 / 1e9;
+    let shards = needed.div_ceil(available / 2).max(2);
+    Err(anyhow!(
+        "{} points{} would hold about {:.3e} GB of rows in memory ({BYTES_PER_POINT} bytes a point until the result is written), and {:.1} GB is available: cut the grid into shards with --shard I/N (N = {shards} or more) and join them with `vibrobot merge`",
+        points,
+        if sharded { " in this shard" } else { "" },
+        gb(needed),
+        gb(available)
+    ))
 }
 
 fn layout(l: LayoutArg) -> Layout {

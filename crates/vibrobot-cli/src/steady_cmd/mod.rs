@@ -101,8 +101,8 @@ impl Search {
 /// Worker threads.
 #[derive(clap::Args)]
 pub struct Threads {
-    /// Worker threads [default: one per core].
-    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = crate::count::count::<usize>)]
+    /// Worker threads, 1 to 1024 [default: one per core].
+    #[arg(long, value_name = "N", allow_hyphen_values = true, value_parser = crate::count::threads)]
     threads: Option<usize>,
 }
 
