@@ -286,7 +286,7 @@ fn run(dir: &Path, paper: Params) -> Result<()> {
     let spacing = RunRequest::new(solidworks_params, RunOptions::default()).default_spacing();
     let rigid = vibrobot_rigid::simulate(
         &solidworks_params,
-        &vibrobot_rigid::Settings::default(),
+        &vibrobot_rigid::Settings::for_params(&solidworks_params),
         stroke,
         spacing,
     )

@@ -9,7 +9,7 @@ use anyhow::{Context, Result};
 use vibrobot_core::run::record::default_spacing;
 use vibrobot_core::{run, Params, RunOptions, RunRequest, Summary, Value};
 use vibrobot_plot::{LinePlot, Series, Style};
-use vibrobot_rigid::{Measured, RigidError, Run, Settings, DEFAULT_DT, MODELS};
+use vibrobot_rigid::{Measured, RigidError, Run, Settings, MODELS};
 
 use crate::failure::{bad_option, check_out_dir, Failure};
 use crate::output::{figure_files, write_trajectory_plots};
@@ -29,7 +29,9 @@ pub struct RigidArgs {
     /// Simulated time, s (same as --set t_end=S).
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     t_end: Option<f64>,
-    /// The engine's time step, s [default: 1e-4, the recommended step].
+    /// The engine's time step, s [default: 1e-4, or a 200th of the robot's fastest period
+    /// (the drive's, or the springs' with every stop engaged) where that is shorter]; a step
+    /// longer than a 40th of that period is refused.
     #[arg(long, value_name = "S", allow_hyphen_values = true)]
     dt: Option<f64>,
     /// Print one JSON object instead of the human summary.
@@ -50,6 +52,10 @@ struct Prepared {
     equations: vibrobot_core::RunOutput,
 }
 
+/// The step factors of `compare`'s convergence table: four times, twice, once and half the
+/// step asked for (the report's is the third).
+const FACTORS: [f64; 4] = [4.0, 2.0, 1.0, 0.5];
+
 fn prepare(args: &RigidArgs, record: bool) -> Result<Prepared, Failure> {
     let sets = scenario::overrides(&args.set, args.t_end);
     let params = scenario::assemble(args.scenario.as_deref(), &sets, args.model.name())
@@ -59,17 +65,32 @@ fn prepare(args: &RigidArgs, record: bool) -> Result<Prepared, Failure> {
         return Err(Failure::Input(RigidError::Model(name.to_string()).into()));
     }
     let settings = Settings {
-        dt: args.dt.unwrap_or(DEFAULT_DT),
+        dt: args.dt.unwrap_or(Settings::for_params(&params).dt),
         ..Settings::default()
     };
-    settings.check(params.t_end()).map_err(|e| match e {
-        RigidError::Setting {
-            name,
-            value,
-            expected,
-        } => bad_option(name, value, expected),
-        other => Failure::Input(other.into()),
-    })?;
+    // `compare` runs every step of its table: each is checked before the first run.
+    let factors: &[f64] = if record { &FACTORS } else { &[1.0] };
+    for factor in factors {
+        let run = Settings {
+            dt: settings.dt * factor,
+            ..settings
+        };
+        run.check(&params).map_err(|e| match e {
+            RigidError::Setting { expected, .. } if *factor != 1.0 => bad_option(
+                "dt",
+                settings.dt,
+                &format!(
+                    "a step whose convergence table (4·dt, 2·dt, dt, dt/2) `compare` can run: at {factor}·dt the step must be {expected}"
+                ),
+            ),
+            RigidError::Setting {
+                name,
+                value,
+                expected,
+            } => bad_option(name, value, &expected),
+            other => Failure::Input(other.into()),
+        })?;
+    }
     check_out_dir(args.out.as_deref(), "the files")?;
     let spacing = default_spacing(params.period(), params.t_end());
     let request = RunRequest {
@@ -160,7 +181,7 @@ fn human(run: &Run, model: &str, wall: f64) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "rigid bodies of `{model}`: steel cube {:.4} m, platform {:.4} x {:.5} x {:.4} m",
+        "rigid bodies of `{model}`: steel cube {:.6} m, platform {:.6} x {:.6e} x {:.6} m",
         g.body[0], g.platform[0], g.platform[1], g.platform[2]
     );
     let _ = writeln!(
@@ -265,9 +286,8 @@ fn write_rigid(dir: &Path, p: &Params, run: &Run) -> Result<Vec<String>> {
 pub fn compare(args: RigidArgs) -> Result<(), Failure> {
     let prepared = prepare(&args, true)?;
     let dt = prepared.settings.dt;
-    // The convergence: twice, once and half the step (the step asked for is the report's).
     let mut rows = Vec::new();
-    for factor in [4.0, 2.0, 1.0, 0.5] {
+    for factor in FACTORS {
         let settings = Settings {
             dt: dt * factor,
             ..prepared.settings
@@ -285,18 +305,19 @@ pub fn compare(args: RigidArgs) -> Result<(), Failure> {
         runs: &rows,
         main: 2,
     };
-    match &args.out {
-        Some(dir) => {
-            let files = report
-                .write(dir)
-                .context("writing the comparison")
-                .map_err(Failure::Run)?;
-            for f in files {
-                eprintln!("wrote {f}");
-            }
-            print!("{}", report.tables());
+    if let Some(dir) = &args.out {
+        let files = report
+            .write(dir)
+            .context("writing the comparison")
+            .map_err(Failure::Run)?;
+        for f in files {
+            eprintln!("wrote {f}");
         }
-        None => print!("{}", report.tables()),
+    }
+    if args.json {
+        println!("{}", report.json());
+    } else {
+        print!("{}", report.tables());
     }
     Ok(())
 }
@@ -336,6 +357,81 @@ impl Report<'_> {
             .fold(0.0, f64::max)
     }
 
+    /// The comparison as one JSON object: both runs' measurements under their names, and the
+    /// convergence table's rows.
+    fn json(&self) -> String {
+        let fields = |fields: &[(&str, Value)]| {
+            let mut map = serde_json::Map::new();
+            for (name, v) in fields {
+                let v = match v {
+                    Value::Real(x) => number(*x),
+                    Value::Count(n) => (*n).into(),
+                };
+                map.insert((*name).into(), v);
+            }
+            serde_json::Value::Object(map)
+        };
+        let e = &self.equations.summary;
+        let (run, _) = &self.runs[self.main];
+        let convergence: Vec<serde_json::Value> = self
+            .runs
+            .iter()
+            .map(|(run, wall)| {
+                serde_json::json!({
+                    "dt": number(run.settings.dt),
+                    "mean_speed": number(run.measured.mean_speed),
+                    "mean_speed_difference": number(run.measured.mean_speed - e.mean_speed),
+                    "largest_x2_difference": number(self.largest_gap(run)),
+                    "impacts": run.measured.impacts,
+                    "wall_seconds": number(*wall),
+                })
+            })
+            .collect();
+        serde_json::json!({
+            "model": self.params.robot().name(),
+            "dt": number(run.settings.dt),
+            "equations": fields(&e.fields()),
+            "rigid": fields(&run.measured.fields()),
+            "converged": self.converged(),
+            "convergence": convergence,
+        })
+        .to_string()
+    }
+
+    /// Whether the report's step has settled: halving it changes the rigid bodies' mean speed
+    /// by less than half their difference from the equations' (else the difference is the
+    /// step's, not the models').
+    fn converged(&self) -> bool {
+        let e = self.equations.summary.mean_speed;
+        let at = |i: usize| self.runs[i].0.measured.mean_speed;
+        let (here, finer) = (at(self.main), at(self.main + 1));
+        (here - finer).abs() <= 0.5 * (here - e).abs().max(1e-6)
+    }
+
+    /// The parameters that differ from the robot's defaults, `key = value` (none: "the
+    /// defaults").
+    fn scenario(&self) -> String {
+        let p = self.params;
+        let changed: Vec<String> = p
+            .robot()
+            .table()
+            .iter()
+            .filter_map(|spec| {
+                let v = p.get(spec.key)?;
+                (v.to_bits() != spec.default.to_bits()).then(|| {
+                    format!("{} = {} {}", spec.key, v, spec.unit)
+                        .trim_end()
+                        .to_string()
+                })
+            })
+            .collect();
+        if changed.is_empty() {
+            "the defaults".into()
+        } else {
+            changed.join(", ")
+        }
+    }
+
     /// The measurements side by side and the convergence table, Markdown.
     fn tables(&self) -> String {
         let e: &Summary = &self.equations.summary;
@@ -355,7 +451,11 @@ impl Report<'_> {
                 .iter()
                 .find(|(n, _)| *n == name)
                 .map_or(f64::NAN, |(_, v)| *v);
-            let _ = writeln!(s, "| {name} | {ev:.6} | {rv:.6} | {:+.6} |", rv - ev);
+            let _ = if matches!(name, "impacts" | "steady_periods") {
+                writeln!(s, "| {name} | {ev} | {rv} | {:+} |", rv - ev)
+            } else {
+                writeln!(s, "| {name} | {ev:.6} | {rv:.6} | {:+.6} |", rv - ev)
+            };
         }
         let _ = writeln!(
             s,
@@ -374,11 +474,34 @@ impl Report<'_> {
                 wall / m.t_end
             );
         }
+        let gaps: Vec<f64> = self
+            .runs
+            .iter()
+            .map(|(r, _)| (r.measured.mean_speed - e.mean_speed).abs())
+            .collect();
+        let ratios: Vec<String> = gaps
+            .windows(2)
+            .map(|w| format!("{:.2}", w[0] / w[1]))
+            .collect();
         let _ = writeln!(
             s,
-            "\nThe equations (closed form, every event located): mean speed {:+.6} m/s. The report's step, {:e} s, took {wall:.2} s.",
-            e.mean_speed, run.settings.dt
+            "\nThe equations (closed form, every event located): mean speed {:+.6} m/s. The report's step, {:e} s, took {wall:.2} s. \
+             Each halving of the step divided the mean speed's difference by {} (2 at first order).",
+            e.mean_speed,
+            run.settings.dt,
+            ratios.join(", ")
         );
+        let _ = if self.converged() {
+            writeln!(
+                s,
+                "\n**Settled at the report's step**: halving it changes the rigid bodies' mean speed by less than half their difference from the equations'."
+            )
+        } else {
+            writeln!(
+                s,
+                "\n**Not settled at the report's step**: halving it changes the rigid bodies' mean speed by more than half their difference from the equations', so that difference is the step's as much as the models'; compare again with a shorter `--dt`."
+            )
+        };
         s
     }
 
@@ -458,13 +581,9 @@ impl Report<'_> {
         let g = &run.geometry;
         let _ = writeln!(
             md,
-            "# The equations and the rigid bodies\n\nScenario: `{}`, F = {} N, ω = {} rad/s, f1 = {}, f2 = {}, t_end = {} s (every other parameter as `vibrobot params --model {}` lists).\n",
+            "# The equations and the rigid bodies\n\nScenario: `{}` with {} (every other parameter as `vibrobot params --model {}` lists).\n",
             p.robot().name(),
-            p.get("F").unwrap_or(0.0),
-            p.get("omega").unwrap_or(0.0),
-            p.get("f1").unwrap_or(0.0),
-            p.get("f2").unwrap_or(0.0),
-            p.t_end(),
+            self.scenario(),
             p.robot().name()
         );
         let _ = writeln!(
@@ -513,7 +632,12 @@ const DIFFERENCES: &str = "
 - **The stops are springs**, as in the equations (no collision, so no restitution enters);
   their force, like the main spring's, is applied over each step at the relative displacement
   predicted for the step's middle, the drive at the step's middle.
-- **No event is located**: a stick–slip switch or an engagement falls somewhere inside a step.
-  The motion converges at first order in the step; the mean speed, a small residue of large
-  swings of the platform (±2 m/s against a few cm/s), is the most sensitive figure.
+- **No event is located**: a stick–slip switch or an engagement falls somewhere inside a step,
+  so the motion converges at first order in the step at best (the convergence table above
+  shows what this case does). The mean speed, a small residue of the platform's large swings
+  back and forth, is the most sensitive figure.
+- **The step must resolve the fastest period** (the drive's, or the springs' with every stop
+  engaged): the default is at most a 200th of it, and a step longer than a 40th is refused. A
+  stop ten times stiffer than the paper's sent the base case backwards at 1e-4 s, where the
+  equations go forwards.
 ";

@@ -119,7 +119,7 @@ fn rigid_refuses_a_robot_it_has_no_bodies_for_and_a_bad_step() {
         assert_eq!(run.status.code(), Some(2), "--dt {dt}");
         let stderr = String::from_utf8_lossy(&run.stderr);
         assert!(
-            stderr.contains("`dt`") && stderr.contains("(0, 0.01] s"),
+            stderr.contains("`dt`") && stderr.contains("at most"),
             "{stderr}"
         );
     }

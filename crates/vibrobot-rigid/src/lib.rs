@@ -54,8 +54,22 @@ use vibrobot_core::{Params, Value};
 /// Density of steel, kg/m³.
 pub const STEEL_DENSITY: f64 = 7850.0;
 
-/// The recommended time step, s: see the convergence table of `vibrobot compare`.
+/// The recommended time step, s, where the robot's fastest period allows it (see
+/// [`Settings::for_params`]): the base case's mean speed is then 5.5e-4 m/s from the
+/// equations' (the convergence table of `vibrobot compare`).
 pub const DEFAULT_DT: f64 = 1e-4;
+
+/// The default step is at most this fraction of the robot's fastest period
+/// ([`fastest_period`]).
+pub const STEPS_PER_PERIOD: f64 = 200.0;
+
+/// A step longer than this fraction of the fastest period is refused: the springs' explicit
+/// forces lose the motion there (a stop ten times stiffer than the paper's sent the base case
+/// backwards at 1e-4 s, where the equations go forwards), and become unstable at ω·dt = 2.
+pub const LEAST_STEPS_PER_PERIOD: f64 = 40.0;
+
+/// Most steps of a run, the settling's included.
+pub const MAX_STEPS: f64 = 1e8;
 
 /// Below this speed the platform counts as stuck, m/s (the engine never holds it exactly).
 pub const STICK_SPEED: f64 = 1e-4;
@@ -76,12 +90,14 @@ pub enum RigidError {
     Model(String),
     /// The body slid off an end of the platform (a platform sized for a stroke the engine
     /// exceeded).
-    #[error("the body left the platform at t = {t:.6} s (u = {u:.4} m, past the platform's end at {end:.4} m)")]
+    #[error("the body left the platform at t = {t:.6} s: its centre at u = {u:.4} m, its face at {edge:.4} m, past the platform's end at {end:.4} m (the platform is sized for the equations' stroke and a quarter more; the engine's went farther)")]
     OffPlatform {
         /// When, s.
         t: f64,
         /// The relative displacement there, m.
         u: f64,
+        /// The body's face that passed the end, m.
+        edge: f64,
         /// The end it passed, m.
         end: f64,
     },
@@ -93,7 +109,7 @@ pub enum RigidError {
         /// Its value.
         value: f64,
         /// What is allowed.
-        expected: &'static str,
+        expected: String,
     },
 }
 
@@ -118,28 +134,65 @@ impl Default for Settings {
     }
 }
 
+/// The shortest period of the robot's motion, s, and what sets it: the drive's `2π/ω`, or the
+/// relative motion's `2π/√(k/m_r)` with every spring engaged (`k = c + c1 + c2`, the reduced
+/// mass `m_r = m·M/(m + M)`: the platform sliding).
+pub fn fastest_period(p: &Params) -> (f64, &'static str) {
+    let get = |k: &str| p.get(k).unwrap_or(0.0);
+    let (m, big_m) = (get("m"), get("M"));
+    let stiffness = get("c") + get("c1") + get("c2");
+    let spring = std::f64::consts::TAU / (stiffness * (m + big_m) / (m * big_m)).sqrt();
+    let drive = std::f64::consts::TAU / get("omega").abs();
+    if spring < drive {
+        (spring, "the springs' (c + c1 + c2 on the reduced mass)")
+    } else {
+        (drive, "the drive's (2π/omega)")
+    }
+}
+
 impl Settings {
-    /// Check each setting's domain against a run of `t_end` seconds.
-    pub fn check(&self, t_end: f64) -> Result<(), RigidError> {
-        if !(self.dt.is_finite() && self.dt > 0.0 && self.dt <= 1e-2) {
-            return Err(RigidError::Setting {
-                name: "dt",
-                value: self.dt,
-                expected: "a time step in (0, 0.01] s",
-            });
+    /// The settings for `p`: [`DEFAULT_DT`], or a [`STEPS_PER_PERIOD`]th of its fastest
+    /// period where that is shorter.
+    pub fn for_params(p: &Params) -> Settings {
+        let (period, _) = fastest_period(p);
+        Settings {
+            dt: DEFAULT_DT.min(period / STEPS_PER_PERIOD),
+            ..Settings::default()
         }
-        if t_end / self.dt > 1e8 {
-            return Err(RigidError::Setting {
-                name: "dt",
-                value: self.dt,
-                expected: "a step of at least t_end/1e8 (at most 10⁸ steps)",
-            });
+    }
+
+    /// Check each setting's domain for a run of `p`: a step that resolves its fastest period
+    /// ([`LEAST_STEPS_PER_PERIOD`]), at most [`MAX_STEPS`] steps with the settling.
+    pub fn check(&self, p: &Params) -> Result<(), RigidError> {
+        let bad = |expected: String| RigidError::Setting {
+            name: "dt",
+            value: self.dt,
+            expected,
+        };
+        let (period, what) = fastest_period(p);
+        let longest = period / LEAST_STEPS_PER_PERIOD;
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return Err(bad(format!("a time step > 0 s, at most {longest:.3e} s")));
+        }
+        if self.dt > longest {
+            return Err(bad(format!(
+                "at most {longest:.3e} s: a {LEAST_STEPS_PER_PERIOD}th of the fastest period, {what} {period:.4e} s"
+            )));
+        }
+        let steps = (p.t_end() + self.settle) / self.dt;
+        if steps > MAX_STEPS {
+            return Err(bad(format!(
+                "at least (t_end + settling)/1e8 = {:.3e} s: this run (t_end = {} s, {} s of settling) would take {steps:.3e} steps, at most 1e8; shorten t_end",
+                (p.t_end() + self.settle) / MAX_STEPS,
+                p.t_end(),
+                self.settle
+            )));
         }
         if self.iterations == 0 || self.iterations > 1000 {
             return Err(RigidError::Setting {
                 name: "iterations",
                 value: self.iterations as f64,
-                expected: "1 to 1000 solver iterations",
+                expected: "1 to 1000 solver iterations".into(),
             });
         }
         Ok(())
@@ -311,7 +364,7 @@ pub fn simulate(
         return Err(RigidError::Model(name.to_string()));
     }
     let t_end = p.t_end();
-    settings.check(t_end)?;
+    settings.check(p)?;
     let get = |k: &str| p.get(k).unwrap_or(0.0);
     let springs = Springs {
         c: get("c"),
@@ -404,9 +457,15 @@ pub fn simulate(
 
     let period = std::f64::consts::TAU / omega;
     let (window_start, periods) = steady_window(0.0, t_end, period, None).unwrap_or((0.0, 0));
-    let steps = (t_end / settings.dt).round().max(1.0) as u64;
-    let dt = t_end / steps as f64;
-    world.integration_parameters.dt = dt;
+    // Whole steps of dt, and a last shorter one to reach t_end exactly.
+    let dt = settings.dt;
+    let whole = (t_end / dt * (1.0 + 1e-12)).floor() as u64;
+    let rest = t_end - whole as f64 * dt;
+    let steps = if rest > 1e-9 * dt {
+        whole + 1
+    } else {
+        whole.max(1)
+    };
     let record_every = (spacing / dt).round().max(1.0) as u64;
     let mut now = state(&world, 0.0, [false; 2]);
     let mut samples = vec![now];
@@ -417,9 +476,12 @@ pub fn simulate(
     };
     let mut stuck = 0.0;
     let mut x2_window = (window_start <= 0.0).then_some(now.x2);
-    let mut engaged = [false; 2];
+    // A run that starts inside a stop starts engaged: no impact at t = 0.
+    let mut engaged = spring_force(&springs, now.x1 - now.x2, 0.0).1;
     for k in 0..steps {
         let t = k as f64 * dt;
+        let dt = if k + 1 == steps { t_end - t } else { dt };
+        world.integration_parameters.dt = dt;
         // The springs at the relative displacement predicted for the step's middle, the drive
         // at its middle: the impulse of each over the step to second order (from the step's
         // start, the base case's mean speed was off by 0.016 m/s at dt = 1e-4 s; so, 5.5e-4).
@@ -441,6 +503,7 @@ pub fn simulate(
         if now.v2.abs() < STICK_SPEED {
             stuck += dt;
         }
+        debug_assert!(stuck <= t_end * (1.0 + 1e-9));
         let t_next = if k + 1 == steps {
             t_end
         } else {
@@ -450,8 +513,17 @@ pub fn simulate(
         let u = now.x1 - now.x2;
         let [rear_end, front_end] = geometry.ends;
         if u - 0.5 * a < rear_end || u + 0.5 * a > front_end {
-            let end = if u < 0.0 { rear_end } else { front_end };
-            return Err(RigidError::OffPlatform { t: t_next, u, end });
+            let (end, edge) = if u < 0.0 {
+                (rear_end, u - 0.5 * a)
+            } else {
+                (front_end, u + 0.5 * a)
+            };
+            return Err(RigidError::OffPlatform {
+                t: t_next,
+                u,
+                edge,
+                end,
+            });
         }
         measured.min_rel_disp = measured.min_rel_disp.min(u);
         measured.max_rel_disp = measured.max_rel_disp.max(u);
@@ -474,7 +546,8 @@ pub fn simulate(
         Some(xw) if periods > 0 => (now.x2 - xw) / (t_end - window_start),
         _ => measured.mean_speed,
     };
-    measured.stick_fraction = stuck / t_end;
+    // A sum of steps, so that it may pass 1 by round-off.
+    measured.stick_fraction = (stuck / t_end).min(1.0);
     Ok(Run {
         geometry,
         measured,

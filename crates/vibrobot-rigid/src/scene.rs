@@ -70,7 +70,8 @@ pub fn poses_json(run: &Run) -> String {
 pub fn animated_svg(run: &Run, title: &str) -> String {
     let g = &run.geometry;
     let frames = frames(run);
-    let duration = frames.len() as f64 / FPS;
+    // The frames are instants 1/FPS apart from 0: the animation lasts the run.
+    let duration = (frames.len().max(2) - 1) as f64 / FPS;
     let (w, h) = (900.0, 260.0);
     let length = g.ends[1] - g.ends[0];
     let scale = 0.9 * w / length; // px per m along the track
@@ -84,7 +85,7 @@ pub fn animated_svg(run: &Run, title: &str) -> String {
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\" font-family=\"sans-serif\">\n\
          <rect width=\"{w}\" height=\"{h}\" fill=\"white\"/>\n\
          <text x=\"{}\" y=\"24\" text-anchor=\"middle\" font-size=\"16\">{}</text>\n\
-         <text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\" fill=\"#555\">lengths to scale ({:.0} px per m), heights not; the camera follows the platform; plate marks every 0.1 m; {} s simulated, shown in real time</text>\n",
+         <text x=\"{}\" y=\"{}\" text-anchor=\"middle\" font-size=\"11\" fill=\"#555\">lengths along the track to scale ({:.0} px per m; the body drawn at least 10 px wide), heights not; the stops are springs, drawn as plates; the camera follows the platform; plate marks every 0.1 m; {} s simulated, shown in real time</text>\n",
         w / 2.0,
         escape(title),
         w / 2.0,

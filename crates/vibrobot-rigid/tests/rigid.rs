@@ -131,3 +131,31 @@ fn a_model_without_these_bodies_is_refused_by_name() {
     let e = vibrobot_rigid::simulate(&Params::default(), &bad, [0.0, 0.0], 1e-3).unwrap_err();
     assert!(e.to_string().contains("`dt` = 0"), "{e}");
 }
+
+#[test]
+fn a_step_too_long_for_a_stiff_stop_is_refused_and_the_default_follows_it() {
+    // c1 = 3e6 N/m (a thousand times the paper's): with every spring engaged the relative
+    // motion's period is 2π/√((c + c1)/m_r) = 1.77e-3 s for m_r = 0.25·5.5/5.75 kg. At 1e-4 s
+    // the base case went backwards where the equations go forwards; the step must be at most
+    // a 40th of that period (4.4e-5 s), and the default is a 200th (8.9e-6 s).
+    let p = params("paper", &[("c1", 3e6)]);
+    let (period, what) = vibrobot_rigid::fastest_period(&p);
+    let expected = std::f64::consts::TAU / (3.0001e6_f64 / (0.25 * 5.5 / 5.75)).sqrt();
+    assert!((period - expected).abs() < 1e-12 * expected, "{period}");
+    assert!(what.contains("springs"), "{what}");
+    let e = Settings {
+        dt: 1e-4,
+        ..Settings::default()
+    }
+    .check(&p)
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("at most 4.43") && e.contains("fastest period"),
+        "{e}"
+    );
+    let default = Settings::for_params(&p).dt;
+    assert!((default - expected / 200.0).abs() < 1e-15, "{default}");
+    // The paper's own stop leaves the default at 1e-4 s (its period is 0.0552 s).
+    assert_eq!(Settings::for_params(&Params::default()).dt, DEFAULT_DT);
+}
