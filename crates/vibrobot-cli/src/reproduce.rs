@@ -482,15 +482,7 @@ fn trajectory_plots(
 
 /// The SolidWorks case's figures from its rigid-body run, beside the equations'.
 fn rigid_plots(dir: &Path, rigid: &vibrobot_rigid::Run) -> Result<Vec<String>> {
-    let column = |f: fn(&vibrobot_rigid::Sample) -> f64| -> Vec<f64> {
-        rigid.samples.iter().map(f).collect()
-    };
-    let (t, x1, x2, v2) = (
-        column(|s| s.t),
-        column(|s| s.x1),
-        column(|s| s.x2),
-        column(|s| s.v2),
-    );
+    let [t, x1, x2, v2] = rigid.columns();
     let what = "SolidWorks case as rigid bodies (Rapier)";
     let titles = [
         format!("Displacements, {what} (paper's Fig. 10)"),

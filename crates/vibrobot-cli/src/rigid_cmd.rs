@@ -256,13 +256,7 @@ fn write_rigid(dir: &Path, p: &Params, run: &Run) -> Result<Vec<String>> {
         "robot.svg",
         &vibrobot_rigid::scene::animated_svg(run, &title),
     )?;
-    let column = |f: fn(&vibrobot_rigid::Sample) -> f64| run.samples.iter().map(f).collect();
-    let (t, x1, x2, v2): (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) = (
-        column(|s| s.t),
-        column(|s| s.x1),
-        column(|s| s.x2),
-        column(|s| s.v2),
-    );
+    let [t, x1, x2, v2] = run.columns();
     let titles = [
         "Displacements of the body and the platform, rigid bodies (paper's Fig. 10)",
         "Platform displacement, rigid bodies",
@@ -516,15 +510,7 @@ impl Report<'_> {
             self.equations_column("x2"),
             self.equations_column("v2"),
         );
-        let column = |f: fn(&vibrobot_rigid::Sample) -> f64| -> Vec<f64> {
-            run.samples.iter().map(f).collect()
-        };
-        let (tr, x1r, x2r, v2r) = (
-            column(|s| s.t),
-            column(|s| s.x1),
-            column(|s| s.x2),
-            column(|s| s.v2),
-        );
+        let [tr, x1r, x2r, v2r] = run.columns();
         let gap: Vec<f64> = run
             .samples
             .iter()

@@ -9,20 +9,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{json, vibrobot};
-
-/// A sweep of 40,000 points, a few seconds on one thread.
-const SWEEP: &[&str] = &[
-    "sweep",
-    "--grid",
-    "omega=10:60:200",
-    "--grid",
-    "F=50:300:200",
-    "--threads",
-    "1",
-    "--out",
-    "c.csv",
-];
+use common::{json, vibrobot, SWEEP};
 
 /// Interrupt (SIGINT) a sweep of `SWEEP` in `dir` once its journal holds 50 rows: the
 /// journal's lines.

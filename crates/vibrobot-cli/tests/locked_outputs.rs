@@ -10,20 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{json, vibrobot};
-
-/// A sweep of 40,000 points, a few seconds on one thread.
-const SWEEP: &[&str] = &[
-    "sweep",
-    "--grid",
-    "omega=10:60:200",
-    "--grid",
-    "F=50:300:200",
-    "--threads",
-    "1",
-    "--out",
-    "c.csv",
-];
+use common::{json, vibrobot, SWEEP};
 
 /// Start `vibrobot ARGS` in `dir` (one worker thread where the command takes its threads from
 /// the environment).

@@ -325,6 +325,19 @@ pub struct Run {
     pub settings: Settings,
 }
 
+impl Run {
+    /// The samples as the columns of the trajectory figures: `[t, x1, x2, v2]`.
+    pub fn columns(&self) -> [Vec<f64>; 4] {
+        let column = |f: fn(&Sample) -> f64| self.samples.iter().map(f).collect();
+        [
+            column(|s| s.t),
+            column(|s| s.x1),
+            column(|s| s.x2),
+            column(|s| s.v2),
+        ]
+    }
+}
+
 /// The spring and damper force on the body, `−Fs` of the equations, N.
 fn spring_force(p: &Springs, u: f64, w: f64) -> (f64, [bool; 2]) {
     let mut fs = p.c * u + p.mu * w;

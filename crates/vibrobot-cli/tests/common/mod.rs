@@ -17,3 +17,17 @@ pub fn json(args: &[&str]) -> serde_json::Value {
     );
     serde_json::from_slice(&out.stdout).unwrap()
 }
+
+/// A sweep of 40,000 points, a few seconds on one thread: long enough to be caught running.
+#[allow(dead_code)] // read by the tests of running sweeps only
+pub const SWEEP: &[&str] = &[
+    "sweep",
+    "--grid",
+    "omega=10:60:200",
+    "--grid",
+    "F=50:300:200",
+    "--threads",
+    "1",
+    "--out",
+    "c.csv",
+];
