@@ -319,7 +319,13 @@ fn run(dir: &Path, paper: Params) -> Result<()> {
             "SolidWorks case, F = 300 N, ω = 50 rad/s, f2 = 0",
             ("10", "10"),
         )?,
-        rigid_plots(dir, &rigid)?,
+        crate::rigid_cmd::rigid_figures(
+            dir,
+            "solidworks_rigid_",
+            "SolidWorks case as rigid bodies (Rapier)",
+            &rigid,
+            &["png"],
+        )?,
     ]
     .concat();
     written.extend(plots);
@@ -476,26 +482,6 @@ fn trajectory_plots(
         [&titles[0], &titles[1], &titles[2]],
         &names,
         [t, x1, x2, v2],
-        &["png"],
-    )
-}
-
-/// The SolidWorks case's figures from its rigid-body run, beside the equations'.
-fn rigid_plots(dir: &Path, rigid: &vibrobot_rigid::Run) -> Result<Vec<String>> {
-    let [t, x1, x2, v2] = rigid.columns();
-    let what = "SolidWorks case as rigid bodies (Rapier)";
-    let titles = [
-        format!("Displacements, {what} (paper's Fig. 10)"),
-        format!("Platform displacement, {what}"),
-        format!("Platform speed, {what} (paper's Fig. 10)"),
-    ];
-    let names = ["body x1".to_string(), "platform x2".to_string()];
-    write_trajectory_plots(
-        dir,
-        "solidworks_rigid_",
-        [&titles[0], &titles[1], &titles[2]],
-        &names,
-        [&t, &x1, &x2, &v2],
         &["png"],
     )
 }

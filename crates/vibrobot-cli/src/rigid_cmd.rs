@@ -256,24 +256,37 @@ fn write_rigid(dir: &Path, p: &Params, run: &Run) -> Result<Vec<String>> {
         "robot.svg",
         &vibrobot_rigid::scene::animated_svg(run, &title),
     )?;
-    let [t, x1, x2, v2] = run.columns();
-    let titles = [
-        "Displacements of the body and the platform, rigid bodies (paper's Fig. 10)",
-        "Platform displacement, rigid bodies",
-        "Platform speed, rigid bodies (paper's Fig. 10)",
-    ];
-    let names = ["body x1".to_string(), "platform x2".to_string()];
-    for f in write_trajectory_plots(
-        dir,
-        "",
-        titles,
-        &names,
-        [&t, &x1, &x2, &v2],
-        &["png", "svg"],
-    )? {
+    for f in rigid_figures(dir, "", "rigid bodies", run, &["png", "svg"])? {
         written.push(dir.join(f).display().to_string());
     }
     Ok(written)
+}
+
+/// The paper's Fig. 10 of a rigid-body run, `what` naming it in the titles: the figures
+/// `{prefix}displacements`, `{prefix}platform_position`, `{prefix}platform_speed` in `dir`,
+/// once per extension; the file names.
+pub fn rigid_figures(
+    dir: &Path,
+    prefix: &str,
+    what: &str,
+    run: &Run,
+    exts: &[&str],
+) -> Result<Vec<String>> {
+    let [t, x1, x2, v2] = run.columns();
+    let titles = [
+        format!("Displacements of the body and the platform, {what} (paper's Fig. 10)"),
+        format!("Platform displacement, {what}"),
+        format!("Platform speed, {what} (paper's Fig. 10)"),
+    ];
+    let names = ["body x1".to_string(), "platform x2".to_string()];
+    write_trajectory_plots(
+        dir,
+        prefix,
+        [&titles[0], &titles[1], &titles[2]],
+        &names,
+        [&t, &x1, &x2, &v2],
+        exts,
+    )
 }
 
 /// `vibrobot compare`.
