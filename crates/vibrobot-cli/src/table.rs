@@ -36,7 +36,9 @@ use parquet::record::Field;
 use parquet::schema::types::Type;
 use serde_json::json;
 use vibrobot_core::robots::default_robot;
-use vibrobot_core::study::sweep::{measurement_fields, status, Axis, Grid, Layout, Shard, Spacing};
+use vibrobot_core::study::sweep::{
+    csv_cell, csv_record, measurement_fields, row_cells, status, Axis, Grid, Layout, Shard, Spacing,
+};
 use vibrobot_core::Params;
 use vibrobot_core::{SimError, Summary, Value};
 
@@ -232,15 +234,10 @@ impl Row {
         }
     }
 
-    /// The cells as text, shortest round-trip numbers, failed measurements empty.
+    /// The cells as text, shortest round-trip numbers, failed measurements empty
+    /// ([`row_cells`]).
     fn cells(&self) -> Vec<String> {
-        let mut cells: Vec<String> = self.grid.iter().map(|v| v.to_string()).collect();
-        match &self.fields {
-            Some(f) => cells.extend(f.iter().map(Value::to_string)),
-            None => cells.extend(measurement_fields().iter().map(|_| String::new())),
-        }
-        cells.push(self.status.clone());
-        cells
+        row_cells(&self.grid, self.fields.as_deref(), &self.status)
     }
 
     /// Parse cells written by [`Row::cells`] for point `index` of `info`'s grid.
@@ -368,12 +365,11 @@ impl Table {
         if self.info.shard.is_some() {
             writeln!(out, "# {META_KEY} {}", self.info.to_json())?;
         }
-        let mut w = csv::Writer::from_writer(out);
-        w.write_record(self.info.columns())?;
+        writeln!(out, "{}", csv_record(&self.info.columns()))?;
         for r in &self.rows {
-            w.write_record(r.cells())?;
+            writeln!(out, "{}", csv_record(&r.cells()))?;
         }
-        w.flush()?;
+        out.flush()?;
         Ok(())
     }
 
@@ -669,7 +665,7 @@ fn read_record<R: BufRead>(reader: &mut R, buf: &mut Vec<u8>) -> std::io::Result
 }
 
 /// The cells of one CSV record.
-fn csv_record(bytes: &[u8]) -> Result<csv::StringRecord> {
+fn parse_record(bytes: &[u8]) -> Result<csv::StringRecord> {
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .buffer_capacity(bytes.len() + 1)
@@ -755,7 +751,7 @@ impl Journal {
             Record::Complete { lines, len } => {
                 end += len;
                 line += lines;
-                csv_record(&buf).map_err(|e| at_line(2, e))?
+                parse_record(&buf).map_err(|e| at_line(2, e))?
             }
             Record::End | Record::CutShort => return Err(damaged(anyhow!("no header"))),
         };
@@ -804,7 +800,7 @@ impl Journal {
                     ),
                 )
             })?;
-            let record = csv_record(row).map_err(|e| at_line(start, e))?;
+            let record = parse_record(row).map_err(|e| at_line(start, e))?;
             let cells: Vec<&str> = record.iter().collect();
             let index = cells
                 .first()
@@ -830,14 +826,7 @@ impl Journal {
         for r in rows {
             let mut cells = r.cells();
             cells.insert(0, r.index.to_string());
-            let mut w = csv::WriterBuilder::new()
-                .has_headers(false)
-                .terminator(csv::Terminator::Any(b'\n'))
-                .from_writer(Vec::new());
-            w.write_record(&cells)?;
-            let mut record = w.into_inner().map_err(|e| anyhow!("{e}"))?;
-            record.pop(); // its newline
-            push_checked_line(&mut bytes, &record);
+            push_checked_line(&mut bytes, csv_record(&cells).as_bytes());
         }
         self.file
             .write_all(&bytes)
@@ -913,14 +902,6 @@ fn complete_lines_len(file: &mut File) -> std::io::Result<u64> {
         None if len <= tail => 0,
         None => len,
     })
-}
-
-fn csv_cell(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
 }
 
 /// An `--out` that names a result: `FILE.csv` or `FILE.parquet`, where a file can be written

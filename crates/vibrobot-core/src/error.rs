@@ -54,6 +54,8 @@ pub enum FrontEnd {
     Cli,
     /// The Python package (keyword arguments).
     Python,
+    /// The browser app (the form's fields, named by their keys).
+    Web,
 }
 
 impl FrontEnd {
@@ -62,7 +64,7 @@ impl FrontEnd {
     pub fn name(self, name: &str) -> String {
         match self {
             FrontEnd::Cli => name.replace('_', "-"),
-            FrontEnd::Python => name.to_string(),
+            FrontEnd::Python | FrontEnd::Web => name.to_string(),
         }
     }
 

@@ -345,6 +345,27 @@ impl Params {
         std::f64::consts::TAU / self.drive("omega")
     }
 
+    /// These values as a scenario file that every front end reads (`vibrobot simulate FILE`):
+    /// `model = "NAME"`, then each key in table order with its value and, as a comment, its
+    /// meaning and unit. Values are TOML floats in the shortest text that reads back to the
+    /// same number (`5.0`, `0.17`, `1e-7`), so a file read back gives these values exactly.
+    pub fn scenario_toml(&self) -> String {
+        use std::fmt::Write as _;
+        let mut out = format!("model = \"{}\"\n", self.robot.name());
+        let width = self.table().iter().map(|s| s.key.len()).max().unwrap_or(0);
+        for (spec, v) in self.iter() {
+            let value = format!("{} = {v:?}", spec.key);
+            let _ = writeln!(
+                out,
+                "{value:<w$}  # {}, {}",
+                spec.meaning,
+                spec.unit,
+                w = width + 24
+            );
+        }
+        out
+    }
+
     /// Check every field ([`Params::validate_fields`]), then the robot's checks of the values
     /// together ([`Robot::check`]).
     pub fn validate(&self) -> Result<(), ParamError> {

@@ -639,6 +639,48 @@ pub fn status_spelled(outcome: &Result<Summary, SimError>, front: FrontEnd) -> S
     }
 }
 
+/// One cell of a CSV table, quoted as RFC 4180 asks where it holds a comma, a quote or a line
+/// break (a status message may).
+pub fn csv_cell(s: &str) -> std::borrow::Cow<'_, str> {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\"")).into()
+    } else {
+        s.into()
+    }
+}
+
+/// The cells of a CSV record joined into one line (no line break), each quoted as it needs
+/// ([`csv_cell`]).
+pub fn csv_record<S: AsRef<str>>(cells: &[S]) -> String {
+    let cells: Vec<_> = cells.iter().map(|c| csv_cell(c.as_ref())).collect();
+    cells.join(",")
+}
+
+/// The cells of a sweep table's row ([`column_names`]): the grid values, the measurements
+/// (`fields`, in [`Summary::fields`] order; empty cells where the run failed, `None`), then
+/// `status`. Numbers are the shortest text that reads back to the same value. Every front
+/// end's table is written from these cells, so that the CLI's `sweep` file and a map saved
+/// elsewhere are the same bytes.
+pub fn row_cells(grid: &[f64], fields: Option<&[Value]>, status: &str) -> Vec<String> {
+    let mut cells: Vec<String> = grid.iter().map(|v| v.to_string()).collect();
+    match fields {
+        Some(f) => cells.extend(f.iter().map(Value::to_string)),
+        None => cells.extend(measurement_fields().iter().map(|_| String::new())),
+    }
+    cells.push(status.to_string());
+    cells
+}
+
+/// The CSV line (no line break) of the point with grid values `grid` that ended with
+/// `outcome`: [`row_cells`] as [`csv_record`].
+pub fn csv_row(grid: &[f64], outcome: &Result<Summary, SimError>) -> String {
+    let fields: Option<Vec<Value>> = outcome
+        .as_ref()
+        .ok()
+        .map(|s| s.fields().iter().map(|(_, v)| *v).collect());
+    csv_record(&row_cells(grid, fields.as_deref(), &status(outcome)))
+}
+
 /// The `status` text of a point whose run panicked, from the panic's payload (a bug, reported
 /// per point rather than stopping a sweep).
 pub fn panic_status(payload: &(dyn std::any::Any + Send)) -> String {
