@@ -22,6 +22,7 @@ mod reproduce;
 mod rigid_cmd;
 mod scenario;
 mod schedule;
+mod serve_cmd;
 mod signals;
 mod simulate_cmd;
 mod steady_cmd;
@@ -77,6 +78,8 @@ enum Command {
     Rigid(rigid_cmd::RigidArgs),
     /// Run the equations and the rigid bodies on one scenario and report them side by side.
     Compare(rigid_cmd::RigidArgs),
+    /// Serve the browser app (web/dist) on loopback.
+    Serve(serve_cmd::ServeArgs),
 }
 
 fn main() -> ExitCode {
@@ -97,6 +100,7 @@ fn main() -> ExitCode {
         Command::Basins(args) => steady_cmd::basins::basins(args),
         Command::Rigid(args) => rigid_cmd::rigid(args),
         Command::Compare(args) => rigid_cmd::compare(args),
+        Command::Serve(args) => serve_cmd::serve(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
