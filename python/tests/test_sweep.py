@@ -15,9 +15,13 @@ def read_cli(path):
 
 def assert_same_table(ours, cli_table):
     assert list(ours.columns) == list(cli_table.columns)
-    # Columns whose values are all whole numbers (a grid of 10, 20, ...; t_end = 2) read back
-    # from the CSV as int64; the values must be the same to the last bit.
+    # The values must be the same to the last bit.
     pd.testing.assert_frame_equal(ours, cli_table, check_dtype=False, check_exact=True)
+    # Real columns are float64 in both, whole numbers too (the CLI writes a grid of 10, 20, ...
+    # and t_end = 2 as 10.0, 20.0, 2.0: written as 10, pandas read them as int64).
+    for name in cli_table.columns:
+        if name not in ("steady_periods", "impacts", "segments", "status"):
+            assert cli_table[name].dtype == ours[name].dtype == np.float64, name
     for name in ("steady_periods", "impacts", "segments"):
         if not ours[name].isna().any():
             assert ours[name].dtype == np.int64

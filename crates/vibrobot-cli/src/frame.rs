@@ -12,6 +12,7 @@ use parquet::data_type::{BoolType, ByteArray, ByteArrayType, DoubleType, Int64Ty
 use parquet::file::properties::WriterProperties;
 use parquet::file::writer::SerializedFileWriter;
 use parquet::schema::types::Type;
+use vibrobot_core::report::Real;
 use vibrobot_core::steady::tables::{Cells, Frame};
 
 use crate::table::{sibling, Format};
@@ -43,7 +44,7 @@ fn real(v: f64) -> String {
     if v.is_nan() {
         String::new()
     } else {
-        v.to_string()
+        Real(v).to_string()
     }
 }
 

@@ -14,7 +14,7 @@ use std::time::Instant;
 use anyhow::Context;
 use rayon::prelude::*;
 use vibrobot_core::error::FrontEnd;
-use vibrobot_core::report::optimize_report;
+use vibrobot_core::report::{optimize_report, Real};
 use vibrobot_core::study::optimize::{
     self, Constraint, Objective, OptimizeError, Outcome, Phase, Problem, Range, Sense, Settings,
 };
@@ -333,14 +333,14 @@ fn write_history(dir: &Path, problem: &Problem, outcome: &Outcome) -> anyhow::Re
     for (i, (t, b)) in outcome.trials.iter().zip(&best_so_far).enumerate() {
         let _ = write!(csv, "{},{}", i + 1, t.phase);
         for v in &t.x {
-            let _ = write!(csv, ",{v}");
+            let _ = write!(csv, ",{}", Real(*v));
         }
-        let best = b.map_or(String::new(), |v| v.to_string());
+        let best = b.map_or(String::new(), |v| Real(v).to_string());
         let _ = writeln!(
             csv,
             ",{},{},{},{best}",
-            t.assessment.objective,
-            t.assessment.violation,
+            Real(t.assessment.objective),
+            Real(t.assessment.violation),
             u8::from(t.assessment.feasible())
         );
     }

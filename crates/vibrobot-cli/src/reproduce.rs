@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 use anyhow::{bail, Context, Result};
+use vibrobot_core::report::Real;
 use vibrobot_core::robots::two_mass::Mechanics;
 use vibrobot_core::study::sweep::{measurement_fields, Axis, Grid, MAX_POINTS, STATUS_OK};
 use vibrobot_core::Params;
@@ -356,21 +357,27 @@ fn write_csv(path: &Path, points: &[Point]) -> Result<()> {
     w.write_record(&header)?;
     let num = |v: f64| {
         if v.is_finite() {
-            v.to_string()
+            Real(v).to_string()
         } else {
             String::new()
         }
     };
     for p in points {
         let mut cells = vec![
-            p.omega.to_string(),
-            p.force.to_string(),
-            p.paper.map(|v| v.to_string()).unwrap_or_default(),
+            num(p.omega),
+            num(p.force),
+            p.paper.map(num).unwrap_or_default(),
         ];
         cells.extend(p.speeds().iter().map(|&v| num(v)));
         cells.push(num(field(&p.literal, "min_rel_disp")));
         cells.push(num(field(&p.literal, "max_rel_disp")));
-        cells.push(num(field(&p.literal, "impacts")));
+        // A count: a whole number, as the sweep's counts are written.
+        let impacts = field(&p.literal, "impacts");
+        cells.push(if impacts.is_finite() {
+            format!("{impacts}")
+        } else {
+            String::new()
+        });
         let failed: Vec<&str> = [&p.literal, &p.first_second, &p.damped, &p.stiff]
             .iter()
             .filter(|r| r.status != STATUS_OK)

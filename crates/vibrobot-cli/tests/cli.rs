@@ -307,7 +307,7 @@ fn a_sweep_point_equals_simulate_json_field_for_field() {
     // 3 × 4 points, grid order: omega slowest. Row 1 + 7 is (omega[1], F[3]) = (35, 300).
     assert_eq!(rows.len(), 1 + 12);
     let row = &rows[1 + 7];
-    assert_eq!((row[0].as_str(), row[1].as_str()), ("35", "300"));
+    assert_eq!((row[0].as_str(), row[1].as_str()), ("35.0", "300.0"));
     assert_eq!(row.last().unwrap(), "ok");
     let v = json(&[
         "simulate", "--set", "omega=35", "--set", "F=300", "--t-end", "0.5", "--json",
@@ -1623,7 +1623,7 @@ fn two_sided_runs_through_simulate_sweep_merge_and_its_trajectory() {
         "--json",
     ]);
     let row = &rows[1 + 3];
-    assert_eq!((row[0].as_str(), row[1].as_str()), ("35", "4000"));
+    assert_eq!((row[0].as_str(), row[1].as_str()), ("35.0", "4000.0"));
     assert_eq!(
         row[2 + 3].parse::<f64>().unwrap(),
         one["x2_end"].as_f64().unwrap()

@@ -17,6 +17,20 @@ use crate::run::measure::{Summary, Value};
 use crate::study::control::{Axis, Prefer, Solution, SpeedMap};
 use crate::study::optimize::{Outcome, Problem};
 
+/// A real number as every file of the library writes it (CSV tables, trajectories, scenario
+/// files): the shortest text that reads back to the same double, always as a float (`5.0`,
+/// never `5`, so that a reader such as pandas types the column as floating point), in
+/// scientific notation below 1e-4 and from 1e16 (`1e300`, `-1.4351804285481146e-16`, not 301
+/// digits or sixteen zeros). This is Rust's `{:?}` of an `f64`.
+#[derive(Clone, Copy, Debug)]
+pub struct Real(pub f64);
+
+impl std::fmt::Display for Real {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:?}", self.0)
+    }
+}
+
 /// One value of a report.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Field {
@@ -278,6 +292,25 @@ mod serialize {
 mod tests {
     use super::*;
     use crate::RunOptions;
+
+    /// Files write reals as floats in their shortest round-trip text: whole numbers with a
+    /// decimal point, the huge and the tiny in scientific notation, every one reading back to
+    /// the same double.
+    #[test]
+    fn csv_numbers_are_floats_without_runs_of_digits() {
+        for (v, text) in [
+            (5.0, "5.0"),
+            (0.17, "0.17"),
+            (1e300, "1e300"),
+            (-1.4351804285481146e-16, "-1.4351804285481146e-16"),
+            (2.065498337981351e-10, "2.065498337981351e-10"),
+            (-0.0, "-0.0"),
+            (123456.5, "123456.5"),
+        ] {
+            assert_eq!(Real(v).to_string(), text);
+            assert_eq!(text.parse::<f64>().unwrap().to_bits(), v.to_bits());
+        }
+    }
 
     #[test]
     fn a_run_report_has_every_measurement_then_the_statistics() {

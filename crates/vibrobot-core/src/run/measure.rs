@@ -312,10 +312,11 @@ impl Value {
 }
 
 impl std::fmt::Display for Value {
-    /// Shortest text that reads back to the same number.
+    /// Shortest text that reads back to the same number, a real as a float
+    /// ([`crate::report::Real`]).
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            Value::Real(v) => write!(f, "{v}"),
+            Value::Real(v) => write!(f, "{}", crate::report::Real(*v)),
             Value::Count(n) => write!(f, "{n}"),
         }
     }

@@ -2,6 +2,7 @@
 //! ([`Recorder`]), turned into the robot's columns ([`Trajectory`]) by the run pipeline.
 
 use crate::error::{Num, ParamError};
+use crate::report::Real;
 use crate::robot::{Column, ColumnKind};
 use vibrobot_hybrid::observe::{Event, Flow, Observer, Piece};
 
@@ -144,7 +145,7 @@ pub trait RowSink {
 }
 
 /// One row of a trajectory in `columns` as CSV fields (numbers as the shortest text that reads
-/// back to the same value): the line of `trajectory.csv`, whether the rows were kept
+/// back to the same value, [`Real`]): the line of `trajectory.csv`, whether the rows were kept
 /// ([`Trajectory::csv_row`]) or streamed.
 pub fn csv_line(
     columns: &[Column],
@@ -162,8 +163,10 @@ pub fn csv_line(
             out.push(',');
         }
         let _ = match c.kind {
-            ColumnKind::Time => write!(out, "{t}"),
-            ColumnKind::Value => write!(out, "{}", value.next().expect("a value per column")),
+            ColumnKind::Time => write!(out, "{}", Real(t)),
+            ColumnKind::Value => {
+                write!(out, "{}", Real(*value.next().expect("a value per column")))
+            }
             ColumnKind::Mode => write!(out, "{mode}"),
             ColumnKind::Event => write!(out, "{}", u8::from(event)),
         };

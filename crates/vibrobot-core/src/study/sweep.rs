@@ -30,6 +30,7 @@
 //! ```
 
 use crate::error::{FrontEnd, ParamError, SimError};
+use crate::report::Real;
 use crate::robot::Params;
 use crate::robots::simulate;
 use crate::run::measure::{Summary, Value};
@@ -662,7 +663,7 @@ pub fn csv_record<S: AsRef<str>>(cells: &[S]) -> String {
 /// end's table is written from these cells, so that the CLI's `sweep` file and a map saved
 /// elsewhere are the same bytes.
 pub fn row_cells(grid: &[f64], fields: Option<&[Value]>, status: &str) -> Vec<String> {
-    let mut cells: Vec<String> = grid.iter().map(|v| v.to_string()).collect();
+    let mut cells: Vec<String> = grid.iter().map(|&v| Real(v).to_string()).collect();
     match fields {
         Some(f) => cells.extend(f.iter().map(Value::to_string)),
         None => cells.extend(measurement_fields().iter().map(|_| String::new())),
