@@ -23,6 +23,7 @@ pub mod error;
 pub mod event;
 pub mod friction;
 pub mod integrate;
+pub mod math;
 pub mod model;
 pub mod observe;
 pub mod oscillator;

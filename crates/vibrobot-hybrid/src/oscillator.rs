@@ -84,7 +84,7 @@ impl C64 {
     }
     /// `e^{self}`.
     pub fn exp(self) -> Self {
-        let m = self.re.exp();
+        let m = crate::math::exp(self.re);
         let (s, c) = crate::trig::sin_cos(self.im);
         C64::new(m * c, m * s)
     }
@@ -536,7 +536,7 @@ impl Oscillator {
                 let decay = if lam.re == 0.0 {
                     1.0
                 } else {
-                    (lam.re * tau).exp()
+                    crate::math::exp(lam.re * tau)
                 };
                 r.decay[0] = decay;
                 r.modes[0] = C64::new(decay * cd, decay * sd);
@@ -545,7 +545,7 @@ impl Oscillator {
                 let (s, c) = crate::trig::sin_cos(self.omega * tau);
                 r.drive = C64::new(c, s);
                 for k in 0..2 {
-                    r.decay[k] = (self.lambda[k].re * tau).exp();
+                    r.decay[k] = crate::math::exp(self.lambda[k].re * tau);
                     r.modes[k] = C64::real(r.decay[k]);
                 }
             }

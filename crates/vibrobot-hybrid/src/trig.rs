@@ -72,7 +72,8 @@ fn kernel_cos(x: f64, y: f64) -> f64 {
 pub fn sin_cos(x: f64) -> (f64, f64) {
     // Also takes NaN and infinities.
     if x.is_nan() || x.abs() >= MEDIUM {
-        return x.sin_cos();
+        // Far from zero (and NaN, infinities): musl's reduction, the same on every target.
+        return libm::sincos(x);
     }
     sin_cos_lane(x)
 }

@@ -403,16 +403,18 @@ pub fn scenario_toml(model: &str, values: &str) -> Result<String, ApiError> {
 /// What the animation draws of the robot, in metres, from its parameters: `kind` is
 /// `platform` (a body inside a platform on the main spring, hitting a front stop at
 /// `front_gap` of the body's position relative to the platform, and a rear stop at
-/// `-rear_gap` where the robot has one), `pair` (two bodies on the ground joined by the main
-/// spring) or `jumper` (a body on inclined legs). The stops' state is read from the run's mode
+/// `-rear_gap` where the robot has one with a spring, else `rear_gap` is null), `pair` (two
+/// bodies on the ground joined by the main spring) or `jumper` (a body on inclined legs). The stops' state is read from the run's mode
 /// codes, whose last part is `open`, `engaged` (the front stop) or `rear`.
 pub fn sketch(model: &str, values: &str) -> Result<Json, ApiError> {
     let p = params(model, values).map_err(first)?;
     let get = |k: &str| p.get(k);
     Ok(match (get("delta"), get("ratio"), get("leg")) {
         (Some(delta), Some(ratio), _) => {
+            // A rear stop where the robot has one and it has a spring (linear or Hertz).
+            let stiff = |k: &str| get(k).is_some_and(|v| v > 0.0);
             let rear = match (get("delta2"), get("ratio2")) {
-                (Some(d2), Some(r2)) => json!(d2 * r2),
+                (Some(d2), Some(r2)) if stiff("c2") || stiff("kh2") => json!(d2 * r2),
                 _ => Json::Null,
             };
             json!({"kind": "platform", "delta": delta, "front_gap": ratio * delta, "rear_gap": rear})

@@ -152,7 +152,8 @@ impl Leg {
         let tau = t - self.t0;
         let f = self.force.0 + df * tau;
         let w = self.omega.0 + dw * tau;
-        let (s, c) = (self.theta0 + self.omega.0 * tau + 0.5 * dw * tau * tau).sin_cos();
+        let (s, c) =
+            vibrobot_hybrid::math::sin_cos(self.theta0 + self.omega.0 * tau + 0.5 * dw * tau * tau);
         (f * s, df * s + f * w * c)
     }
 

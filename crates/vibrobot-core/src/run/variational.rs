@@ -215,7 +215,7 @@ fn segment_matrix<const N: usize, M: HybridModel<N>>(
         let factor = if err == 0.0 {
             5.0
         } else {
-            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            (0.9 * vibrobot_hybrid::math::pow(err, -0.2)).clamp(0.2, 5.0)
         };
         h = (h * factor).min(model.max_step(mode));
     }

@@ -54,7 +54,7 @@ use std::str::FromStr;
 
 use thiserror::Error;
 
-use crate::error::{FrontEnd, ParamError, SimError};
+use crate::error::{FrontEnd, Num, ParamError, SimError};
 use crate::robot::Params;
 use crate::robots::{library_keys, library_spec};
 use crate::robots::{simulate, simulate_measuring};
@@ -503,7 +503,7 @@ where
     // design points that no other design point within two spacings beats in both objective and
     // violation. Feasibility alone would pass over a good point just outside a thin feasible
     // region, where the best designs usually are (on the constraint's boundary).
-    let spacing = (initial as f64).powf(-1.0 / dim as f64);
+    let spacing = vibrobot_hybrid::math::pow(initial as f64, -1.0 / dim as f64);
     let radius = 2.0 * spacing;
     let mut leaders: Vec<usize> = (0..s.trials.len())
         .filter(|&i| {
@@ -862,6 +862,22 @@ impl Range {
                     },
                 });
             }
+        }
+        // `x1_0=-1e308:1e308`: both bounds allowed, but the search steps by fractions of
+        // HI - LO = inf and ran `x1_0 = inf`.
+        if !(hi - lo).is_finite() {
+            return Err(OptimizeError::RangeDomain {
+                spec: spec.to_string(),
+                source: ParamError::Combination {
+                    key: param.key,
+                    value: hi,
+                    expected: format!(
+                        "HI - LO to be a finite number (LO = {}): the search moves by \
+                         fractions of it",
+                        Num(lo)
+                    ),
+                },
+            });
         }
         Ok(Range {
             key: param.key,
@@ -1642,6 +1658,22 @@ mod tests {
         }
         let e = search(&bounds, Sense::Minimize, &settings, |_| vec![]).unwrap_err();
         assert_eq!(e, OptimizeError::Interrupted);
+    }
+
+    #[test]
+    fn a_range_whose_bounds_overflow_their_distance_searched_infinite_values() {
+        // The grid's overflow (found with fuzz/fuzz_targets/grid_arg.rs) in a range, checked by
+        // fuzz/fuzz_targets/vary_arg.rs: both bounds finite and inside the domain of `x1_0`
+        // (any finite number), but HI - LO = inf, so the search's points `lo + z·(hi - lo)`
+        // were inf and every run was refused.
+        let e = Range::parse(&Params::default(), "x1_0=-1e308:1e308").unwrap_err();
+        let message = e.to_string();
+        assert!(
+            message.contains("range `x1_0=-1e308:1e308`")
+                && message.contains("HI - LO to be a finite number"),
+            "{message}"
+        );
+        Range::parse(&Params::default(), "x1_0=-8e307:8e307").unwrap();
     }
 
     #[test]

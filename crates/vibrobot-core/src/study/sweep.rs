@@ -29,7 +29,7 @@
 //! assert_eq!(summary.t_end, 1.0);
 //! ```
 
-use crate::error::{FrontEnd, ParamError, SimError};
+use crate::error::{FrontEnd, Num, ParamError, SimError};
 use crate::report::Real;
 use crate::robot::Params;
 use crate::robots::simulate;
@@ -154,36 +154,49 @@ impl SweepError {
     /// and `force=True`.
     pub fn message(&self, front: FrontEnd) -> String {
         let cli = front == FrontEnd::Cli;
+        // An axis as the command line gives it, or as the browser app's map fields make it.
+        let axis = |spec: &str| {
+            if front == FrontEnd::Web {
+                format!("the map's axis `{spec}`")
+            } else {
+                format!("`--grid {spec}`")
+            }
+        };
         match self {
             SweepError::BadSpec { spec } => format!(
-                "`--grid {spec}` must have the form KEY=START:STOP:COUNT (for example `--grid omega=10:60:51`)"
+                "{} must have the form KEY=START:STOP:COUNT (for example `omega=10:60:51`)",
+                axis(spec)
             ),
             SweepError::UnknownKey { spec, source } | SweepError::OutOfDomain { spec, source } => {
                 if cli {
-                    format!("`--grid {spec}`: {source}")
+                    format!("{}: {source}", axis(spec))
                 } else {
                     source.message(front)
                 }
             }
             SweepError::NotNumber { spec, part, text } => {
-                format!("`--grid {spec}`: {part} `{text}` is not a number")
+                format!("{}: {part} `{text}` is not a number", axis(spec))
             }
             SweepError::NonFinite { spec, part, value } => format!(
-                "`--grid {spec}`: {part} = {value} is not allowed: grid ends must be finite numbers"
+                "{}: {part} = {value} is not allowed: grid ends must be finite numbers",
+                axis(spec)
             ),
             SweepError::BadCount { spec, text }
                 if text.bytes().all(|b| b.is_ascii_digit()) && !text.trim_start_matches('0').is_empty() =>
             {
                 format!(
-                    "`--grid {spec}`: COUNT `{text}` is more than a sweep can number (at most {})",
+                    "{}: COUNT `{text}` is more than a sweep can number (at most {})",
+                    axis(spec),
                     u64::MAX
                 )
             }
             SweepError::BadCount { spec, text } => {
-                format!("`--grid {spec}`: COUNT `{text}` must be a whole number >= 1")
+                format!("{}: COUNT `{text}` must be a whole number >= 1", axis(spec))
             }
             SweepError::EmptyRange { spec, count } => format!(
-                "`--grid {spec}`: START equals STOP, so the {count} points would all be the same; use COUNT 1 (or `--set`)"
+                "{}: START equals STOP, so the {count} points would all be the same; use COUNT 1{}",
+                axis(spec),
+                if cli { " (or `--set`)" } else { "" }
             ),
             SweepError::DuplicateKey { key } if cli => {
                 format!("`--grid {key}=...` is given twice; each parameter can have one axis")
@@ -358,9 +371,26 @@ impl Axis {
                 count,
             });
         }
-        // Every domain is an interval, so checking the ends checks every value between them.
+        // Every domain is an interval, so checking the ends checks every value between them
+        // ([`evenly_spaced`] keeps each value between the ends)...
         let ends: &[f64] = if count == 1 { &[start] } else { &[start, stop] };
         check_values(base, spec, param.key, ends)?;
+        // ...where the spacing is a finite number: `x1_0=-1e308:1e308:3` spaced its values by
+        // `inf` and ran `x1_0 = inf`.
+        if count > 1 && !(stop - start).is_finite() {
+            return Err(SweepError::OutOfDomain {
+                spec: spec.to_string(),
+                source: ParamError::Combination {
+                    key: param.key,
+                    value: stop,
+                    expected: format!(
+                        "STOP - START to be a finite number (START = {}): the values between \
+                         them are spaced by a fraction of it",
+                        Num(start)
+                    ),
+                },
+            });
+        }
         Ok(Axis {
             key: param.key,
             spacing: Spacing::Even { start, stop, count },
@@ -444,7 +474,22 @@ pub fn evenly_spaced(start: f64, stop: f64, count: u64, i: u64) -> f64 {
     } else if i + 1 == count {
         stop
     } else {
-        start + i as f64 * ((stop - start) / (count - 1) as f64)
+        let v = start + i as f64 * ((stop - start) / (count - 1) as f64);
+        // Where the spacing is below the values' resolution (COUNT past about 1/ε, 4.5e15),
+        // rounding steps past an end (`omega=1e21:60:1.8e19` reached omega = 0): each value
+        // stays between the ends, whose domain the axis checked.
+        let (lo, hi) = if start <= stop {
+            (start, stop)
+        } else {
+            (stop, start)
+        };
+        if v < lo {
+            lo
+        } else if v > hi {
+            hi
+        } else {
+            v
+        }
     }
 }
 
@@ -812,6 +857,48 @@ mod tests {
             MAX_POINTS,
         )
         .unwrap()
+    }
+
+    #[test]
+    fn a_grid_whose_ends_overflow_their_distance_ran_infinite_values() {
+        // Caught by the checks of the fuzz target fuzz/fuzz_targets/grid_arg.rs: both ends
+        // finite and inside the domain of `x1_0` (any finite number), but STOP - START = inf,
+        // so the middle value was inf and the sweep ran it.
+        let e = Axis::parse(&Params::default(), "x1_0=-1e308:1e308:3").unwrap_err();
+        let message = e.to_string();
+        assert!(
+            message.contains("`--grid x1_0=-1e308:1e308:3`")
+                && message.contains("STOP - START to be a finite number"),
+            "{message}"
+        );
+        assert_eq!(e.field(), "x1_0");
+        // One value needs no spacing; ends a finite distance apart are fine.
+        Axis::parse(&Params::default(), "x1_0=-1e308:1e308:1").unwrap();
+        let a = Axis::parse(&Params::default(), "x1_0=-8e307:8e307:3").unwrap();
+        assert_eq!(a.values().collect::<Vec<_>>(), [-8e307, 0.0, 8e307]);
+    }
+
+    #[test]
+    fn a_grid_spaced_below_its_resolution_stepped_outside_its_ends() {
+        // Found by fuzzing (fuzz/fuzz_targets/grid_arg.rs): 1.8e19 values from 1e21 down to
+        // 60 are spaced by 55, far below the resolution of a double near 1e21 (131072), and
+        // value n-2 rounded to omega = 0, outside the domain (and below STOP).
+        let spec = "omega=1018446744073709551616:60:18432047336854775808";
+        let a = Axis::parse(&Params::default(), spec).unwrap();
+        let n = a.len();
+        for i in [1, n / 2, n - 3, n - 2] {
+            let v = a.value(i);
+            assert!(
+                (60.0..=1.018446744073709551616e21).contains(&v),
+                "value {i}: {v}"
+            );
+        }
+        // An ordinary axis is untouched: the same values as before, np.linspace's.
+        let a = Axis::parse(&Params::default(), "F=300:50:6").unwrap();
+        assert_eq!(
+            a.values().collect::<Vec<_>>(),
+            [300.0, 250.0, 200.0, 150.0, 100.0, 50.0]
+        );
     }
 
     #[test]

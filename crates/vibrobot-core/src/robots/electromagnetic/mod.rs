@@ -363,8 +363,8 @@ impl Electromagnetic {
         let theta = self.leg.phase_at(t);
         amplitude
             * match (self.coil.wave, supply) {
-                (Wave::Sine, _) => theta.sin(),
-                (Wave::HalfWave, _) => theta.sin().max(0.0),
+                (Wave::Sine, _) => vibrobot_hybrid::math::sin(theta),
+                (Wave::HalfWave, _) => vibrobot_hybrid::math::sin(theta).max(0.0),
                 (Wave::Pulse, Supply::On { .. }) => 1.0,
                 (Wave::Pulse, Supply::Off { .. }) => 0.0,
                 (Wave::Pulse, Supply::Continuous) => f64::from(u8::from(self.pulse_on(theta))),

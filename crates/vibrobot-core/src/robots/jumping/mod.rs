@@ -231,7 +231,7 @@ impl Values {
 
     /// The height of the body at rest on its legs, loaded by its weight: `P = m·g·sin φ`.
     pub fn rest_height(&self) -> f64 {
-        let s = self.phi.sin();
+        let s = vibrobot_hybrid::math::sin(self.phi);
         (self.leg - self.m * self.g * s / self.c) * s
     }
 }
@@ -281,7 +281,7 @@ struct Stance {
 impl Jumping {
     /// The model with the values of `p` and the drive of `leg`.
     pub fn new(p: &Values, leg: &Leg) -> Jumping {
-        let (s, c) = p.phi.sin_cos();
+        let (s, c) = vibrobot_hybrid::math::sin_cos(p.phi);
         let natural = (p.c / p.m).sqrt();
         let fastest = leg.omega.0.max(leg.omega.1).max(natural);
         Jumping {
@@ -290,7 +290,10 @@ impl Jumping {
             s,
             c,
             cot: c / s,
-            a: [(p.phi + p.phi1).cos(), (p.phi + p.phi1).sin()],
+            a: [
+                vibrobot_hybrid::math::cos(p.phi + p.phi1),
+                vibrobot_hybrid::math::sin(p.phi + p.phi1),
+            ],
             h_max: std::f64::consts::TAU / fastest / 8.0,
         }
     }
@@ -694,7 +697,7 @@ impl Robot for JumpingRobot {
     }
     fn check(&self, p: &Params) -> Result<(), ParamError> {
         let v = Values::from_params(p);
-        let (s, c) = v.phi.sin_cos();
+        let (s, c) = vibrobot_hybrid::math::sin_cos(v.phi);
         if v.phi >= std::f64::consts::PI {
             return Err(ParamError::Combination {
                 key: "phi",

@@ -155,7 +155,7 @@ impl TwoBody {
                 let mut dd = [0.0; 2];
                 for k in 0..2 {
                     let (w, psi, dw) = self.rotor(t, k);
-                    let (s, c) = psi.sin_cos();
+                    let (s, c) = vibrobot_hybrid::math::sin_cos(psi);
                     let f = unbalance[k] * w * w;
                     d[k] = f * c;
                     dd[k] = 2.0 * unbalance[k] * w * dw * c - f * w * s;
@@ -194,7 +194,7 @@ impl TwoBody {
                 let mut dn = [0.0; 2];
                 for k in 0..2 {
                     let (w, psi, dw) = self.rotor(t, k);
-                    let (s, c) = psi.sin_cos();
+                    let (s, c) = vibrobot_hybrid::math::sin_cos(psi);
                     let f = unbalance[k] * w * w;
                     n[k] -= f * s;
                     dn[k] = -(2.0 * unbalance[k] * w * dw * s + f * w * c);

@@ -626,14 +626,17 @@ impl Mechanics {
         }
         let scale = self.force + self.c * self.delta;
         let cubic = if self.c3 > 0.0 {
-            let u = self.gap().max(self.gap2()).max((scale / self.c3).cbrt());
+            let u = self
+                .gap()
+                .max(self.gap2())
+                .max(vibrobot_hybrid::math::cbrt(scale / self.c3));
             3.0 * self.c3 * u * u
         } else {
             0.0
         };
         let hertz = |kh: f64| {
             if kh > 0.0 {
-                1.5 * kh * (scale / kh).powf(2.0 / 3.0).sqrt()
+                1.5 * kh * vibrobot_hybrid::math::pow(scale / kh, 2.0 / 3.0).sqrt()
             } else {
                 0.0
             }
@@ -684,8 +687,8 @@ impl Mechanics {
             "t_end" => {
                 // The clock's step at t is 2^(e − 52) for t in [2^e, 2^(e+1)): the longest
                 // run keeps it at most 1/(RESOLUTION·Ω).
-                let e = (1.0 / (RESOLUTION * omega)).log2().floor() + 52.0;
-                let longest = e.exp2() * 2.0;
+                let e = vibrobot_hybrid::math::log2(1.0 / (RESOLUTION * omega)).floor() + 52.0;
+                let longest = vibrobot_hybrid::math::exp2(e) * 2.0;
                 (
                     "t_end",
                     self.t_end,
