@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Every test: the Rust workspace; the Slurm job array of examples/slurm on a local cluster; the
 # Python package, built as a wheel, installed into a fresh virtual environment and tested there
-# against the command line (python/tests).
+# against the command line (python/tests); the browser app, built (scripts/web.sh) and driven
+# in headless Chromium against the command line (web/test/e2e.mjs).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -24,3 +25,12 @@ fi
 
 VIBROBOT_CLI="$PWD/target/release/vibrobot" \
     "$venv/bin/python" -m pytest -p no:cacheprovider -q python/tests
+
+# The browser app in Debian's Chromium, where it is installed (.ci/run installs it); the page
+# is built either way, so its build is tested everywhere.
+bash scripts/web.sh
+if command -v chromium >/dev/null; then
+    (cd web && VIBROBOT_CLI="$PWD/../target/release/vibrobot" npm test)
+else
+    echo "web: chromium not installed (apt-get install chromium): browser test skipped"
+fi
