@@ -889,7 +889,7 @@ mod tests {
         for i in [1, n / 2, n - 3, n - 2] {
             let v = a.value(i);
             assert!(
-                (60.0..=1.018446744073709551616e21).contains(&v),
+                (60.0..=1.018_446_744_073_709_6e21).contains(&v),
                 "value {i}: {v}"
             );
         }
