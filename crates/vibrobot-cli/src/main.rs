@@ -6,11 +6,9 @@
 //! orbit diagram or basin map writes the runs it finished).
 
 mod control_cmd;
-mod count;
 mod digest;
 mod failure;
 mod frame;
-mod input_file;
 mod lock;
 mod merge_cmd;
 mod models_cmd;
@@ -20,7 +18,6 @@ mod params_cmd;
 mod points;
 mod reproduce;
 mod rigid_cmd;
-mod scenario;
 mod schedule;
 mod serve_cmd;
 mod signals;
@@ -29,6 +26,10 @@ mod steady_cmd;
 mod sweep_cmd;
 mod table;
 mod table_plot;
+
+// The input readers live in the library (src/lib.rs), so that the fuzz targets reach them; the
+// binary's modules name them as `crate::scenario` and so on.
+use vibrobot_cli::{count, scenario};
 
 use std::process::ExitCode;
 

@@ -71,15 +71,11 @@ pub enum ScenarioError {
 /// The key of a scenario file that names the robot.
 pub const MODEL_KEY: &str = "model";
 
-/// Read a scenario file as a TOML table.
-fn read_table(path: &Path) -> Result<toml::Table, ScenarioError> {
-    let text = read_small(path).map_err(|source| ScenarioError::Read {
-        path: path.display().to_string(),
-        source,
-    })?;
+/// Parse the text of a scenario file as a TOML table (`path` names the file in messages).
+fn parse_table(text: &str, path: &str) -> Result<toml::Table, ScenarioError> {
     text.parse()
         .map_err(|e: toml::de::Error| ScenarioError::Parse {
-            path: path.display().to_string(),
+            path: path.to_string(),
             message: e.to_string(),
         })
 }
@@ -111,12 +107,39 @@ pub fn assemble(
     sets: &[String],
     model: Option<&str>,
 ) -> Result<Params, ScenarioError> {
-    let table = file.map(read_table).transpose()?;
-    let origin = file.map_or(String::new(), |path| {
-        format!("scenario file `{}`", path.display())
-    });
-    let mut p = robot_defaults(table.as_ref(), &origin, model)?;
-    if let Some(table) = &table {
+    let Some(path) = file else {
+        return assemble_table(None, "", sets, model);
+    };
+    let shown = path.display().to_string();
+    let text = read_small(path).map_err(|source| ScenarioError::Read {
+        path: shown.clone(),
+        source,
+    })?;
+    assemble_text(&text, &shown, sets, model)
+}
+
+/// [`assemble`] from the text of a scenario file, without the file system: `path` names the
+/// file in messages, as [`assemble`] names the file it read.
+pub fn assemble_text(
+    text: &str,
+    path: &str,
+    sets: &[String],
+    model: Option<&str>,
+) -> Result<Params, ScenarioError> {
+    let table = parse_table(text, path)?;
+    let origin = format!("scenario file `{path}`");
+    assemble_table(Some(&table), &origin, sets, model)
+}
+
+/// [`assemble`] from the file's table, if any (`origin` names the file in messages).
+fn assemble_table(
+    table: Option<&toml::Table>,
+    origin: &str,
+    sets: &[String],
+    model: Option<&str>,
+) -> Result<Params, ScenarioError> {
+    let mut p = robot_defaults(table, origin, model)?;
+    if let Some(table) = table {
         for (key, value) in table.iter().filter(|(k, _)| *k != MODEL_KEY) {
             let v = match value {
                 toml::Value::Float(f) => *f,
@@ -124,16 +147,16 @@ pub fn assemble(
                 other => {
                     // An unknown key is the more useful message.
                     if p.spec(key).is_none() {
-                        return Err(param_err(&origin, p.unknown(key)));
+                        return Err(param_err(origin, p.unknown(key)));
                     }
                     return Err(ScenarioError::NotNumber {
                         key: key.clone(),
                         value: other.to_string(),
-                        origin,
+                        origin: origin.to_string(),
                     });
                 }
             };
-            p.set(key, v).map_err(|e| param_err(&origin, e))?;
+            p.set(key, v).map_err(|e| param_err(origin, e))?;
         }
     }
     let mut seen: Vec<(&'static str, &String)> = Vec::new();
@@ -266,6 +289,28 @@ mod tests {
         let p = assemble(Some(&f), &["F=150".into()], None).unwrap();
         let get = |k| p.get(k).unwrap();
         assert_eq!((get("omega"), get("F"), get("m")), (50.0, 150.0, 0.25));
+    }
+
+    #[test]
+    fn a_scenario_text_assembles_as_its_file_does() {
+        let p =
+            assemble_text("omega = 50\nF = 300.0\n", "s.toml", &["F=150".into()], None).unwrap();
+        let get = |k| p.get(k).unwrap();
+        assert_eq!((get("omega"), get("F"), get("m")), (50.0, 150.0, 0.25));
+        let e = assemble_text("omega = \"fast\"\n", "s.toml", &[], None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("`omega`") && e.contains("scenario file `s.toml`"),
+            "{e}"
+        );
+        let e = assemble_text("omega = [\n", "s.toml", &[], None)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("scenario file `s.toml` is not valid TOML"),
+            "{e}"
+        );
     }
 
     #[test]

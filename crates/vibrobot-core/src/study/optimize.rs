@@ -55,6 +55,7 @@ use std::str::FromStr;
 use thiserror::Error;
 
 use crate::error::{FrontEnd, Num, ParamError, SimError};
+use crate::params::Domain;
 use crate::robot::Params;
 use crate::robots::{library_keys, library_spec};
 use crate::robots::{simulate, simulate_measuring};
@@ -862,6 +863,22 @@ impl Range {
                     },
                 });
             }
+        }
+        // A search takes every value between the bounds, which a choice (whole numbers
+        // only) does not: `wave=0:2` ran `wave = 0.9588`.
+        if let Domain::Choice { names, .. } = param.domain {
+            return Err(OptimizeError::RangeDomain {
+                spec: spec.to_string(),
+                source: ParamError::Combination {
+                    key: param.key,
+                    value: lo,
+                    expected: format!(
+                        "a parameter that takes every value between LO and HI; `{}` is one of \
+                         {names}: search each choice on its own",
+                        param.key
+                    ),
+                },
+            });
         }
         // `x1_0=-1e308:1e308`: both bounds allowed, but the search steps by fractions of
         // HI - LO = inf and ran `x1_0 = inf`.
@@ -1674,6 +1691,19 @@ mod tests {
             "{message}"
         );
         Range::parse(&Params::default(), "x1_0=-8e307:8e307").unwrap();
+    }
+
+    #[test]
+    fn a_range_over_a_choice_searched_the_fractions_between_its_choices() {
+        // The grid's fault (found with fuzz/fuzz_targets/grid_arg.rs) in a range, checked by
+        // fuzz/fuzz_targets/vary_arg.rs: `wave` is one of 0, 1, 2, but a search over
+        // `wave=0:2` drew `wave = 0.9588` and stopped at its first run.
+        let coil = Params::of("electromagnetic").unwrap();
+        let e = Range::parse(&coil, "wave=0:2").unwrap_err().to_string();
+        assert!(
+            e.contains("range `wave=0:2`") && e.contains("search each choice on its own"),
+            "{e}"
+        );
     }
 
     #[test]

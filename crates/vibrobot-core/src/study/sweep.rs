@@ -30,6 +30,7 @@
 //! ```
 
 use crate::error::{FrontEnd, Num, ParamError, SimError};
+use crate::params::Domain;
 use crate::report::Real;
 use crate::robot::Params;
 use crate::robots::simulate;
@@ -371,11 +372,37 @@ impl Axis {
                 count,
             });
         }
-        // Every domain is an interval, so checking the ends checks every value between them
-        // ([`evenly_spaced`] keeps each value between the ends)...
+        // Every domain but a choice is an interval, so checking the ends checks every value
+        // between them ([`evenly_spaced`] keeps each value between the ends)...
         let ends: &[f64] = if count == 1 { &[start] } else { &[start, stop] };
         check_values(base, spec, param.key, ends)?;
-        // ...where the spacing is a finite number: `x1_0=-1e308:1e308:3` spaced its values by
+        // ...while a choice takes whole numbers only: `wave=1:2:3` ran `wave = 1.5`. More
+        // values than choices put fractions between them (`wave=1:2:3900719925047410993`, its
+        // first 434 values rounded to 1, had 1.5 in the middle); fewer are each checked.
+        if let Domain::Choice {
+            count: choices,
+            names,
+        } = param.domain
+        {
+            if count > u64::from(choices) {
+                return Err(SweepError::OutOfDomain {
+                    spec: spec.to_string(),
+                    source: ParamError::Combination {
+                        key: param.key,
+                        value: stop,
+                        expected: format!(
+                            "COUNT at most {choices} for a choice ({names}); COUNT = {count} \
+                             puts fractions between its values"
+                        ),
+                    },
+                });
+            }
+            let values: Vec<f64> = (0..count)
+                .map(|i| evenly_spaced(start, stop, count, i))
+                .collect();
+            check_values(base, spec, param.key, &values)?;
+        }
+        // And where the spacing is a finite number: `x1_0=-1e308:1e308:3` spaced its values by
         // `inf` and ran `x1_0 = inf`.
         if count > 1 && !(stop - start).is_finite() {
             return Err(SweepError::OutOfDomain {
@@ -899,6 +926,30 @@ mod tests {
             a.values().collect::<Vec<_>>(),
             [300.0, 250.0, 200.0, 150.0, 100.0, 50.0]
         );
+    }
+
+    #[test]
+    fn a_grid_over_a_choice_ran_the_fractions_between_its_whole_ends() {
+        // Found by fuzzing (fuzz/fuzz_targets/grid_arg.rs): the ends of `wave` (a choice, one
+        // of 0, 1, 2) were checked, but the value between them was 1.5, and the sweep ran it.
+        let coil = Params::of("electromagnetic").unwrap();
+        let e = Axis::parse(&coil, "wave=1:2:3").unwrap_err().to_string();
+        assert!(
+            e.contains("`--grid wave=1:2:3`") && e.contains("`wave` = 1.5 is not allowed"),
+            "{e}"
+        );
+        // Found next (grid_arg.rs): more values than choices, the first 434 rounded to 1 and
+        // passing the check of the first 257, the middle one 1.5.
+        let e = Axis::parse(&coil, "wave=1:2:3900719925047410993")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("COUNT at most 3 for a choice"), "{e}");
+        let e = Axis::parse(&coil, "wave=0:2:300").unwrap_err().to_string();
+        assert!(e.contains("COUNT = 300 puts fractions"), "{e}");
+        // Every choice, in either order, is an axis.
+        let a = Axis::parse(&coil, "wave=2:0:3").unwrap();
+        assert_eq!(a.values().collect::<Vec<_>>(), [2.0, 1.0, 0.0]);
+        Axis::parse(&coil, "wave=0:2:2").unwrap();
     }
 
     #[test]
