@@ -28,6 +28,18 @@ pub enum ColumnKind {
     Event,
 }
 
+impl ColumnKind {
+    /// Its name in the front ends' listings: `time`, `value`, `mode` or `event`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ColumnKind::Time => "time",
+            ColumnKind::Value => "value",
+            ColumnKind::Mode => "mode",
+            ColumnKind::Event => "event",
+        }
+    }
+}
+
 /// One column of a recorded trajectory: its name (the CSV header, the Python attribute),
 /// meaning, unit and kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -296,15 +296,7 @@ fn trajectory_columns(
     Ok(robot
         .columns()
         .iter()
-        .map(|c| {
-            let kind = match c.kind {
-                ColumnKind::Time => "time",
-                ColumnKind::Value => "value",
-                ColumnKind::Mode => "mode",
-                ColumnKind::Event => "event",
-            };
-            (c.name, c.meaning, c.unit, kind)
-        })
+        .map(|c| (c.name, c.meaning, c.unit, c.kind.name()))
         .collect())
 }
 

@@ -12,7 +12,6 @@ use serde_json::{json, Map, Value as Json};
 use vibrobot_core::error::FrontEnd;
 use vibrobot_core::params::Group;
 use vibrobot_core::report::{run_report, Report};
-use vibrobot_core::robot::ColumnKind;
 use vibrobot_core::robots;
 use vibrobot_core::run::measure::MEASUREMENTS;
 use vibrobot_core::run::record::{csv_header, csv_line, Trajectory};
@@ -98,15 +97,7 @@ pub fn model(model: &str) -> Result<Json, ApiError> {
     let columns: Vec<Json> = robot
         .columns()
         .iter()
-        .map(|c| {
-            let kind = match c.kind {
-                ColumnKind::Time => "time",
-                ColumnKind::Value => "value",
-                ColumnKind::Mode => "mode",
-                ColumnKind::Event => "event",
-            };
-            json!({"name": c.name, "meaning": c.meaning, "unit": c.unit, "kind": kind})
-        })
+        .map(|c| json!({"name": c.name, "meaning": c.meaning, "unit": c.unit, "kind": c.kind.name()}))
         .collect();
     let measurements: Vec<Json> = MEASUREMENTS
         .iter()

@@ -351,6 +351,15 @@ impl Axis {
             spec: spec.to_string(),
             source: base.unknown(key),
         })?;
+        // An axis whose ends are each allowed but whose values together are not, on STOP.
+        let refuse = |expected: String| SweepError::OutOfDomain {
+            spec: spec.to_string(),
+            source: ParamError::Combination {
+                key: param.key,
+                value: stop,
+                expected,
+            },
+        };
         for (part, value) in [("START", start), ("STOP", stop)] {
             if !value.is_finite() {
                 return Err(SweepError::NonFinite {
@@ -385,17 +394,10 @@ impl Axis {
         } = param.domain
         {
             if count > u64::from(choices) {
-                return Err(SweepError::OutOfDomain {
-                    spec: spec.to_string(),
-                    source: ParamError::Combination {
-                        key: param.key,
-                        value: stop,
-                        expected: format!(
-                            "COUNT at most {choices} for a choice ({names}); COUNT = {count} \
-                             puts fractions between its values"
-                        ),
-                    },
-                });
+                return Err(refuse(format!(
+                    "COUNT at most {choices} for a choice ({names}); COUNT = {count} \
+                     puts fractions between its values"
+                )));
             }
             let values: Vec<f64> = (0..count)
                 .map(|i| evenly_spaced(start, stop, count, i))
@@ -405,18 +407,11 @@ impl Axis {
         // And where the spacing is a finite number: `x1_0=-1e308:1e308:3` spaced its values by
         // `inf` and ran `x1_0 = inf`.
         if count > 1 && !(stop - start).is_finite() {
-            return Err(SweepError::OutOfDomain {
-                spec: spec.to_string(),
-                source: ParamError::Combination {
-                    key: param.key,
-                    value: stop,
-                    expected: format!(
-                        "STOP - START to be a finite number (START = {}): the values between \
-                         them are spaced by a fraction of it",
-                        Num(start)
-                    ),
-                },
-            });
+            return Err(refuse(format!(
+                "STOP - START to be a finite number (START = {}): the values between them are \
+                 spaced by a fraction of it",
+                Num(start)
+            )));
         }
         Ok(Axis {
             key: param.key,
