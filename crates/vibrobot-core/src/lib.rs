@@ -36,7 +36,7 @@ pub mod steady;
 pub mod study;
 
 pub use error::{ParamError, SimError};
-pub use robot::{Params, Robot, Words};
+pub use robot::{Params, Robot, StepLimit, Stiffest, Words};
 pub use robots::{run, simulate, simulate_measuring, simulate_with_stats};
 pub use run::measure::{MeasureSet, Summary, Value};
 pub use run::{Method, RunOptions, RunOutput, RunRequest};

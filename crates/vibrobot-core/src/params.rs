@@ -56,6 +56,8 @@ pub enum Domain {
     NonNegative,
     /// In the half-open interval (0, 1].
     UnitInterval,
+    /// A friction coefficient: in `[0, MAX_FRICTION]`.
+    Friction,
     /// A phase, rad: of magnitude at most [`MAX_PHASE`] (a larger one leaves no bits for the
     /// drive's own advance `ω·t` in `ω·t + ξ`).
     Phase,
@@ -78,6 +80,7 @@ impl Domain {
                 Domain::Positive => v > 0.0,
                 Domain::NonNegative => v >= 0.0,
                 Domain::UnitInterval => v > 0.0 && v <= 1.0,
+                Domain::Friction => (0.0..=MAX_FRICTION).contains(&v),
                 Domain::Phase => v.abs() <= MAX_PHASE,
                 Domain::Choice { count, .. } => {
                     v >= 0.0 && v.fract() == 0.0 && v < f64::from(count)
@@ -92,6 +95,11 @@ impl Domain {
             Domain::Positive => "a finite number > 0",
             Domain::NonNegative => "a finite number >= 0",
             Domain::UnitInterval => "a number in (0, 1]",
+            Domain::Friction => {
+                "a friction coefficient in [0, 1e6] (a contact held by 1e6 times its load \
+                 holds against any force the robot makes; past about 1e13 the holding limit \
+                 leaves those forces no bits)"
+            }
             Domain::Phase => {
                 "a phase of magnitude at most 1e9 rad (a larger one leaves the drive's advance \
                  omega*t no bits; a phase is the same modulo 2*pi)"
@@ -100,6 +108,14 @@ impl Domain {
         }
     }
 }
+
+/// The largest friction coefficient ([`Domain::Friction`]). A contact's holding limit is the
+/// coefficient times its load, and the stick decisions compare it with the sum of the robot's
+/// forces: at 1e14 the paper's robot, whose forces are tens of newtons, saw them as round-off
+/// of a limit of 2e14 N and stopped with Zeno behaviour (1e300: 8.7 million segments and an
+/// energy residual of 0.71). At 1e6 that round-off is 1e-10 N, and the platform is as firmly
+/// held as at any larger value.
+pub const MAX_FRICTION: f64 = 1e6;
 
 /// What part of the robot (or of the run) a parameter describes, for grouped listings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -28,6 +28,75 @@ pub enum ColumnKind {
     Event,
 }
 
+/// The longest stable step of explicit time-stepping on a robot ([`Robot::explicit_step_limit`]),
+/// and what sets it. Its `Display` says both, for the message that refuses a longer step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepLimit {
+    /// The step, s: a step must be shorter.
+    pub dt: f64,
+    /// What sets it.
+    pub by: Stiffest,
+}
+
+/// What sets a robot's [`StepLimit`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stiffest {
+    /// A spring–damper state of the motion (`what` names it and its stiffness: `"the front
+    /// stop engaged: c + c1"`).
+    Spring {
+        /// The state and its stiffness's formula.
+        what: &'static str,
+        /// Stiffness, N/m.
+        stiffness: f64,
+        /// Viscous damping, N·s/m.
+        damping: f64,
+        /// The mass it moves, kg.
+        mass: f64,
+    },
+    /// A coil's circuit, at its least inductance.
+    Circuit {
+        /// Inductance, H.
+        inductance: f64,
+        /// Resistance, Ω.
+        resistance: f64,
+    },
+}
+
+impl std::fmt::Display for StepLimit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use crate::error::Sig;
+        write!(f, "{} s, set by ", Sig(self.dt))?;
+        match self.by {
+            Stiffest::Spring {
+                what,
+                stiffness,
+                damping,
+                mass,
+            } => {
+                let omega = (stiffness / mass).sqrt();
+                write!(
+                    f,
+                    "{what} = {} N/m with {} N*s/m of damping on {} kg (omega = {} rad/s)",
+                    Sig(stiffness),
+                    Sig(damping),
+                    Sig(mass),
+                    Sig(omega)
+                )
+            }
+            Stiffest::Circuit {
+                inductance,
+                resistance,
+            } => write!(
+                f,
+                "the coil's circuit: L/R = {} s at its least inductance Linf = {} H, R = {} ohm",
+                Sig(inductance / resistance),
+                Sig(inductance),
+                Sig(resistance)
+            ),
+        }
+    }
+}
+
 impl ColumnKind {
     /// Its name in the front ends' listings: `time`, `value`, `mode` or `event`.
     pub fn name(self) -> &'static str {
@@ -222,6 +291,14 @@ pub trait Robot:
     /// ([`StartRole::Platform`]). A run's state as these keys' values is
     /// [`crate::run::RobotModel::start_values`].
     fn start_keys(&self) -> &'static [StartKey];
+    /// The longest step with which time-stepping (`timestep`: Moreau–Jean, whose springs and
+    /// dampers are explicit) is stable on these values, and what sets it: the least
+    /// [`vibrobot_hybrid::integrate::moreau_jean::stable_step`] over its spring states (and
+    /// other explicit rates, a coil's), each linearised. `None` where nothing limits it or the
+    /// method does not apply; the run's non-finite check still stands behind it.
+    fn explicit_step_limit(&self, _p: &Params) -> Option<StepLimit> {
+        None
+    }
     /// The period of its drive, s: `2π/ω` ([`Params::period`]) by default. The
     /// stroboscopic map of the steady-state analysis samples the motion once per this period;
     /// a robot whose drive is not periodic with these values says why.

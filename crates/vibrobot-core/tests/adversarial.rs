@@ -847,31 +847,84 @@ fn jumping_lift_off_decided_at_rest_books_the_legs_energy() {
 }
 
 #[test]
-#[ignore = "known defect: an unstable time step (ω·dt > 2) runs on to absurd values and, once the \
-            velocities pass 1e154, reports an infinite energy residual instead of a typed error"]
 fn an_unstable_time_step_ends_with_a_typed_error() {
     // Moreau–Jean treats the springs explicitly: stable while ω·dt < 2, here ω = √((c + c1)/μ)
-    // = 114 rad/s with the paper's data and dt = 0.1 s, ω·dt = 11. The run is accepted and
-    // grows about 1e12 per second (measured: |v1| = 2.2e123 m/s at 10 s, reported as a
-    // measured run); by 15 s the squared velocities overflow and the summary holds an infinite
-    // energy residual while the state is still finite, so no `RunError::NonFinite` is raised.
-    // Required: every field of a measured run finite (or a typed error).
+    // = 114 rad/s with the paper's data and dt = 0.1 s, ω·dt = 11. The run used to be accepted
+    // and grow about 1e12 per second (|v1| = 2.2e123 m/s at 10 s, reported as measured; by
+    // 15 s an infinite energy residual). Now the step is refused before the run, naming dt and
+    // the longest stable step 2/ω (no damping on the paper's data).
     let p = params("paper", &[("t_end", 15.0)]);
+    let m = vibrobot_core::robots::two_mass::Mechanics::from_params(&p);
+    let omega = ((m.c + m.c1) / m.reduced_mass()).sqrt();
+    assert!((omega - 114.0).abs() < 1.0, "{omega}");
+    let limit = p.robot().explicit_step_limit(&p).unwrap();
+    assert!((limit.dt - 2.0 / omega).abs() <= 1e-15, "{limit:?}");
     match simulate(&p, &timestep(0.1)) {
-        Ok(s) => {
-            for (name, v) in s.fields() {
-                assert!(v.as_f64().is_finite(), "{name} = {v}: {s:?}");
-            }
+        Err(SimError::Param(e)) => {
+            let text = e.to_string();
+            assert!(text.contains("`dt` = 0.1"), "{text}");
+            assert!(text.contains("shorter than 0.0175"), "{text}");
+            assert!(text.contains("front stop"), "{text}");
         }
-        Err(e) => assert!(e.to_string().contains("t ="), "{e}"),
+        other => panic!("expected the step refused: {other:?}"),
     }
 }
 
 #[test]
-#[ignore = "known defect: a half-wave rectified supply (wave 1, the default) has a kink at every \
-            zero of sin θ that is no event: DOP853 steps across it with more rejected steps \
-            than accepted ones, and the coil current is off by up to 1e-3 of itself at the \
-            default rtol 1e-10"]
+fn a_time_step_past_the_stability_limit_is_refused_and_one_within_it_stays_bounded() {
+    // Every robot that time-steps, damped and not: a step 1e-4 longer than its limit
+    // (`Robot::explicit_step_limit`, from `moreau_jean::stable_step`) is refused; at 0.9 of
+    // it the run over 200 of its fastest periods ends finite, with the body and platform
+    // within the box a run at a hundredth of the limit reaches, widened tenfold (a stable
+    // but coarse step moves the motion, never by orders of magnitude).
+    let cases: [(&str, &[(&str, f64)]); 8] = [
+        ("paper", &[]),
+        ("paper", &[("mu", 20.0), ("mu1", 200.0)]),
+        ("two-sided", &[]),
+        ("nonlinear", &[]),
+        ("anisotropic", &[]),
+        ("rotors", &[]),
+        ("electromagnetic", &[]),
+        ("electromagnetic", &[("R", 1e4), ("Linf", 1e-3)]),
+    ];
+    for (model, pairs) in cases {
+        let p0 = params(model, pairs);
+        let limit = p0.robot().explicit_step_limit(&p0).unwrap();
+        let t_end = (200.0 * limit.dt).max(0.05);
+        let mut all: Vec<(&str, f64)> = pairs.to_vec();
+        all.push(("t_end", t_end));
+        let p = params(model, &all);
+        let limit = p.robot().explicit_step_limit(&p).unwrap();
+        match simulate(&p, &timestep(limit.dt * 1.0001)) {
+            Err(SimError::Param(e)) => assert!(e.to_string().contains("dt"), "{model}: {e}"),
+            other => panic!("{model}: expected a refusal past {limit:?}: {other:?}"),
+        }
+        let fine = simulate(&p, &timestep(limit.dt / 100.0)).unwrap();
+        let coarse = match simulate(&p, &timestep(limit.dt * 0.9)) {
+            Ok(s) => s,
+            // A cubic spring stiffens past the amplitude its limit is linearised at (the
+            // tangent of `Mechanics::tangent_stiffness`): there the run may still blow up, and
+            // must then end with a typed error saying where.
+            Err(SimError::Run(e)) if model == "nonlinear" => {
+                assert!(e.to_string().contains("t = "), "{e}");
+                continue;
+            }
+            Err(e) => panic!("{model} at 0.9 of {limit:?}: {e}"),
+        };
+        for (name, v) in coarse.fields() {
+            assert!(v.as_f64().is_finite(), "{model}: {name} = {v}");
+        }
+        let size = 1e-3 + fine.x1_end.abs().max(fine.x2_end.abs());
+        for v in [coarse.x1_end, coarse.x2_end] {
+            assert!(
+                v.abs() < 10.0 * size,
+                "{model}: {v} against {size}: {limit:?}"
+            );
+        }
+    }
+}
+
+#[test]
 fn a_half_wave_supply_s_current_follows_its_closed_form() {
     // The coil held still as in `a_coil_held_still_follows_its_closed_form_current`, with the
     // half-wave supply: the current at the end is off the closed form by 5.8e-7 of itself at
@@ -919,4 +972,84 @@ fn a_half_wave_supply_s_current_follows_its_closed_form() {
         "{current} vs {exact}"
     );
     assert!(s.energy_residual.abs() < 1e-6, "{:e}", s.energy_residual);
+}
+
+#[test]
+fn a_spring_too_soft_for_its_drive_keeps_its_motion() {
+    // With c = 1e-30 N/m the relative motion's free frequency is Ω = √(c/μ) ≈ 2e-15 rad/s. The
+    // closed form's constant part B/Ω² (≈ 1e30 m) cancelled a free mode of the same size and
+    // took the whole motion with it: a stroke of [−4e-13, 0.057] m over 0.3 s, where the
+    // adaptive path and c = 0 give [−3.499, 0.107] m. A spring whose Ω is under 1e-3 of the
+    // drive's ω (`oscillator::MIN_FREQUENCY_RATIO`) now goes to the numeric path, which has no
+    // limit at Ω → 0: the run is the same as c = 0's to 1e-9 m (the force c·u ≤ 4e-30 N is
+    // below every tolerance), and so is the adaptive path at rtol 1e-12. A spring just above
+    // the ratio (c = 0.01, Ω/ω = 6.8e-3) keeps its closed form, with no cancellation: it
+    // agrees with the adaptive path to 1e-9 m.
+    let run = |c: f64, o: &RunOptions| {
+        let p = params("paper", &[("c", c), ("t_end", 0.3)]);
+        simulate(&p, o).unwrap()
+    };
+    let event = RunOptions::default();
+    let soft = run(1e-30, &event);
+    let free = run(0.0, &event);
+    let reference = run(1e-30, &adaptive(1e-12));
+    assert!(soft.min_rel_disp < -3.49, "{soft:?}");
+    for s in [&free, &reference] {
+        assert!(
+            (soft.min_rel_disp - s.min_rel_disp).abs() < 1e-9,
+            "{soft:?}\n{s:?}"
+        );
+        assert!(
+            (soft.max_rel_disp - s.max_rel_disp).abs() < 1e-9,
+            "{soft:?}\n{s:?}"
+        );
+        assert!((soft.x2_end - s.x2_end).abs() < 1e-9, "{soft:?}\n{s:?}");
+    }
+    let closed = run(0.01, &event);
+    let numeric = run(0.01, &adaptive(1e-12));
+    assert!((closed.min_rel_disp - numeric.min_rel_disp).abs() < 1e-9);
+    assert!((closed.x2_end - numeric.x2_end).abs() < 1e-9);
+}
+
+#[test]
+fn a_friction_coefficient_of_1e300_is_refused_and_the_largest_allowed_holds_exactly() {
+    // f1 = 1e300 used to run 8.7 million segments to an energy residual of 0.71, and 1e14
+    // stopped with Zeno behaviour: the holding limit f1·(M + m)·g left the robot's forces of
+    // tens of newtons as its round-off. Every friction coefficient is now at most 1e6
+    // (`params::MAX_FRICTION`); past it, the message names the key and the bound.
+    for (model, key) in [
+        ("paper", "f1"),
+        ("paper", "f2"),
+        ("nonlinear", "f1s"),
+        ("nonlinear", "f2s"),
+        ("rotors", "ff1"),
+        ("anisotropic", "fb2"),
+        ("jumping", "ff"),
+        ("jumping", "fb"),
+    ] {
+        let err = Params::of(model)
+            .unwrap()
+            .with_values(&[(key, 1e300)])
+            .err()
+            .unwrap_or_else(|| panic!("{model}: {key} = 1e300 accepted"));
+        let text = err.to_string();
+        assert!(text.contains(key) && text.contains("[0, 1e6]"), "{text}");
+    }
+    // At the bound the platform is held throughout, x2 exactly 0, and the run is the same as
+    // at 1e3 (both hold it; the body's motion does not depend on how firmly): the same events,
+    // the body's end within round-off (measured 1.1e-16 m: the guards' sums hold the limit).
+    let held = |f1: f64| simulate(&params("paper", &[("f1", f1)]), &RunOptions::default());
+    let (at_bound, firm) = (held(1e6).unwrap(), held(1e3).unwrap());
+    assert_eq!(at_bound.x2_end, 0.0);
+    assert_eq!(at_bound.stick_fraction, 1.0);
+    assert_eq!(
+        (at_bound.impacts, at_bound.segments),
+        (firm.impacts, firm.segments)
+    );
+    assert!(
+        (at_bound.x1_end - firm.x1_end).abs() < 1e-14,
+        "{at_bound:?}\n{firm:?}"
+    );
+    assert!((at_bound.min_rel_disp - firm.min_rel_disp).abs() < 1e-14);
+    assert!(at_bound.energy_residual.abs() < 1e-12, "{at_bound:?}");
 }

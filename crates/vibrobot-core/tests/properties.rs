@@ -25,11 +25,10 @@
 //!   difference of the positions over 64 instants) shrinks: the finest is closer than the
 //!   coarsest ([`converges`]). For `jumping`, which has none, that the method is refused.
 //!
-//! Three known defects, each pinned by an ignored test of `tests/adversarial.rs`, are counted
-//! where they show instead of failing a property: `jumping` runs with a lift-off decided at
-//! rest (energy residual, disagreement), `electromagnetic` runs with a half-wave supply
-//! (energy residual, disagreement), and time-stepping runs blown up past 1e100 by an unstable
-//! step (an infinite field). Energy residuals above the bound on numeric segments that close
+//! One known defect, pinned by an ignored test of `tests/adversarial.rs`, is counted where it
+//! shows instead of failing a property: `jumping` runs with a lift-off decided at rest
+//! (energy residual, disagreement). Time-stepping runs at steps of `t_end/1000`, or half the
+//! robot's longest stable step where that is shorter (a longer one is refused). Energy residuals above the bound on numeric segments that close
 //! at rtol 1e-12 are counted as the tolerance's ([`tolerance_limited_residual`]).
 //!
 //! Each test prints its tally (cases tried, refused, typed run errors by kind, worst
@@ -593,6 +592,7 @@ fn located(e: &RunError) -> (f64, &str, &'static str) {
         RunError::StepLimit { t, mode, .. } => (*t, mode, "step limit"),
         RunError::Outside { t, mode, what } => (*t, mode, what),
         RunError::NonFinite { t, mode } => (*t, mode, "non-finite state"),
+        RunError::MeasurementNotFinite { t, mode, .. } => (*t, mode, "non-finite measurement"),
     }
 }
 
@@ -659,7 +659,6 @@ struct Tally {
     worst_relative_difference: f64,
     worst_difference: f64,
     tolerance_limited: u32,
-    tolerance_limited_half_wave: u32,
     worst_tolerance_limited: f64,
     ill_toward_closed_form: u32,
     ill_conditioned: u32,
@@ -667,10 +666,6 @@ struct Tally {
     lift_offs_at_rest: u32,
     worst_lift_off_residual: f64,
     lift_off_disagreements: u32,
-    blow_ups: u32,
-    half_wave: u32,
-    worst_half_wave_residual: f64,
-    half_wave_disagreements: u32,
     tolerance_limited_residuals: u32,
     worst_tolerance_limited_residual: f64,
     convergence_cases: u32,
@@ -699,20 +694,6 @@ impl Tally {
                 self.tolerance_limited_residuals, self.worst_tolerance_limited_residual
             );
         }
-        if self.half_wave > 0 || self.half_wave_disagreements > 0 {
-            line += &format!(
-                "; {} runs over the energy bound (largest {:.2e}) and {} disagreements with a \
-                 half-wave supply (the known defect)",
-                self.half_wave, self.worst_half_wave_residual, self.half_wave_disagreements
-            );
-        }
-        if self.blow_ups > 0 {
-            line += &format!(
-                "; {} timestep runs blown up past 1e100 with a non-finite field (the known \
-                 defect)",
-                self.blow_ups
-            );
-        }
         if self.lift_off_disagreements > 0 {
             line += &format!(
                 "; {} disagreements with a lift-off decided at rest (the known defect)",
@@ -736,7 +717,7 @@ impl Tally {
             line += &format!(
                 "; event vs adaptive: {} compared ({} more failed alike on both), worst \
                  {:.2e} m ({:.2e} of the size) within the tolerance, {} tolerance limited \
-                 (largest {:.2e} m; {} with a half-wave supply), {} ill conditioned (largest \
+                 (largest {:.2e} m), {} ill conditioned (largest \
                  {:.2e} m; on {} of them the reference at rtol 1e-13 is closer to the closed \
                  form than at 1e-12)",
                 self.agreements,
@@ -745,7 +726,6 @@ impl Tally {
                 self.worst_relative_difference,
                 self.tolerance_limited,
                 self.worst_tolerance_limited,
-                self.tolerance_limited_half_wave,
                 self.ill_conditioned,
                 self.worst_ill_conditioned,
                 self.ill_toward_closed_form
@@ -779,7 +759,13 @@ impl Tally {
 fn methods(p: &Params) -> Vec<RunOptions> {
     let mut out = vec![RunOptions::default(), adaptive(1e-10)];
     if robot_box(p.robot().name()).steps {
-        out.push(timestep(p.t_end() / 1000.0));
+        // The coarse step t_end/1000, or half the longest stable one where that is shorter
+        // (a longer step is refused: `a_time_step_past_the_stability_limit_is_refused`).
+        let limit = p
+            .robot()
+            .explicit_step_limit(p)
+            .map_or(f64::INFINITY, |l| l.dt);
+        out.push(timestep((p.t_end() / 1000.0).min(0.5 * limit)));
     }
     out
 }
@@ -818,15 +804,6 @@ fn examine(
     t.runs += 1;
     if finite {
         if let Some(field) = non_finite(&s) {
-            let blown_up = [s.x1_end, s.v1_end, s.x2_end, s.v2_end]
-                .iter()
-                .any(|v| v.abs() > 1e100);
-            if method == "timestep" && blown_up {
-                // The known defect pinned by `adversarial::an_unstable_time_step_ends_with_a_
-                // typed_error`: counted, not failed.
-                t.blow_ups += 1;
-                return Ok(());
-            }
             return Err(TestCaseError::fail(format!(
                 "{name} with {method}: {field} is not finite: {s:?}\n{p:?}"
             )));
@@ -849,11 +826,6 @@ fn examine(
             // the_legs_energy`: counted, not failed.
             t.lift_offs_at_rest += 1;
             t.worst_lift_off_residual = t.worst_lift_off_residual.max(r);
-        } else if half_wave(p) {
-            // The known defect pinned by `adversarial::a_half_wave_supply_s_current_follows_
-            // its_closed_form`: counted, not failed.
-            t.half_wave += 1;
-            t.worst_half_wave_residual = t.worst_half_wave_residual.max(r);
         } else if !closed && tolerance_limited_residual(p, r)? {
             t.tolerance_limited_residuals += 1;
             t.worst_tolerance_limited_residual = t.worst_tolerance_limited_residual.max(r);
@@ -878,13 +850,6 @@ fn tolerance_limited_residual(p: &Params, r: f64) -> Result<bool, TestCaseError>
         Outcome::Ran(s) => s.energy_residual.abs() <= ENERGY_BOUND.max(r / 10.0),
         _ => false,
     })
-}
-
-/// Whether `p` is `electromagnetic` with a half-wave rectified supply (`wave = 1`), whose
-/// numeric runs carry the known defect pinned by
-/// `adversarial::a_half_wave_supply_s_current_follows_its_closed_form`.
-fn half_wave(p: &Params) -> bool {
-    p.robot().name() == "electromagnetic" && p.get("wave") == Some(1.0)
 }
 
 /// Counts the lift-offs of a `jumping` run that are not its lift-off guard's (3, the normal
@@ -974,9 +939,6 @@ enum Agreement {
     IllConditioned(f64, Option<bool>),
     /// A typed run error on both.
     BothFailed,
-    /// Beyond it, on an `electromagnetic` run with a half-wave supply (the known defect pinned
-    /// by `adversarial::a_half_wave_supply_s_current_follows_its_closed_form`).
-    HalfWave,
     /// Beyond it, on a `jumping` run with a lift-off decided at rest (the known defect pinned
     /// by `adversarial::jumping_lift_off_decided_at_rest_books_the_legs_energy`).
     LiftOffAtRest,
@@ -1003,8 +965,6 @@ enum Agreement {
 ///   either run's `N` steps (each up to its rtol: 1e-10 on the event run's numeric segments,
 ///   round-off on closed-form ones, 1e-12 on the reference's), amplified,
 ///   `K·max(N·rtol, 1e-9)`, reach `d/10`;
-/// * an `electromagnetic` run with a half-wave supply is counted (the known defect pinned by
-///   `adversarial::a_half_wave_supply_s_current_follows_its_closed_form`);
 /// * otherwise the property fails: a well-conditioned run on which the methods disagree.
 fn agreement(p: &Params) -> Result<Agreement, TestCaseError> {
     let a = event_run(p)?;
@@ -1100,9 +1060,6 @@ fn agreement(p: &Params) -> Result<Agreement, TestCaseError> {
     if explained >= 0.1 * d {
         return Ok(Agreement::IllConditioned(d, None));
     }
-    if half_wave(p) {
-        return Ok(Agreement::HalfWave);
-    }
     Err(TestCaseError::fail(format!(
         "{}: event and adaptive (rtol 1e-12) differ by {d:e} m (size {l:e} m, tolerance \
          {tolerance:e} m), while perturbations of 1e-9 move the event run by only {change:e} m \
@@ -1138,7 +1095,6 @@ fn agree(p: &Params, t: &mut Tally) -> Result<(), TestCaseError> {
         Agreement::ToleranceLimited(d) => {
             t.agreements += 1;
             t.tolerance_limited += 1;
-            t.tolerance_limited_half_wave += u32::from(half_wave(p));
             t.worst_tolerance_limited = t.worst_tolerance_limited.max(d);
         }
         Agreement::IllConditioned(d, toward) => {
@@ -1152,10 +1108,6 @@ fn agree(p: &Params, t: &mut Tally) -> Result<(), TestCaseError> {
             }
         }
         Agreement::BothFailed => t.both_failed += 1,
-        Agreement::HalfWave => {
-            t.agreements += 1;
-            t.half_wave_disagreements += 1;
-        }
         Agreement::LiftOffAtRest => {
             t.agreements += 1;
             t.lift_off_disagreements += 1;

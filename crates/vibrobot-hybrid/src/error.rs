@@ -56,4 +56,18 @@ pub enum RunError {
         /// Mode the system was in.
         mode: String,
     },
+    /// A measurement of a finished run is not finite while its state is: its sums or squares
+    /// outgrew a double (a motion grown without bound).
+    #[error(
+        "the measurement `{name}` is not finite at the end of the run (t = {t:.12} s, mode \
+         {mode}): the motion's values outgrew a double"
+    )]
+    MeasurementNotFinite {
+        /// The measurement's name.
+        name: &'static str,
+        /// The run's end, s.
+        t: f64,
+        /// Its mode there.
+        mode: String,
+    },
 }

@@ -23,7 +23,8 @@
 //! runs take the work from the equation's energy identity instead
 //! ([`Oscillator::forcing_work`], a few flops), which a test holds to the product integral.
 //!
-//! Degenerate cases — no stiffness (Ω = 0), damping within 1e-6 of critical, a drive within
+//! Degenerate cases — no stiffness (Ω = 0) or a spring too soft for the drive (Ω below
+//! [`MIN_FREQUENCY_RATIO`] of ω), damping within 1e-6 of critical, a drive within
 //! [`MAX_AMPLIFICATION`] of resonance — are refused (`None`): the caller integrates those
 //! segments numerically.
 
@@ -37,6 +38,15 @@ use std::ops::{Add, Mul, Sub};
 /// becomes round-off, and the run fires events that are not there; such segments are integrated
 /// numerically.
 pub const MAX_AMPLIFICATION: f64 = 1e3;
+
+/// The slowest free frequency `Ω`, relative to the drive's `ω`, that the closed form accepts.
+/// The constant forcing's response is `B/Ω²`, and a free mode of the same size cancels it at
+/// the start of every segment, so the motion's round-off is `≈ ε·|B|/Ω²` while the motion
+/// itself grows as `B·τ²/2`: with `Ω = 10⁻³·ω` the round-off is `≈ 2e-10·|B|/ω²`, a
+/// ten-billionth of the drive's own scale; a spring of `c = 1e-30` N/m (`Ω ≈ 1e-15` rad/s)
+/// lost the whole motion to it (a stroke of 4e-13 m against 3.5 m). Slower springs are
+/// integrated numerically, where `Ω → 0` is no limit at all.
+pub const MIN_FREQUENCY_RATIO: f64 = 1e-3;
 
 /// A complex number (just what the closed forms need).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -246,6 +256,9 @@ impl Equation {
         // Also refuses NaN.
         if big_omega.is_nan() || big_omega <= 0.0 || zeta.is_nan() || zeta < 0.0 {
             return None;
+        }
+        if big_omega < MIN_FREQUENCY_RATIO * omega {
+            return None; // a spring too soft for its drive: the constant part B/Ω² cancels
         }
         let disc = zeta * zeta - w2;
         if disc.abs() < 1e-6 * w2 {

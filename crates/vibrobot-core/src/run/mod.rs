@@ -237,6 +237,19 @@ impl RunOptions {
                         ),
                     });
                 }
+                if let Some(limit) = p.robot().explicit_step_limit(p) {
+                    if ts.dt >= limit.dt {
+                        return Err(ParamError::BadOption {
+                            name: "dt",
+                            value: ts.dt,
+                            expected: format!(
+                                "a step shorter than {limit}: time-stepping treats the \
+                                 springs and dampers explicitly and grows without bound at \
+                                 longer steps"
+                            ),
+                        });
+                    }
+                }
             }
         }
         if let Err(available) = steady_window(0.0, p.t_end(), p.period(), self.steady_periods) {
@@ -736,8 +749,23 @@ fn pipeline_with<const N: usize, const K: usize, M: RobotModel<N, K>, O: Observe
         }
         out
     });
+    let summary = measure.summary().expect("finish was called");
+    // A state can stay finite while the measurements' squares and sums overflow (an unstable
+    // motion caught at its end): never report one of them as measured.
+    if let Some((name, _)) = summary
+        .fields()
+        .into_iter()
+        .find(|(name, v)| request.measure.takes(name) && !v.as_f64().is_finite())
+    {
+        return Err(vibrobot_hybrid::error::RunError::MeasurementNotFinite {
+            name,
+            t: total.t_end,
+            mode: mode.to_string(),
+        }
+        .into());
+    }
     Ok(RunOutput {
-        summary: measure.summary().expect("finish was called"),
+        summary,
         stats: total,
         trajectory,
         cycles,

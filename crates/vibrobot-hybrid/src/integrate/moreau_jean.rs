@@ -71,6 +71,32 @@ pub struct MoreauJean {
     pub dt: f64,
 }
 
+/// The longest step with which the scheme is stable on a linear spring–damper: `u'' = −ω²·u −
+/// β·u'` (β the damping coefficient over the mass, 2ζω), s; infinite with neither.
+///
+/// One step maps `(u, u')` linearly: `u_m = u + h/2·u'`, `u'⁺ = u' − h·(ω²·u_m + β·u')` (the
+/// damping explicit, with the step's starting velocity), `u⁺ = u_m + h/2·u'⁺`. Its matrix has
+/// determinant `1 − βh` and trace `2 − ω²h² − βh`, and both eigenvalues lie inside the unit
+/// circle (Jury's conditions: `|det| < 1`, `1 + det > |trace|`) exactly when
+/// `ω²h² + 2βh < 4`, whose positive root is
+///
+/// ```text
+///   h* = (√(β² + 4ω²) − β)/ω²     (2/ω undamped; 2/β without a spring)
+/// ```
+///
+/// Longer steps grow the state geometrically (the paper's robot at ω·h = 11: by 10¹² a
+/// second). The robots bound their stiffest spring state with it
+/// (`Robot::explicit_step_limit` in vibrobot-core).
+pub fn stable_step(omega: f64, beta: f64) -> f64 {
+    if omega > 0.0 {
+        ((beta * beta + 4.0 * omega * omega).sqrt() - beta) / (omega * omega)
+    } else if beta > 0.0 {
+        2.0 / beta
+    } else {
+        f64::INFINITY
+    }
+}
+
 impl MoreauJean {
     /// Integrate from `(t0, x0)` to `t_end` with steps of `dt` (the last one shortened),
     /// reporting each step as a piece and each change of contact state as an event.
@@ -201,5 +227,45 @@ impl MoreauJean {
         stats.t_end = t;
         observer.finish(t, &x, mode);
         Ok((stats, x, mode))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::stable_step;
+
+    /// The largest magnitude reached in `n` steps of the scheme's linear map from `(1, 0)`.
+    fn largest(omega: f64, beta: f64, h: f64, n: usize) -> f64 {
+        let (mut u, mut w) = (1.0f64, 0.0f64);
+        let mut most = 0.0f64;
+        for _ in 0..n {
+            let um = u + 0.5 * h * w;
+            w -= h * (omega * omega * um + beta * w);
+            u = um + 0.5 * h * w;
+            most = most.max(u.abs()).max(w.abs() / omega.max(1.0));
+        }
+        most
+    }
+
+    #[test]
+    fn the_stable_step_separates_bounded_from_growing_motion() {
+        // Undamped, 2/ω (the leapfrog's bound); with ζ = 0.5, β = ω: (√5 − 1)/ω = 1.236/ω.
+        assert_eq!(stable_step(10.0, 0.0), 0.2);
+        assert!((stable_step(10.0, 10.0) - (5f64.sqrt() - 1.0) / 10.0).abs() < 1e-15);
+        assert_eq!(stable_step(0.0, 4.0), 0.5);
+        assert_eq!(stable_step(0.0, 0.0), f64::INFINITY);
+        for (omega, beta) in [(114.0, 0.0), (114.0, 30.0), (114.0, 400.0), (1.0, 3.0)] {
+            let h = stable_step(omega, beta);
+            // Inside, the motion stays within a few times its start over 20,000 steps; 1 %
+            // outside, it has grown by orders of magnitude.
+            assert!(
+                largest(omega, beta, 0.99 * h, 20_000) < 50.0,
+                "{omega} {beta}"
+            );
+            assert!(
+                largest(omega, beta, 1.01 * h, 20_000) > 1e6,
+                "{omega} {beta}"
+            );
+        }
     }
 }

@@ -35,9 +35,11 @@
 //!
 //! # Modes and guards
 //!
-//! A mode is the two-mass robot's, the supply's state for a pulse train (on until the phase
-//! reaches the pulse's end, off until the next pulse: guard 9, `θ_edge − θ ≥ 0`, an event at
-//! each edge), and whether the armature has struck the magnet (guard 8, `s ≥ 0`): a run that
+//! A mode is the two-mass robot's, the supply's state for a pulse train or a half-wave supply
+//! (on until the phase reaches the pulse's or the half-wave's end, off until the next one:
+//! guard 9, `θ_edge − θ ≥ 0`, an event at each edge; the half-wave is a pulse train of duty
+//! ½ whose on-value is `sin θ`, so that its kinks at the zeros of `sin θ` are segment ends, not
+//! corners an integrator steps across), and whether the armature has struck the magnet (guard 8, `s ≥ 0`): a run that
 //! reaches `s = 0` ends there with an error naming t and the mode — the model does not
 //! describe an armature pressed against its core. The segments are numeric (the force is not
 //! a sine): `event` and `adaptive` are the same method here; time-stepping advances the
@@ -364,9 +366,11 @@ impl Electromagnetic {
         amplitude
             * match (self.coil.wave, supply) {
                 (Wave::Sine, _) => vibrobot_hybrid::math::sin(theta),
-                (Wave::HalfWave, _) => vibrobot_hybrid::math::sin(theta).max(0.0),
+                // Within a half-wave `sin θ ≥ 0` up to its edges' round-off, a smooth segment.
+                (Wave::HalfWave, Supply::On { .. }) => vibrobot_hybrid::math::sin(theta),
+                (Wave::HalfWave, Supply::Continuous) => vibrobot_hybrid::math::sin(theta).max(0.0),
                 (Wave::Pulse, Supply::On { .. }) => 1.0,
-                (Wave::Pulse, Supply::Off { .. }) => 0.0,
+                (_, Supply::Off { .. }) => 0.0,
                 (Wave::Pulse, Supply::Continuous) => f64::from(u8::from(self.pulse_on(theta))),
             }
     }
@@ -375,12 +379,23 @@ impl Electromagnetic {
     #[inline]
     fn pulse_on(&self, theta: f64) -> bool {
         let cycles = theta / std::f64::consts::TAU;
-        cycles - cycles.floor() < self.coil.duty
+        cycles - cycles.floor() < self.duty()
+    }
+
+    /// The share of each period the supply is on: `duty` for a pulse train, ½ for a half-wave
+    /// (on while `sin θ ≥ 0`).
+    #[inline]
+    fn duty(&self) -> f64 {
+        if self.coil.wave == Wave::HalfWave {
+            0.5
+        } else {
+            self.coil.duty
+        }
     }
 
     /// The supply's state at `t` from the phase (a run's start).
     fn supply_at(&self, t: f64) -> Supply {
-        if self.coil.wave != Wave::Pulse {
+        if self.coil.wave == Wave::Sine {
             return Supply::Continuous;
         }
         let tau = std::f64::consts::TAU;
@@ -388,7 +403,7 @@ impl Electromagnetic {
         let k = (theta / tau).floor();
         if self.pulse_on(theta) {
             Supply::On {
-                edge: tau * (k + self.coil.duty),
+                edge: tau * (k + self.duty()),
             }
         } else {
             Supply::Off {
@@ -478,10 +493,10 @@ impl HybridModel<DIM> for Electromagnetic {
                 let tau = std::f64::consts::TAU;
                 let supply = match mode.supply {
                     Supply::On { edge } => Supply::Off {
-                        edge: edge + tau * (1.0 - self.coil.duty),
+                        edge: edge + tau * (1.0 - self.duty()),
                     },
                     Supply::Off { edge } => Supply::On {
-                        edge: edge + tau * self.coil.duty,
+                        edge: edge + tau * self.duty(),
                     },
                     Supply::Continuous => Supply::Continuous,
                 };
@@ -745,6 +760,26 @@ impl Robot for ElectromagneticRobot {
         m.check_friction()?;
         m.check_resolution()
     }
+    fn explicit_step_limit(&self, p: &Params) -> Option<crate::StepLimit> {
+        // The mechanics' as the paper robot's, and the coil's current, advanced by the explicit
+        // midpoint rule: on `L·i' = −R·i` that is stable while R·h/L < 2, at the least
+        // inductance Linf (the gap wide open) the shortest.
+        let mechanical = mechanics(p).explicit_step_limit();
+        let coil = Coil::from_params(p);
+        let electrical = 2.0 * coil.l_inf / coil.r; // infinite without resistance
+        Some(if electrical < mechanical.dt {
+            crate::StepLimit {
+                dt: electrical,
+                by: crate::Stiffest::Circuit {
+                    inductance: coil.l_inf,
+                    resistance: coil.r,
+                },
+            }
+        } else {
+            mechanical
+        })
+    }
+
     fn total_weight(&self, p: &Params) -> f64 {
         let m = mechanics(p);
         (m.m + m.big_m) * m.g

@@ -127,7 +127,7 @@ pub static TABLE: [ParamSpec; 16] = [
         "friction coefficient of the feet on the ground, sliding forwards",
         0.2,
         "-",
-        Domain::NonNegative,
+        Domain::Friction,
         Group::Friction,
     ),
     ParamSpec::new(
@@ -135,7 +135,7 @@ pub static TABLE: [ParamSpec; 16] = [
         "friction coefficient of the feet on the ground, sliding backwards",
         0.6,
         "-",
-        Domain::NonNegative,
+        Domain::Friction,
         Group::Friction,
     ),
     PAPER_KEYS[13],

@@ -615,6 +615,24 @@ impl Robot for TwoBodyRobot {
             ),
         })
     }
+    fn explicit_step_limit(&self, p: &Params) -> Option<crate::StepLimit> {
+        // The spring–damper between the bodies on their reduced mass (both sliding: the
+        // highest frequency and damping rate a mode shows).
+        let v = Values::from_params(p);
+        let mass = v.reduced_mass();
+        Some(crate::StepLimit {
+            dt: vibrobot_hybrid::integrate::moreau_jean::stable_step(
+                (v.c / mass).sqrt(),
+                v.mu / mass,
+            ),
+            by: crate::Stiffest::Spring {
+                what: "the spring between the bodies: c",
+                stiffness: v.c,
+                damping: v.mu,
+                mass,
+            },
+        })
+    }
     fn total_weight(&self, p: &Params) -> f64 {
         let v = Values::from_params(p);
         (v.m1 + v.m2) * v.g

@@ -14,7 +14,7 @@ const fn friction(key: &'static str, meaning: &'static str, default: f64) -> Par
         meaning,
         default,
         "-",
-        Domain::NonNegative,
+        Domain::Friction,
         Group::Friction,
     )
 }

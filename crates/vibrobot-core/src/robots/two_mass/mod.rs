@@ -979,6 +979,10 @@ impl Robot for TwoMassRobot {
         m.check_resolution()
     }
 
+    fn explicit_step_limit(&self, p: &Params) -> Option<crate::StepLimit> {
+        Some(Mechanics::from_params(p).explicit_step_limit())
+    }
+
     fn total_weight(&self, p: &Params) -> f64 {
         let p = Mechanics::from_params(p);
         (p.m + p.big_m) * p.g

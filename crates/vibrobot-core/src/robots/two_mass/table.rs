@@ -124,7 +124,7 @@ const PAPER: &[ParamSpec] = &[
         meaning: "friction coefficient platform-ground",
         default: 0.17,
         unit: "-",
-        domain: Domain::NonNegative,
+        domain: Domain::Friction,
         group: Group::Friction,
     },
     ParamSpec {
@@ -132,7 +132,7 @@ const PAPER: &[ParamSpec] = &[
         meaning: "friction coefficient body-platform",
         default: 0.17,
         unit: "-",
-        domain: Domain::NonNegative,
+        domain: Domain::Friction,
         group: Group::Friction,
     },
     ParamSpec {
@@ -253,7 +253,7 @@ const NONLINEAR: &[ParamSpec] = &[
         meaning: "static friction coefficient platform-ground, at least f1 (0: equal to f1, plain Coulomb friction)",
         default: 0.0,
         unit: "-",
-        domain: Domain::NonNegative,
+        domain: Domain::Friction,
         group: Group::Friction,
     },
     ParamSpec {
@@ -261,7 +261,7 @@ const NONLINEAR: &[ParamSpec] = &[
         meaning: "static friction coefficient body-platform, at least f2 (0: equal to f2, plain Coulomb friction)",
         default: 0.0,
         unit: "-",
-        domain: Domain::NonNegative,
+        domain: Domain::Friction,
         group: Group::Friction,
     },
     ParamSpec {
@@ -550,6 +550,25 @@ impl Mechanics {
                 });
             }
         }
+        // The backward coefficients are the forward ones times the ratios: within the same
+        // bound as every coefficient.
+        for (key, ratio, forward, f) in [
+            ("aniso1", self.aniso1, "f1", self.f1.max(self.f1s)),
+            ("aniso2", self.aniso2, "f2", self.f2.max(self.f2s)),
+        ] {
+            if f * ratio > crate::params::MAX_FRICTION {
+                return Err(ParamError::Combination {
+                    key,
+                    value: ratio,
+                    expected: format!(
+                        "at most {}: the backward friction coefficient, {forward} times the \
+                         ratio, would pass the largest a coefficient may be, {:e}",
+                        Sig(crate::params::MAX_FRICTION / f),
+                        crate::params::MAX_FRICTION
+                    ),
+                });
+            }
+        }
         Ok(())
     }
 
@@ -648,6 +667,50 @@ impl Mechanics {
                 Stop::Front => hertz(self.kh1),
                 Stop::Rear => hertz(self.kh2),
             }
+    }
+
+    /// The longest stable step of time-stepping ([`crate::Robot::explicit_step_limit`]): the
+    /// least [`stable_step`] of the relative motion in each spring state (the main spring; with
+    /// each stop engaged), on the reduced mass, where both its frequency and its damping rate
+    /// are the highest a mode shows, with the tangent stiffnesses of
+    /// [`Mechanics::tangent_stiffness`] and the viscous dampers `mu`, `mu + mu1`, `mu + mu2`.
+    ///
+    /// [`stable_step`]: vibrobot_hybrid::integrate::moreau_jean::stable_step
+    pub fn explicit_step_limit(&self) -> crate::StepLimit {
+        use vibrobot_hybrid::integrate::moreau_jean::stable_step;
+        let mass = self.reduced_mass();
+        let rear = self.has_rear_stop();
+        [
+            (Stop::Open, self.mu, "the main spring alone: c", true),
+            (
+                Stop::Front,
+                self.mu + self.mu1,
+                "the front stop engaged: c + c1",
+                true,
+            ),
+            (
+                Stop::Rear,
+                self.mu + self.mu2,
+                "the rear stop engaged: c + c2",
+                rear,
+            ),
+        ]
+        .into_iter()
+        .filter(|state| state.3)
+        .map(|(stop, damping, what, _)| {
+            let stiffness = self.tangent_stiffness(stop);
+            crate::StepLimit {
+                dt: stable_step((stiffness / mass).sqrt(), damping / mass),
+                by: crate::Stiffest::Spring {
+                    what,
+                    stiffness,
+                    damping,
+                    mass,
+                },
+            }
+        })
+        .min_by(|a, b| a.dt.total_cmp(&b.dt))
+        .expect("the main spring's state")
     }
 
     /// Whether the fastest natural time scale `1/Ω` ([`Mechanics::fastest_natural_frequency`])
