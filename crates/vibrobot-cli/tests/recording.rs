@@ -5,30 +5,7 @@
 #[allow(dead_code)] // the binary alone
 mod common;
 
-use std::process::{Command, Stdio};
-
-/// The peak resident memory of `vibrobot ARGS`, KiB (the command required to succeed): the
-/// child's own `ru_maxrss`, read by `wait4` as the child is reaped.
-#[allow(clippy::zombie_processes)] // reaped by wait4, which std's wait would preclude
-fn peak_kib(args: &[&str]) -> i64 {
-    let child = Command::new(assert_cmd::cargo::cargo_bin("vibrobot"))
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap();
-    let mut status = 0;
-    // SAFETY: `usage` is a plain C struct that wait4 fills; the pid is our own child, reaped
-    // here and nowhere else.
-    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-    let pid = unsafe { libc::wait4(child.id() as i32, &mut status, 0, &mut usage) };
-    assert_eq!(pid, child.id() as i32);
-    assert!(
-        libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
-        "{args:?}: {status}"
-    );
-    usage.ru_maxrss
-}
+use common::memory::peak_kib;
 
 #[test]
 fn a_recording_was_held_in_memory() {
@@ -39,8 +16,8 @@ fn a_recording_was_held_in_memory() {
     // 1,000 s, against 26.7 and 156.5 MB before).
     let dir = tempfile::tempdir().unwrap();
     let out = |name: &str| dir.path().join(name).display().to_string();
-    let short = peak_kib(&["simulate", "--t-end", "100", "--out", &out("short")]);
-    let long = peak_kib(&["simulate", "--t-end", "1500", "--out", &out("long")]);
+    let (short, _) = peak_kib(&["simulate", "--t-end", "100", "--out", &out("short")]);
+    let (long, _) = peak_kib(&["simulate", "--t-end", "1500", "--out", &out("long")]);
     assert!(
         long <= short + 4096,
         "{long} KiB at 1,500 s against {short} KiB at 100 s"

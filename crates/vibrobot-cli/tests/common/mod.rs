@@ -2,6 +2,9 @@
 
 use assert_cmd::Command;
 
+#[allow(dead_code)] // read by the memory tests only
+pub mod memory;
+
 /// The `vibrobot` binary of this build.
 pub fn vibrobot() -> Command {
     Command::cargo_bin("vibrobot").unwrap()
