@@ -8,9 +8,9 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use vibrobot_cli::input_file::MAX_INPUT_BYTES;
-use vibrobot_cli::scenario::{assemble_text, MODEL_KEY};
 use vibrobot_fuzz::{check_message, check_params, text};
+use vibrobot_input::input_file::MAX_INPUT_BYTES;
+use vibrobot_input::scenario::{assemble_text, MODEL_KEY};
 
 const PATH: &str = "fuzz.toml";
 

@@ -7,10 +7,10 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use vibrobot_cli::input_file::MAX_INPUT_BYTES;
-use vibrobot_cli::schedule_file;
 use vibrobot_core::params::DRIVE_DOMAINS;
 use vibrobot_fuzz::{check_message, text};
+use vibrobot_input::input_file::MAX_INPUT_BYTES;
+use vibrobot_input::schedule_file;
 
 const PATH: &str = "fuzz.toml";
 

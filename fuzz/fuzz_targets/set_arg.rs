@@ -8,8 +8,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use vibrobot_cli::scenario::{assemble, parse_set};
 use vibrobot_fuzz::{check_message, check_params, robots, text};
+use vibrobot_input::scenario::{assemble, parse_set};
 
 fuzz_target!(|data: &[u8]| {
     let Some(input) = text(data) else { return };

@@ -18,6 +18,7 @@ mod params_cmd;
 mod points;
 mod reproduce;
 mod rigid_cmd;
+mod scenario;
 mod schedule;
 mod serve_cmd;
 mod signals;
@@ -27,9 +28,9 @@ mod sweep_cmd;
 mod table;
 mod table_plot;
 
-// The input readers live in the library (src/lib.rs), so that the fuzz targets reach them; the
-// binary's modules name them as `crate::scenario` and so on.
-use vibrobot_cli::{count, scenario};
+// The whole-number parser of the options lives with the other input readers in
+// `vibrobot-input`; the binary's modules name it as `crate::count`.
+use vibrobot_input::count;
 
 use std::process::ExitCode;
 

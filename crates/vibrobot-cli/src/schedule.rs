@@ -1,6 +1,6 @@
 //! The figure of `vibrobot simulate --schedule SCHEDULE.toml --out DIR`: the platform's speed
 //! under the schedule above the drive. The file itself is read by
-//! [`vibrobot_cli::schedule_file`].
+//! [`vibrobot_input::schedule_file`].
 
 use std::path::Path;
 
@@ -10,7 +10,7 @@ use vibrobot_plot::{LinePlot, Series, Stack, Style};
 
 use crate::output;
 
-pub use vibrobot_cli::schedule_file::read;
+pub use vibrobot_input::schedule_file::read;
 
 /// The schedule figure: the platform's mean speed over each drive cycle (`cycles`: the start
 /// of each and the platform's position there; the run ends at `end = (t_end, x2_end)`) above
