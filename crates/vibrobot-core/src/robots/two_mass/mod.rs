@@ -94,6 +94,12 @@ pub const DIM: usize = 7;
 
 /// Guard index: the sliding platform's velocity reaches zero.
 pub const G_GROUND_SLIP: usize = 0;
+
+/// A sliding velocity that is zero to round-off at an event, relative to the velocity scale
+/// `Δ·ω`: 1e-13 of it, 450 ulps of the scale, while a located event's own velocity is a few
+/// ulps; the contact's own zero is then within `1e-13·Δ·ω/a` s — sub-nanosecond for any
+/// acceleration `a` the robot reaches — of the event.
+const ROUND_OFF_SPEED: f64 = 1e-13;
 /// Guard indices: the stuck platform's holding force reaches −b2 / +b2.
 pub const G_GROUND_STICK: [usize; 2] = [1, 2];
 /// Guard index: the sliding body's relative velocity reaches zero.
@@ -711,11 +717,16 @@ impl TwoMass {
             _ => unreachable!("the two-mass model has 8 guards"),
         }
         // Sliding contacts keep their direction; a contact that was stuck stays at rest and is
-        // re-decided (the spring's damping force may jump at engagement).
-        if mode.body == Contact::Stick {
+        // re-decided (the spring's damping force may jump at engagement). So is one whose
+        // velocity is zero to round-off at another contact's event (both change at one
+        // instant, as with a drive exactly at breakaway): decided from the forces, as at a
+        // true zero, not slid in the direction of its round-off — a body given 4.3e-19 m/s
+        // felt friction the wrong way for a probe's 6.9e-9 s.
+        let zero = ROUND_OFF_SPEED * self.p.delta * self.p.omega;
+        if mode.body == Contact::Stick || x[W].abs() <= zero {
             x[W] = 0.0;
         }
-        if mode.ground == Contact::Stick {
+        if mode.ground == Contact::Stick || x[V2].abs() <= zero {
             x[V2] = 0.0;
         }
         self.settle_driven(drive, x, stop, must_break)
@@ -1007,6 +1018,33 @@ mod tests {
 
     fn state(u: f64, w: f64, v2: f64) -> [f64; DIM] {
         [u, w, 0.0, v2, 0.0, 0.0, 0.0]
+    }
+
+    #[test]
+    fn a_round_off_sliding_velocity_at_breakaway_is_decided_as_a_true_zero() {
+        // The platform breaks away (guard 1) while the body's relative velocity is round-off
+        // (±4.3e-19 m/s, the case that slid it the wrong way): the body's contact is decided
+        // from the forces, the same as with w exactly 0, whatever the round-off's sign; a
+        // real velocity (1e-6 m/s) keeps its direction.
+        let p = Mechanics::default();
+        let model = TwoMass::new(&p);
+        let sliding = |body| Mode {
+            ground: Contact::Stick,
+            body,
+            stop: Stop::Open,
+        };
+        for (t, u) in [(0.001, 0.0), (0.02, 0.01), (0.3, -0.2), (0.11, 0.03)] {
+            let decide = |w: f64, body: Contact| {
+                let mut x = state(u, w, 0.0);
+                model.transition(t, &mut x, sliding(body), 1)
+            };
+            let at_zero = decide(0.0, Contact::Stick);
+            for w in [4.3e-19, -4.3e-19] {
+                let body = Contact::slip(w);
+                assert_eq!(decide(w, body), at_zero, "t = {t}, w = {w}");
+            }
+            assert_eq!(decide(1e-6, Contact::slip(1.0)).body, Contact::slip(1.0));
+        }
     }
 
     #[test]
