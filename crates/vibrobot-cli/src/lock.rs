@@ -133,8 +133,8 @@ impl OutputLock {
 
     /// [`OutputLock::acquire`] for a command that cannot go on without the output: a held
     /// output is refused (exit code 2) with `what` (the output, as the message names it), `by`
-    /// (what the holder is) and `advice` (what to do); a lock that cannot be taken is a failure
-    /// of the run (exit code 1).
+    /// (what the holder is) and `advice` (what to do); so is a lock file that cannot be made
+    /// or locked: the output cannot be written there, and nothing has been computed yet.
     pub fn acquire_or_refuse(
         path: &Path,
         what: &str,
@@ -147,7 +147,7 @@ impl OutputLock {
                 b.holder(),
                 b.lock.display()
             )),
-            LockError::Io(e) => Failure::Run(e),
+            LockError::Io(e) => Failure::Input(e),
         })
     }
 }

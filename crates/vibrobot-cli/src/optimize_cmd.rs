@@ -227,11 +227,11 @@ pub fn optimize(args: OptimizeArgs) -> Result<(), Failure> {
 }
 
 /// Make the `--out` folder and hold its lock, `DIR/.vibrobot.lock`; refused (exit code 2) while
-/// another command holds it.
+/// another command holds it, or where the folder or its lock cannot be made.
 fn lock_folder(dir: &Path) -> Result<OutputLock, Failure> {
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create output directory `{}`", dir.display()))
-        .map_err(Failure::Run)?;
+        .map_err(Failure::Input)?;
     OutputLock::acquire_or_refuse(
         &dir.join(FOLDER_LOCK),
         &format!("`--out {}`", dir.display()),

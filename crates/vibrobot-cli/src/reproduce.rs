@@ -221,7 +221,7 @@ pub fn reproduce(args: ReproduceArgs) -> Result<(), Failure> {
     }
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("cannot create `{}`", args.out.display()))
-        .map_err(Failure::Run)?;
+        .map_err(Failure::Input)?;
     // The folder is this run's alone until it ends (see `crate::lock`).
     let _lock = OutputLock::acquire_or_refuse(
         &args.out.join(FOLDER_LOCK),

@@ -325,3 +325,40 @@ fn a_second_reproduce_into_a_running_ones_folder_is_refused() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+#[test]
+fn an_output_whose_lock_file_cannot_be_made_is_refused_before_any_work() {
+    // `/proc` takes no new files, even from root: neither the lock file beside a sweep's
+    // `--out` nor a search's `--out` folder can be made. That was exit code 1, as if the work
+    // had failed; nothing has been computed, and the output cannot be written there: bad
+    // input, exit 2, naming what could not be made.
+    for args in [
+        &[
+            "sweep",
+            "--grid",
+            "omega=30:40:3",
+            "--t-end",
+            "0.5",
+            "--out",
+            "/proc/vibrobot.csv",
+        ][..],
+        &[
+            "optimize",
+            "--vary",
+            "omega=20:40",
+            "--budget",
+            "4",
+            "--out",
+            "/proc/vibrobot-search",
+        ][..],
+    ] {
+        let out = common::vibrobot().args(args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(
+            stderr.contains("cannot create the lock file `/proc/vibrobot.csv.lock`")
+                || stderr.contains("cannot create output directory `/proc/vibrobot-search`"),
+            "{stderr}"
+        );
+    }
+}
