@@ -9,7 +9,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{json, vibrobot, SWEEP};
+use common::{journal_rows, json, vibrobot, SWEEP};
 
 /// Interrupt (SIGINT) a sweep of `SWEEP` in `dir` once its journal holds 50 rows: the
 /// journal's lines.
@@ -22,8 +22,7 @@ fn interrupted_journal(dir: &Path) -> Vec<String> {
         .unwrap();
     let journal = dir.join("c.csv.journal");
     let begun = Instant::now();
-    while std::fs::read_to_string(&journal).map_or(0, |t| t.lines().count().saturating_sub(2)) < 50
-    {
+    while journal_rows(&journal) < 50 {
         assert!(child.try_wait().unwrap().is_none(), "ended before 50 rows");
         assert!(begun.elapsed().as_secs() < 60, "no journal rows after 60 s");
         std::thread::sleep(Duration::from_millis(2));

@@ -7,23 +7,10 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Command, Output};
 use std::time::{Duration, Instant};
 
-use common::{json, vibrobot, SWEEP};
-
-/// Start `vibrobot ARGS` in `dir` (one worker thread where the command takes its threads from
-/// the environment).
-fn start(dir: &Path, args: &[&str]) -> Child {
-    Command::new(assert_cmd::cargo::cargo_bin("vibrobot"))
-        .current_dir(dir)
-        .args(args)
-        .env("RAYON_NUM_THREADS", "1")
-        .stdout(Stdio::piped()) // one report: never fills the pipe
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap()
-}
+use common::{journal_rows, json, start, vibrobot, SWEEP};
 
 fn signal(child: &Child, name: &str) {
     let status = Command::new("kill")
@@ -126,11 +113,6 @@ fn finishes(child: Child) -> Output {
         String::from_utf8_lossy(&out.stderr)
     );
     out
-}
-
-/// Rows in the journal at `path` (its first two lines are its head), 0 while there is none.
-fn journal_rows(path: &Path) -> usize {
-    std::fs::read_to_string(path).map_or(0, |t| t.lines().count().saturating_sub(2))
 }
 
 /// The bytes a sweep of `SWEEP`'s grid writes alone, into `name` in `dir`.

@@ -1,4 +1,8 @@
-//! What the command-line tests share: the binary, and its JSON output.
+//! What the command-line tests share: the binary, its JSON output, running commands and
+//! sweeps' journals.
+
+use std::path::Path;
+use std::process::{Child, Stdio};
 
 use assert_cmd::Command;
 
@@ -34,3 +38,23 @@ pub const SWEEP: &[&str] = &[
     "--out",
     "c.csv",
 ];
+
+/// Start `vibrobot ARGS` in `dir` (one worker thread where the command takes its threads from
+/// the environment), its output piped: a report and a few lines, which never fill a pipe.
+#[allow(dead_code)] // read by the tests of running commands only
+pub fn start(dir: &Path, args: &[&str]) -> Child {
+    std::process::Command::new(assert_cmd::cargo::cargo_bin("vibrobot"))
+        .current_dir(dir)
+        .args(args)
+        .env("RAYON_NUM_THREADS", "1")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap()
+}
+
+/// Rows in the journal at `path` (its first two lines are its head), 0 while there is none.
+#[allow(dead_code)] // read by the tests of running sweeps only
+pub fn journal_rows(path: &Path) -> usize {
+    std::fs::read_to_string(path).map_or(0, |t| t.lines().count().saturating_sub(2))
+}
