@@ -12,7 +12,8 @@
 //! A map is computed under the lock `speed-map-KEY.csv.lock` beside its cache file
 //! ([`crate::lock`]): a second `control` that needs the same map while it is computed is
 //! refused, naming the process that computes it. Reading a complete cache needs no lock (it is
-//! written whole, through a rename).
+//! written whole, through `speed-map-KEY.csv.tmp` and a rename); a reader deletes a lock file
+//! that a killed process left beside a complete map.
 
 use std::fmt::Write as _;
 use std::io::IsTerminal;
@@ -269,6 +270,7 @@ fn speed_map(
     };
     // A complete map needs no lock: it is written whole, through a rename.
     if let Some(found) = file.as_deref().and_then(|p| read(p, true)) {
+        clear_stale_lock(file.as_deref().expect("read from a file"));
         return Ok(found);
     }
     // Held until the map is cached.
@@ -326,6 +328,18 @@ fn speed_map(
     Ok((map, source))
 }
 
+/// Delete the lock file beside the complete map `path` if no one holds it: one that a process
+/// killed between caching the map and deleting its lock left, which no later command would
+/// take over (a complete map is read without the lock).
+fn clear_stale_lock(path: &Path) {
+    let lock = sibling(path, ".lock");
+    if lock.exists() {
+        // Taken, it is deleted as it is released; held (by a process computing the same map
+        // since before it was cached), it is left to its holder.
+        drop(OutputLock::acquire(&lock));
+    }
+}
+
 /// Hold the lock of the cache file `path` (made beside it, with the cache directory): refused
 /// (exit code 2) while another process holds it; `None`, with a warning, where the cache cannot
 /// be used at all (the map is then computed without it).
@@ -358,12 +372,15 @@ fn lock_cache(path: &Path) -> Result<Option<OutputLock>, Failure> {
     }
 }
 
-/// Write through a temporary file and a rename, so that a reader never sees half a map.
+/// Write through a temporary file and a rename, so that a reader never sees half a map. The
+/// temporary file, `FILE.tmp`, is written under the map's lock, so this process's alone; one
+/// left by a process killed before its rename is written over, and renamed, by the next
+/// computation of the map (one named by its process id used to be left for ever).
 fn write_atomically(path: &Path, text: &str) -> anyhow::Result<()> {
     let dir = path.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir)
         .with_context(|| format!("cannot create cache directory `{}`", dir.display()))?;
-    let tmp = path.with_extension(format!("csv.tmp{}", std::process::id()));
+    let tmp = sibling(path, ".tmp");
     std::fs::write(&tmp, text).with_context(|| format!("cannot write `{}`", tmp.display()))?;
     std::fs::rename(&tmp, path).with_context(|| format!("cannot write `{}`", path.display()))
 }

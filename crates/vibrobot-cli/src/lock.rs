@@ -9,15 +9,17 @@
 //! | `sweep --out FILE`     | `FILE.lock`, beside `FILE.journal` and `FILE.tmp`           |
 //! | `optimize --out DIR`   | `DIR/.vibrobot.lock`                                        |
 //! | `reproduce --out DIR`  | `DIR/.vibrobot.lock`                                        |
-//! | `control` (its cache)  | `speed-map-KEY.csv.lock`, beside the cached map             |
+//! | `control` (its cache)  | `speed-map-KEY.csv.lock`, beside the map and its `.tmp`     |
 //!
 //! The lock file holds the process id of its holder, in decimal, and a newline, so that a
 //! second command can say which process holds the output. The lock itself is the system's, not
 //! the file's existence: the system releases it when its holder ends, however it ends (a
 //! SIGKILL included), so a lock file left behind by a killed command holds no lock, and the
-//! next command takes it over. A holder that ends normally deletes its lock file while it still
-//! holds the lock; a command that locks a file which is by then no longer the one at its path
-//! (deleted by its holder meanwhile) tries again, so two commands never both hold an output.
+//! next command takes it over (until it has written its own id there, the file names the killed
+//! one: a command refused meanwhile waits past an id of no running process). A holder that ends
+//! normally deletes its lock file while it still holds the lock; a command that locks a file
+//! which is by then no longer the one at its path (deleted by its holder meanwhile) tries again,
+//! so two commands never both hold an output.
 
 use std::fs::File;
 use std::io::{ErrorKind, Read, Seek, SeekFrom, Write};
@@ -81,6 +83,12 @@ impl OutputLock {
                 anyhow::Error::new(e).context(format!("cannot {what} `{}`", path.display())),
             )
         };
+        let busy = |pid| {
+            LockError::Busy(Busy {
+                pid,
+                lock: path.to_path_buf(),
+            })
+        };
         for _ in 0..ATTEMPTS {
             let mut file = std::fs::OpenOptions::new()
                 .read(true)
@@ -91,12 +99,12 @@ impl OutputLock {
                 .map_err(|e| io(e, "create the lock file"))?;
             match file.try_lock() {
                 Ok(()) => {}
-                Err(std::fs::TryLockError::WouldBlock) => {
-                    return Err(LockError::Busy(Busy {
-                        pid: holder_pid(&mut file),
-                        lock: path.to_path_buf(),
-                    }))
-                }
+                Err(std::fs::TryLockError::WouldBlock) => match holder(&mut file) {
+                    Holder::Running(pid) => return Err(busy(Some(pid))),
+                    Holder::Unnamed => return Err(busy(None)),
+                    // Ended meanwhile: the lock is this process's now.
+                    Holder::Gone => {}
+                },
                 Err(std::fs::TryLockError::Error(e)) if e.kind() == ErrorKind::Unsupported => {
                     eprintln!(
                         "warning: the file system of `{}` has no file locks: nothing keeps a second command off this output",
@@ -117,7 +125,8 @@ impl OutputLock {
                 continue;
             }
             file.set_len(0)
-                .and_then(|()| file.write_all(format!("{}\n", std::process::id()).as_bytes()))
+                .and_then(|()| file.seek(SeekFrom::Start(0)))
+                .and_then(|_| file.write_all(format!("{}\n", std::process::id()).as_bytes()))
                 .and_then(|()| file.flush())
                 .map_err(|e| io(e, "write"))?;
             return Ok(OutputLock {
@@ -162,9 +171,21 @@ impl Drop for OutputLock {
     }
 }
 
-/// The process id written in a lock file held by another process: waits a little for a
-/// holder that has just taken the lock (its id is written right after); `None` if none comes.
-fn holder_pid(file: &mut File) -> Option<u32> {
+/// Who holds the lock of a lock file that could not be locked.
+enum Holder {
+    /// The process of this id.
+    Running(u32),
+    /// A process that has not written its id in time.
+    Unnamed,
+    /// No one any more: tried again, the lock was taken, and is this process's.
+    Gone,
+}
+
+/// Who holds the lock of `file`: waits a little for a holder that has just taken the lock (its
+/// id is written right after). Until then the file may still hold the id of a holder that was
+/// killed: an id of no running process is not the holder's, and is waited past, the lock tried
+/// again meanwhile (its holder may have ended).
+fn holder(file: &mut File) -> Holder {
     let start = Instant::now();
     loop {
         let mut text = String::new();
@@ -172,15 +193,33 @@ fn holder_pid(file: &mut File) -> Option<u32> {
             .seek(SeekFrom::Start(0))
             .and_then(|_| file.read_to_string(&mut text));
         if read.is_ok() {
-            if let Some(pid) = text.strip_suffix('\n').and_then(|t| t.parse().ok()) {
-                return Some(pid);
+            let pid = text.strip_suffix('\n').and_then(|t| t.parse().ok());
+            if let Some(pid) = pid.filter(|&p| running(p)) {
+                return Holder::Running(pid);
             }
         }
         if read.is_err() || start.elapsed() >= PID_WAIT {
-            return None;
+            return Holder::Unnamed;
         }
         std::thread::sleep(Duration::from_millis(10));
+        if file.try_lock().is_ok() {
+            return Holder::Gone;
+        }
     }
+}
+
+/// Whether process `pid` runs (is neither gone nor a zombie), where `/proc` tells; elsewhere
+/// assumed.
+fn running(pid: u32) -> bool {
+    let proc = Path::new("/proc");
+    if !proc.join("self").exists() {
+        return true;
+    }
+    // `PID (NAME) STATE ...`
+    std::fs::read_to_string(proc.join(pid.to_string()).join("stat")).is_ok_and(|stat| {
+        stat.rsplit_once(") ")
+            .is_some_and(|(_, rest)| !rest.starts_with(['Z', 'X']))
+    })
 }
 
 /// Whether `file` is still the file at `path`.
@@ -251,6 +290,28 @@ mod tests {
             std::fs::read_to_string(&path).unwrap(),
             format!("{}\n", std::process::id())
         );
+        drop(held);
+    }
+
+    #[test]
+    fn a_holder_that_ends_before_writing_its_id_leaves_the_lock_to_the_next() {
+        // A new holder of a killed one's lock file, which ends before it writes its own id: the
+        // dead id is not reported, and the lock, free again, is taken.
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("out.csv.lock");
+        std::fs::write(&path, "4194303\n").unwrap();
+        let new_holder = File::options().read(true).write(true).open(&path).unwrap();
+        new_holder.lock().unwrap();
+        let ends = std::thread::spawn(move || {
+            std::thread::sleep(Duration::from_millis(50));
+            drop(new_holder);
+        });
+        let held = OutputLock::acquire(&path).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&path).unwrap(),
+            format!("{}\n", std::process::id())
+        );
+        ends.join().unwrap();
         drop(held);
     }
 

@@ -696,13 +696,7 @@ impl Journal {
             .create_new(true)
             .open(path)
             .with_context(|| format!("cannot create `{}`", path.display()))?;
-        let mut header = format!("# {META_KEY} {}\nindex", info.to_json());
-        for c in info.columns() {
-            header.push(',');
-            header.push_str(&csv_cell(&c));
-        }
-        header.push_str(&format!(",{CHECKSUM_COLUMN}\n"));
-        file.write_all(header.as_bytes())?;
+        file.write_all(Journal::head(info).as_bytes())?;
         file.flush()?;
         Ok(Journal {
             path: path.to_path_buf(),
@@ -710,9 +704,21 @@ impl Journal {
         })
     }
 
+    /// The first two lines of the journal of `info`: its metadata and its header.
+    fn head(info: &RunInfo) -> String {
+        let mut head = format!("# {META_KEY} {}\nindex", info.to_json());
+        for c in info.columns() {
+            head.push(',');
+            head.push_str(&csv_cell(&c));
+        }
+        head.push_str(&format!(",{CHECKSUM_COLUMN}\n"));
+        head
+    }
+
     /// Open an existing journal to continue it: its metadata must describe `info`. Returns the
     /// journal and the rows it holds (a row cut short by a kill is dropped, and cut off the
-    /// file). A row that fails its checksum, or does not read back, is refused with its line.
+    /// file; a head cut short, by a kill as the journal was created, is written again). A row
+    /// that fails its checksum, or does not read back, is refused with its line.
     pub fn resume(path: &Path, info: &RunInfo) -> Result<(Journal, Vec<Row>), JournalError> {
         let damaged = |e: anyhow::Error| {
             JournalError::Damaged(e.context(format!("journal `{}`", path.display())))
@@ -725,6 +731,29 @@ impl Journal {
             .write(true)
             .open(path)
             .map_err(|e| damaged(e.into()))?;
+        // Killed between creating the file and writing its head, a sweep leaves an empty
+        // journal (or, in principle, the beginning of its head): no row, and nothing to keep.
+        let head = Journal::head(info);
+        let len = file.metadata().map_err(|e| damaged(e.into()))?.len();
+        if len < head.len() as u64 {
+            let mut start = Vec::new();
+            (&mut file)
+                .take(len)
+                .read_to_end(&mut start)
+                .map_err(|e| damaged(e.into()))?;
+            if head.as_bytes().starts_with(&start) {
+                file.set_len(0)
+                    .and_then(|()| file.seek(SeekFrom::Start(0)).map(drop))
+                    .and_then(|()| file.write_all(head.as_bytes()))
+                    .and_then(|()| file.flush())
+                    .map_err(|e| damaged(e.into()))?;
+                let journal = Journal {
+                    path: path.to_path_buf(),
+                    file,
+                };
+                return Ok((journal, Vec::new()));
+            }
+        }
         let valid = complete_lines_len(&mut file).map_err(|e| damaged(e.into()))?;
         file.set_len(valid).map_err(|e| damaged(e.into()))?;
         file.seek(SeekFrom::Start(0))

@@ -15,6 +15,7 @@ pub fn vibrobot() -> Command {
 }
 
 /// The JSON object `vibrobot ARGS` prints, the command required to succeed.
+#[allow(dead_code)] // not read by the tests of interrupted commands
 pub fn json(args: &[&str]) -> serde_json::Value {
     let out = vibrobot().args(args).output().unwrap();
     assert!(
