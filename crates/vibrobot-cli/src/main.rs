@@ -86,6 +86,7 @@ enum Command {
 
 fn main() -> ExitCode {
     signals::die_on_broken_pipe();
+    signals::fail_on_unwritable_stdio();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate(args) => simulate_cmd::simulate(args),

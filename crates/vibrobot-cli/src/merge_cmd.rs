@@ -30,6 +30,7 @@ pub fn merge(args: MergeArgs) -> Result<(), Failure> {
     check_out(&args.out).map_err(input)?;
     let mut parts = Vec::with_capacity(args.parts.len());
     for p in &args.parts {
+        check_part(p, &args.out).map_err(input)?;
         parts.push(Table::read(p).map_err(input)?);
     }
     let whole = parts[0].info.whole();
@@ -146,4 +147,27 @@ fn missing_shards(parts: &[Table]) -> String {
         if absent.len() == 1 { "" } else { "s" },
         absent.join(", ")
     )
+}
+
+/// A part must be a regular file (a FIFO blocked the merge for ever) and not the output itself
+/// (`merge p0.csv p1.csv --out p0.csv` destroyed the part it read).
+fn check_part(part: &std::path::Path, out: &std::path::Path) -> anyhow::Result<()> {
+    let meta = std::fs::metadata(part)
+        .map_err(|e| anyhow!("cannot read the part `{}`: {e}", part.display()))?;
+    if !meta.is_file() {
+        return Err(anyhow!(
+            "the part `{}` is not a regular file: a part is a sweep's CSV or Parquet file",
+            part.display()
+        ));
+    }
+    let same = |a: &std::path::Path| std::fs::canonicalize(a).ok();
+    if same(part).is_some() && same(part) == same(out) {
+        return Err(anyhow!(
+            "`--out {}` is the part `{}`: the merge would write over what it reads; name \
+             another file",
+            out.display(),
+            part.display()
+        ));
+    }
+    Ok(())
 }

@@ -52,3 +52,26 @@ pub fn die_on_broken_pipe() {
     // the registration fail, a write to a closed pipe fails as before.
     let _ = unsafe { signal_hook::low_level::register(SIGPIPE, action) };
 }
+
+/// `println!` and `eprintln!` panic when their stream cannot be written (`> /dev/full`, a full
+/// disk under a log): that is an I/O failure of the command — exit code 1 with a message, as for
+/// any other output — not a crash with a backtrace (exit 101). Every other panic keeps the
+/// default hook. What was written before stays (a sweep's table is renamed into place before
+/// its last lines are printed); a lock file left behind holds no lock (see `crate::lock`).
+pub fn fail_on_unwritable_stdio() {
+    let default = std::panic::take_hook();
+    std::panic::set_hook(Box::new(move |info| {
+        let payload = info.payload();
+        let message = payload
+            .downcast_ref::<String>()
+            .map(String::as_str)
+            .or_else(|| payload.downcast_ref::<&str>().copied())
+            .unwrap_or("");
+        if message.starts_with("failed printing to std") {
+            use std::io::Write;
+            let _ = writeln!(std::io::stderr(), "error: {message}");
+            std::process::exit(1);
+        }
+        default(info);
+    }));
+}

@@ -1854,3 +1854,84 @@ fn a_closed_pipe_ends_the_command_quietly_by_sigpipe() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+#[test]
+fn an_output_stream_that_cannot_be_written_exits_1_not_with_a_panic() {
+    // `vibrobot simulate --json > /dev/full` (a full disk under a log): the failed print
+    // panicked, exit 101 with a backtrace. It is an I/O failure: exit 1 and a message. The same
+    // for stderr (`sweep … 2> /dev/full`, whose table is written before its last lines): exit 1
+    // with the table in place.
+    use std::process::Stdio;
+    let full = || {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap()
+    };
+    let bin = assert_cmd::cargo::cargo_bin("vibrobot");
+    let out = std::process::Command::new(&bin)
+        .args(["simulate", "--t-end", "1", "--json"])
+        .stdout(full())
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("error: failed printing to stdout"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let dir = tempfile::tempdir().unwrap();
+    let table = dir.path().join("s.csv");
+    let out = std::process::Command::new(&bin)
+        .args([
+            "sweep",
+            "--grid",
+            "omega=10:60:3",
+            "--t-end",
+            "0.5",
+            "--out",
+        ])
+        .arg(&table)
+        .stderr(full())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(std::fs::read_to_string(&table).unwrap().lines().count(), 4);
+}
+
+#[test]
+fn a_merge_refuses_a_fifo_part_and_an_output_that_is_one_of_its_parts() {
+    // A FIFO among the parts blocked the merge for ever; `--out p0.csv` with p0.csv a part
+    // wrote the merge over it ("wrote p0.csv", exit 0), and the part was lost. Both are
+    // refused before anything is read or written, exit 2, and the part is untouched.
+    let dir = tempfile::tempdir().unwrap();
+    for k in 0..2 {
+        let shard = format!("{k}/2");
+        let out = format!("p{k}.csv");
+        ok_in(
+            dir.path(),
+            &["sweep", "--grid", "omega=10:60:4", "--t-end", "0.5"][..]
+                .iter()
+                .copied()
+                .chain(["--shard", &shard, "--out", &out])
+                .collect::<Vec<_>>(),
+        );
+    }
+    let part = std::fs::read(dir.path().join("p0.csv")).unwrap();
+    let err = refused_in(
+        dir.path(),
+        &["merge", "p0.csv", "p1.csv", "--out", "p0.csv"],
+    );
+    assert!(err.contains("is the part `p0.csv`"), "{err}");
+    assert_eq!(std::fs::read(dir.path().join("p0.csv")).unwrap(), part);
+    let fifo = dir.path().join("ff.csv");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&fifo)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let err = refused_in(dir.path(), &["merge", "p0.csv", "ff.csv", "--out", "m.csv"]);
+    assert!(err.contains("`ff.csv` is not a regular file"), "{err}");
+}
