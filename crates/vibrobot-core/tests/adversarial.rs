@@ -1053,3 +1053,30 @@ fn a_friction_coefficient_of_1e300_is_refused_and_the_largest_allowed_holds_exac
     assert!((at_bound.min_rel_disp - firm.min_rel_disp).abs() < 1e-14);
     assert!(at_bound.energy_residual.abs() < 1e-12, "{at_bound:?}");
 }
+
+#[test]
+fn masses_past_a_trillion_apart_and_a_jumper_below_the_ground_are_refused() {
+    // A fresh-user review: m = 1e17 kg on M = 5.5 kg ran for minutes to a step limit (the
+    // contact decisions in round-off), time-stepping to a negative friction loss; `jumping`
+    // with y_0 = -1 m started the body below the ground and reported 40.67 m/s. Both are
+    // refused, naming the key; at 1e11 apart the run ends measured and finite.
+    for (model, pairs, key) in [
+        ("paper", &[("m", 1e17)][..], "`m`"),
+        ("electromagnetic", &[("M", 1e13), ("m", 1e-1)][..], "`M`"),
+        ("jumping", &[("y_0", -1.0)][..], "`y_0`"),
+    ] {
+        let p = Params::of(model).unwrap().with_values(pairs).unwrap();
+        let err = simulate(&p, &RunOptions::default()).unwrap_err();
+        assert!(
+            matches!(err, SimError::Param(_)) && err.to_string().contains(key),
+            "{model}: {err}"
+        );
+    }
+    let heavy = run(
+        &params("paper", &[("m", 5.5e11), ("t_end", 1.0)]),
+        &RunOptions::default(),
+    );
+    for (name, v) in heavy.fields() {
+        assert!(v.as_f64().is_finite(), "{name} = {v}");
+    }
+}

@@ -757,6 +757,7 @@ impl Robot for ElectromagneticRobot {
                 ),
             });
         }
+        m.check_masses()?;
         m.check_friction()?;
         m.check_resolution()
     }

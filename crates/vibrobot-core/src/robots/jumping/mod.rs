@@ -746,6 +746,19 @@ impl Robot for JumpingRobot {
                 ),
             });
         }
+        // The body starts above the ground: a start below it (y_0 = -1 gave a mean speed of
+        // 40 m/s, the feet ahead of the body) describes no robot.
+        if v.rest_height() + v.y_0 <= 0.0 {
+            return Err(ParamError::Combination {
+                key: "y_0",
+                value: v.y_0,
+                expected: format!(
+                    "more than -{} m, the body's rest height on its legs: the body would start \
+                     at or below the ground",
+                    Sig(v.rest_height())
+                ),
+            });
+        }
         Ok(())
     }
     fn total_weight(&self, p: &Params) -> f64 {

@@ -283,6 +283,9 @@ const NONLINEAR: &[ParamSpec] = &[
     },
 ];
 
+/// The largest ratio of the two masses ([`Mechanics::check_masses`]).
+pub const MAX_MASS_RATIO: f64 = 1e12;
+
 /// The simulated time, the last key of every table.
 pub const T_END_KEY: ParamSpec = T_END;
 
@@ -529,6 +532,32 @@ impl Mechanics {
             self.f2s * self.m * self.g,
             self.aniso2,
         )
+    }
+
+    /// The masses within [`MAX_MASS_RATIO`] of each other. The contacts are decided from the
+    /// inverse mass matrix `[[1/m + 1/M, −1/M], [−1/M, 1/M]]`; with `m = 1e17 kg` on
+    /// `M = 5.5 kg` its entries are 1e16 apart, the decisions round-off, and the run crawled
+    /// (a step limit after minutes, time-stepping a negative friction loss).
+    pub fn check_masses(&self) -> Result<(), ParamError> {
+        let ratio = self.m / self.big_m;
+        if !(1.0 / MAX_MASS_RATIO..=MAX_MASS_RATIO).contains(&ratio) {
+            let (key, value, other, other_value) = if ratio > 1.0 {
+                ("m", self.m, "M", self.big_m)
+            } else {
+                ("M", self.big_m, "m", self.m)
+            };
+            return Err(ParamError::Combination {
+                key,
+                value,
+                expected: format!(
+                    "at most {:e} times {other} = {} kg: the contact decisions lose the \
+                     lighter body to round-off past that ratio",
+                    MAX_MASS_RATIO,
+                    Num(other_value)
+                ),
+            });
+        }
+        Ok(())
     }
 
     /// Static friction below kinetic is refused: `f1s ≥ f1`, `f2s ≥ f2` (a static coefficient
