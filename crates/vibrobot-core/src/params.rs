@@ -58,6 +58,8 @@ pub enum Domain {
     UnitInterval,
     /// A friction coefficient: in `[0, MAX_FRICTION]`.
     Friction,
+    /// A starting position, m: of magnitude at most [`MAX_POSITION`].
+    Position,
     /// A phase, rad: of magnitude at most [`MAX_PHASE`] (a larger one leaves no bits for the
     /// drive's own advance `ω·t` in `ω·t + ξ`).
     Phase,
@@ -81,6 +83,7 @@ impl Domain {
                 Domain::NonNegative => v >= 0.0,
                 Domain::UnitInterval => v > 0.0 && v <= 1.0,
                 Domain::Friction => (0.0..=MAX_FRICTION).contains(&v),
+                Domain::Position => v.abs() <= MAX_POSITION,
                 Domain::Phase => v.abs() <= MAX_PHASE,
                 Domain::Choice { count, .. } => {
                     v >= 0.0 && v.fract() == 0.0 && v < f64::from(count)
@@ -95,6 +98,10 @@ impl Domain {
             Domain::Positive => "a finite number > 0",
             Domain::NonNegative => "a finite number >= 0",
             Domain::UnitInterval => "a number in (0, 1]",
+            Domain::Position => {
+                "a position of magnitude at most 1e6 m (a larger one leaves the motion's \
+                 millimetres too few bits: 1e15 m rounds them to 0.125 m)"
+            }
             Domain::Friction => {
                 "a friction coefficient in [0, 1e6] (a contact held by 1e6 times its load \
                  holds against any force the robot makes; past about 1e13 the holding limit \
@@ -116,6 +123,12 @@ impl Domain {
 /// energy residual of 0.71). At 1e6 that round-off is 1e-10 N, and the platform is as firmly
 /// held as at any larger value.
 pub const MAX_FRICTION: f64 = 1e6;
+
+/// The largest magnitude of a starting position ([`Domain::Position`]), m. The motion is the
+/// same anywhere, but its position carries 53 bits: at 1e6 m a step of the motion resolves to
+/// 1e-10 m, while at 1e12 m the paper's mean speed came out 3e-3 of itself off, at 1e15 m as
+/// 0.125 m/s, at 1e17 m as 0.
+pub const MAX_POSITION: f64 = 1e6;
 
 /// What part of the robot (or of the run) a parameter describes, for grouped listings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -871,6 +871,23 @@ fn an_unstable_time_step_ends_with_a_typed_error() {
 }
 
 #[test]
+fn a_time_step_of_half_the_drive_s_period_is_refused() {
+    // A fresh-user review: soft springs (c = 1e-9, no stop) set no stability limit, and
+    // dt = 0.7 s against the drive's 2π/30 = 0.209 s (ω·dt = 21) moved the platform +6.07 m
+    // where `event` gives −0.238 m, exit 0. A step of half the drive's period or more samples
+    // it at most twice a period: refused, naming the period; just under it, the run is
+    // measured.
+    let p = params("paper", &[("c", 1e-9), ("c1", 0.0), ("t_end", 5.0)]);
+    let half = 0.5 * std::f64::consts::TAU / 30.0;
+    match simulate(&p, &timestep(0.7)) {
+        Err(SimError::Param(e)) => assert!(e.to_string().contains("0.2094"), "{e}"),
+        other => panic!("expected a refusal: {other:?}"),
+    }
+    assert!(simulate(&p, &timestep(half)).is_err());
+    assert!(simulate(&p, &timestep(0.99 * half)).is_ok());
+}
+
+#[test]
 fn a_time_step_past_the_stability_limit_is_refused_and_one_within_it_stays_bounded() {
     // Every robot that time-steps, damped and not: a step 1e-4 longer than its limit
     // (`Robot::explicit_step_limit`, from `moreau_jean::stable_step`) is refused; at 0.9 of

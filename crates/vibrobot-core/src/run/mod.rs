@@ -237,6 +237,21 @@ impl RunOptions {
                         ),
                     });
                 }
+                // Half the drive's period: a longer step samples the drive at most twice a
+                // period, and the motion it computes is the aliased drive's (ω·dt = 21 moved
+                // a soft-sprung platform +6.07 m where it goes −0.24 m).
+                if ts.dt >= 0.5 * p.period() {
+                    return Err(ParamError::BadOption {
+                        name: "dt",
+                        value: ts.dt,
+                        expected: format!(
+                            "a step shorter than half the drive's period 2*pi/omega = {} s: a \
+                             longer one samples the drive at most twice a period and computes \
+                             the motion of an aliased drive",
+                            Sig(p.period())
+                        ),
+                    });
+                }
                 if let Some(limit) = p.robot().explicit_step_limit(p) {
                     if ts.dt >= limit.dt {
                         return Err(ParamError::BadOption {

@@ -873,14 +873,14 @@ impl Range {
                     key: param.key,
                     value: lo,
                     expected: format!(
-                        "a parameter that takes every value between LO and HI; `{}` is one of \
-                         {names}: search each choice on its own",
+                        "a parameter that takes every value between LO and HI; `{}` is a \
+                         choice, {names}: search each choice on its own",
                         param.key
                     ),
                 },
             });
         }
-        // `x1_0=-1e308:1e308`: both bounds allowed, but the search steps by fractions of
+        // `v1_0=-1e308:1e308`: both bounds allowed, but the search steps by fractions of
         // HI - LO = inf and ran `x1_0 = inf`.
         if !(hi - lo).is_finite() {
             return Err(OptimizeError::RangeDomain {
@@ -1680,17 +1680,17 @@ mod tests {
     #[test]
     fn a_range_whose_bounds_overflow_their_distance_searched_infinite_values() {
         // The grid's overflow (found with fuzz/fuzz_targets/grid_arg.rs) in a range, checked by
-        // fuzz/fuzz_targets/vary_arg.rs: both bounds finite and inside the domain of `x1_0`
+        // fuzz/fuzz_targets/vary_arg.rs: both bounds finite and inside the domain of `v1_0`
         // (any finite number), but HI - LO = inf, so the search's points `lo + z·(hi - lo)`
         // were inf and every run was refused.
-        let e = Range::parse(&Params::default(), "x1_0=-1e308:1e308").unwrap_err();
+        let e = Range::parse(&Params::default(), "v1_0=-1e308:1e308").unwrap_err();
         let message = e.to_string();
         assert!(
-            message.contains("range `x1_0=-1e308:1e308`")
+            message.contains("range `v1_0=-1e308:1e308`")
                 && message.contains("HI - LO to be a finite number"),
             "{message}"
         );
-        Range::parse(&Params::default(), "x1_0=-8e307:8e307").unwrap();
+        Range::parse(&Params::default(), "v1_0=-8e307:8e307").unwrap();
     }
 
     #[test]

@@ -404,7 +404,7 @@ impl Axis {
                 .collect();
             check_values(base, spec, param.key, &values)?;
         }
-        // And where the spacing is a finite number: `x1_0=-1e308:1e308:3` spaced its values by
+        // And where the spacing is a finite number: `v1_0=-1e308:1e308:3` spaced its values by
         // `inf` and ran `x1_0 = inf`.
         if count > 1 && !(stop - start).is_finite() {
             return Err(refuse(format!(
@@ -884,19 +884,19 @@ mod tests {
     #[test]
     fn a_grid_whose_ends_overflow_their_distance_ran_infinite_values() {
         // Caught by the checks of the fuzz target fuzz/fuzz_targets/grid_arg.rs: both ends
-        // finite and inside the domain of `x1_0` (any finite number), but STOP - START = inf,
+        // finite and inside the domain of `v1_0` (any finite number), but STOP - START = inf,
         // so the middle value was inf and the sweep ran it.
-        let e = Axis::parse(&Params::default(), "x1_0=-1e308:1e308:3").unwrap_err();
+        let e = Axis::parse(&Params::default(), "v1_0=-1e308:1e308:3").unwrap_err();
         let message = e.to_string();
         assert!(
-            message.contains("`--grid x1_0=-1e308:1e308:3`")
+            message.contains("`--grid v1_0=-1e308:1e308:3`")
                 && message.contains("STOP - START to be a finite number"),
             "{message}"
         );
-        assert_eq!(e.field(), "x1_0");
+        assert_eq!(e.field(), "v1_0");
         // One value needs no spacing; ends a finite distance apart are fine.
-        Axis::parse(&Params::default(), "x1_0=-1e308:1e308:1").unwrap();
-        let a = Axis::parse(&Params::default(), "x1_0=-8e307:8e307:3").unwrap();
+        Axis::parse(&Params::default(), "v1_0=-1e308:1e308:1").unwrap();
+        let a = Axis::parse(&Params::default(), "v1_0=-8e307:8e307:3").unwrap();
         assert_eq!(a.values().collect::<Vec<_>>(), [-8e307, 0.0, 8e307]);
     }
 

@@ -144,7 +144,7 @@ pub static TABLE: [ParamSpec; 16] = [
         "initial height above the rest height on the legs (0: at rest, loaded by its weight)",
         0.0,
         "m",
-        Domain::Any,
+        Domain::Position,
         Group::Initial,
     ),
     ParamSpec::new(
@@ -152,7 +152,7 @@ pub static TABLE: [ParamSpec; 16] = [
         "initial body position along the support",
         0.0,
         "m",
-        Domain::Any,
+        Domain::Position,
         Group::Initial,
     ),
     ParamSpec::new(

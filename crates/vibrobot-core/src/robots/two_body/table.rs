@@ -64,7 +64,7 @@ const START: [ParamSpec; 4] = [
         "initial front body position",
         0.0,
         "m",
-        Domain::Any,
+        Domain::Position,
         Group::Initial,
     ),
     ParamSpec::new(
@@ -80,7 +80,7 @@ const START: [ParamSpec; 4] = [
         "initial rear body position",
         0.0,
         "m",
-        Domain::Any,
+        Domain::Position,
         Group::Initial,
     ),
     ParamSpec::new(

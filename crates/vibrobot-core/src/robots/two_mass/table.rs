@@ -148,7 +148,7 @@ const PAPER: &[ParamSpec] = &[
         meaning: "initial body position",
         default: 0.0,
         unit: "m",
-        domain: Domain::Any,
+        domain: Domain::Position,
         group: Group::Initial,
     },
     ParamSpec {
@@ -164,7 +164,7 @@ const PAPER: &[ParamSpec] = &[
         meaning: "initial platform position",
         default: 0.0,
         unit: "m",
-        domain: Domain::Any,
+        domain: Domain::Position,
         group: Group::Initial,
     },
     ParamSpec {
