@@ -1097,3 +1097,27 @@ fn masses_past_a_trillion_apart_and_a_jumper_below_the_ground_are_refused() {
         assert!(v.as_f64().is_finite(), "{name} = {v}");
     }
 }
+
+#[test]
+fn without_a_drive_its_work_is_exactly_zero() {
+    // Issue: with F = 0, `drive_work` came out up to 3.9e-9 J instead of 0. A robot moving from
+    // a start (the body launched at 1 m/s, friction and stops acting), damped and not, on
+    // every method: the work of a zero force is exactly 0.0, and so is the efficiency.
+    for (model, pairs) in [
+        ("paper", &[("F", 0.0), ("v1_0", 1.0)][..]),
+        (
+            "two-sided",
+            &[("F", 0.0), ("v1_0", 1.0), ("mu", 5.0), ("mu1", 50.0)][..],
+        ),
+        ("nonlinear", &[("F", 0.0), ("v1_0", 1.0)][..]),
+        ("anisotropic", &[("F", 0.0), ("v1_0", 1.0)][..]),
+        ("electromagnetic", &[("F", 0.0), ("v1_0", 1.0)][..]),
+    ] {
+        let p = params(model, &[pairs, &[("t_end", 2.0)]].concat());
+        for o in [RunOptions::default(), adaptive(1e-10), timestep(1e-5)] {
+            let s = run(&p, &o);
+            assert_eq!(s.drive_work, 0.0, "{model} {}: {s:?}", o.method.name());
+            assert!(s.friction_loss > 0.0, "{model}: the robot moved: {s:?}");
+        }
+    }
+}
