@@ -344,7 +344,12 @@ fn write_history(dir: &Path, problem: &Problem, outcome: &Outcome) -> anyhow::Re
             u8::from(t.assessment.feasible())
         );
     }
-    std::fs::write(&path, csv).with_context(|| format!("cannot write `{}`", path.display()))?;
+    // Written beside and renamed into place: a kill while it is written leaves the last
+    // complete history (and a `.tmp` the next run writes over), never a cut one.
+    let tmp = dir.join("history.csv.tmp");
+    std::fs::write(&tmp, csv)
+        .and_then(|()| std::fs::rename(&tmp, &path))
+        .with_context(|| format!("cannot write `{}`", path.display()))?;
     let mut written = vec![path.display().to_string()];
     let (x, y) = staircase(
         best_so_far

@@ -925,7 +925,7 @@ fn rerun_pairs(
 
 /// `optimize --json --out search` of `budget` simulations of `t_end` s, and its uninterrupted
 /// run. An interrupted search's `history.csv`, where there is one, is the beginning of the
-/// uninterrupted one's (a search is deterministic for its seed; a SIGKILL may cut it mid-line);
+/// uninterrupted one's (a search is deterministic for its seed; it is renamed into place whole);
 /// one that exits 130 reports its simulations, and its history holds them all, whole lines.
 fn search(budget: u64, t_end: &str) -> (Rerun, Reference) {
     let args = strings(&[
