@@ -424,7 +424,25 @@ pub fn control(args: ControlArgs) -> Result<(), Failure> {
             eprintln!("wrote {f}");
         }
     }
-    let solution = solution.map_err(|e| Failure::Run(e.into()))?;
+    let solution = solution.map_err(|e| {
+        // A map whose runs failed reaches less than it seems to: say how many, and why the
+        // first did (as a sweep's rows do), rather than only the range of the rest.
+        let failed = map.points.iter().filter(|p| !p.speed.is_finite()).count();
+        if failed == 0 {
+            return Failure::Run(e.into());
+        }
+        let why = map
+            .points
+            .iter()
+            .position(|p| !p.speed.is_finite())
+            .map(|i| map.grid.params(&base, i))
+            .and_then(|p| vibrobot_core::simulate(&p, &options).err())
+            .map_or(String::new(), |err| format!(": the first, {err}"));
+        Failure::Run(anyhow::anyhow!(
+            "{e}; {failed} of the map's {} runs failed{why}",
+            map.points.len()
+        ))
+    })?;
     let (min, max) = map.range().expect("a solution comes from a map with runs");
     let relative_error = solution.relative_error();
     let g = &map.grid;

@@ -1935,3 +1935,30 @@ fn a_merge_refuses_a_fifo_part_and_an_output_that_is_one_of_its_parts() {
     let err = refused_in(dir.path(), &["merge", "p0.csv", "ff.csv", "--out", "m.csv"]);
     assert!(err.contains("`ff.csv` is not a regular file"), "{err}");
 }
+
+#[test]
+fn a_target_out_of_reach_says_how_many_of_the_map_s_runs_failed_and_why() {
+    // A fresh-user review: on `electromagnetic` 20 of a 5 × 5 map's runs end with the armature
+    // striking its magnet, and the refusal said only that "the steady speed ranges from 0.0000
+    // to 0.0000 m/s". It now says how many runs failed, and why the first did.
+    let dir = tempfile::tempdir().unwrap();
+    let out = vibrobot()
+        .current_dir(dir.path())
+        .args([
+            "control",
+            "--model",
+            "electromagnetic",
+            "--target-speed",
+            "0.05",
+        ])
+        .args(["--points", "5", "--t-end", "1", "--cache-dir", "cache"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("is out of reach")
+            && stderr.contains("20 of the map's 25 runs failed: the first, the armature struck"),
+        "{stderr}"
+    );
+}
