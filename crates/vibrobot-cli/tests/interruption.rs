@@ -717,42 +717,50 @@ fn sweep_pairs(
     }
 }
 
+/// Run `body` with a generator of `seed`, a log named `name` (the test's) and a tally, then
+/// print the tally under `label` with the time taken.
+fn tallied(name: &str, seed: u64, label: &str, body: impl FnOnce(&mut Rng, &mut Tally, &mut Log)) {
+    let begun = Instant::now();
+    let mut rng = Rng::new(seed);
+    let mut log = Log::new(name, &rng);
+    let mut tally = Tally::default();
+    body(&mut rng, &mut tally, &mut log);
+    tally.report(label, begun);
+}
+
 /// Sweeps into CSV and Parquet, three chains each of five interruptions in a row by
 /// pseudo-random signals at pseudo-random points (before the first row, at a drawn row count,
 /// while the result is written, after the end), each process on one or two threads, resume to
 /// the uninterrupted files byte for byte (see [`sweep_chain`]).
 #[test]
 fn interrupted_sweeps_resume_to_the_uninterrupted_files() {
-    let begun = Instant::now();
-    let mut rng = Rng::new(0x5eed_0001);
-    let mut log = Log::new("interrupted_sweeps_resume_to_the_uninterrupted_files", &rng);
-    let mut tally = Tally::default();
-    for case in [&SWEEP_CSV, &SWEEP_PARQUET] {
-        let (reference, _) = case.reference();
-        for _ in 0..3 {
-            sweep_chain(&mut rng, case, reference.path(), 5, &mut tally, &mut log);
-        }
-    }
-    tally.report("sweep chains", begun);
+    tallied(
+        "interrupted_sweeps_resume_to_the_uninterrupted_files",
+        0x5eed_0001,
+        "sweep chains",
+        |rng, tally, log| {
+            for case in [&SWEEP_CSV, &SWEEP_PARQUET] {
+                let (reference, _) = case.reference();
+                for _ in 0..3 {
+                    sweep_chain(rng, case, reference.path(), 5, tally, log);
+                }
+            }
+        },
+    );
 }
 
 /// Two sweeps on one output never corrupt it (see [`sweep_pairs`]).
 #[test]
 fn two_sweeps_on_one_output_never_corrupt_it() {
-    let begun = Instant::now();
-    let mut rng = Rng::new(0x5eed_0002);
-    let mut log = Log::new("two_sweeps_on_one_output_never_corrupt_it", &rng);
-    let mut tally = Tally::default();
-    let (reference, secs) = SWEEP_CSV.reference();
-    sweep_pairs(
-        &mut rng,
-        &SWEEP_CSV,
-        (reference.path(), secs),
-        8,
-        &mut tally,
-        &mut log,
+    tallied(
+        "two_sweeps_on_one_output_never_corrupt_it",
+        0x5eed_0002,
+        "sweep pairs",
+        |rng, tally, log| {
+            let (reference, secs) = SWEEP_CSV.reference();
+            sweep_pairs(rng, &SWEEP_CSV, (reference.path(), secs), 8, tally, log);
+        },
     );
-    tally.report("sweep pairs", begun);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1074,30 +1082,31 @@ fn reproduce() -> (Rerun, Reference) {
 /// plots (see [`search`] and [`rerun_chain`]).
 #[test]
 fn interrupted_searches_run_again_to_the_uninterrupted_files() {
-    let begun = Instant::now();
-    let mut rng = Rng::new(0x5eed_0003);
-    let mut log = Log::new(
+    tallied(
         "interrupted_searches_run_again_to_the_uninterrupted_files",
-        &rng,
+        0x5eed_0003,
+        "optimize chains",
+        |rng, tally, log| {
+            let (cmd, reference) = search(2000, "5");
+            for _ in 0..3 {
+                rerun_chain(rng, (&cmd, &reference), 5, tally, log);
+            }
+        },
     );
-    let mut tally = Tally::default();
-    let (cmd, reference) = search(2000, "5");
-    for _ in 0..3 {
-        rerun_chain(&mut rng, (&cmd, &reference), 5, &mut tally, &mut log);
-    }
-    tally.report("optimize chains", begun);
 }
 
 /// Two searches into one `--out` folder never corrupt it (see [`rerun_pairs`]).
 #[test]
 fn two_searches_into_one_folder_never_corrupt_it() {
-    let begun = Instant::now();
-    let mut rng = Rng::new(0x5eed_0004);
-    let mut log = Log::new("two_searches_into_one_folder_never_corrupt_it", &rng);
-    let mut tally = Tally::default();
-    let (cmd, reference) = search(2000, "5");
-    rerun_pairs(&mut rng, (&cmd, &reference), 8, &mut tally, &mut log);
-    tally.report("optimize pairs", begun);
+    tallied(
+        "two_searches_into_one_folder_never_corrupt_it",
+        0x5eed_0004,
+        "optimize pairs",
+        |rng, tally, log| {
+            let (cmd, reference) = search(2000, "5");
+            rerun_pairs(rng, (&cmd, &reference), 8, tally, log);
+        },
+    );
 }
 
 /// `control`, three chains of five interruptions in a row, before, while and after it computes
@@ -1105,18 +1114,17 @@ fn two_searches_into_one_folder_never_corrupt_it() {
 /// else in the cache: no lock or temporary file left by a killed process.
 #[test]
 fn interrupted_controls_run_again_to_the_uninterrupted_map_and_report() {
-    let begun = Instant::now();
-    let mut rng = Rng::new(0x5eed_0005);
-    let mut log = Log::new(
+    tallied(
         "interrupted_controls_run_again_to_the_uninterrupted_map_and_report",
-        &rng,
+        0x5eed_0005,
+        "control chains",
+        |rng, tally, log| {
+            let (cmd, reference) = control("60", "1");
+            for _ in 0..3 {
+                rerun_chain(rng, (&cmd, &reference), 5, tally, log);
+            }
+        },
     );
-    let mut tally = Tally::default();
-    let (cmd, reference) = control("60", "1");
-    for _ in 0..3 {
-        rerun_chain(&mut rng, (&cmd, &reference), 5, &mut tally, &mut log);
-    }
-    tally.report("control chains", begun);
 }
 
 /// Two `control`s computing one map into one cache (and drawing into one folder) never
@@ -1124,13 +1132,15 @@ fn interrupted_controls_run_again_to_the_uninterrupted_map_and_report() {
 /// or reads the map the first cached.
 #[test]
 fn two_controls_on_one_cache_never_corrupt_it() {
-    let begun = Instant::now();
-    let mut rng = Rng::new(0x5eed_0006);
-    let mut log = Log::new("two_controls_on_one_cache_never_corrupt_it", &rng);
-    let mut tally = Tally::default();
-    let (cmd, reference) = control("60", "1");
-    rerun_pairs(&mut rng, (&cmd, &reference), 8, &mut tally, &mut log);
-    tally.report("control pairs", begun);
+    tallied(
+        "two_controls_on_one_cache_never_corrupt_it",
+        0x5eed_0006,
+        "control pairs",
+        |rng, tally, log| {
+            let (cmd, reference) = control("60", "1");
+            rerun_pairs(rng, (&cmd, &reference), 8, tally, log);
+        },
+    );
 }
 
 /// `reproduce`, killed three times in a row (it has no journal and no signal handler), run
@@ -1138,16 +1148,15 @@ fn two_controls_on_one_cache_never_corrupt_it() {
 /// more in the long test.
 #[test]
 fn a_killed_reproduce_runs_again_to_the_uninterrupted_report() {
-    let begun = Instant::now();
-    let mut rng = Rng::new(0x5eed_0007);
-    let mut log = Log::new(
+    tallied(
         "a_killed_reproduce_runs_again_to_the_uninterrupted_report",
-        &rng,
+        0x5eed_0007,
+        "reproduce chain",
+        |rng, tally, log| {
+            let (cmd, reference) = reproduce();
+            rerun_chain(rng, (&cmd, &reference), 3, tally, log);
+        },
     );
-    let mut tally = Tally::default();
-    let (cmd, reference) = reproduce();
-    rerun_chain(&mut rng, (&cmd, &reference), 3, &mut tally, &mut log);
-    tally.report("reproduce chain", begun);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -1335,35 +1344,37 @@ fn a_refusal_names_the_new_holder_of_a_killed_sweeps_lock_not_the_killed_one() {
 #[test]
 #[ignore = "long: minutes"]
 fn long_sweep_chains() {
-    let begun = Instant::now();
-    let mut rng = Rng::new(0x10_0001);
-    let mut log = Log::new("long_sweep_chains", &rng);
-    let mut tally = Tally::default();
-    let csv = Sweep {
-        grid: &["omega=10:60:100", "F=50:300:100"],
-        t_end: "1",
-        out: "map.csv",
-    };
-    let parquet = Sweep {
-        grid: &["F=50:300:100", "omega=10:60:100"],
-        t_end: "1",
-        out: "map.parquet",
-    };
-    for case in [&csv, &parquet] {
-        let (reference, secs) = case.reference();
-        for _ in 0..long_chains() {
-            sweep_chain(&mut rng, case, reference.path(), 8, &mut tally, &mut log);
-        }
-        sweep_pairs(
-            &mut rng,
-            case,
-            (reference.path(), secs),
-            long_chains(),
-            &mut tally,
-            &mut log,
-        );
-    }
-    tally.report("long sweep chains", begun);
+    tallied(
+        "long_sweep_chains",
+        0x10_0001,
+        "long sweep chains",
+        |rng, tally, log| {
+            let csv = Sweep {
+                grid: &["omega=10:60:100", "F=50:300:100"],
+                t_end: "1",
+                out: "map.csv",
+            };
+            let parquet = Sweep {
+                grid: &["F=50:300:100", "omega=10:60:100"],
+                t_end: "1",
+                out: "map.parquet",
+            };
+            for case in [&csv, &parquet] {
+                let (reference, secs) = case.reference();
+                for _ in 0..long_chains() {
+                    sweep_chain(rng, case, reference.path(), 8, tally, log);
+                }
+                sweep_pairs(
+                    rng,
+                    case,
+                    (reference.path(), secs),
+                    long_chains(),
+                    tally,
+                    log,
+                );
+            }
+        },
+    );
 }
 
 /// The searches', controls' and `reproduce`'s chains and pairs, bigger:
