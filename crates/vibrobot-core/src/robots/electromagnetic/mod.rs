@@ -757,9 +757,7 @@ impl Robot for ElectromagneticRobot {
                 ),
             });
         }
-        m.check_masses()?;
-        m.check_friction()?;
-        m.check_resolution()
+        m.check()
     }
     fn explicit_step_limit(&self, p: &Params) -> Option<crate::StepLimit> {
         // The mechanics' as the paper robot's, and the coil's current, advanced by the explicit

@@ -986,9 +986,7 @@ impl Robot for TwoMassRobot {
 
     fn check(&self, p: &Params) -> Result<(), ParamError> {
         let m = Mechanics::from_params(p);
-        m.check_masses()?;
-        m.check_friction()?;
-        m.check_resolution()
+        m.check()
     }
 
     fn explicit_step_limit(&self, p: &Params) -> Option<crate::StepLimit> {

@@ -534,6 +534,14 @@ impl Mechanics {
         )
     }
 
+    /// Every check of the values together: the masses, the friction, the clock's resolution
+    /// (the two-mass robots' and the electromagnetic robot's mechanics).
+    pub fn check(&self) -> Result<(), ParamError> {
+        self.check_masses()?;
+        self.check_friction()?;
+        self.check_resolution()
+    }
+
     /// The masses within [`MAX_MASS_RATIO`] of each other. The contacts are decided from the
     /// inverse mass matrix `[[1/m + 1/M, −1/M], [−1/M, 1/M]]`; with `m = 1e17 kg` on
     /// `M = 5.5 kg` its entries are 1e16 apart, the decisions round-off, and the run crawled
